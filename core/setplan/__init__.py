@@ -1,0 +1,2 @@
+"""setplan kernel."""
+__version__ = "0.1.0"

@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# Sets up a fresh machine for setplan, idempotently: apt packages (libusb for open3d,
+# Mesa lavapipe >= 24.3 for SAPIEN on the CPU), a virtual environment .venv in the
+# repository root, the kernel and every in-repo plugin installed into it.
+# A second run only checks and returns (a stamp records what was installed).
+set -euo pipefail
+ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+cd "$ROOT"
+PY="${PYTHON:-python3}"
+
+log() { printf '[setup] %s\n' "$*" >&2; }
+
+as_root() { if [ "$(id -u)" = 0 ]; then "$@"; elif command -v sudo >/dev/null; then sudo "$@"; else
+  log "need root for: $*"; return 1; fi; }
+
+mesa_ok() {
+  local v
+  v="$(dpkg-query -W -f='${Version}' mesa-vulkan-drivers 2>/dev/null || true)"
+  [ -n "$v" ] && dpkg --compare-versions "$v" ge 24.3
+}
+
+install_apt() {
+  if dpkg -s libusb-1.0-0 >/dev/null 2>&1 && mesa_ok; then
+    log "apt packages present"; return 0
+  fi
+  if ! command -v apt-get >/dev/null; then
+    log "no apt-get: install libusb-1.0 and Mesa lavapipe >= 24.3 yourself"; return 0
+  fi
+  . /etc/os-release
+  local mesa_suite=""
+  if [ "${VERSION_CODENAME:-}" = bookworm ]; then
+    if ! grep -rqs bookworm-backports /etc/apt/sources.list /etc/apt/sources.list.d/; then
+      log "adding bookworm-backports"
+      echo "deb http://deb.debian.org/debian bookworm-backports main" |
+        as_root tee /etc/apt/sources.list.d/setplan-backports.list >/dev/null
+    fi
+    mesa_suite="-t bookworm-backports"
+  fi
+  log "installing libusb-1.0-0 and mesa-vulkan-drivers ${mesa_suite}"
+  as_root apt-get update -qq
+  as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+    libusb-1.0-0 libgl1 libegl1 libglib2.0-0 libgomp1 >/dev/null
+  # shellcheck disable=SC2086
+  as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+    $mesa_suite mesa-vulkan-drivers libvulkan1 >/dev/null
+  mesa_ok || { log "mesa-vulkan-drivers is older than 24.3: SAPIEN cannot render on the CPU"; return 1; }
+}
+
+plugin_dirs() { find plugins -name pyproject.toml -not -path '*/node_modules/*' -printf '%h\n' | sort; }
+
+install_python() {
+  local stamp=.venv/.setplan-stamp want
+  want="$( (cat pyproject.toml; for d in $(plugin_dirs); do cat "$d/pyproject.toml"; done) | sha256sum | cut -c1-16)"
+  if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ] && .venv/bin/python -c 'import setplan' 2>/dev/null; then
+    log "virtual environment up to date"; return 0
+  fi
+  [ -x .venv/bin/python ] || { log "creating .venv"; "$PY" -m venv .venv; }
+  log "installing the kernel and plugins into .venv (first run downloads ~1.5 GB)"
+  local args=(-e ".[dev]")
+  for d in $(plugin_dirs); do args+=(-e "$d"); done
+  .venv/bin/python -m pip install -q --upgrade pip >/dev/null
+  .venv/bin/python -m pip install -q "${args[@]}"
+  echo "$want" > "$stamp"
+}
+
+install_apt
+install_python
+log "ready: .venv/bin/setplan"
