@@ -1,2 +1,28 @@
-"""setplan kernel."""
+"""setplan: hierarchical task-and-motion planning over set-theoretic, multi-party domains.
+
+Plugins write `@setplan.hookimpl` functions; users call `Kernel.discover().compose(...)`
+and plan with `plan(domain)`.
+"""
+from .concepts import (ArrayOf, Ball, Box, Composite, Concept, ConceptBase, EmptyElement,
+                       Everything, FiniteSet, Instance, Interval, Pose, PoseRegion,
+                       UndecidableInclusion, Union, more_detailed, same_set)
+from .domain import CellModel, Domain, DomainError, DomainProblem, ProductModel
+from .hookspecs import hookimpl, hookspec
+from .kernel import Kernel
+from .operators import (BLACK_BOX, FORMULA, ApplyContext, InputRole, Operator, OperatorFailure,
+                        Outcome, OutputRole, Step)
+from .refinement import RefinementVerdict, Signature, check_refinement
+from .registry import PluginError
+from .state import State, match_goal
+
 __version__ = "0.1.0"
+
+__all__ = [
+    "ArrayOf", "ApplyContext", "BLACK_BOX", "Ball", "Box", "CellModel", "Composite", "Concept",
+    "ConceptBase", "Domain", "DomainError", "DomainProblem", "EmptyElement", "Everything",
+    "FORMULA", "FiniteSet", "InputRole", "Instance", "Interval", "Kernel", "Operator",
+    "OperatorFailure", "Outcome", "OutputRole", "PluginError", "Pose", "PoseRegion",
+    "ProductModel", "RefinementVerdict", "Signature", "State", "Step", "UndecidableInclusion",
+    "Union", "check_refinement", "hookimpl", "hookspec", "match_goal", "more_detailed",
+    "same_set", "__version__",
+]

@@ -1,0 +1,79 @@
+"""Arrays of a concept with a length range: a gripper's content, a vehicle's cargo."""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .base import Concept, more_detailed
+from .finite import finite_elements
+from itertools import product
+
+
+def array_base(element_base: str) -> str:
+    return f"Array[{element_base}]"
+
+
+class ArrayOf(Concept):
+    """Tuples of `min_len..max_len` elements, each in `element` (max_len None: unbounded)."""
+
+    def __init__(self, element: Concept, min_len: int = 0, max_len: int | None = None) -> None:
+        self.element = element
+        self.base = array_base(element.base)
+        self.min_len = int(min_len)
+        self.max_len = None if max_len is None else int(max_len)
+
+    @property
+    def effective_max(self) -> int | None:
+        return 0 if self.element.is_empty_set() else self.max_len
+
+    def may_be_empty(self) -> bool:
+        return self.min_len == 0
+
+    def contains(self, value: Any) -> bool:
+        if not isinstance(value, tuple):
+            return False
+        if len(value) < self.min_len or (self.max_len is not None and len(value) > self.max_len):
+            return False
+        return all(self.element.contains(v) for v in value)
+
+    def is_empty_set(self) -> bool:
+        top = self.effective_max
+        return top is not None and self.min_len > top
+
+    def finite_elements(self) -> frozenset | None:
+        top = self.effective_max
+        if top == 0:
+            return frozenset({()}) if self.min_len == 0 else frozenset()
+        elems = finite_elements(self.element)
+        if elems is NotImplemented or elems is None or top is None or len(elems) ** top > 10_000:
+            return None if elems is not NotImplemented else NotImplemented
+        return frozenset(t for n in range(self.min_len, top + 1) for t in product(sorted(elems, key=repr), repeat=n))
+
+    def _included_in(self, other: Concept) -> bool | None:
+        if not isinstance(other, ArrayOf):
+            return None
+        top, other_top = self.effective_max, other.max_len
+        if self.min_len < other.min_len:
+            return False
+        if other_top is not None and (top is None or top > other_top):
+            return False
+        if top == 0:
+            return True
+        return more_detailed(self.element, other.element)
+
+    def sample(self, rng: np.random.Generator) -> tuple:
+        top = self.effective_max if self.effective_max is not None else self.min_len + 3
+        n = int(rng.integers(self.min_len, top + 1))
+        return tuple(self.element.sample(rng) for _ in range(n))
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, ArrayOf) and (self.element, self.min_len, self.max_len) == (
+            other.element, other.min_len, other.max_len)
+
+    def __hash__(self) -> int:
+        return hash(("ArrayOf", self.element, self.min_len, self.max_len))
+
+    def __repr__(self) -> str:
+        top = "∞" if self.max_len is None else self.max_len
+        return f"[{self.element!r}]×{self.min_len}..{top}"

@@ -1,0 +1,92 @@
+"""Concept bases, the Concept interface and the more-detailed-than relation.
+
+A concept is a subset of a concept base; "more detailed than" is set inclusion, and it is
+false across different bases (paper, section 3.1). Every kind decides inclusion exactly;
+where a kind cannot decide (an unusual pairing of custom kinds) it raises
+`UndecidableInclusion` instead of guessing.
+"""
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+
+class UndecidableInclusion(Exception):
+    """Raised when a kind cannot decide whether one concept is included in another."""
+
+
+@dataclass(frozen=True)
+class ConceptBase:
+    """A named universe of instances (Object, Manipulator, Pose, ...).
+
+    `with_empty` is the extension B* = B ∪ {∅}: the base then also holds "no object"
+    elements. All concepts over one base form one concept class.
+    """
+
+    name: str
+    description: str = ""
+    with_empty: bool = False
+
+    def extended(self) -> "ConceptBase":
+        return ConceptBase(self.name, self.description, True)
+
+
+class Concept(ABC):
+    """A subset of the concept base named `base`.
+
+    Subclasses decide membership (`contains`) and inclusion (`_included_in`). They may also
+    offer `sample(rng)` so that property tests can check inclusion against membership.
+    """
+
+    base: str
+
+    @abstractmethod
+    def contains(self, value: Any) -> bool:
+        """Is `value` an element of this set?"""
+
+    def is_empty_set(self) -> bool:
+        """Is this the empty subset? (Then it is included in every concept of its base.)"""
+        return False
+
+    def _included_in(self, other: "Concept") -> bool | None:
+        """Decide self ⊆ other, or return None when this kind does not know `other`'s kind."""
+        return None
+
+    def _includes(self, other: "Concept") -> bool | None:
+        """Decide other ⊆ self from the superset's side, or None when unknown."""
+        return None
+
+    def sample(self, rng: np.random.Generator) -> Any:
+        raise NotImplementedError(f"{type(self).__name__} cannot sample")
+
+    def describe(self) -> str:
+        return repr(self)
+
+    def more_detailed(self, other: "Concept") -> bool:
+        return more_detailed(self, other)
+
+
+def more_detailed(a: Concept, b: Concept) -> bool:
+    """The partial order M_Γ: True iff a ⊆ b and both have the same concept base."""
+    if a is b:
+        return True
+    if a.base != b.base:
+        return False
+    if a.is_empty_set():
+        return True
+    verdict = a._included_in(b)
+    if verdict is None:
+        verdict = b._includes(a)
+    if verdict is None:
+        raise UndecidableInclusion(
+            f"cannot decide whether {type(a).__name__} {a.describe()} ⊆ "
+            f"{type(b).__name__} {b.describe()}")
+    return verdict
+
+
+def same_set(a: Concept, b: Concept) -> bool:
+    """Set equality: inclusion both ways."""
+    return more_detailed(a, b) and more_detailed(b, a)

@@ -1,0 +1,284 @@
+"""The kernel: discovers plugins, collects what they register, composes domains.
+
+Users call typed kernel methods (`plugins()`, `products()`, `compose()`), never pluggy's hook
+relay. The kernel calls every hook implementation itself so that each registered item and
+each error carries the plugin's name and distribution.
+"""
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass, field
+from importlib import metadata
+from types import ModuleType
+from typing import Any, Iterable, Sequence
+
+import pluggy
+
+from . import hookspecs
+from .concepts import ConceptBase
+from .domain import BUILTIN_BASES, CellModel, Domain, DomainError, ProductModel
+from .operators import Operator
+from .registry import Item, Origin, PluginError, Registrar, validate_items
+from .state import State
+
+ENTRY_POINT_GROUP = "setplan"
+ALLOW_ENV = "SETPLAN_PLUGINS"        # comma-separated allow-list; an empty value loads none
+
+
+@dataclass
+class PluginInfo:
+    name: str
+    distribution: str
+    version: str
+    roles: list[str] = field(default_factory=list)
+    registered: dict[str, list[str]] = field(default_factory=dict)
+    error: str = ""
+
+    def to_json(self) -> dict:
+        return {"name": self.name, "distribution": self.distribution, "version": self.version,
+                "roles": self.roles, "registered": self.registered, "error": self.error or None}
+
+
+class Kernel:
+    def __init__(self) -> None:
+        self.pm = pluggy.PluginManager("setplan")
+        self.pm.add_hookspecs(hookspecs)
+        self._origins: dict[str, Origin] = {}
+        self.infos: dict[str, PluginInfo] = {}
+        self.items: list[Item] = []
+        self.errors: list[PluginError] = []
+        self.load_time_s = 0.0
+
+    # ------------------------------------------------------------------ discovery
+    @classmethod
+    def discover(cls, allow: Iterable[str] | None = None, block: Iterable[str] = (),
+                 extra: Sequence[tuple[str, ModuleType | object]] = ()) -> "Kernel":
+        """Load plugins from the `setplan` entry-point group, then collect registrations.
+
+        `allow` (or the SETPLAN_PLUGINS environment variable) limits loading to the named
+        plugins; `block` skips plugins by name (the CLI's `-p no:NAME`). `extra` adds
+        (name, module-or-object) plugins directly, which tests use.
+        """
+        t0 = time.perf_counter()
+        kernel = cls()
+        if allow is None and ALLOW_ENV in os.environ:
+            allow = [p.strip() for p in os.environ[ALLOW_ENV].split(",") if p.strip()]
+        allowed = None if allow is None else set(allow)
+        blocked = set(block)
+        for ep in sorted(metadata.entry_points(group=ENTRY_POINT_GROUP), key=lambda e: e.name):
+            if ep.name in blocked or (allowed is not None and ep.name not in allowed):
+                continue
+            dist = ep.dist.name if ep.dist else "unknown"
+            version = ep.dist.version if ep.dist else "0"
+            origin = Origin(ep.name, dist, version)
+            try:
+                plugin = ep.load()
+            except Exception as exc:  # a broken plugin must not take the others down
+                kernel._fail(origin, f"cannot be imported: {type(exc).__name__}: {exc}")
+                continue
+            kernel.add_plugin(ep.name, plugin, origin)
+        for name, plugin in extra:
+            if name not in blocked:
+                kernel.add_plugin(name, plugin, Origin(name, "<direct>", "0"))
+        kernel.collect()
+        kernel.load_time_s = time.perf_counter() - t0
+        return kernel
+
+    def add_plugin(self, name: str, plugin: Any, origin: Origin) -> None:
+        try:
+            self.pm.register(plugin, name=name)
+        except Exception as exc:
+            self._fail(origin, f"cannot be registered with pluggy: {exc}")
+            return
+        self._origins[name] = origin
+        self.infos[name] = PluginInfo(name, origin.distribution, origin.version)
+
+    def _fail(self, origin: Origin, message: str, item: str = "") -> None:
+        err = PluginError(origin, message, item)
+        self.errors.append(err)
+        info = self.infos.setdefault(origin.plugin, PluginInfo(origin.plugin, origin.distribution, origin.version))
+        info.error = str(err)
+
+    def collect(self) -> None:
+        """Call every registration hook of every plugin; keep only fully valid plugins."""
+        staged: dict[str, list[Item]] = {}
+        for role, hook_name in hookspecs.ROLE_HOOKS.items():
+            for impl in getattr(self.pm.hook, hook_name).get_hookimpls():
+                name = impl.plugin_name
+                origin = self._origins[name]
+                if name in staged and staged[name] is None:
+                    continue
+                registrar = Registrar(origin)
+                try:
+                    returned = impl.function(register=registrar)
+                except PluginError as exc:
+                    self._reject(staged, name, exc)
+                    continue
+                except Exception as exc:
+                    self._reject(staged, name, PluginError(origin, f"hook {hook_name} raised "
+                                                                   f"{type(exc).__name__}: {exc}"))
+                    continue
+                if returned is not None:
+                    self._reject(staged, name, PluginError(
+                        origin, f"hook {hook_name} returned a {type(returned).__name__}; "
+                                f"registration hooks must return None and use `register`"))
+                    continue
+                staged.setdefault(name, []).extend(registrar.items)
+                self.infos[name].roles.append(role)
+        # validate against everything the surviving plugins registered, to a fixed point
+        while True:
+            live = {n: items for n, items in staged.items() if items is not None}
+            bases = set(BUILTIN_BASES) | {i.name for items in live.values() for i in items if i.kind == "base"}
+            levels = {i.name for items in live.values() for i in items if i.kind == "level"}
+            bad = None
+            for name, items in live.items():
+                problems = validate_items(items, bases, levels)
+                problems += self._duplicates(name, items, live)
+                if problems:
+                    bad = (name, problems)
+                    break
+            if bad is None:
+                break
+            name, problems = bad
+            self._reject(staged, name, PluginError(self._origins[name], "; ".join(problems)))
+        for name, items in staged.items():
+            if items is None:
+                continue
+            self.items.extend(items)
+            info = self.infos[name]
+            for item in items:
+                info.registered.setdefault(item.kind, []).append(item.name)
+                if item.kind == "operator" and not item.value.origin:
+                    item.value.origin = str(item.origin)
+
+    def _reject(self, staged: dict, name: str, error: PluginError) -> None:
+        staged[name] = None
+        self.errors.append(error)
+        self.infos[name].error = str(error)
+
+    @staticmethod
+    def _duplicates(name: str, items: list[Item], live: dict[str, list[Item]]) -> list[str]:
+        problems, seen = [], {}
+        for item in items:
+            key = (item.kind, item.name)
+            if key in seen and item.kind != "base":
+                problems.append(f"{item.kind} {item.name!r} registered twice")
+            seen[key] = item
+        for other, other_items in live.items():
+            if other >= name:
+                continue
+            for item in other_items:
+                mine = seen.get((item.kind, item.name))
+                if mine is None:
+                    continue
+                if item.kind == "base" and mine.value == item.value:
+                    continue        # the same base declared by two parties: de-duplicated
+                problems.append(f"{item.kind} {item.name!r} is already registered by {item.origin}")
+        return problems
+
+    # ------------------------------------------------------------------ listings
+    def plugins(self, role: str | None = None) -> list[PluginInfo]:
+        infos = sorted(self.infos.values(), key=lambda i: i.name)
+        return [i for i in infos if role is None or role in i.roles]
+
+    def registered(self, kind: str) -> dict[str, Item]:
+        out: dict[str, Item] = {}
+        for item in self.items:
+            if item.kind == kind:
+                out.setdefault(item.name, item)
+        return out
+
+    def products(self) -> list[str]:
+        return sorted(self.registered("product"))
+
+    def cells(self) -> list[str]:
+        return sorted(self.registered("cell"))
+
+    def levels(self) -> list[str]:
+        levels = self.registered("level")
+        return [n for n, _ in sorted(((n, i.value) for n, i in levels.items()), key=lambda t: (t[1], t[0]))]
+
+    def exporter(self, name: str):
+        item = self.registered("exporter").get(name)
+        if item is None:
+            raise KeyError(f"no exporter {name!r}; registered: {sorted(self.registered('exporter'))}")
+        return item.value
+
+    def executor(self, name: str, domain: Domain, **options: Any):
+        item = self.registered("executor").get(name)
+        if item is None:
+            raise KeyError(f"no executor {name!r}; registered: {sorted(self.registered('executor'))}")
+        return item.value(domain, **options)
+
+    # ------------------------------------------------------------------ composition
+    def compose(self, product: str, cell: str | None = None, levels: Sequence[str] | None = None,
+                optimize: bool = True, validate: bool = True, **params: Any) -> Domain:
+        """Build a Domain from a registered product (and cell), the registered operators of
+        the chosen levels, and (when `optimize`) every registered optimizer in order."""
+        products = self.registered("product")
+        if product not in products:
+            raise KeyError(f"no product {product!r}; registered products: {sorted(products)}")
+        model: ProductModel = products[product].value(**params)
+        if not isinstance(model, ProductModel):
+            raise PluginError(products[product].origin,
+                              f"product factory returned {type(model).__name__}, not ProductModel", product)
+        instances = list(model.instances)
+        cell_model = None
+        if cell is None and len(self.registered("cell")) == 1:
+            cell = next(iter(self.registered("cell")))
+        if cell is not None:
+            cells = self.registered("cell")
+            if cell not in cells:
+                raise KeyError(f"no cell {cell!r}; registered cells: {sorted(cells)}")
+            cell_model = cells[cell].value(model, **params)
+            if not isinstance(cell_model, CellModel):
+                raise PluginError(cells[cell].origin,
+                                  f"cell factory returned {type(cell_model).__name__}, not CellModel", cell)
+            instances.extend(cell_model.instances)
+        bases = {n: i.value for n, i in self.registered("base").items()}
+        all_levels = self.levels()
+        chosen = list(all_levels) if levels is None else [l for l in all_levels if l in levels]
+        if levels is not None and set(levels) - set(all_levels):
+            raise ValueError(f"unknown levels {sorted(set(levels) - set(all_levels))}; "
+                             f"registered levels: {all_levels}")
+        operators: list[Operator] = [i.value for i in self.items if i.kind == "operator"]
+        operators += list(model.operators)
+        operators = [op for op in operators if op.level in chosen]
+        services = {n: _LazyService(i.value) for n, i in self.registered("service").items()}
+        domain = Domain(
+            name=f"{product}" + (f"@{cell}" if cell else ""),
+            bases=dict(bases), levels=chosen, operators=operators, initial=State(instances),
+            goal=list(model.goal),
+            concepts={n: i.value for n, i in self.registered("concept").items()},
+            services=services,
+            heuristics={n: i.value for n, i in self.registered("heuristic").items()},
+            notes={"product": product, "cell": cell, "params": dict(params), "optimized": False,
+                   "optimizers": []})
+        if validate:
+            domain.check()
+        if optimize:
+            for name, item in sorted(self.registered("optimizer").items(),
+                                     key=lambda kv: (kv[1].extra.get("order", 0), kv[0])):
+                try:
+                    domain = item.value(domain)
+                except DomainError:
+                    raise
+                except Exception as exc:
+                    raise PluginError(item.origin, f"optimizer failed: {type(exc).__name__}: {exc}",
+                                      name) from exc
+                domain.notes = dict(domain.notes, optimized=True,
+                                    optimizers=list(domain.notes.get("optimizers", [])) + [name])
+        return domain
+
+
+class _LazyService:
+    """Creates a registered service on first use (geometry and simulation are expensive)."""
+
+    def __init__(self, factory) -> None:
+        self._factory, self._value = factory, None
+
+    def get(self):
+        if self._value is None:
+            self._value = self._factory()
+        return self._value

@@ -1,0 +1,176 @@
+"""Procedural knowledge: operators π : ∏ C_in → ∏ C_out (paper, section 3.2).
+
+An operator names its input roles (with concepts, and whether each is consumed or only read),
+its output roles, a level, a cost, and an implementation: a formula (a pure function) or a
+black box (a solver, a simulation, an execution) that may fail or be non-deterministic.
+Grounding binds top-level state instances to input roles by membership.
+"""
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, field
+from typing import Any, Callable, Iterable, Iterator, Mapping
+
+from .concepts import Concept, Instance
+from .state import State
+
+FORMULA = "formula"
+BLACK_BOX = "blackbox"
+
+
+class OperatorFailure(Exception):
+    """A black box could not produce outputs (no IK, no path, a failed grasp)."""
+
+    def __init__(self, reason: str, observed: "State | None" = None) -> None:
+        super().__init__(reason)
+        self.reason = reason
+        self.observed = observed      # what the world looks like now, for executed steps
+
+
+@dataclass(frozen=True)
+class InputRole:
+    name: str
+    concept: Concept
+    consumed: bool = True         # False: only read (a localization reads a camera)
+
+
+@dataclass(frozen=True)
+class OutputRole:
+    name: str
+    concept: Concept
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What an implementation produced: instances per output role (one or several), plus
+    identities of further top-level instances it consumed (wrappers use this)."""
+
+    outputs: Mapping[str, Instance | tuple[Instance, ...]]
+    removed: tuple[str, ...] = ()
+    info: Mapping[str, Any] = field(default_factory=dict)
+
+    def instances(self) -> list[Instance]:
+        out: list[Instance] = []
+        for value in self.outputs.values():
+            out.extend(value if isinstance(value, tuple) else (value,))
+        return out
+
+
+@dataclass
+class ApplyContext:
+    """What an implementation may look at besides its inputs."""
+
+    state: State
+    params: Mapping[str, Any]
+    level: str
+    services: Mapping[str, Any] = field(default_factory=dict)
+
+
+Implementation = Callable[[Mapping[str, Instance], ApplyContext], "Outcome | Mapping[str, Any] | None"]
+Precondition = Callable[[Mapping[str, Instance], State], bool]
+ParameterChoices = Callable[[Mapping[str, Instance], State], Iterable[Mapping[str, Any]]]
+GoalFn = Callable[["Step", Outcome], list[Concept]]
+
+
+@dataclass(eq=False)
+class Operator:
+    name: str
+    level: str
+    inputs: tuple[InputRole, ...]
+    outputs: tuple[OutputRole, ...]
+    implementation: Implementation
+    cost: float = 1.0
+    kind: str = FORMULA
+    precondition: Precondition | None = None
+    parameters: ParameterChoices | None = None
+    goal: GoalFn | None = None
+    description: str = ""
+    origin: str = ""               # "plugin (distribution)" that registered it
+
+    def __post_init__(self) -> None:
+        self.inputs = tuple(self.inputs)
+        self.outputs = tuple(self.outputs)
+        names = [r.name for r in self.inputs]
+        if len(set(names)) != len(names):
+            raise ValueError(f"operator {self.name!r}: duplicate input role names")
+        if self.kind not in (FORMULA, BLACK_BOX):
+            raise ValueError(f"operator {self.name!r}: kind must be 'formula' or 'blackbox'")
+
+    def input(self, name: str) -> InputRole:
+        return next(r for r in self.inputs if r.name == name)
+
+    def output(self, name: str) -> OutputRole:
+        return next(r for r in self.outputs if r.name == name)
+
+    def ground(self, state: State) -> Iterator["Step"]:
+        """Every binding of distinct top-level instances to the input roles by membership,
+        filtered by the precondition, times the parameter choices."""
+        pools = []
+        for role in self.inputs:
+            pool = [i for i in state.of_base(role.concept.base) if role.concept.contains(i)]
+            if not pool:
+                return
+            pools.append(pool)
+        for combo in itertools.product(*pools):
+            if len({i.id for i in combo}) != len(combo):
+                continue
+            binding = {r.name: inst for r, inst in zip(self.inputs, combo)}
+            if self.precondition is not None and not self.precondition(binding, state):
+                continue
+            choices = self.parameters(binding, state) if self.parameters else ({},)
+            for params in choices:
+                yield Step(self, binding, dict(params))
+
+    def apply(self, step: "Step", state: State, services: Mapping[str, Any] | None = None) -> tuple[State, Outcome]:
+        """Run the implementation; raise OperatorFailure when it fails."""
+        ctx = ApplyContext(state, step.params, self.level, services or {})
+        result = self.implementation(step.binding, ctx)
+        if result is None:
+            raise OperatorFailure(f"{self.name}: implementation returned no outputs")
+        outcome = result if isinstance(result, Outcome) else Outcome(dict(result))
+        missing = [r.name for r in self.outputs if r.name not in outcome.outputs]
+        if missing:
+            raise OperatorFailure(f"{self.name}: no value for output roles {missing}")
+        consumed = [step.binding[r.name].id for r in self.inputs if r.consumed]
+        return state.replaced(list(consumed) + list(outcome.removed), outcome.instances()), outcome
+
+
+@dataclass(frozen=True, eq=False)
+class Step:
+    """A grounded operator: the operator, its input binding and its parameter choices."""
+
+    operator: Operator
+    binding: Mapping[str, Instance]
+    params: Mapping[str, Any] = field(default_factory=dict)
+
+    def key(self) -> tuple:
+        """Identity of the choice, independent of instance details: op, bound ids, params."""
+        return (self.operator.name,
+                tuple(sorted((r, i.id) for r, i in self.binding.items())),
+                tuple(sorted((k, _hashable(v)) for k, v in self.params.items())))
+
+    def label(self) -> str:
+        args = ", ".join(f"{r}={i.id}" for r, i in self.binding.items())
+        extra = ", ".join(f"{k}={v}" for k, v in self.params.items())
+        return f"{self.operator.name}({args}{'; ' + extra if extra else ''})"
+
+    def to_json(self) -> dict:
+        return {"operator": self.operator.name, "level": self.operator.level,
+                "bindings": {r: i.id for r, i in self.binding.items()},
+                "params": {k: _jsonable(v) for k, v in self.params.items()}}
+
+
+def _hashable(v: Any) -> Any:
+    try:
+        hash(v)
+        return v
+    except TypeError:
+        return repr(v)
+
+
+def _jsonable(v: Any) -> Any:
+    if isinstance(v, (str, int, float, bool)) or v is None:
+        return v
+    if isinstance(v, (tuple, list)):
+        return [_jsonable(x) for x in v]
+    return repr(v)

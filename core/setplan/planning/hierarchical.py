@@ -1,0 +1,239 @@
+"""The hierarchical planner (paper, section 3.3; DESIGN.md, section 4).
+
+Plan on level k; each step of the found plan becomes a sub-problem on level k+1 whose start
+is the current (more detailed) state and whose goal is the step's pinned outputs; recurse to
+the bottom level, where an executor (if any) runs each step. A refinement that fails
+dismisses the rest of the abstract plan: level k is re-planned from the current state with
+the failed (situation, step) remembered so it is not retried, and the event is counted as a
+backtracking step of level k. After every step of a level-k plan is refined, a goal the
+detailed state does not yet meet is handed to level k+1 as a closing sub-problem.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any, Callable, Sequence
+
+from ..concepts import Concept
+from ..domain import Domain
+from ..goals import step_goal
+from ..operators import Operator, OperatorFailure, Outcome, Step
+from ..state import State, match_goal
+from .executor import Executor
+from .heuristics import HEURISTICS
+from .results import FailedRefinement, LevelStats, PlanNode, PlanResult
+from .search import Limits, search
+
+
+@dataclass
+class _Solved:
+    ok: bool
+    state: State
+    nodes: list[PlanNode]
+    reason: str = ""
+    status: str = ""
+
+
+class HierarchicalPlanner:
+    def __init__(self, domain: Domain, algorithm: str = "gbfs", heuristic: str | Callable = "goal-count",
+                 limits: Limits = Limits(), executor: Executor | None = None,
+                 max_backtracks: int = 200, max_replans_per_problem: int = 25,
+                 progress: Callable[[str], None] | None = None) -> None:
+        if not domain.levels:
+            raise ValueError(f"domain {domain.name!r} has no levels")
+        self.domain, self.algorithm, self.limits = domain, algorithm, limits
+        self.executor = executor
+        self.max_backtracks = max_backtracks
+        self.max_replans = max_replans_per_problem
+        self.progress = progress
+        self._heuristic = HEURISTICS[heuristic] if isinstance(heuristic, str) else heuristic
+        self.stats = {lvl: LevelStats() for lvl in domain.levels}
+        self.forbidden: dict[str, set] = {lvl: set() for lvl in domain.levels}
+        self.services = {k: v for k, v in domain.services.items()}
+        self.execution_time_s = 0.0
+        self._ops = {lvl: domain.operators_at(lvl) for lvl in domain.levels}
+
+    # ------------------------------------------------------------------ public
+    def plan(self, start: State | None = None) -> PlanResult:
+        t0 = time.perf_counter()
+        start = self.domain.initial if start is None else start
+        unreachable = self._unreachable_goal()
+        if unreachable:
+            return self._result("unreachable", unreachable, [], start, t0)
+        solved = self._solve(0, start, None)
+        status = "success" if solved.ok else (solved.status or "no-plan")
+        if solved.ok and not self.domain.goal_holds(solved.state):
+            status, solved.reason = "failed", "planner ended in a state where the overall goal does not hold"
+        return self._result(status, solved.reason, solved.nodes, solved.state, t0)
+
+    # ------------------------------------------------------------------ recursion
+    def _solve(self, k: int, state: State, goal: list[Concept] | None) -> _Solved:
+        level = self.domain.levels[k]
+        bottom = k == len(self.domain.levels) - 1
+        is_goal, h = self._goal_functions(goal)
+        nodes: list[PlanNode] = []
+        failures: list[FailedRefinement] = []
+        replans = 0
+        while True:
+            if self.stats[level].backtracks > self.max_backtracks:
+                return _Solved(False, state, nodes, f"more than {self.max_backtracks} backtracks on {level}", "limit")
+            t_search = time.perf_counter()
+            res = search(state, self._ops[level], is_goal, h, self.algorithm, self.limits,
+                         self.forbidden[level], self.services)
+            st = self.stats[level]
+            st.searches += 1
+            st.expansions += res.expansions
+            st.generated += res.generated
+            st.time_s += time.perf_counter() - t_search
+            if not res.found:
+                reason = f"{level}: {res.reason}"
+                if failures:
+                    reason += f"; after failed refinements: {failures[-1].step}: {failures[-1].reason}"
+                self._attach_failures(nodes, failures)
+                return _Solved(False, state, nodes, reason, "limit" if res.status == "limit" else "no-plan")
+            if self.progress:
+                self.progress(f"{level}: plan of {len(res.steps)} steps")
+            failed_at = None
+            for sstep in res.steps:
+                step = self._rebind(sstep.step, state)
+                if step is None:
+                    failed_at = (sstep.step, "inputs changed: the step no longer applies to the refined state", [])
+                    break
+                try:
+                    predicted_state, outcome = (sstep.state, sstep.outcome) if step is sstep.step \
+                        else step.operator.apply(step, state, self.services)
+                except OperatorFailure as exc:
+                    failed_at = (step, exc.reason, [])
+                    break
+                node = PlanNode(level, step, step.label(), dict(step.binding), outcome.instances(),
+                                step_goal(step, outcome))
+                if bottom:
+                    ok, new_state, why = self._execute(step, state, predicted_state, outcome, node)
+                    if not ok:
+                        failed_at = (step, why, [])
+                        state = new_state
+                        break
+                    state = new_state
+                    nodes.append(node)
+                    continue
+                sub = self._solve(k + 1, state, node.goal)
+                if not sub.ok:
+                    failed_at = (step, sub.reason, sub.nodes)
+                    state = sub.state           # unchanged, unless execution moved the world
+                    break
+                node.children = sub.nodes
+                nodes.append(node)
+                state = sub.state
+            if failed_at is None:
+                if is_goal(state):
+                    self._attach_failures(nodes, failures)
+                    return _Solved(True, state, nodes)
+                if bottom:
+                    continue
+                # the abstract plan is done but the detailed state misses the goal: close it below
+                sub = self._solve(k + 1, state, goal)
+                closing = PlanNode(level, None, "close goal", {}, [], list(goal or []), sub.nodes)
+                if sub.ok:
+                    nodes.append(closing)
+                    self._attach_failures(nodes, failures)
+                    return _Solved(True, sub.state, nodes)
+                self._attach_failures(nodes, failures)
+                return _Solved(False, sub.state, nodes, f"{level}: cannot close the goal: {sub.reason}", sub.status)
+            step, why, partial = failed_at
+            self.forbidden[level].add((hash(state), step.key()))
+            self.stats[level].backtracks += 1
+            failures.append(FailedRefinement(step.label(), level, why, partial))
+            replans += 1
+            if replans > self.max_replans:
+                self._attach_failures(nodes, failures)
+                return _Solved(False, state, nodes, f"{level}: gave up after {replans} failed refinements; "
+                                                    f"last: {step.label()}: {why}", "no-plan")
+
+    def _execute(self, step: Step, state: State, predicted: State, outcome: Outcome,
+                 node: PlanNode) -> tuple[bool, State, str]:
+        if self.executor is None:
+            return True, predicted, ""
+        t0 = time.perf_counter()
+        try:
+            observed = self.executor.execute(step, state, outcome)
+        except OperatorFailure as exc:
+            self.execution_time_s += time.perf_counter() - t0
+            return False, exc.observed if exc.observed is not None else state, f"execution failed: {exc.reason}"
+        self.execution_time_s += time.perf_counter() - t0
+        node.executed = True
+        if match_goal(observed, node.goal) is None:
+            return False, observed, "execution: the observed outcome is outside the step's output concepts"
+        return True, observed, ""
+
+    # ------------------------------------------------------------------ helpers
+    def _goal_functions(self, goal: list[Concept] | None):
+        if goal is None:
+            return self.domain.goal_holds, self._heuristic(self.domain.goal, self.domain.goal_holds)
+
+        def holds(s: State) -> bool:
+            return match_goal(s, goal) is not None
+        return holds, self._heuristic(goal, holds)
+
+    def _rebind(self, step: Step, state: State) -> Step | None:
+        """The same choice (operator, identities, params) on the current, refined state."""
+        binding = {}
+        for role in step.operator.inputs:
+            inst = state.get(step.binding[role.name].id)
+            if inst is None or not role.concept.contains(inst):
+                return None
+            binding[role.name] = inst
+        if all(binding[r] is step.binding[r] for r in binding):
+            return step
+        op = step.operator
+        if op.precondition is not None and not op.precondition(binding, state):
+            return None
+        return Step(op, binding, dict(step.params))
+
+    def _attach_failures(self, nodes: list[PlanNode], failures: list[FailedRefinement]) -> None:
+        if not failures:
+            return
+        if nodes:
+            nodes[-1].failed.extend(failures)
+        else:
+            nodes.append(PlanNode(failures[0].level, None, "failed refinements", failed=list(failures)))
+        failures.clear()
+
+    def _unreachable_goal(self) -> str:
+        """Name a goal concept that no operator of any level can produce and the start lacks."""
+        produced = [r.concept for op in self.domain.operators for r in op.outputs]
+        for concept in self.domain.goal:
+            if any(concept.contains(i) for i in self.domain.initial.of_base(concept.base)):
+                continue
+            if not any(c.base == concept.base for c in produced):
+                return (f"unreachable goal: no operator produces instances of {concept.base!r} "
+                        f"for goal concept {concept.describe()}")
+        return ""
+
+    def _result(self, status: str, reason: str, nodes: list[PlanNode], state: State, t0: float) -> PlanResult:
+        bottom = self.domain.levels[-1]
+        flat: list[Step] = []
+
+        def walk(ns: list[PlanNode]) -> None:
+            for n in ns:
+                if n.level == bottom and n.step is not None:
+                    flat.append(n.step)
+                walk(n.children)
+        walk(nodes)
+        for lvl in self.domain.levels:
+            self.stats[lvl].steps = 0
+        def count(ns: list[PlanNode]) -> None:
+            for n in ns:
+                if n.step is not None:
+                    self.stats[n.level].steps += 1
+                count(n.children)
+        count(nodes)
+        total = time.perf_counter() - t0
+        return PlanResult(status, reason, nodes, flat, bottom, self.stats,
+                          total - self.execution_time_s, self.execution_time_s, state,
+                          self.domain.name, bool(self.domain.notes.get("optimized")))
+
+
+def plan(domain: Domain, algorithm: str = "gbfs", heuristic: str | Callable = "goal-count",
+         limits: Limits = Limits(), executor: Executor | None = None, **options: Any) -> PlanResult:
+    """Plan (and, with an executor, run) `domain` from its initial state to its goal."""
+    return HierarchicalPlanner(domain, algorithm, heuristic, limits, executor, **options).plan()

@@ -1,0 +1,117 @@
+"""Plan results: status, the plan tree (with failed refinements and why), the flat bottom
+plan and per-level figures. A failed plan is a result, not an exception."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from ..operators import Step
+
+
+@dataclass
+class LevelStats:
+    steps: int = 0
+    searches: int = 0
+    expansions: int = 0
+    generated: int = 0
+    backtracks: int = 0
+    time_s: float = 0.0
+
+    def to_json(self) -> dict:
+        return {"steps": self.steps, "searches": self.searches, "expansions": self.expansions,
+                "generated": self.generated, "backtracks": self.backtracks,
+                "time_s": round(self.time_s, 6)}
+
+
+@dataclass
+class FailedRefinement:
+    step: str
+    level: str
+    reason: str
+    partial: list["PlanNode"] = field(default_factory=list)
+
+    def to_json(self) -> dict:
+        return {"step": self.step, "level": self.level, "reason": self.reason,
+                "partial": [n.to_json() for n in self.partial]}
+
+
+@dataclass
+class PlanNode:
+    """One step of some level, with the detailed steps that refined it."""
+
+    level: str
+    step: Step | None            # None for a closing node ("meet the goal on this level")
+    label: str
+    inputs: dict[str, Any] = field(default_factory=dict)        # role -> bound Instance
+    outputs: list[Any] = field(default_factory=list)             # produced Instances
+    goal: list[Any] = field(default_factory=list)                # concepts handed down
+    children: list["PlanNode"] = field(default_factory=list)
+    failed: list[FailedRefinement] = field(default_factory=list)
+    executed: bool = False
+    info: dict[str, Any] = field(default_factory=dict)
+
+    def to_json(self) -> dict:
+        data = {"level": self.level, "step": self.label,
+                "bindings": {r: i.id for r, i in self.inputs.items()},
+                "children": [c.to_json() for c in self.children],
+                "failed": [f.to_json() for f in self.failed]}
+        if self.step is not None:
+            data["operator"] = self.step.operator.name
+            data["params"] = self.step.to_json()["params"]
+        if self.executed:
+            data["executed"] = True
+        return data
+
+
+@dataclass
+class PlanResult:
+    status: str                              # "success", "no-plan", "unreachable", "limit", "failed"
+    reason: str = ""
+    tree: list[PlanNode] = field(default_factory=list)
+    plan: list[Step] = field(default_factory=list)     # the flat bottom-level plan
+    bottom_level: str = ""
+    levels: dict[str, LevelStats] = field(default_factory=dict)
+    planning_time_s: float = 0.0
+    execution_time_s: float = 0.0
+    final_state: Any = None
+    domain_name: str = ""
+    optimized: bool = False
+    extras: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def success(self) -> bool:
+        return self.status == "success"
+
+    @property
+    def plan_length(self) -> int:
+        return len(self.plan)
+
+    @property
+    def backtracks(self) -> int:
+        return sum(s.backtracks for s in self.levels.values())
+
+    def steps_at(self, level: str) -> list[PlanNode]:
+        out: list[PlanNode] = []
+
+        def walk(nodes: list[PlanNode]) -> None:
+            for n in nodes:
+                if n.level == level and n.step is not None:
+                    out.append(n)
+                walk(n.children)
+        walk(self.tree)
+        return out
+
+    def to_json(self, valid: bool | None = None, validation: str = "") -> dict:
+        return {
+            "success": self.success, "status": self.status, "reason": self.reason,
+            "valid": valid, "validation": validation,
+            "domain": self.domain_name, "optimized": self.optimized,
+            "plan_length": self.plan_length, "backtracks": self.backtracks,
+            "planning_time_s": round(self.planning_time_s, 6),
+            "execution_time_s": round(self.execution_time_s, 6),
+            "bottom_level": self.bottom_level,
+            "levels": {k: v.to_json() for k, v in self.levels.items()},
+            "plan": [s.to_json() for s in self.plan],
+            "tree": [n.to_json() for n in self.tree],
+            **({"extras": self.extras} if self.extras else {}),
+        }

@@ -1,0 +1,139 @@
+"""An independent plan validator.
+
+It shares no bookkeeping with the planner: it replays a bottom-level plan from the initial
+state, binding instances by identity and checking every input concept, precondition and
+the goal itself; and it checks each abstract step of a plan tree against its refinement
+with the paper's refinement predicate, on the instances actually bound and produced.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Iterable, Mapping, Sequence
+
+from ..concepts import FiniteSet
+from ..domain import Domain
+from ..operators import OperatorFailure, Step
+from ..refinement import Signature, check_refinement
+from ..state import State
+
+
+@dataclass(frozen=True)
+class StepRef:
+    """A plan step by name: operator, role -> instance id, parameters."""
+
+    operator: str
+    bindings: Mapping[str, str]
+    params: Mapping[str, Any] = field(default_factory=dict)
+
+    @staticmethod
+    def of(step: Step) -> "StepRef":
+        return StepRef(step.operator.name, {r: i.id for r, i in step.binding.items()}, dict(step.params))
+
+    @staticmethod
+    def from_json(data: Mapping[str, Any]) -> "StepRef":
+        return StepRef(data["operator"], dict(data["bindings"]), dict(data.get("params", {})))
+
+
+@dataclass
+class ValidationReport:
+    valid: bool
+    problem: str = ""
+    step_index: int | None = None
+    final_state: State | None = None
+
+    def __bool__(self) -> bool:
+        return self.valid
+
+
+def validate_plan(domain: Domain, steps: Iterable[StepRef | Step], level: str | None = None,
+                  check_goal: bool = True) -> ValidationReport:
+    """Replay `steps` from the domain's initial state on `level` (default: the bottom level)."""
+    level = level or domain.levels[-1]
+    ops = {op.name: op for op in domain.operators_at(level)}
+    state = domain.initial
+    for k, raw in enumerate(steps):
+        ref = StepRef.of(raw) if isinstance(raw, Step) else raw
+        op = ops.get(ref.operator)
+        if op is None:
+            return ValidationReport(False, f"step {k}: no operator {ref.operator!r} on level {level}", k, state)
+        binding = {}
+        for role in op.inputs:
+            ident = ref.bindings.get(role.name)
+            if ident is None:
+                return ValidationReport(False, f"step {k} {ref.operator}: role {role.name!r} is unbound", k, state)
+            inst = state.get(ident)
+            if inst is None:
+                return ValidationReport(False, f"step {k} {ref.operator}: {ident!r} is not a top-level "
+                                               f"instance of the state", k, state)
+            if not role.concept.contains(inst):
+                return ValidationReport(False, f"step {k} {ref.operator}: {ident!r} is not in the concept of "
+                                               f"role {role.name!r}", k, state)
+            binding[role.name] = inst
+        if len({i.id for i in binding.values()}) != len(binding):
+            return ValidationReport(False, f"step {k} {ref.operator}: one instance bound to two roles", k, state)
+        if op.precondition is not None and not op.precondition(binding, state):
+            return ValidationReport(False, f"step {k} {ref.operator}: precondition does not hold", k, state)
+        try:
+            state, _ = op.apply(Step(op, binding, dict(ref.params)), state, domain.services)
+        except OperatorFailure as exc:
+            return ValidationReport(False, f"step {k} {ref.operator}: operator failed: {exc.reason}", k, state)
+    if check_goal and not domain.goal_holds(state):
+        return ValidationReport(False, "the final state does not meet the goal", None, state)
+    return ValidationReport(True, "", None, state)
+
+
+def validate_tree(result) -> ValidationReport:
+    """Check every abstract step of `result.tree` against its refinement (section 3.2)."""
+    def visit(nodes) -> ValidationReport | None:
+        for node in nodes:
+            if node.step is not None and node.children:
+                verdict = check_refinement(_abstract_signature(node), _network_signature(node))
+                if not verdict:
+                    return ValidationReport(False, f"{node.level} step {node.label}: {verdict.explain()}")
+            bad = visit(node.children)
+            if bad is not None:
+                return bad
+        return None
+    return visit(result.tree) or ValidationReport(True)
+
+
+def _singleton(inst) -> FiniteSet:
+    return FiniteSet(inst.base, [inst])
+
+
+def _abstract_signature(node) -> Signature:
+    inputs = tuple((r, _singleton(i)) for r, i in node.inputs.items())
+    outputs = tuple((f"goal{k}", c) for k, c in enumerate(node.goal))
+    return Signature(inputs, outputs, node.label)
+
+
+def _network_signature(node) -> Signature:
+    """External inputs and final outputs of the children, as the instances bound and made.
+    "No object" elements are the ∅ extension, not inputs of their class."""
+    produced: dict[str, Any] = {}
+    inputs: dict[str, Any] = {}
+    touched: list[str] = []
+    for child in _leaves_of_level(node):
+        for role, inst in child.inputs.items():
+            if inst.id not in produced and inst.id not in inputs and not inst.empty:
+                inputs[inst.id] = inst
+            touched.append(inst.id)
+        for inst in child.outputs:
+            produced[inst.id] = inst
+    finals = dict(inputs)
+    finals.update(produced)
+    for inst in node.inputs.values():
+        finals.setdefault(inst.id, inst)
+    return Signature(tuple((i, _singleton(x)) for i, x in inputs.items()),
+                     tuple((i, _singleton(x)) for i, x in finals.items()), "network")
+
+
+def _leaves_of_level(node):
+    """The direct refinement: children steps, including those of closing nodes."""
+    out = []
+    for child in node.children:
+        if child.step is not None:
+            out.append(child)
+        else:
+            out.extend(_leaves_of_level(child))
+    return out

@@ -1,0 +1,148 @@
+"""What plugins registered, with provenance, staged per plugin and validated together.
+
+A plugin's hook writes into a `Registrar` bound to it. Nothing it registered reaches the
+registry unless the whole hook call succeeded and every item validated; a failing plugin
+is reported by name and distribution and the other plugins are unaffected.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+from .concepts import ArrayOf, Composite, Concept, ConceptBase, PoseRegion, Union
+from .operators import Operator
+
+KINDS = ("base", "concept", "operator", "level", "product", "component", "cell",
+         "service", "optimizer", "executor", "sensor", "exporter", "heuristic")
+
+
+@dataclass(frozen=True)
+class Origin:
+    plugin: str
+    distribution: str
+    version: str
+
+    def __str__(self) -> str:
+        return f"plugin {self.plugin!r} (distribution {self.distribution} {self.version})"
+
+
+@dataclass
+class Item:
+    kind: str
+    name: str
+    value: Any
+    origin: Origin
+    extra: dict = field(default_factory=dict)
+
+
+class PluginError(Exception):
+    """A plugin failed to register; names the plugin, its distribution and the item."""
+
+    def __init__(self, origin: Origin, message: str, item: str = "") -> None:
+        self.origin, self.item = origin, item
+        where = f" ({item})" if item else ""
+        super().__init__(f"{origin}{where}: {message}")
+
+
+class Registrar:
+    """The `register` object a plugin's hook receives."""
+
+    def __init__(self, origin: Origin) -> None:
+        self.origin = origin
+        self.items: list[Item] = []
+
+    def _add(self, kind: str, name: str, value: Any, **extra: Any) -> None:
+        if not isinstance(name, str) or not name:
+            raise PluginError(self.origin, f"{kind} needs a non-empty string name, got {name!r}")
+        self.items.append(Item(kind, name, value, self.origin, extra))
+
+    def base(self, base: ConceptBase | str, description: str = "") -> None:
+        if isinstance(base, str):
+            base = ConceptBase(base, description)
+        if not isinstance(base, ConceptBase):
+            raise PluginError(self.origin, f"base must be a ConceptBase, got {type(base).__name__}")
+        self._add("base", base.name, base)
+
+    def concept(self, name: str, concept: Concept) -> None:
+        self._add("concept", name, concept)
+
+    def operator(self, operator: Operator) -> None:
+        if not isinstance(operator, Operator):
+            raise PluginError(self.origin, f"operator must be an Operator, got {type(operator).__name__}")
+        self._add("operator", operator.name, operator)
+
+    def level(self, name: str, order: int, description: str = "") -> None:
+        self._add("level", name, int(order), description=description)
+
+    def product(self, name: str, factory: Callable[..., Any], description: str = "") -> None:
+        self._add("product", name, factory, description=description)
+
+    def component(self, name: str, factory: Callable[..., Any], description: str = "") -> None:
+        self._add("component", name, factory, description=description)
+
+    def cell(self, name: str, factory: Callable[..., Any], description: str = "") -> None:
+        self._add("cell", name, factory, description=description)
+
+    def service(self, name: str, factory: Callable[..., Any]) -> None:
+        self._add("service", name, factory)
+
+    def optimizer(self, name: str, transform: Callable[..., Any], order: int = 0) -> None:
+        self._add("optimizer", name, transform, order=order)
+
+    def executor(self, name: str, factory: Callable[..., Any]) -> None:
+        self._add("executor", name, factory)
+
+    def sensor(self, name: str, factory: Callable[..., Any]) -> None:
+        self._add("sensor", name, factory)
+
+    def exporter(self, name: str, function: Callable[..., Any]) -> None:
+        self._add("exporter", name, function)
+
+    def heuristic(self, name: str, function: Callable[..., Any]) -> None:
+        self._add("heuristic", name, function)
+
+
+def concept_bases(concept: Concept) -> set[str]:
+    """Every concept base a concept refers to (itself and nested role/element concepts)."""
+    found = set()
+    stack = [concept]
+    while stack:
+        c = stack.pop()
+        if isinstance(c, ArrayOf):
+            stack.append(c.element)
+            continue
+        found.add(c.base)
+        if isinstance(c, Composite):
+            stack.extend(c.roles.values())
+        elif isinstance(c, Union):
+            stack.extend(c.members)
+        elif isinstance(c, PoseRegion):
+            stack.append(c.position)
+    return found
+
+
+def validate_items(items: list[Item], known_bases: set[str], known_levels: set[str]) -> list[str]:
+    """Problems of one plugin's items against the bases and levels all plugins registered."""
+    problems = []
+    for item in items:
+        if item.kind == "concept":
+            if not isinstance(item.value, Concept):
+                problems.append(f"concept {item.name!r} is a {type(item.value).__name__}, not a Concept")
+                continue
+            unknown = concept_bases(item.value) - known_bases
+            if unknown:
+                problems.append(f"concept {item.name!r} uses unknown concept bases {sorted(unknown)}")
+        elif item.kind == "operator":
+            op: Operator = item.value
+            for role in list(op.inputs) + list(op.outputs):
+                unknown = concept_bases(role.concept) - known_bases
+                if unknown:
+                    problems.append(f"operator {op.name!r} role {role.name!r} uses unknown concept "
+                                    f"bases {sorted(unknown)}")
+            if known_levels and op.level not in known_levels:
+                problems.append(f"operator {op.name!r} is on unknown level {op.level!r} "
+                                f"(levels: {sorted(known_levels)})")
+        elif item.kind in ("product", "component", "cell", "service", "optimizer", "executor",
+                           "sensor", "exporter", "heuristic") and not callable(item.value):
+            problems.append(f"{item.kind} {item.name!r} is not callable")
+    return problems
