@@ -59,7 +59,11 @@ install_python() {
   local args=(-e ".[dev]")
   for d in $(plugin_dirs); do args+=(-e "$d"); done
   .venv/bin/python -m pip install -q --upgrade pip >/dev/null
-  .venv/bin/python -m pip install -q "${args[@]}"
+  local pip_log; pip_log="$(mktemp)"
+  if ! .venv/bin/python -m pip install -q "${args[@]}" >"$pip_log" 2>&1; then
+    grep -v "is ignored: it is neither" "$pip_log" >&2; log "pip install failed"; exit 1
+  fi
+  rm -f "$pip_log"
   echo "$want" > "$stamp"
 }
 

@@ -1,2 +1,239 @@
-def main() -> int:
+"""The `setplan` command line: plugins, plan, demo, explain, export-pddl, bench."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Sequence
+
+from . import __version__
+
+
+def _kernel(args):
+    from .kernel import Kernel
+    block = [p[3:] for p in (args.plugin_opts or []) if p.startswith("no:")]
+    return Kernel.discover(block=block)
+
+
+def _report_plugin_errors(kernel) -> None:
+    for err in kernel.errors:
+        print(f"setplan: warning: {err}", file=sys.stderr)
+
+
+def cmd_plugins(args) -> int:
+    kernel = _kernel(args)
+    infos = kernel.plugins(args.role)
+    if args.json:
+        print(json.dumps([i.to_json() for i in infos], indent=2))
+        return 0
+    if not infos:
+        print("no plugins found (entry-point group 'setplan')")
+    for info in infos:
+        roles = ",".join(info.roles) or "-"
+        print(f"{info.name:<14} {info.distribution} {info.version:<8} roles: {roles}")
+        for kind, names in sorted(info.registered.items()):
+            shown = ", ".join(names[:8]) + (f", ... ({len(names)})" if len(names) > 8 else "")
+            print(f"    {kind:<10} {shown}")
+        if info.error:
+            print(f"    ERROR: {info.error}")
+    return 1 if kernel.errors and args.strict else 0
+
+
+def _levels(text: str | None):
+    return None if not text else [s.strip() for s in text.split(",") if s.strip()]
+
+
+def plan_once(kernel, product: str, screws: int | None, optimize: bool, levels, seed: int,
+              algorithm: str = "astar", execute: str | None = None, noise: float = 0.05,
+              record: str | None = None, progress=None):
+    """Compose, plan (and execute) once; return (domain, result, validation report)."""
+    from .planning import plan, validate_plan
+    params = {"seed": seed}
+    if screws is not None:
+        params["screws"] = screws
+    if execute:
+        params["noise"] = noise
+    domain = kernel.compose(product, levels=levels, optimize=optimize, **params)
+    executor = None
+    if execute:
+        executor = kernel.executor(execute, domain, seed=seed, noise=noise, record=record)
+    result = plan(domain, algorithm=algorithm, executor=executor, progress=progress)
+    report = None
+    if result.success:
+        original = domain.original or domain
+        translate = domain.notes.get("translate_plan")
+        steps = translate(result.plan) if translate else result.plan
+        if executor is None:
+            report = validate_plan(original, steps)
+    return domain, result, report
+
+
+def cmd_plan(args) -> int:
+    kernel = _kernel(args)
+    _report_plugin_errors(kernel)
+    try:
+        domain, result, report = plan_once(kernel, args.product, args.screws, args.optimize,
+                                           _levels(args.levels), args.seed, args.algorithm,
+                                           args.execute, args.noise, args.record)
+    except Exception as exc:       # a bad product file, a broken plugin: say where
+        print(f"setplan plan: error: {exc}", file=sys.stderr)
+        return 2
+    valid = None if report is None else report.valid
+    data = result.to_json(valid=valid, validation="" if report is None else report.problem)
+    if args.json:
+        Path(args.json).write_text(json.dumps(data, indent=1, default=str))
+    print(f"{domain.name} ({'optimized' if result.optimized else 'original'}), levels {','.join(domain.levels)}: "
+          f"{result.status}" + (f" - {result.reason}" if result.reason else ""))
+    print(f"  plan length {result.plan_length}, backtracks {result.backtracks}, "
+          f"planning {result.planning_time_s:.3f} s" +
+          (f", execution {result.execution_time_s:.1f} s" if args.execute else "") +
+          ("" if valid is None else f", valid: {valid}" + ("" if valid else f" ({report.problem})")))
+    for name, st in result.levels.items():
+        print(f"  {name}: {st.steps} steps, {st.searches} searches, {st.expansions} expansions, "
+              f"{st.backtracks} backtracks, {st.time_s:.3f} s")
+    if args.verbose:
+        for k, step in enumerate(result.plan):
+            print(f"  {k + 1:4d}. {step.label()}")
+    return 0 if result.success and valid is not False else 1
+
+
+def cmd_demo(args) -> int:
+    from .demo import run_demo
+    return run_demo(_kernel(args), args)
+
+
+def cmd_explain(args) -> int:
+    if args.domain:
+        try:
+            from setplan_harmonizer.explain import explain_file
+        except ImportError:
+            print("setplan explain --domain needs the harmonizer plugin (setplan-harmonizer)", file=sys.stderr)
+            return 2
+        print(explain_file(args.domain))
+        return 0
+    if not args.file:
+        print("setplan explain: give a plan JSON file or --domain FILE", file=sys.stderr)
+        return 2
+    from .explain import explain_plan_json
+    data = json.loads(Path(args.file).read_text())
+    print(explain_plan_json(data))
     return 0
+
+
+def cmd_export_pddl(args) -> int:
+    kernel = _kernel(args)
+    try:
+        exporter = kernel.exporter("pddl")
+        domain = kernel.compose(args.product, levels=["L0", args.level] if args.level != "L0" else ["L0"],
+                                optimize=args.optimize, screws=args.screws)
+        paths = exporter(domain, args.level, Path(args.out))
+    except Exception as exc:
+        print(f"setplan export-pddl: error: {exc}", file=sys.stderr)
+        return 2
+    for p in paths:
+        print(p)
+    return 0
+
+
+def cmd_optimize(args) -> int:
+    kernel = _kernel(args)
+    domain = kernel.compose(args.product, levels=_levels(args.levels), optimize=True, screws=args.screws)
+    try:
+        from setplan_harmonizer.io import write_domain
+    except ImportError:
+        print("setplan optimize needs the harmonizer plugin (setplan-harmonizer)", file=sys.stderr)
+        return 2
+    write_domain(domain, Path(args.out))
+    print(args.out)
+    return 0
+
+
+def cmd_bench(args) -> int:
+    from .bench import run_bench
+    return run_bench(_kernel(args), args)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="setplan", description=__doc__)
+    parser.add_argument("--version", action="version", version=f"setplan {__version__}")
+    parser.add_argument("-p", dest="plugin_opts", action="append", metavar="no:NAME",
+                        help="block a plugin by name (repeatable), like pytest's -p no:NAME")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("plugins", help="list discovered plugins by role")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--role", choices=["designer", "supplier", "integrator", "optimizer", "executor", "sensor"])
+    p.add_argument("--strict", action="store_true", help="exit 1 when a plugin failed to load")
+    p.set_defaults(func=cmd_plugins)
+
+    def planning_args(p):
+        p.add_argument("--product", default="box-assembly")
+        p.add_argument("--screws", type=int, default=None)
+        p.add_argument("--optimize", dest="optimize", action="store_true", default=True,
+                       help="harmonize the domain before planning (default)")
+        p.add_argument("--no-optimize", dest="optimize", action="store_false")
+        p.add_argument("--levels", default="L0,L1", help="comma-separated levels (default L0,L1)")
+        p.add_argument("--seed", type=int, default=0)
+        p.add_argument("--algorithm", choices=["astar", "gbfs"], default="astar")
+
+    p = sub.add_parser("plan", help="plan (and optionally execute) a product in the cell")
+    planning_args(p)
+    p.add_argument("--json", metavar="FILE", help="write the result as JSON")
+    p.add_argument("--execute", choices=["sim"], default=None, help="run the plan in the simulated cell")
+    p.add_argument("--noise", type=float, default=0.05, help="initial object position noise [m]")
+    p.add_argument("--record", metavar="FILE", help="with --execute: write a GIF of the execution")
+    p.add_argument("-v", "--verbose", action="store_true", help="print the bottom-level plan")
+    p.set_defaults(func=cmd_plan)
+
+    p = sub.add_parser("demo", help="the dual-arm demo on the embedded default scenario")
+    p.add_argument("--screws", type=int, default=4)
+    p.add_argument("--levels", default=None, help="default: the deepest levels available")
+    p.add_argument("--out", default="out/demo")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--no-execute", action="store_true", help="plan only, do not run the simulation")
+    p.set_defaults(func=cmd_demo)
+
+    p = sub.add_parser("explain", help="print a plan tree (or an optimized domain) readably")
+    p.add_argument("file", nargs="?")
+    p.add_argument("--domain", metavar="FILE", help="an optimized domain written by `setplan optimize`")
+    p.set_defaults(func=cmd_explain)
+
+    p = sub.add_parser("optimize", help="harmonize offline and write the optimized domain to a file")
+    p.add_argument("--product", default="box-assembly")
+    p.add_argument("--screws", type=int, default=4)
+    p.add_argument("--levels", default="L0,L1")
+    p.add_argument("--out", required=True)
+    p.set_defaults(func=cmd_optimize)
+
+    p = sub.add_parser("export-pddl", help="export a discrete level as PDDL domain and problem")
+    p.add_argument("--product", default="box-assembly")
+    p.add_argument("--screws", type=int, default=4)
+    p.add_argument("--level", default="L1")
+    p.add_argument("--optimize", dest="optimize", action="store_true", default=True)
+    p.add_argument("--no-optimize", dest="optimize", action="store_false")
+    p.add_argument("--out", required=True)
+    p.set_defaults(func=cmd_export_pddl)
+
+    p = sub.add_parser("bench", help="sweep parts x domains, write runs.csv, summary.csv and plots")
+    p.add_argument("--product", default="box-assembly")
+    p.add_argument("--screws", default="1,2,4,8")
+    p.add_argument("--runs", type=int, default=3)
+    p.add_argument("--noise", type=float, default=0.05)
+    p.add_argument("--domains", default="original,optimized")
+    p.add_argument("--levels", default="L0,L1")
+    p.add_argument("--out", default="out/bench")
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--scheduler", default=None, help="a Dask distributed scheduler address")
+    p.set_defaults(func=cmd_bench)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    return int(args.func(args) or 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

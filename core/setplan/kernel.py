@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import os
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from importlib import metadata
 from types import ModuleType
 from typing import Any, Iterable, Sequence
@@ -172,7 +172,7 @@ class Kernel:
                 mine = seen.get((item.kind, item.name))
                 if mine is None:
                     continue
-                if item.kind == "base" and mine.value == item.value:
+                if item.kind == "base" and (mine.value.name, mine.value.with_empty) == (item.value.name, item.value.with_empty):
                     continue        # the same base declared by two parties: de-duplicated
                 problems.append(f"{item.kind} {item.name!r} is already registered by {item.origin}")
         return problems
@@ -231,11 +231,19 @@ class Kernel:
             cells = self.registered("cell")
             if cell not in cells:
                 raise KeyError(f"no cell {cell!r}; registered cells: {sorted(cells)}")
-            cell_model = cells[cell].value(model, **params)
+            components = {n: i.value for n, i in self.registered("component").items()}
+            try:
+                cell_model = cells[cell].value(model, components=components, **params)
+            except KeyError as exc:
+                raise PluginError(cells[cell].origin, f"cell needs component {exc}, which no installed "
+                                  f"supplier registered (have: {sorted(components)})", cell) from exc
             if not isinstance(cell_model, CellModel):
                 raise PluginError(cells[cell].origin,
                                   f"cell factory returned {type(cell_model).__name__}, not CellModel", cell)
-            instances.extend(cell_model.instances)
+            # the cell may amend the product's parts (where they stand): same id replaces
+            by_id = {i.id: i for i in instances}
+            by_id.update({i.id: i for i in cell_model.instances})
+            instances = list(by_id.values())
         bases = {n: i.value for n, i in self.registered("base").items()}
         all_levels = self.levels()
         chosen = list(all_levels) if levels is None else [l for l in all_levels if l in levels]
@@ -244,6 +252,7 @@ class Kernel:
                              f"registered levels: {all_levels}")
         operators: list[Operator] = [i.value for i in self.items if i.kind == "operator"]
         operators += list(model.operators)
+        operators = apply_rules(operators, [i for i in self.items if i.kind == "rule"])
         operators = [op for op in operators if op.level in chosen]
         services = {n: _LazyService(i.value) for n, i in self.registered("service").items()}
         domain = Domain(
@@ -270,6 +279,40 @@ class Kernel:
                 domain.notes = dict(domain.notes, optimized=True,
                                     optimizers=list(domain.notes.get("optimizers", [])) + [name])
         return domain
+
+
+def apply_rules(operators: list[Operator], rules: list[Item]) -> list[Operator]:
+    """Operators with the integrators' rules folded in (the originals stay untouched)."""
+    by_op: dict[str, list[Item]] = {}
+    for rule in rules:
+        by_op.setdefault(rule.value[0], []).append(rule)
+    out = []
+    for op in operators:
+        mine = by_op.get(op.name)
+        if not mine:
+            out.append(op)
+            continue
+        pres = [r.value[1] for r in mine if r.value[1] is not None]
+        effects = [r.value[2] for r in mine if r.value[2] is not None]
+        base_pre, base_impl = op.precondition, op.implementation
+
+        def precondition(binding, state, _pres=pres, _base=base_pre):
+            return (_base is None or _base(binding, state)) and all(p(binding, state) for p in _pres)
+
+        def implementation(binding, ctx, _effects=effects, _impl=base_impl):
+            from .operators import Outcome
+            result = _impl(binding, ctx)
+            if result is None:
+                return None
+            outcome = result if isinstance(result, Outcome) else Outcome(dict(result))
+            for effect in _effects:
+                outcome = effect(binding, outcome)
+            return outcome
+
+        ruled = replace(op, precondition=precondition, implementation=implementation)
+        ruled.rules = [r.extra.get("description") or r.name for r in mine]
+        out.append(ruled)
+    return out
 
 
 class _LazyService:

@@ -12,7 +12,7 @@ from typing import Any, Callable
 from .concepts import ArrayOf, Composite, Concept, ConceptBase, PoseRegion, Union
 from .operators import Operator
 
-KINDS = ("base", "concept", "operator", "level", "product", "component", "cell",
+KINDS = ("base", "concept", "operator", "rule", "level", "product", "component", "cell",
          "service", "optimizer", "executor", "sensor", "exporter", "heuristic")
 
 
@@ -70,6 +70,14 @@ class Registrar:
         if not isinstance(operator, Operator):
             raise PluginError(self.origin, f"operator must be an Operator, got {type(operator).__name__}")
         self._add("operator", operator.name, operator)
+
+    def rule(self, operator: str, precondition=None, effect=None, description: str = "") -> None:
+        """An integrator's rule on another party's operator: an extra precondition
+        `(binding, state) -> bool` and/or an effect `(binding, outcome) -> outcome`."""
+        if precondition is None and effect is None:
+            raise PluginError(self.origin, "a rule needs a precondition or an effect", operator)
+        name = f"{operator}:{description or len(self.items)}"
+        self._add("rule", name, (operator, precondition, effect), description=description)
 
     def level(self, name: str, order: int, description: str = "") -> None:
         self._add("level", name, int(order), description=description)

@@ -3,7 +3,7 @@
 An orientation cone {R : angle(R·axis, direction) <= half_angle} says where one body axis
 (the tool's z, say) may point. Inclusion of cones with different body axes is decided
 exactly: over the first set, R·axis_b sweeps circles of radius angle(axis_a, axis_b) around
-the first cone, so its largest angle from direction_b is min(π, ∠(d_a, d_b) + α + θ).
+the first cone, so its largest angle from direction_b is ∠(d_a, d_b) + α + θ, folded back past π.
 """
 from __future__ import annotations
 
@@ -87,8 +87,19 @@ class PoseRegion(Concept):
         if other.half_angle >= math.pi - _EPS:
             return True
         theta = angle_between(self.axis, other.axis)
-        reach = angle_between(self.direction, other.direction) + self.half_angle + theta
-        return min(math.pi, reach) <= other.half_angle + _EPS
+        delta = angle_between(self.direction, other.direction)
+        # angle(R·axis_a, direction_b) over the first set spans [lo, hi]; around each such
+        # R·axis_a, R·axis_b sweeps a circle of radius theta, whose farthest point from
+        # direction_b lies min(x + theta, 2π - x - theta) away
+        lo = max(0.0, delta - self.half_angle)
+        hi = min(math.pi, delta + self.half_angle)
+        if hi + theta <= math.pi:
+            reach = hi + theta
+        elif lo + theta <= math.pi:
+            reach = math.pi
+        else:
+            reach = 2 * math.pi - lo - theta
+        return reach <= other.half_angle + _EPS
 
     def sample(self, rng: np.random.Generator) -> Pose:
         position = self.position.sample(rng)

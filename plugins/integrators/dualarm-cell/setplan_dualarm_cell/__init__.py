@@ -1,1 +1,1 @@
-"""Placeholder."""
+"""Integrator plugin: the dual-arm screw-assembly cell."""

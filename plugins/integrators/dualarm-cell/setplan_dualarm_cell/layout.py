@@ -17,7 +17,8 @@ TABLE_TOP = TABLE_CENTER[2] + TABLE_SIZE[2] / 2
 
 BOX_SIZE = (0.10, 0.06, 0.05)            # grasped across its 6 cm (Panda opens 8 cm)
 LID_SIZE = (0.10, 0.06, 0.012)
-SCREWDRIVER_SIZE = (0.03, 0.03, 0.16)    # a bar: grasped across 3 cm, bit along its long axis
+SCREWDRIVER_SIZE = (0.03, 0.03, 0.16)    # a bar standing upright in its place; grasped from above
+                                         # across 3 cm near its top, the bit tip is its bottom end
 MAGAZINE_SIZE = (0.08, 0.16, 0.03)
 SCREW_SIZE = (0.008, 0.008, 0.02)
 
@@ -37,13 +38,21 @@ def _on_table(x: float, y: float, height: float, yaw: float = 0.0) -> NominalPla
 NOMINAL = {
     "box": _on_table(0.45, 0.20, BOX_SIZE[2]),
     "lid": _on_table(0.50, -0.02, LID_SIZE[2]),
-    "screwdriver": _on_table(0.40, -0.25, SCREWDRIVER_SIZE[0], 0.0),
-    "magazine": _on_table(0.62, -0.22, MAGAZINE_SIZE[2]),
+    # screwdriver and magazine on the left arm's side (moved by L2 from (0.40, -0.25) and
+    # (0.62, -0.22)): the left arm drives the screws while the right one holds the box from below
+    "screwdriver": _on_table(0.40, 0.38, SCREWDRIVER_SIZE[2], 0.0),
+    "magazine": _on_table(0.62, 0.28, MAGAZINE_SIZE[2]),
 }
 
-# Where the box is handed over and screwed, in the air between the arms.
-HANDOVER_XYZ = (0.45, 0.0, 0.45)
-SCREWING_XYZ = (0.45, 0.0, 0.42)
+# Grasp modes of the box: "top" (tcp z down, from above: the box can be set down upright) and
+# "bottom" (tcp z up, from below, lid free for the screwdriver: setting the box down upright
+# would put the gripper between box and table, which IK and collision rule out at L2).
+# Where the box is handed over and screwed, in the air between the arms. Heights raised by L2
+# (from 0.45 / 0.42): a hand grasping the box from below (tool up) needs about 0.3 m of free
+# space under the box, or the Panda's wrist (links 5-6) hits the table; the driver then tilts
+# with the box (see setplan_dualarm_cell.geometry.skills.SCREW_TILTS_DEG) to keep the reach.
+HANDOVER_XYZ = (0.45, 0.0, 0.55)
+SCREWING_XYZ = (0.45, 0.0, 0.52)
 # The box sits upright after placement here (the "place" spot of the flow).
 PLACE_XYZ = (0.45, 0.18, TABLE_TOP + BOX_SIZE[2] / 2)
 

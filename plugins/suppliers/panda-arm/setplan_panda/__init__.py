@@ -1,1 +1,1 @@
-"""Placeholder."""
+"""Component supplier plugin: a Franka Panda arm with its two-finger gripper."""

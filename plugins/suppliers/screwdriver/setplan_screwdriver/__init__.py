@@ -1,1 +1,1 @@
-"""Placeholder."""
+"""Component supplier plugin: a remote-controlled screwdriver with a magnetic bit."""

@@ -1,1 +1,1 @@
-"""Placeholder."""
+"""Component supplier plugin: cameras and localization (open3d point clouds, pycolmap poses)."""

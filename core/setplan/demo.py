@@ -1,0 +1,65 @@
+"""`setplan demo`: the embedded default scenario, original versus optimized domain."""
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+
+def _deepest_levels(kernel) -> list[str]:
+    """L0..Lk up to the deepest level that has operators (so the demo grows with the cell)."""
+    levels = kernel.levels()
+    with_ops = {i.value.level for i in kernel.items if i.kind == "operator"}
+    with_ops.add("L0")
+    keep = [l for l in levels if l in with_ops]
+    return keep
+
+
+def run_demo(kernel, args) -> int:
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    from .cli import plan_once
+    for err in kernel.errors:
+        print(f"setplan: warning: {err}")
+    levels = [l.strip() for l in args.levels.split(",")] if args.levels else _deepest_levels(kernel)
+    execute = None
+    if "L3" in levels:
+        levels = [l for l in levels if l != "L3"]
+        if not args.no_execute and "sim" in kernel.registered("executor"):
+            execute = "sim"
+    print(f"setplan demo: box with lid and {args.screws} screws ({args.screws + 2} parts), levels "
+          f"{','.join(levels)}{' + execution in the simulated cell' if execute else ''}")
+    rows = []
+    for optimize in (True, False):
+        label = "optimized" if optimize else "original"
+        t0 = time.perf_counter()
+        record = str(out / f"execution_{label}.gif") if execute else None
+        domain, result, report = plan_once(kernel, "box-assembly", args.screws, optimize, levels, args.seed,
+                                           execute=execute, record=record,
+                                           progress=None)
+        (out / f"plan_{label}.json").write_text(json.dumps(
+            result.to_json(valid=None if report is None else report.valid,
+                           validation="" if report is None else report.problem), indent=1, default=str))
+        rows.append({"domain": label, "status": result.status, "plan_length": result.plan_length,
+                     "backtracks": result.backtracks, "planning_time_s": round(result.planning_time_s, 3),
+                     "execution_time_s": round(result.execution_time_s, 2),
+                     "valid": None if report is None else report.valid,
+                     "steps_per_level": {k: v.steps for k, v in result.levels.items()},
+                     "wall_s": round(time.perf_counter() - t0, 2),
+                     **({k: v for k, v in result.extras.items() if k == "localization"}),
+                     })
+    print()
+    header = f"{'':<22}" + "".join(f"{r['domain']:>14}" for r in rows)
+    print(header)
+    print("-" * len(header))
+    fields = [("status", "status"), ("plan_length", "plan length"), ("backtracks", "backtracks"),
+              ("planning_time_s", "planning time [s]"), ("valid", "valid (validator)")]
+    if execute:
+        fields.append(("execution_time_s", "execution time [s]"))
+    for key, name in fields:
+        print(f"{name:<22}" + "".join(f"{str(r[key]):>14}" for r in rows))
+    for lvl in levels:
+        print(f"{lvl + ' steps':<22}" + "".join(f"{r['steps_per_level'].get(lvl, 0):>14}" for r in rows))
+    (out / "summary.json").write_text(json.dumps(rows, indent=1, default=str))
+    print(f"\nwrote {out}/summary.json and plan_*.json; `setplan explain {out}/plan_optimized.json` shows the tree")
+    return 0 if all(r["status"] == "success" for r in rows) else 1

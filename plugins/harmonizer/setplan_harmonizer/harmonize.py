@@ -1,0 +1,120 @@
+"""harmonize(domain): the optimized domain, with the overall goal kept firm (paper, 3.4).
+
+Only intermediate goals get easier: the goal test translates the state back and asks the
+original domain, so a plan of the harmonized domain reaches exactly the original goal.
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+
+from setplan.concepts import Composite, ConceptBase
+from setplan.domain import Domain
+from setplan.state import State
+
+from .analysis import HOLDER_PREFIX, Reformulation, analyze
+from .concepts import translate_concept, union_members
+from .translation import Translator
+from .wrapping import holder_aware_levels, is_affected, role_kind, wrap
+
+REPORT_KEY = "harmonizer"
+
+
+def _moved_roles(concept, ref) -> dict[str, str]:
+    moved = {}
+    for c in union_members(concept):
+        if isinstance(c, Composite):
+            for r in c.roles:
+                if r != ref.role:
+                    moved[r] = HOLDER_PREFIX + r
+    return moved
+
+
+def harmonize(domain: Domain) -> Domain:
+    analysis = analyze(domain)
+    if not analysis.reformulations:
+        report = {"changed": False, "goal_bases": analysis.goal_bases, "reformulations": [],
+                  "concepts": [], "empty_extensions": [], "wrapped_operators": [],
+                  "state_view_operators": [], "skipped": analysis.skipped,
+                  "reason": "no composite concept over another base holds a goal-base concept"}
+        return replace(domain, notes=dict(domain.notes, **{REPORT_KEY: report}))
+
+    tr = Translator(analysis.reformulations)
+    bases = dict(domain.bases)
+    extensions = []
+    for ref in analysis.reformulations:
+        if ref.may_be_empty:
+            base = bases.get(ref.element_base) or ConceptBase(ref.element_base)
+            bases[ref.element_base] = base.extended()
+            extensions.append({"base": ref.element_base, "holder_base": ref.holder_base,
+                               "role": ref.role,
+                               "empty_concept": f"{{∅}} × ∏ {ref.holder_base} roles except "
+                                                f"{ref.role!r} (as holder.<r>)",
+                               "empty_id": ref.empty_id("<holder id>")})
+
+    operators, wrapped_report, view_report, concept_report, seen = [], [], [], [], set()
+    aware = holder_aware_levels(domain.operators, tr)
+    for op in domain.operators:
+        if not is_affected(op, tr):
+            operators.append(wrap(op, tr, view_only=True))
+            view_report.append({"name": op.name, "level": op.level})
+            continue
+        new = wrap(op, tr, holder_aware=op.level in aware)
+        operators.append(new)
+        roles = {}
+        for old_role, new_role in list(zip(op.inputs, new.inputs)) + list(zip(op.outputs, new.outputs)):
+            direction = "in" if old_role in op.inputs else "out"
+            kind = role_kind(old_role.concept.base, tr)
+            roles[f"{direction}:{old_role.name}"] = kind
+            if kind == "holder":
+                before, after = repr(old_role.concept), repr(new_role.concept)
+                ref = tr.by_holder[old_role.concept.base]
+                if before not in seen:
+                    seen.add(before)
+                    concept_report.append({
+                        "where": f"{op.name}.{old_role.name}", "before": before, "after": after,
+                        "before_base": old_role.concept.base, "after_base": new_role.concept.base,
+                        "moved_roles": _moved_roles(old_role.concept, ref),
+                        "promoted_from": ref.role,
+                        "with_empty": any(getattr(m, "empty", False)
+                                          for m in union_members(new_role.concept))})
+        wrapped_report.append({"name": op.name, "level": op.level, "cost": op.cost,
+                               "kind": op.kind, "wrapped_from": op.name, "roles": roles,
+                               "held_elements_bind": op.level not in aware})
+    for name, concept in domain.concepts.items():
+        if concept.base in tr.holder_bases and repr(concept) not in seen:
+            after = translate_concept(concept, tr)
+            seen.add(repr(concept))
+            concept_report.append({"where": f"concept:{name}", "before": repr(concept),
+                                   "after": repr(after), "before_base": concept.base,
+                                   "after_base": after.base,
+                                   "moved_roles": _moved_roles(concept, tr.by_holder[concept.base]),
+                                   "promoted_from": tr.by_holder[concept.base].role,
+                                   "with_empty": any(getattr(m, "empty", False)
+                                                     for m in union_members(after))})
+    initial = tr.forward_state(domain.initial)
+    report = {"changed": True, "goal_bases": analysis.goal_bases,
+              "reformulations": [r.to_json() for r in analysis.reformulations],
+              "concepts": concept_report, "empty_extensions": extensions,
+              "wrapped_operators": wrapped_report, "state_view_operators": view_report,
+              "skipped": analysis.skipped, "holder_aware_levels": sorted(aware),
+              "initial": {"before": len(domain.initial), "after": len(initial)}}
+    original = domain
+
+    def goal_test(state: State) -> bool:
+        return original.goal_holds(tr.back_state(state))
+
+    concepts = {n: translate_concept(c, tr) for n, c in domain.concepts.items()}
+    result = replace(domain, bases=bases, operators=operators, initial=initial,
+                     goal=list(domain.goal), concepts=concepts, goal_test=goal_test,
+                     to_original=tr.back_state, original=domain,
+                     notes=dict(domain.notes, **{REPORT_KEY: report}))
+    return result
+
+
+def translator_of(domain: Domain) -> Translator | None:
+    """The translator of a harmonized domain, rebuilt from its (JSON-able) report."""
+    report = domain.notes.get(REPORT_KEY) or {}
+    if not report.get("changed"):
+        return None
+    return Translator([Reformulation(**dict(r, sources=tuple(r.get("sources", ()))))
+                       for r in report["reformulations"]])

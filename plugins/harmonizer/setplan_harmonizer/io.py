@@ -1,0 +1,83 @@
+"""The optimized domain's description on disk: the report and the translated initial state.
+
+JSON only (no code, no pickle): operators are code and are rebuilt by composing the domain
+again; the file is for inspection, for `setplan explain`, and for checking the translation.
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from setplan.concepts import Instance
+from setplan.domain import Domain
+from setplan.state import State
+
+from .harmonize import REPORT_KEY
+
+FORMAT = "setplan-harmonized-domain/1"
+
+
+def describe(domain: Domain) -> dict:
+    """A JSON-able description of a (harmonized or unchanged) domain."""
+    report = domain.notes.get(REPORT_KEY, {"changed": False, "reason": "not harmonized"})
+    original = domain.original
+    return {
+        "format": FORMAT,
+        "name": domain.name,
+        "levels": list(domain.levels),
+        "bases": {n: {"description": b.description, "with_empty": b.with_empty}
+                  for n, b in sorted(domain.bases.items())},
+        "goal": [repr(c) for c in domain.goal],
+        "operators": [{"name": op.name, "level": op.level, "cost": op.cost, "kind": op.kind,
+                       "wrapped": hasattr(op, "wrapped_from"),
+                       "inputs": {r.name: repr(r.concept) for r in op.inputs},
+                       "outputs": {r.name: repr(r.concept) for r in op.outputs}}
+                      for op in domain.operators],
+        "report": report,
+        "initial": domain.initial.to_json(),
+        "original_initial": original.initial.to_json() if original is not None else None,
+    }
+
+
+def save(domain: Domain, path: str | Path) -> Path:
+    path = Path(path)
+    path.write_text(json.dumps(describe(domain), indent=2, ensure_ascii=False), encoding="utf-8")
+    return path
+
+
+@dataclass
+class HarmonizedDescription:
+    """What `load` gives back: inspectable, not plannable."""
+
+    name: str
+    levels: list[str]
+    bases: dict[str, dict]
+    goal: list[str]
+    operators: list[dict]
+    report: dict
+    initial: State
+    original_initial: State | None
+    raw: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def changed(self) -> bool:
+        return bool(self.report.get("changed"))
+
+    def explain(self) -> str:
+        from .explain import explain_report
+        return explain_report(self.report, title=self.name)
+
+
+def load(path: str | Path) -> HarmonizedDescription:
+    data: dict[str, Any] = json.loads(Path(path).read_text(encoding="utf-8"))
+    if data.get("format") != FORMAT:
+        raise ValueError(f"{path}: not a harmonized domain description (format {data.get('format')!r})")
+
+    def state(items):
+        return None if items is None else State([Instance.from_json(i) for i in items])
+
+    return HarmonizedDescription(data["name"], data["levels"], data["bases"], data["goal"],
+                                 data["operators"], data["report"], state(data["initial"]),
+                                 state(data.get("original_initial")), data)

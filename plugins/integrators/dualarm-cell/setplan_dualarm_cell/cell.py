@@ -1,0 +1,32 @@
+"""The cell's composition: which components stand where, and the parts' initial situation."""
+from __future__ import annotations
+
+from setplan import CellModel, Instance, ProductModel
+
+from .layout import ARM_NAMES
+
+FIXTURE = "Fixture"
+
+
+def magazine_instance(n_screws: int) -> Instance:
+    return Instance(FIXTURE, "magazine", {"kind": "screw-feeder", "location": "table", "localized": False,
+                                          "next_slot": 1, "capacity": max(60, n_screws)})
+
+
+def build_cell(product: ProductModel, components, **params) -> CellModel:
+    """Two Panda arms with wrist cameras, a screwdriver in its place, a screw feeder loaded in
+    the product's screw order, and the product's parts set out on the table."""
+    arm, camera, driver = components["franka-panda"], components["wrist-camera"], components["screwdriver"]
+    n = int(product.params.get("screws", 0))
+    instances = [arm(name) for name in ARM_NAMES]
+    instances += [camera(f"{name}_wrist_camera", "wrist-rgb", name) for name in ARM_NAMES]
+    instances.append(driver("screwdriver").with_roles(localized=False))
+    instances.append(magazine_instance(n))
+    for part in product.instances:
+        kind = part.get("kind")
+        if kind in ("box", "lid"):
+            instances.append(part.with_roles(location="table", localized=False))
+        elif kind == "screw":
+            instances.append(part.with_roles(location="magazine", slot=part["hole"]))
+    return CellModel("dualarm-cell", tuple(instances), ("franka-panda", "wrist-camera", "screwdriver"),
+                     {"screws": n})

@@ -1,0 +1,128 @@
+"""Joint-space motion planning (OMPL RRTConnect) and straight tcp lines, on a collision Scene.
+
+Why: skills need two kinds of motion. Free transfers between poses go through RRTConnect
+(range 0.5 rad, which recipe 10 measured to solve narrow passages; straight joint line tried
+first; the result simplified). Approach/insert/lift moves must keep the tool on a straight
+line, so they are IK waypoints, warm-started one from the other, checked like any path.
+OMPL objects live only inside `plan()` (module globals leak nanobind instances at exit).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from ompl import base as ob
+from ompl import geometric as og
+from ompl import util as ou
+
+from setplan_panda.kinematics import make_T
+
+from .collision import Scene
+
+CHECK_STEP = 0.01       # rad per joint between checked states while planning
+MAX_JUMP = 0.35         # rad: a larger joint change between tcp-line waypoints = IK branch flip
+
+ou.setLogLevel(ou.LOG_ERROR)
+_SEEDED: list[int] = []
+
+
+def seed_ompl(seed: int) -> None:
+    """OMPL's RNG can be seeded only before its first use in the process; later calls are no-ops
+    (the sequence of queries then fixes the samples, so runs stay reproducible)."""
+    if not _SEEDED:
+        ou.RNG.setSeed(int(seed))
+        _SEEDED.append(int(seed))
+
+
+@dataclass
+class MotionResult:
+    ok: bool
+    path: np.ndarray | None
+    reason: str = ""
+    t_plan: float = 0.0
+    straight: bool = False
+
+
+def segment_valid(scene: Scene, a: np.ndarray, b: np.ndarray, step: float = CHECK_STEP) -> bool:
+    """Every state at <= step rad along the joint line a -> b is valid (end points included)."""
+    n = max(1, int(np.ceil(np.abs(b - a).max() / step)))
+    return all(scene.valid(a + (b - a) * t) for t in np.linspace(0.0, 1.0, n + 1))
+
+
+def path_valid(scene: Scene, path: np.ndarray, step: float = CHECK_STEP) -> bool:
+    return all(segment_valid(scene, a, b, step) for a, b in zip(path[:-1], path[1:]))
+
+
+def plan(scene: Scene, q_start, q_goal, time_limit: float = 5.0, seed: int = 1, range_: float = 0.5,
+         simplify_time: float = 0.3, n_out: int = 0) -> MotionResult:
+    """RRTConnect from q_start to q_goal in the scene's moving joints (7 or 14)."""
+    qs, qg = np.asarray(q_start, float), np.asarray(q_goal, float)
+    t0 = time.perf_counter()
+    if not scene.valid(qs):
+        return MotionResult(False, None, f"start configuration in collision: {scene.colliding_pairs(qs)[:3]}")
+    if not scene.valid(qg):
+        return MotionResult(False, None, f"goal configuration in collision: {scene.colliding_pairs(qg)[:3]}")
+    if segment_valid(scene, qs, qg):
+        return MotionResult(True, np.stack([qs, qg]), "straight line", time.perf_counter() - t0, True)
+    n = len(qs)
+    lo = np.concatenate([scene.dual.model.lowerPositionLimit[scene.dual.idx_q[a]] for a in scene.moving])
+    hi = np.concatenate([scene.dual.model.upperPositionLimit[scene.dual.idx_q[a]] for a in scene.moving])
+    seed_ompl(seed)
+    space = ob.RealVectorStateSpace(n)
+    b = ob.RealVectorBounds(n)
+    for i in range(n):
+        b.setLow(i, float(lo[i]))
+        b.setHigh(i, float(hi[i]))
+    space.setBounds(b)
+    ss = og.SimpleSetup(space)
+    ss.setStateValidityChecker(lambda s: scene.valid(np.array(s[0:n])))
+    si = ss.getSpaceInformation()
+    si.setStateValidityCheckingResolution(CHECK_STEP / space.getMaximumExtent())
+
+    def state(q):
+        s = space.allocState()
+        for i in range(n):
+            s[i] = float(q[i])
+        return s
+
+    ss.setStartAndGoalStates(state(qs), state(qg))
+    planner = og.RRTConnect(si)
+    planner.setRange(range_)
+    ss.setPlanner(planner)
+    ss.setup()
+    status = ss.solve(time_limit)
+    if status.getStatus() != ob.PlannerStatus.EXACT_SOLUTION:
+        return MotionResult(False, None, f"RRTConnect found no path in {time_limit:.1f} s ({status.asString()})",
+                            time.perf_counter() - t0)
+    ss.simplifySolution(simplify_time)
+    p = ss.getSolutionPath()
+    if n_out:
+        p.interpolate(n_out)
+    path = np.array([p.getState(i)[0:n] for i in range(p.getStateCount())])
+    path[0], path[-1] = qs, qg
+    return MotionResult(True, path, "rrtconnect", time.perf_counter() - t0)
+
+
+def tcp_line(ik, scene: Scene, q_start: np.ndarray, T_start: np.ndarray, T_goal: np.ndarray,
+             n: int = 8) -> MotionResult:
+    """Straight tcp line (position linear, rotation along the geodesic) from
+    q_start (at T_start) to T_goal, as warm-started IK waypoints checked on the scene."""
+    t0 = time.perf_counter()
+    w = pin.log3(T_start[:3, :3].T @ T_goal[:3, :3])
+    qs = [np.asarray(q_start, float)]
+    for s in np.linspace(0.0, 1.0, n + 1)[1:]:
+        T = make_T(T_start[:3, :3] @ pin.exp3(s * w), (1 - s) * T_start[:3, 3] + s * T_goal[:3, 3])
+        q = ik.solve(T, seeds=[qs[-1]], restarts=0)
+        if q is None:
+            return MotionResult(False, None, f"no IK on the tcp line at s={s:.2f}", time.perf_counter() - t0)
+        if np.abs(q - qs[-1]).max() > MAX_JUMP:
+            return MotionResult(False, None, f"IK branch jump on the tcp line at s={s:.2f}", time.perf_counter() - t0)
+        qs.append(q)
+    path = np.stack(qs)
+    if not path_valid(scene, path):
+        bad = next(q for q in path if not scene.valid(q)) if not all(scene.valid(q) for q in path) else path[-1]
+        return MotionResult(False, None, f"tcp line in collision: {scene.colliding_pairs(bad)[:3]}",
+                            time.perf_counter() - t0)
+    return MotionResult(True, path, "tcp line", time.perf_counter() - t0)

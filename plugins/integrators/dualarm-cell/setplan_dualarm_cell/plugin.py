@@ -1,0 +1,29 @@
+"""Entry point of the dual-arm cell integrator plugin."""
+from __future__ import annotations
+
+import setplan
+
+from .cell import FIXTURE, build_cell
+from .rules_l1 import l1_operators, register_rules
+
+LEVELS = (("L0", "product-centric steps (designer)"),
+          ("L1", "robot-centric skills: who holds what, grasps, localization"),
+          ("L2", "geometry: joint configurations, grasps, collision-free motions"),
+          ("L3", "execution in the simulated cell"))
+
+
+@setplan.hookimpl
+def setplan_integrator_register(register) -> None:
+    for order, (name, text) in enumerate(LEVELS):
+        register.level(name, order, text)
+    for base in ("Object", "Manipulator", "Tool", "Sensor", FIXTURE):
+        register.base(base)
+    register.cell("dualarm-cell", build_cell, description="two Pandas, screwdriver, screw magazine, cameras")
+    register_rules(register)
+    for op in l1_operators():
+        register.operator(op)
+    try:
+        from .pddl import export_pddl
+    except ImportError:
+        return
+    register.exporter("pddl", export_pddl)

@@ -1,0 +1,45 @@
+"""One SimCell for the whole sim test session (the first picture of a process costs ~4 s on
+lavapipe; building a cell ~0.4 s). Tests reset it as they need."""
+import numpy as np
+import pytest
+
+from setplan_dualarm_cell import layout as L
+from setplan_dualarm_cell.sim import SimCell
+
+
+@pytest.fixture(scope="session")
+def cell():
+    return SimCell(n_screws=12, noise=0.05, seed=0)
+
+
+@pytest.fixture(scope="session")
+def iks():
+    from ik_helper import PandaIK
+    T = {a: np.eye(4) for a in L.ARM_NAMES}
+    for a in L.ARM_NAMES:
+        T[a][:3, 3] = L.ARM_BASE_XYZ[a]
+    return {a: PandaIK(T[a]) for a in L.ARM_NAMES}
+
+
+def nominal_priors():
+    """What the planner knows before looking: the layout's nominal poses."""
+    from setplan_dualarm_cell.sim.se3 import make_T, rot_z
+    return {n: make_T(rot_z(p.yaw), p.xyz) for n, p in L.NOMINAL.items()}
+
+
+def object_specs():
+    from setplan_vision.localizer import ObjectSpec
+    from setplan_dualarm_cell.sim.placement import OBJECT_SIZES
+    from setplan_dualarm_cell.sim.scene import OBJECT_COLOR
+    return [ObjectSpec(n, OBJECT_SIZES[n], OBJECT_COLOR[n]) for n in OBJECT_SIZES]
+
+
+@pytest.fixture(scope="session")
+def localize_cell():
+    """cell -> {name: Estimate} from one static depth picture."""
+    from setplan_vision.localizer import localize
+
+    def run(c):
+        cloud = c.render_static()
+        return localize(cloud.points, object_specs(), nominal_priors(), c.workspace_bounds, cloud.camera_position)
+    return run

@@ -1,0 +1,111 @@
+"""Inverse kinematics of one Panda tcp with placo, verified by an independent pinocchio FK.
+
+Why placo: its QP handles joint limits as hard constraints. placo's solve() is ONE linearised
+step, so we loop it until the pose tolerance is met and restart from other seeds when it stalls
+(joint limits, local minima). A result is only returned after pinocchio FK confirms it.
+"""
+from __future__ import annotations
+
+import os
+from typing import Callable, Iterable, Sequence
+
+import numpy as np
+import placo
+
+from .kinematics import ARM_JOINTS, FINGER_JOINTS, FINGER_OPEN, TCP_FRAME, ArmKinematics, find_panda, \
+    pose_error, prefixed_xml
+
+POS_TOL = 1e-4      # 0.1 mm
+ROT_TOL = 1e-3      # 0.057 deg
+
+
+def _ensure_package_path() -> None:
+    """placo resolves package:// meshes only through ROS_PACKAGE_PATH."""
+    share = find_panda().share
+    cur = os.environ.get("ROS_PACKAGE_PATH", "")
+    if share not in cur.split(os.pathsep):
+        os.environ["ROS_PACKAGE_PATH"] = share + (os.pathsep + cur if cur else "")
+
+
+class PandaIK:
+    """placo IK for one arm (fingers masked, floating base masked and set to the arm's base)."""
+
+    def __init__(self, kin: ArmKinematics, max_steps: int = 60, restarts: int = 6, seed: int = 0) -> None:
+        _ensure_package_path()
+        self.kin = kin
+        urdf, _ = prefixed_xml(kin.prefix)
+        self.robot = placo.RobotWrapper("", placo.Flags.ignore_collisions, urdf)
+        self.robot.set_T_world_fbase(kin.T_base)
+        self.solver = placo.KinematicsSolver(self.robot)
+        self.solver.mask_fbase(True)
+        self.solver.enable_joint_limits(True)
+        self.solver.enable_velocity_limits(False)
+        self.names = [kin.prefix + n for n in ARM_JOINTS]
+        for n in FINGER_JOINTS:
+            self.robot.set_joint(kin.prefix + n, FINGER_OPEN)
+            self.solver.mask_dof(kin.prefix + n)
+        self.tcp = kin.prefix + TCP_FRAME
+        self.task = self.solver.add_frame_task(self.tcp, np.eye(4))
+        self.task.configure(self.tcp, "soft", 1.0, 1.0)
+        self.solver.add_regularization_task(1e-6)
+        self.max_steps = max_steps
+        self.restarts = restarts
+        self.rng = np.random.default_rng(seed)
+        self.n_steps = 0
+
+    def set_q(self, q7) -> None:
+        for n, v in zip(self.names, q7):
+            self.robot.set_joint(n, float(v))
+        self.robot.update_kinematics()
+
+    def get_q(self) -> np.ndarray:
+        return np.array([self.robot.get_joint(n) for n in self.names])
+
+    def placo_fk(self, q7) -> np.ndarray:
+        """placo's own tcp pose (used by tests to cross-check against pinocchio)."""
+        self.set_q(q7)
+        return np.asarray(self.robot.get_T_world_frame(self.tcp)).copy()
+
+    def _descend(self, T: np.ndarray, seed) -> np.ndarray | None:
+        self.robot.set_T_world_fbase(self.kin.T_base)
+        self.set_q(np.clip(seed, self.kin.lower, self.kin.upper))
+        self.task.T_world_frame = T
+        for _ in range(self.max_steps):
+            self.solver.solve(True)
+            self.robot.update_kinematics()
+            self.n_steps += 1
+            ep, er = pose_error(np.asarray(self.robot.get_T_world_frame(self.tcp)), T)
+            if ep < POS_TOL and er < ROT_TOL:
+                return self.get_q()
+        return None
+
+    def solve(self, T_world: np.ndarray, seeds: Sequence | None = None,
+              accept: Callable[[np.ndarray], bool] | None = None, restarts: int | None = None) -> np.ndarray | None:
+        """A joint vector that puts the tcp at T_world (pinocchio-verified), or None.
+
+        Seeds are tried first, then random restarts (seeded Generator). `accept` filters
+        solutions (e.g. collision-free); a rejected solution counts as a failed attempt.
+        """
+        T = np.asarray(T_world, float)
+        tried: list[np.ndarray] = [np.asarray(s, float) for s in (seeds or [self.kin.q_ready])]
+        tried += [self.rng.uniform(self.kin.lower, self.kin.upper) for _ in range(self.restarts if restarts is None else restarts)]
+        for seed in tried:
+            q = self._descend(T, seed)
+            if q is None or not self.verify(q, T):
+                continue
+            if accept is None or accept(q):
+                return q
+        return None
+
+    def verify(self, q: np.ndarray, T: np.ndarray) -> bool:
+        """Independent pinocchio FK check of pose and joint limits."""
+        ep, er = pose_error(self.kin.fk(q), T)
+        return ep < POS_TOL * 1.01 and er < ROT_TOL * 1.01 and self.kin.within_limits(q)
+
+
+def ik_seeds(kin: ArmKinematics, extra: Iterable = ()) -> list[np.ndarray]:
+    """Useful IK seeds: given ones, ready, and ready with the wrist turned by +-pi/2."""
+    r = kin.q_ready
+    out = [np.asarray(e, float) for e in extra]
+    out += [r, r + [0, 0, 0, 0, 0, 0, np.pi / 2], r - [0, 0, 0, 0, 0, 0, np.pi / 2]]
+    return out

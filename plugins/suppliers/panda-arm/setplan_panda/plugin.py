@@ -1,0 +1,23 @@
+"""Entry point of the Panda arm supplier plugin."""
+from __future__ import annotations
+
+import setplan
+
+from .skills_l1 import MANIPULATOR, OBJECT, TOOL, arm_instance, l1_operators
+
+
+@setplan.hookimpl
+def setplan_supplier_register(register) -> None:
+    register.base(MANIPULATOR, "robot arms with their grippers")
+    register.base(OBJECT, "physical parts and workpieces")
+    register.base(TOOL, "tools an arm can wield")
+    register.component("franka-panda", arm_instance, description="7-DoF arm, two-finger gripper")
+    for op in l1_operators():
+        register.operator(op)
+    try:
+        from .skills_l2 import l2_operators, geometry_service
+    except ImportError:        # the geometric level is optional for discrete planning
+        return
+    register.service("geometry", geometry_service)
+    for op in l2_operators():
+        register.operator(op)

@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# One command on a fresh machine: set everything up, then run the dual-arm demo.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+./scripts/setup.sh
+export VK_ICD_FILENAMES="${VK_ICD_FILENAMES:-/usr/share/vulkan/icd.d/lvp_icd.json}"
+exec .venv/bin/setplan demo "$@"
