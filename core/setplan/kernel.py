@@ -148,7 +148,8 @@ class Kernel:
             self.items.extend(items)
             info = self.infos[name]
             for item in items:
-                info.registered.setdefault(item.kind, []).append(item.name)
+                label = f"{item.name}@{item.value.level}" if item.kind == "operator" else item.name
+                info.registered.setdefault(item.kind, []).append(label)
                 if item.kind == "operator" and not item.value.origin:
                     item.value.origin = str(item.origin)
 
@@ -159,9 +160,14 @@ class Kernel:
 
     @staticmethod
     def _duplicates(name: str, items: list[Item], live: dict[str, list[Item]]) -> list[str]:
+        def key_of(item: Item) -> tuple:
+            if item.kind == "operator":        # one name may exist once per level (twins)
+                return (item.kind, item.name, item.value.level)
+            return (item.kind, item.name)
+
         problems, seen = [], {}
         for item in items:
-            key = (item.kind, item.name)
+            key = key_of(item)
             if key in seen and item.kind != "base":
                 problems.append(f"{item.kind} {item.name!r} registered twice")
             seen[key] = item
@@ -169,7 +175,7 @@ class Kernel:
             if other >= name:
                 continue
             for item in other_items:
-                mine = seen.get((item.kind, item.name))
+                mine = seen.get(key_of(item))
                 if mine is None:
                     continue
                 if item.kind == "base" and (mine.value.name, mine.value.with_empty) == (item.value.name, item.value.with_empty):
@@ -223,6 +229,12 @@ class Kernel:
         if not isinstance(model, ProductModel):
             raise PluginError(products[product].origin,
                               f"product factory returned {type(model).__name__}, not ProductModel", product)
+        bases = {n: i.value for n, i in self.registered("base").items()}
+        all_levels = self.levels()
+        chosen = list(all_levels) if levels is None else [l for l in all_levels if l in levels]
+        if levels is not None and set(levels) - set(all_levels):
+            raise ValueError(f"unknown levels {sorted(set(levels) - set(all_levels))}; "
+                             f"registered levels: {all_levels}")
         instances = list(model.instances)
         cell_model = None
         if cell is None and len(self.registered("cell")) == 1:
@@ -233,7 +245,7 @@ class Kernel:
                 raise KeyError(f"no cell {cell!r}; registered cells: {sorted(cells)}")
             components = {n: i.value for n, i in self.registered("component").items()}
             try:
-                cell_model = cells[cell].value(model, components=components, **params)
+                cell_model = cells[cell].value(model, components=components, levels=tuple(chosen), **params)
             except KeyError as exc:
                 raise PluginError(cells[cell].origin, f"cell needs component {exc}, which no installed "
                                   f"supplier registered (have: {sorted(components)})", cell) from exc
@@ -244,12 +256,6 @@ class Kernel:
             by_id = {i.id: i for i in instances}
             by_id.update({i.id: i for i in cell_model.instances})
             instances = list(by_id.values())
-        bases = {n: i.value for n, i in self.registered("base").items()}
-        all_levels = self.levels()
-        chosen = list(all_levels) if levels is None else [l for l in all_levels if l in levels]
-        if levels is not None and set(levels) - set(all_levels):
-            raise ValueError(f"unknown levels {sorted(set(levels) - set(all_levels))}; "
-                             f"registered levels: {all_levels}")
         operators: list[Operator] = [i.value for i in self.items if i.kind == "operator"]
         operators += list(model.operators)
         operators = apply_rules(operators, [i for i in self.items if i.kind == "rule"])
@@ -288,7 +294,7 @@ def apply_rules(operators: list[Operator], rules: list[Item]) -> list[Operator]:
         by_op.setdefault(rule.value[0], []).append(rule)
     out = []
     for op in operators:
-        mine = by_op.get(op.name)
+        mine = [r for r in by_op.get(op.name, []) if r.extra.get("level") in (None, op.level)]
         if not mine:
             out.append(op)
             continue

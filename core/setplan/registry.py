@@ -71,13 +71,15 @@ class Registrar:
             raise PluginError(self.origin, f"operator must be an Operator, got {type(operator).__name__}")
         self._add("operator", operator.name, operator)
 
-    def rule(self, operator: str, precondition=None, effect=None, description: str = "") -> None:
+    def rule(self, operator: str, precondition=None, effect=None, description: str = "",
+             level: str | None = None) -> None:
         """An integrator's rule on another party's operator: an extra precondition
-        `(binding, state) -> bool` and/or an effect `(binding, outcome) -> outcome`."""
+        `(binding, state) -> bool` and/or an effect `(binding, outcome) -> outcome`, on the
+        operators of that name on `level` (all levels when None)."""
         if precondition is None and effect is None:
             raise PluginError(self.origin, "a rule needs a precondition or an effect", operator)
         name = f"{operator}:{description or len(self.items)}"
-        self._add("rule", name, (operator, precondition, effect), description=description)
+        self._add("rule", name, (operator, precondition, effect), description=description, level=level)
 
     def level(self, name: str, order: int, description: str = "") -> None:
         self._add("level", name, int(order), description=description)

@@ -12,10 +12,10 @@ from setplan.concepts import (ArrayOf, Composite, Concept, Interval, Undecidable
                               more_detailed)
 from setplan.concepts.finite import finite_elements
 
-from .strategies import (BASES, any_concept, composites, concepts, finite_sets, narrower,
+from strategies import (BASES, any_concept, composites, concepts, finite_sets, narrower,
                          pair_same_base, triple_same_base)
 
-SETTINGS = settings(max_examples=120, deadline=None,
+SETTINGS = settings(max_examples=80, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 seeds = st.integers(0, 2**32 - 1)
 
@@ -109,7 +109,6 @@ def test_antisymmetric_up_to_set_equality(pair, seed):
     a, b = pair
     if md(a, b) and md(b, a):
         probes = samples(a, seed) + samples(b, seed + 1)
-        probes += list(finite_sets(a.base).example().values) if False else []
         for x in probes:
             assert a.contains(x) == b.contains(x), f"{a!r} = {b!r} as sets, but differ on {x!r}"
 

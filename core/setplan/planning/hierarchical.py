@@ -60,14 +60,14 @@ class HierarchicalPlanner:
         unreachable = self._unreachable_goal()
         if unreachable:
             return self._result("unreachable", unreachable, [], start, t0)
-        solved = self._solve(0, start, None)
+        solved = self._solve(0, start, None, None)
         status = "success" if solved.ok else (solved.status or "no-plan")
         if solved.ok and not self.domain.goal_holds(solved.state):
             status, solved.reason = "failed", "planner ended in a state where the overall goal does not hold"
         return self._result(status, solved.reason, solved.nodes, solved.state, t0)
 
     # ------------------------------------------------------------------ recursion
-    def _solve(self, k: int, state: State, goal: list[Concept] | None) -> _Solved:
+    def _solve(self, k: int, state: State, goal: list[Concept] | None, parent: Step | None) -> _Solved:
         level = self.domain.levels[k]
         bottom = k == len(self.domain.levels) - 1
         is_goal, h = self._goal_functions(goal)
@@ -79,7 +79,7 @@ class HierarchicalPlanner:
                 return _Solved(False, state, nodes, f"more than {self.max_backtracks} backtracks on {level}", "limit")
             t_search = time.perf_counter()
             res = search(state, self._ops[level], is_goal, h, self.algorithm, self.limits,
-                         self.forbidden[level], self.services)
+                         self.forbidden[level], self.services, _twin_of(parent))
             st = self.stats[level]
             st.searches += 1
             st.expansions += res.expansions
@@ -106,7 +106,7 @@ class HierarchicalPlanner:
                     failed_at = (step, exc.reason, [])
                     break
                 node = PlanNode(level, step, step.label(), dict(step.binding), outcome.instances(),
-                                step_goal(step, outcome))
+                                step_goal(step, outcome), info=dict(outcome.info))
                 if bottom:
                     ok, new_state, why = self._execute(step, state, predicted_state, outcome, node)
                     if not ok:
@@ -116,7 +116,7 @@ class HierarchicalPlanner:
                     state = new_state
                     nodes.append(node)
                     continue
-                sub = self._solve(k + 1, state, node.goal)
+                sub = self._solve(k + 1, state, node.goal, step)
                 if not sub.ok:
                     failed_at = (step, sub.reason, sub.nodes)
                     state = sub.state           # unchanged, unless execution moved the world
@@ -131,7 +131,7 @@ class HierarchicalPlanner:
                 if bottom:
                     continue
                 # the abstract plan is done but the detailed state misses the goal: close it below
-                sub = self._solve(k + 1, state, goal)
+                sub = self._solve(k + 1, state, goal, None)
                 closing = PlanNode(level, None, "close goal", {}, [], list(goal or []), sub.nodes)
                 if sub.ok:
                     nodes.append(closing)
@@ -231,6 +231,18 @@ class HierarchicalPlanner:
         return PlanResult(status, reason, nodes, flat, bottom, self.stats,
                           total - self.execution_time_s, self.execution_time_s, state,
                           self.domain.name, bool(self.domain.notes.get("optimized")))
+
+
+def _twin_of(parent: Step | None):
+    """Prefer a detailed step with the abstract step's name on the same identities."""
+    if parent is None:
+        return None
+    name = parent.operator.name
+    ids = {i.id for i in parent.binding.values()}
+
+    def preferred(step: Step) -> bool:
+        return step.operator.name == name and ids <= {i.id for i in step.binding.values()}
+    return preferred
 
 
 def plan(domain: Domain, algorithm: str = "gbfs", heuristic: str | Callable = "goal-count",

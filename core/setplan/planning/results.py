@@ -60,6 +60,8 @@ class PlanNode:
             data["params"] = self.step.to_json()["params"]
         if self.executed:
             data["executed"] = True
+        if "trajectories" in self.info:
+            data["trajectories"] = self.info["trajectories"]
         return data
 
 
@@ -101,6 +103,18 @@ class PlanResult:
         walk(self.tree)
         return out
 
+    def _flat_json(self) -> list[dict]:
+        nodes = self.steps_at(self.bottom_level)
+        if len(nodes) != len(self.plan):
+            return [s.to_json() for s in self.plan]
+        out = []
+        for node in nodes:
+            data = node.step.to_json()
+            if "trajectories" in node.info:
+                data["trajectories"] = node.info["trajectories"]
+            out.append(data)
+        return out
+
     def to_json(self, valid: bool | None = None, validation: str = "") -> dict:
         return {
             "success": self.success, "status": self.status, "reason": self.reason,
@@ -111,7 +125,7 @@ class PlanResult:
             "execution_time_s": round(self.execution_time_s, 6),
             "bottom_level": self.bottom_level,
             "levels": {k: v.to_json() for k, v in self.levels.items()},
-            "plan": [s.to_json() for s in self.plan],
+            "plan": self._flat_json(),
             "tree": [n.to_json() for n in self.tree],
             **({"extras": self.extras} if self.extras else {}),
         }

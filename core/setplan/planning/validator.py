@@ -73,6 +73,9 @@ def validate_plan(domain: Domain, steps: Iterable[StepRef | Step], level: str | 
             return ValidationReport(False, f"step {k} {ref.operator}: one instance bound to two roles", k, state)
         if op.precondition is not None and not op.precondition(binding, state):
             return ValidationReport(False, f"step {k} {ref.operator}: precondition does not hold", k, state)
+        if op.parameters is not None and dict(ref.params) not in [dict(c) for c in op.parameters(binding, state)]:
+            return ValidationReport(False, f"step {k} {ref.operator}: parameters {dict(ref.params)} are not "
+                                           f"among the operator's choices in this state", k, state)
         try:
             state, _ = op.apply(Step(op, binding, dict(ref.params)), state, domain.services)
         except OperatorFailure as exc:
@@ -94,7 +97,8 @@ def validate_tree(result) -> ValidationReport:
             if bad is not None:
                 return bad
         return None
-    return visit(result.tree) or ValidationReport(True)
+    bad = visit(result.tree)         # a failing report is falsy: test for None, not truth
+    return bad if bad is not None else ValidationReport(True)
 
 
 def _singleton(inst) -> FiniteSet:

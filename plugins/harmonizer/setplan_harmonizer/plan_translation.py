@@ -20,13 +20,16 @@ except Exception:  # pragma: no cover - fallback with the same fields
         params: Mapping[str, Any] = field(default_factory=dict)
 
 
-def original_id(inst) -> str:
-    return inst[H_ID] if inst.has(H_ID) else inst.id
+def original_id(inst, role_kind: str = "holder") -> str:
+    """A held element stands for its holder only where it is bound to a holder role."""
+    return inst[H_ID] if role_kind == "holder" and inst.has(H_ID) else inst.id
 
 
 def translate_step(step) -> "StepRef":
+    wrapper = getattr(step.operator, "harmonizer_wrapper", None)
+    kinds = wrapper.kinds if wrapper is not None else {}
     return StepRef(operator=step.operator.name,
-                   bindings={r: original_id(i) for r, i in step.binding.items()},
+                   bindings={r: original_id(i, kinds.get(r, "holder")) for r, i in step.binding.items()},
                    params=dict(step.params))
 
 

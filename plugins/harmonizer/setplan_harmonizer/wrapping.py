@@ -2,7 +2,7 @@
 
 Each wrapper keeps the original's name, level, cost and kind, binds harmonized instances,
 and calls the original precondition, parameter choices and implementation on the
-back-translated binding and state, so the original's behaviour (and any black box) is reused
+back-translated binding and state, so the original's behaviour (and any opaque implementation) is reused
 unchanged. A holder binds through its canonical instance only (no duplicate groundings).
 On a level that models holders, a role that took a plain top-level element never binds a
 held one (the original could not); on a level that does not model them (product-centric),

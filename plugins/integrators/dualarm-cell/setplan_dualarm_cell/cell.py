@@ -13,7 +13,7 @@ def magazine_instance(n_screws: int) -> Instance:
                                           "next_slot": 1, "capacity": max(60, n_screws)})
 
 
-def build_cell(product: ProductModel, components, **params) -> CellModel:
+def build_cell(product: ProductModel, components, levels=(), **params) -> CellModel:
     """Two Panda arms with wrist cameras, a screwdriver in its place, a screw feeder loaded in
     the product's screw order, and the product's parts set out on the table."""
     arm, camera, driver = components["franka-panda"], components["wrist-camera"], components["screwdriver"]
@@ -28,5 +28,8 @@ def build_cell(product: ProductModel, components, **params) -> CellModel:
             instances.append(part.with_roles(location="table", localized=False))
         elif kind == "screw":
             instances.append(part.with_roles(location="magazine", slot=part["hole"]))
+    if "L2" in levels:
+        from .operators_l2 import world_instance
+        instances.append(world_instance(n))
     return CellModel("dualarm-cell", tuple(instances), ("franka-panda", "wrist-camera", "screwdriver"),
                      {"screws": n})

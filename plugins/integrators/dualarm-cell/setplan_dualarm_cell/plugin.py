@@ -6,6 +6,16 @@ import setplan
 from .cell import FIXTURE, build_cell
 from .rules_l1 import l1_operators, register_rules
 
+
+def l2_operators():
+    """Geometric twins of every L1 skill of the components this cell uses."""
+    from setplan_panda.skills_l1 import l1_operators as arm_skills
+    from setplan_screwdriver.skills_l1 import l1_operators as driver_skills
+    from setplan_vision.skills_l1 import l1_operators as vision_skills
+
+    from .operators_l2 import geometric_twin
+    return [geometric_twin(op) for op in arm_skills() + driver_skills() + vision_skills() + l1_operators()]
+
 LEVELS = (("L0", "product-centric steps (designer)"),
           ("L1", "robot-centric skills: who holds what, grasps, localization"),
           ("L2", "geometry: joint configurations, grasps, collision-free motions"),
@@ -21,6 +31,9 @@ def setplan_integrator_register(register) -> None:
     register.cell("dualarm-cell", build_cell, description="two Pandas, screwdriver, screw magazine, cameras")
     register_rules(register)
     for op in l1_operators():
+        register.operator(op)
+    register.base("Geometry", "the cell's geometric world state (joint configurations, poses)")
+    for op in l2_operators():
         register.operator(op)
     try:
         from .pddl import export_pddl

@@ -48,7 +48,7 @@ def register_rules(register) -> None:
     register.rule("screw", _holder_grasps_from_below, None,
                   "screwing needs the lidded box held from below by the other arm")
     register.rule("place", _grasp_allows_upright_placement, None,
-                  "a box held from below cannot be set down upright by that arm")
+                  "a box held from below cannot be set down upright by that arm", level="L1")
 
 
 def _assemble(b, ctx):

@@ -68,8 +68,8 @@ def lid_grasps(size, obj: str = "lid") -> list[Grasp]:
 
 
 def box_with_lid_grasps(box_size, lid_size, mode: str, obj: str = "box") -> list[Grasp]:
-    """The box with its lid on (+z face): same side grasps; "top" must clear the lid, so the
-    pads move down by the lid thickness is unnecessary (palm clears by > 2 cm)."""
+    """The box with its lid on (+z face): the same side grasps. The lid adds 12 mm on top; a
+    "top" grasp's palm still clears it (palm ends 37 mm behind the tcp, tcp 10 mm above centre)."""
     return box_grasps(box_size, mode, obj)
 
 
@@ -81,8 +81,7 @@ def screwdriver_grasps(size, obj: str = "screwdriver", below_top: float = 0.015)
 
 
 def screwdriver_tip(size, grasp: Grasp) -> np.ndarray:
-    """Bit tip (bottom end centre, z along the bar's -z... kept as the bar frame at its bottom)
-    in the tcp frame, for a given screwdriver grasp."""
+    """Bit tip (the bar's bottom-end centre, axes of the bar frame) in the tcp frame."""
     T_obj_tip = make_T(None, (0.0, 0.0, -size[2] / 2))
     return np.linalg.inv(grasp.T_obj_tcp) @ T_obj_tip
 

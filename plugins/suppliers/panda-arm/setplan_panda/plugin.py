@@ -14,10 +14,3 @@ def setplan_supplier_register(register) -> None:
     register.component("franka-panda", arm_instance, description="7-DoF arm, two-finger gripper")
     for op in l1_operators():
         register.operator(op)
-    try:
-        from .skills_l2 import l2_operators, geometry_service
-    except ImportError:        # the geometric level is optional for discrete planning
-        return
-    register.service("geometry", geometry_service)
-    for op in l2_operators():
-        register.operator(op)

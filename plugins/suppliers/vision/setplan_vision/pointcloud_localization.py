@@ -104,12 +104,22 @@ def remove_plane(points: np.ndarray, distance: float = 0.003, min_height: float 
     return np.where(h > min_height)[0], h
 
 
-def cluster(points: np.ndarray, eps: float = 0.008, min_points: int = 10) -> list[np.ndarray]:
-    """DBSCAN clusters (indices), largest first; noise dropped."""
+def cluster(points: np.ndarray, eps: float = 0.008, min_points: int = 10, attach: float = 0.015) -> list[np.ndarray]:
+    """DBSCAN clusters (indices), largest first. Points DBSCAN calls noise join the nearest
+    cluster within `attach`: faces seen at a grazing angle are sparse, and without them a
+    slab's registration has only its top face, which leaves it free to slide in its plane."""
     if len(points) == 0:
         return []
     pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
     labels = np.asarray(pcd.cluster_dbscan(eps=eps, min_points=min_points))
+    noise = np.where(labels < 0)[0]
+    core = np.where(labels >= 0)[0]
+    if len(noise) and len(core):
+        tree = o3d.geometry.KDTreeFlann(o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points[core])))
+        for i in noise:
+            k, idx, d2 = tree.search_knn_vector_3d(points[i], 1)
+            if k and d2[0] < attach ** 2:
+                labels[i] = labels[core[idx[0]]]
     out = [np.where(labels == k)[0] for k in range(labels.max() + 1)]
     return sorted(out, key=len, reverse=True)
 

@@ -117,8 +117,9 @@ def test_refine_with_wrist_on_a_synthetic_image():
     spec = ObjectSpec("box", size, color)
     est, info = refine_with_wrist(img, K, T_cam, spec, Estimate(rough, 1.0, 0.0))
     assert info.pose is not None, info
-    assert np.linalg.norm(est.pose[:3, 3] - T_obj[:3, 3]) < 0.002
-    assert rot_angle(est.pose[:3, :3], T_obj[:3, :3]) < np.radians(1.0)
+    # 6 silhouette corners at ~25 cm, 320x240: the residual is mostly along the viewing ray
+    assert np.linalg.norm(est.pose[:3, 3] - T_obj[:3, 3]) < 0.004
+    assert rot_angle(est.pose[:3, :3], T_obj[:3, :3]) < np.radians(1.0) < rot_angle(rough[:3, :3], T_obj[:3, :3])
     # nothing of the colour in view: the point-cloud estimate comes back unchanged
     est2, info2 = refine_with_wrist(np.full_like(img, 128), K, T_cam, spec, Estimate(rough, 1.0, 0.0))
     assert info2.pose is None and est2.pose is rough

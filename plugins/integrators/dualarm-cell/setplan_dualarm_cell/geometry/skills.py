@@ -246,7 +246,7 @@ class GeoSkills:
     def _grasps(self, obj: str, mode: str) -> list[Grasp]:
         size = self.world.objects[obj].size
         if obj == "box":
-            return box_grasps(size, mode, obj, dxs=(0.025, -0.025, 0.0))
+            return box_grasps(size, mode, obj, dxs=(0.025, -0.025, 0.0)) if mode in ("top", "bottom") else []
         if obj == "screwdriver":
             return screwdriver_grasps(size, obj) if mode in ("top", "") else []
         if obj == "lid":

@@ -9,7 +9,7 @@ from setplan_dualarm_cell.geometry.checker import TrajectoryChecker
 from setplan_dualarm_cell.geometry.collision import CollisionWorld, WorldSnapshot
 from setplan_dualarm_cell.geometry.motion import plan
 from setplan_dualarm_cell.geometry.skills import GeoSkills, SkillResult, T_from_pose, initial_state
-from setplan_panda.kinematics import Q_READY
+from setplan_panda.kinematics import Q_READY, make_T
 
 
 @pytest.fixture(scope="session")
@@ -159,7 +159,8 @@ def test_rrt_around_obstacle_is_verified(sk, checker):
 def test_checker_detects_collision(checker, sk):
     s = initial_state(4)
     snap = sk.snapshot(s)
-    q_bad = Q_READY + np.array([0.0, 0.9, 0.0, 0.9, 0.0, 0.0, 0.0])      # hand into the table
+    q_bad = sk.ik["left"].solve(make_T(np.diag([1.0, -1.0, -1.0]), (0.45, 0.30, 0.15)))   # hand in the table
+    assert q_bad is not None
     assert not sk.world.scene(snap, ["left"]).valid(q_bad)
     assert not checker.check(snap, ("left",), np.stack([Q_READY, q_bad]), (), step=0.02).ok
 

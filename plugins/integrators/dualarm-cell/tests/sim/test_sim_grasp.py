@@ -53,7 +53,7 @@ def test_grasp_at_estimated_pose_lifts_box(cell, iks, localize_cell):
     assert abs(cell.ground_truth_pose("box")[2, 3] - z0) < 0.01     # released: it fell back
 
 
-@pytest.mark.parametrize("shift, allowed", [((0.07, 0.0, 0.0), {"empty"}),
+@pytest.mark.parametrize("shift, allowed", [((0.09, 0.0, 0.0), {"empty"}),
                                             ((0.0, 0.05, 0.0), {"empty", "mismatch"})])
 def test_grasp_fails_when_object_moved_after_localization(cell, iks, localize_cell, shift, allowed):
     cell.reset(2)

@@ -11,7 +11,7 @@ from setplan_dualarm_cell import layout as L
 from setplan_dualarm_cell.sim.assembly import LID_IN_BOX
 from setplan_dualarm_cell.sim.se3 import make_T
 
-ARM = "right"
+ARM = "left"           # layout: the left arm drives the screws
 
 
 def _bit_to(cell, ik, p_tip, approach=0.05):
@@ -73,7 +73,7 @@ def test_screw_attach_and_insert_tolerances(held_screwdriver, iks):
     assert np.linalg.norm(tip - (cell.bit_tip_T()[:3, 3] - [0, 0, L.SCREW_SIZE[2]])) < 2e-3   # it came along
 
     # --- assembly: a lid 1 cm off does not fix, the lid in place does
-    T_box = make_T(None, (0.42, 0.08, L.TABLE_TOP + L.BOX_SIZE[2] / 2))
+    T_box = make_T(None, (0.40, 0.10, L.TABLE_TOP + L.BOX_SIZE[2] / 2))
     cell.place_object("box", T_box)
     T_box = cell.ground_truth_pose("box")
     r = cell.insert_screw("screw_01", 0)

@@ -1,0 +1,435 @@
+"""`setplan bench`: the paper's experiment (DESIGN.md section 7) as a resumable sweep.
+
+Each run is one (screws, domain, seed) triple -> one row of ``runs.csv``; parts = screws + 2
+(box + lid + screws).  Seeds are ``base seed + run index``, so the original and optimized
+domains of one part count see the same seeds.  Runs go to a local process pool by default or,
+with ``--scheduler ADDRESS``, to an existing Dask distributed cluster; in both cases the worker
+function :func:`run_one` gets plain parameters only and builds its own Kernel (cached per
+process).  Each finished row is appended to ``runs.csv`` and flushed at once, and a re-run with
+the same ``--out`` skips the triples already there, so an interrupted sweep loses nothing but
+the runs in flight.  At the end the sweep writes ``summary.csv`` and the two plots in the
+manner of the paper's figures 6 and 7, and prints the summary table.
+"""
+from __future__ import annotations
+
+import csv
+import math
+import os
+import statistics
+import sys
+import threading
+from pathlib import Path
+from typing import Iterable, Sequence
+
+DOMAINS = ("original", "optimized")
+BASE_COLUMNS = ("parts", "screws", "domain", "seed", "success", "plan_length")
+SUMMARY_STATS = ("plan_length", "backtracks", "planning_time_s")
+
+
+# --------------------------------------------------------------------------- columns
+
+def run_columns(levels: Sequence[str]) -> list[str]:
+    """The runs.csv header for these levels."""
+    cols = list(BASE_COLUMNS)
+    cols += [f"steps_{lv}" for lv in levels]
+    cols += ["backtracks"] + [f"backtracks_{lv}" for lv in levels]
+    cols += ["planning_time_s"] + [f"time_{lv}_s" for lv in levels]
+    cols += ["execution_time_s", "valid", "status"]
+    return cols
+
+
+def summary_columns() -> list[str]:
+    cols = ["parts", "screws", "domain", "runs", "successes", "success_rate", "valid_rate"]
+    for stat in SUMMARY_STATS:
+        cols += [f"{stat}_{agg}" for agg in ("mean", "std", "min", "max")]
+    return cols
+
+
+# --------------------------------------------------------------------------- the worker
+
+_KERNELS: dict[tuple, object] = {}
+_KERNEL_LOCK = threading.Lock()
+
+
+def _worker_kernel(block: tuple[str, ...]):
+    """One Kernel per worker process (and plugin block list); Kernel.discover costs ~1 s."""
+    with _KERNEL_LOCK:
+        kernel = _KERNELS.get(block)
+        if kernel is None:
+            from .kernel import Kernel
+            kernel = _KERNELS[block] = Kernel.discover(block=list(block))
+        return kernel
+
+
+def run_one(product: str, screws: int, domain: str, seed: int, levels: Sequence[str],
+            noise: float = 0.05, block: Sequence[str] = ()) -> dict:
+    """Plan once with plain parameters and return the runs.csv row (a dict of plain values).
+
+    Never raises for a planning or composition error: the row then has success False and the
+    error in ``status``, so one bad run does not end the sweep.
+    """
+    from .cli import plan_once
+    levels = list(levels)
+    row: dict = {"parts": screws + 2, "screws": screws, "domain": domain, "seed": seed}
+    try:
+        kernel = _worker_kernel(tuple(block))
+        _, result, report = plan_once(kernel, product, screws, domain == "optimized", levels,
+                                      seed, noise=noise)
+    except Exception as exc:                       # noqa: BLE001 - recorded in the row
+        row.update(success=False, plan_length=0, backtracks=0, planning_time_s=0.0,
+                   execution_time_s=0.0, valid="",
+                   status=f"error: {type(exc).__name__}: {exc}".replace("\n", " ")[:300])
+        for lv in levels:
+            row.update({f"steps_{lv}": 0, f"backtracks_{lv}": 0, f"time_{lv}_s": 0.0})
+        return row
+    row.update(success=bool(result.success), plan_length=result.plan_length,
+               backtracks=result.backtracks,
+               planning_time_s=round(result.planning_time_s, 6),
+               execution_time_s=round(result.execution_time_s, 6),
+               valid="" if report is None else bool(report.valid),
+               status=result.status + (f": {result.reason}" if result.reason else ""))
+    for lv in levels:
+        st = result.levels.get(lv)
+        row[f"steps_{lv}"] = st.steps if st else 0
+        row[f"backtracks_{lv}"] = st.backtracks if st else 0
+        row[f"time_{lv}_s"] = round(st.time_s, 6) if st else 0.0
+    row["status"] = str(row["status"]).replace("\n", " ")[:300]
+    return row
+
+
+# --------------------------------------------------------------------------- runs.csv
+
+def _key(row: dict) -> tuple[int, str, int]:
+    return int(row["screws"]), str(row["domain"]), int(row["seed"])
+
+
+def _parse(row: dict) -> dict:
+    out = dict(row)
+    for k, v in row.items():
+        if k in ("domain", "status"):
+            continue
+        if k in ("success", "valid"):
+            out[k] = None if v in ("", None) else v == "True"
+        elif k in ("parts", "screws", "seed", "plan_length", "backtracks") or \
+                k.startswith(("steps_", "backtracks_")):
+            out[k] = int(v)
+        else:
+            out[k] = float(v)
+    return out
+
+
+def load_runs(path: Path, columns: Sequence[str] | None = None) -> list[dict]:
+    """The complete rows of runs.csv (parsed), dropping a torn last line left by a kill.
+
+    With ``columns``, a file written with another header (other levels) is an error: a sweep
+    cannot be continued with different columns.
+    """
+    if not path.exists() or path.stat().st_size == 0:
+        return []
+    text = path.read_text()
+    if not text.endswith("\n"):                   # a row cut off mid-write: drop it on disk too
+        text = text[: text.rfind("\n") + 1]
+        path.write_text(text)
+    lines = text.splitlines()
+    if not lines:
+        return []
+    reader = csv.DictReader(lines)
+    if columns is not None and list(reader.fieldnames or []) != list(columns):
+        raise ValueError(f"{path} has columns {reader.fieldnames}, this sweep writes {list(columns)}; "
+                         "use another --out (or the same --levels) to continue it")
+    rows, seen = [], set()
+    for raw in reader:
+        if None in raw or any(v is None for v in raw.values()):
+            continue
+        try:
+            row = _parse(raw)
+        except (TypeError, ValueError):
+            continue
+        if _key(row) in seen:
+            continue
+        seen.add(_key(row))
+        rows.append(row)
+    return rows
+
+
+class RunsWriter:
+    """Appends rows to runs.csv, flushing (and fsyncing) each one as it arrives."""
+
+    def __init__(self, path: Path, columns: Sequence[str]):
+        new = not path.exists() or path.stat().st_size == 0
+        self._fh = open(path, "a", newline="")
+        self._w = csv.DictWriter(self._fh, fieldnames=list(columns), extrasaction="ignore")
+        if new:
+            self._w.writeheader()
+            self._flush()
+
+    def _flush(self) -> None:
+        self._fh.flush()
+        os.fsync(self._fh.fileno())
+
+    def write(self, row: dict) -> None:
+        self._w.writerow({k: ("" if v is None else v) for k, v in row.items()})
+        self._flush()
+
+    def close(self) -> None:
+        self._fh.close()
+
+
+def _rewrite_sorted(path: Path, columns: Sequence[str], rows: list[dict], order) -> None:
+    """Rewrite runs.csv sorted by (screws, domain, seed), atomically."""
+    tmp = path.with_suffix(".csv.tmp")
+    with open(tmp, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(columns), extrasaction="ignore")
+        w.writeheader()
+        for row in sorted(rows, key=order):
+            w.writerow({k: ("" if v is None else v) for k, v in row.items()})
+    os.replace(tmp, path)
+
+
+# --------------------------------------------------------------------------- summary
+
+def summarize(rows: Iterable[dict], domains: Sequence[str]) -> list[dict]:
+    """Per parts x domain: runs, success rate, mean/std/min/max of plan length (successful
+    runs), backtracks and planning time (all runs)."""
+    groups: dict[tuple[int, str], list[dict]] = {}
+    for r in rows:
+        groups.setdefault((int(r["screws"]), r["domain"]), []).append(r)
+    rank = {d: i for i, d in enumerate(domains)}
+    out = []
+    for (screws, domain), rs in sorted(groups.items(), key=lambda kv: (kv[0][0], rank.get(kv[0][1], 99))):
+        ok = [r for r in rs if r["success"]]
+        checked = [r for r in rs if r["valid"] is not None]
+        s = {"parts": screws + 2, "screws": screws, "domain": domain, "runs": len(rs),
+             "successes": len(ok), "success_rate": round(len(ok) / len(rs), 4),
+             "valid_rate": round(sum(bool(r["valid"]) for r in checked) / len(checked), 4) if checked else ""}
+        for stat in SUMMARY_STATS:
+            vals = [float(r[stat]) for r in (ok if stat == "plan_length" else rs)]
+            if vals:
+                s[f"{stat}_mean"] = round(statistics.fmean(vals), 6)
+                s[f"{stat}_std"] = round(statistics.stdev(vals), 6) if len(vals) > 1 else 0.0
+                s[f"{stat}_min"] = round(min(vals), 6)
+                s[f"{stat}_max"] = round(max(vals), 6)
+            else:
+                for agg in ("mean", "std", "min", "max"):
+                    s[f"{stat}_{agg}"] = ""
+        out.append(s)
+    return out
+
+
+def write_summary(path: Path, summary: list[dict]) -> None:
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=summary_columns())
+        w.writeheader()
+        w.writerows(summary)
+
+
+def format_table(summary: list[dict]) -> str:
+    head = f"{'parts':>5} {'domain':<10} {'runs':>4} {'success':>7} {'valid':>5} " \
+           f"{'plan length':>17} {'backtracks':>14} {'planning [s]':>17}"
+    lines = [head, "-" * len(head)]
+
+    def ms(s, stat, fmt):
+        m, sd = s[f"{stat}_mean"], s[f"{stat}_std"]
+        return "-" if m == "" else f"{m:{fmt}} ± {sd:{fmt}}"
+    for s in summary:
+        valid = "-" if s["valid_rate"] == "" else f"{s['valid_rate']:.0%}"
+        lines.append(f"{s['parts']:>5} {s['domain']:<10} {s['runs']:>4} {s['success_rate']:>7.0%} {valid:>5} "
+                     f"{ms(s, 'plan_length', '7.1f'):>17} {ms(s, 'backtracks', '5.1f'):>14} "
+                     f"{ms(s, 'planning_time_s', '7.3f'):>17}")
+    return "\n".join(lines)
+
+
+# --------------------------------------------------------------------------- plots
+
+_STYLE = {"original": dict(color="tab:red", marker="s"), "optimized": dict(color="tab:blue", marker="o")}
+
+
+def _series(summary, domain, stat):
+    pts = [s for s in summary if s["domain"] == domain and s[f"{stat}_mean"] != ""]
+    xs = [s["parts"] for s in pts]
+    return (xs, [s[f"{stat}_mean"] for s in pts], [s[f"{stat}_std"] for s in pts],
+            [s[f"{stat}_min"] for s in pts], [s[f"{stat}_max"] for s in pts])
+
+
+def _panel(ax, summary, domains, stat, ylabel, title):
+    for d in domains:
+        xs, mean, std, lo, hi = _series(summary, d, stat)
+        if not xs:
+            continue
+        style = _STYLE.get(d, {})
+        ax.fill_between(xs, lo, hi, alpha=0.15, color=style.get("color"), linewidth=0)
+        ax.errorbar(xs, mean, yerr=std, capsize=3, label=f"{d} (mean ± std, band: min-max)", **style)
+    ax.set_xlabel("number of parts (box + lid + screws)")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+
+
+def plot(summary: list[dict], domains: Sequence[str], out: Path, caption: str = "") -> list[Path]:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    paths = []
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
+    _panel(a, summary, domains, "plan_length", "bottom-level plan length [steps]", "Plan length")
+    _panel(b, summary, domains, "backtracks", "backtracking steps", "Backtracking")
+    if caption:
+        fig.suptitle(caption, fontsize=9)
+    fig.tight_layout()
+    paths.append(out / "fig6_plan_length_backtracks.png")
+    fig.savefig(paths[-1], dpi=120)
+    plt.close(fig)
+    fig, ax = plt.subplots(figsize=(5.8, 4.2))
+    _panel(ax, summary, domains, "planning_time_s", "planning time [s]", "Planning time")
+    if caption:
+        fig.suptitle(caption, fontsize=9)
+    fig.tight_layout()
+    paths.append(out / "fig7_planning_time.png")
+    fig.savefig(paths[-1], dpi=120)
+    plt.close(fig)
+    return paths
+
+
+# --------------------------------------------------------------------------- the sweep
+
+def _ints(text) -> list[int]:
+    if isinstance(text, (list, tuple)):
+        return [int(x) for x in text]
+    return [int(s) for s in str(text).split(",") if s.strip()]
+
+
+def _names(text) -> list[str]:
+    if isinstance(text, (list, tuple)):
+        return list(text)
+    return [s.strip() for s in str(text).split(",") if s.strip()]
+
+
+def _iter_local(tasks, workers, submit_args):
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    # spawn: safe in processes that already run threads (a Dask client, a test's LocalCluster)
+    pool = ProcessPoolExecutor(max_workers=max(1, workers), mp_context=mp.get_context("spawn"))
+    try:
+        futures = [pool.submit(run_one, *submit_args(t)) for t in tasks]
+        for fut in as_completed(futures):
+            yield fut.result()
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _iter_dask(tasks, address, submit_args):
+    from dask.distributed import Client, as_completed
+    client = Client(address)
+    try:
+        if not tasks:
+            return
+        cols = list(zip(*[submit_args(t) for t in tasks]))
+        futures = client.map(run_one, *cols, pure=False)
+        try:
+            for fut in as_completed(futures):
+                yield fut.result()
+        finally:
+            client.cancel(futures)
+    finally:
+        client.close()
+
+
+def sweep(kernel, *, product: str, screws: Sequence[int], runs: int, domains: Sequence[str],
+          levels: Sequence[str], out: Path, noise: float = 0.05, workers: int = 2,
+          scheduler: str | None = None, seed: int = 0, block: Sequence[str] = (),
+          progress: bool = True) -> tuple[list[dict], list[dict]]:
+    """Run (or continue) the sweep into ``out``; return (rows of this sweep, summary rows)."""
+    from tqdm import tqdm
+    out.mkdir(parents=True, exist_ok=True)
+    columns = run_columns(levels)
+    runs_path = out / "runs.csv"
+    done = {_key(r) for r in load_runs(runs_path, columns)}
+    wanted = [(s, d, seed + i) for s in screws for d in domains for i in range(runs)]
+    todo = [t for t in wanted if t not in done]
+    # big part counts first: the slowest runs do not end the sweep alone
+    todo.sort(key=lambda t: (-t[0], t[1], t[2]))
+
+    def submit_args(t):
+        s, d, sd = t
+        return (product, s, d, sd, list(levels), noise, tuple(block))
+
+    where = f"Dask scheduler {scheduler}" if scheduler else f"{workers} local worker process(es)"
+    print(f"setplan bench: {len(wanted)} runs ({len(wanted) - len(todo)} already in {runs_path}), "
+          f"{len(todo)} to go on {where}", file=sys.stderr)
+    writer = RunsWriter(runs_path, columns)
+    it = _iter_dask(todo, scheduler, submit_args) if scheduler else _iter_local(todo, workers, submit_args)
+    bar = tqdm(total=len(wanted), initial=len(wanted) - len(todo), unit="run", desc="bench",
+               disable=not progress, file=sys.stderr)
+    try:
+        for row in it:
+            writer.write(row)
+            bar.set_postfix_str(f"{row['parts']} parts {row['domain']}", refresh=False)
+            bar.update(1)
+    finally:
+        bar.close()
+        writer.close()
+        if hasattr(it, "close"):
+            it.close()
+    rank = {d: i for i, d in enumerate(domains)}
+    all_rows = load_runs(runs_path, columns)
+    _rewrite_sorted(runs_path, columns, all_rows,
+                    order=lambda r: (int(r["screws"]), rank.get(r["domain"], 99), r["domain"], int(r["seed"])))
+    wanted_set = set(wanted)
+    rows = [r for r in all_rows if _key(r) in wanted_set]
+    summary = summarize(rows, domains)
+    write_summary(out / "summary.csv", summary)
+    return rows, summary
+
+
+def run_bench(kernel, args) -> int:
+    """The `setplan bench` command (see cli.py for the arguments)."""
+    try:
+        screws = _ints(args.screws)
+        domains = _names(args.domains)
+        levels = _names(args.levels)
+    except ValueError as exc:
+        print(f"setplan bench: error: {exc}", file=sys.stderr)
+        return 2
+    bad = [d for d in domains if d not in DOMAINS]
+    if bad or not screws or not domains or not levels or args.runs < 1:
+        print(f"setplan bench: error: need --screws, --runs >= 1, --levels and --domains from "
+              f"{','.join(DOMAINS)} (got domains {domains})", file=sys.stderr)
+        return 2
+    for err in getattr(kernel, "errors", []) or []:
+        print(f"setplan: warning: {err}", file=sys.stderr)
+    # fail fast, here and readably, on a product or level the kernel cannot compose
+    try:
+        for d in domains:
+            kernel.compose(args.product, levels=levels, optimize=d == "optimized", screws=min(screws), seed=0)
+    except Exception as exc:                        # noqa: BLE001
+        print(f"setplan bench: error: cannot compose {args.product} with levels {','.join(levels)}: {exc}",
+              file=sys.stderr)
+        return 2
+    block = [p[3:] for p in (getattr(args, "plugin_opts", None) or []) if p.startswith("no:")]
+    out = Path(args.out)
+    try:
+        rows, summary = sweep(kernel, product=args.product, screws=screws, runs=args.runs,
+                              domains=domains, levels=levels, out=out, noise=args.noise,
+                              workers=args.workers, scheduler=args.scheduler,
+                              seed=getattr(args, "seed", 0) or 0, block=block,
+                              progress=not getattr(args, "quiet", False))
+    except KeyboardInterrupt:
+        print(f"\nsetplan bench: interrupted; the finished runs are in {out / 'runs.csv'}, "
+              f"run the same command again to continue", file=sys.stderr)
+        return 130
+    except ValueError as exc:
+        print(f"setplan bench: error: {exc}", file=sys.stderr)
+        return 2
+    caption = (f"{args.product}, levels {','.join(levels)}, {args.runs} runs per point, "
+               f"seeds {getattr(args, 'seed', 0) or 0}..{(getattr(args, 'seed', 0) or 0) + args.runs - 1}")
+    paths = plot(summary, domains, out, caption)
+    print(format_table(summary))
+    failed = sum(not r["success"] for r in rows)
+    invalid = sum(r["valid"] is False for r in rows)
+    if failed or invalid:
+        print(f"{failed} of {len(rows)} runs failed, {invalid} successful plans did not validate "
+              f"against the original domain", file=sys.stderr)
+    for p in [out / "runs.csv", out / "summary.csv", *paths]:
+        print(p)
+    return 0

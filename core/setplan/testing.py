@@ -1,0 +1,39 @@
+"""Test tools: a discrete executor that injects seeded failures.
+
+This is a test tool, not the product's execution: it runs a bottom-level step with the
+operator's own implementation and, with probability `failure_rates[operator name]`, reports
+an observation in which the step's outputs did not happen (the state before the step).
+"""
+from __future__ import annotations
+
+import random
+from typing import Mapping
+
+from .domain import Domain
+from .operators import Outcome, Step
+from .state import State
+
+
+class DiscreteTestExecutor:
+    """Implements `setplan.planning.executor.Executor` for formula domains."""
+
+    def __init__(self, domain: Domain, failure_rates: Mapping[str, float] | None = None,
+                 seed: int = 0) -> None:
+        self.domain = domain
+        self.failure_rates = dict(failure_rates or {})
+        for name, p in self.failure_rates.items():
+            if not 0.0 <= p <= 1.0:
+                raise ValueError(f"failure rate of {name!r} must be within [0, 1], got {p}")
+        self._rng = random.Random(seed)
+        self.log: list[tuple[str, bool]] = []       # (step label, succeeded)
+
+    @property
+    def failures(self) -> int:
+        return sum(1 for _, ok in self.log if not ok)
+
+    def execute(self, step: Step, state: State, predicted: Outcome) -> State:
+        after, _ = step.operator.apply(step, state, self.domain.services)
+        p = self.failure_rates.get(step.operator.name, 0.0)
+        failed = p > 0.0 and self._rng.random() < p
+        self.log.append((step.label(), not failed))
+        return state if failed else after

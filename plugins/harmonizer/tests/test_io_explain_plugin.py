@@ -1,0 +1,54 @@
+"""Offline description (JSON), explain text, and registration through the optimizer hook."""
+from __future__ import annotations
+
+import json
+
+from setplan import Kernel
+from setplan_harmonizer import harmonize, io
+from setplan_harmonizer.explain import explain_domain, explain_file
+from setplan_harmonizer.harmonize import translator_of
+
+from .domains import courier, fleet
+
+
+def test_save_and_load_round_trip(tmp_path):
+    h = harmonize(courier.domain(2))
+    path = io.save(h, tmp_path / "opt.json")
+    json.loads(path.read_text(encoding="utf-8"))             # plain JSON
+    desc = io.load(path)
+    assert desc.changed and desc.initial == h.initial
+    assert desc.original_initial == courier.domain(2).initial
+    assert translator_of(h).back_state(desc.initial) == desc.original_initial
+    assert "Vehicle.cargo" in desc.explain()
+
+
+def test_explain_names_everything(tmp_path):
+    h = harmonize(courier.domain(1))
+    text = explain_domain(h)
+    for needle in ("reformulated: Vehicle.cargo", "before [Vehicle]", "after  [Parcel]",
+                   "at -> holder.at", "∅ extension: base Parcel", "wrapped operator: load"):
+        assert needle in text, needle
+    assert explain_file(io.save(h, tmp_path / "x.json")) == text
+    assert "nothing changed" in explain_domain(harmonize(fleet.domain()))
+
+
+def test_registered_as_optimizer():
+    from setplan_harmonizer import plugin
+    kernel = Kernel.discover(allow=[], extra=[("harmonizer-test", plugin)])
+    item = kernel.registered("optimizer")["harmonize"]
+    assert item.value is harmonize and item.extra.get("order") == 0
+
+
+def test_entry_point_declared():
+    from importlib import metadata
+    eps = [e for e in metadata.entry_points(group="setplan") if e.name == "harmonizer"]
+    assert eps and eps[0].value == "setplan_harmonizer.plugin"
+
+
+def test_code_names_no_domain():
+    from pathlib import Path
+    import setplan_harmonizer
+    words = ("parcel", "vehicle", "box", "robot", "gripper", "screw", "crane", "beam", "cargo")
+    for f in Path(setplan_harmonizer.__file__).parent.glob("*.py"):
+        text = f.read_text(encoding="utf-8").lower()
+        assert not [w for w in words if w in text], f.name

@@ -1,0 +1,66 @@
+"""Execution as the last refinement, with the discrete test executor's injected failures."""
+from __future__ import annotations
+
+import pytest
+from domains import courier, courier_heuristic
+
+from setplan.planning import plan, validate_plan
+from setplan.testing import DiscreteTestExecutor
+
+
+def two_robot_courier():
+    return courier(parcels=(("p1", "A", "B"), ("p2", "A", "C")), robots=(("r1", "A"), ("r2", "B")))
+
+
+def test_without_failures_execution_follows_the_plan():
+    domain = courier()
+    executor = DiscreteTestExecutor(domain, {}, seed=1)
+    result = plan(domain, algorithm="astar", executor=executor)
+    assert result.success and result.backtracks == 0 and executor.failures == 0
+    assert len(executor.log) == result.plan_length == 7
+    assert all(n.executed for n in result.steps_at("L1"))
+    assert domain.goal_holds(result.final_state)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_injected_failures_are_recovered_by_replanning(seed):
+    domain = two_robot_courier()
+    executor = DiscreteTestExecutor(domain, {"pick": 0.4}, seed=seed)
+    result = plan(domain, algorithm="astar", heuristic=courier_heuristic, executor=executor)
+    assert result.success, result.reason
+    assert domain.goal_holds(result.final_state)
+    assert result.backtracks >= executor.failures
+    assert result.levels["L1"].backtracks >= executor.failures
+    assert sum(1 for _, ok in executor.log if ok) == result.plan_length   # failed steps are not in the plan
+    if executor.failures:
+        failed = [f for n in result.tree for f in _all_failed(n)]
+        assert any("observed outcome is outside" in f.reason for f in failed)
+    # the executed plan, replayed without failures, also reaches the goal
+    assert validate_plan(domain, result.plan).valid
+
+
+def test_a_step_that_always_fails_stops_with_a_clear_report():
+    domain = two_robot_courier()
+    executor = DiscreteTestExecutor(domain, {"pick": 1.0}, seed=0)
+    result = plan(domain, algorithm="astar", executor=executor, max_backtracks=20)
+    assert not result.success and result.status in ("no-plan", "limit")
+    assert result.backtracks >= 1 and executor.failures >= 1
+    assert result.reason.startswith("L0: ") and "deliver(parcel=" in result.reason, result.reason
+    failed = [f for n in result.tree for f in _all_failed(n)]
+    assert any(f.step.startswith("pick") and "observed outcome is outside" in f.reason for f in failed)
+    assert all(label.startswith("pick") for label, ok in executor.log if not ok)
+    assert result.plan == []        # nothing was delivered: every executed step before was a move
+
+
+def test_failure_rates_are_checked():
+    with pytest.raises(ValueError, match="within"):
+        DiscreteTestExecutor(courier(), {"pick": 1.5})
+
+
+def _all_failed(node):
+    yield from node.failed
+    for child in node.children:
+        yield from _all_failed(child)
+    for f in node.failed:
+        for p in f.partial:
+            yield from _all_failed(p)

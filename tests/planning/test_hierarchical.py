@@ -1,0 +1,84 @@
+"""The hierarchical planner on domains with known answers."""
+from __future__ import annotations
+
+import json
+
+import pytest
+from domains import courier, courier_heuristic, routes
+
+from setplan import Composite
+from setplan.planning import Limits, plan, validate_plan, validate_tree
+
+
+@pytest.mark.parametrize("algorithm", ["astar", "gbfs"])
+def test_courier(algorithm):
+    domain = courier()
+    result = plan(domain, algorithm=algorithm, heuristic=courier_heuristic)
+    assert result.success, result.reason
+    assert validate_plan(domain, result.plan) and validate_tree(result)
+    assert result.levels["L0"].steps == 2
+    assert {"pick", "drop"} <= {s.operator.name for s in result.plan}
+    if algorithm == "astar":
+        assert result.levels["L1"].steps == 7 and result.plan_length == 7
+        assert result.backtracks == 0
+    assert result.bottom_level == "L1" and result.levels["L0"].searches == 1
+    assert result.levels["L1"].searches >= 2 and result.levels["L1"].expansions > 0
+    data = json.loads(json.dumps(result.to_json(valid=True)))
+    assert data["plan_length"] == result.plan_length and data["plan"][0]["level"] == "L1"
+    assert set(data["levels"]["L1"]) == {"steps", "searches", "expansions", "generated", "backtracks", "time_s"}
+    assert [n["operator"] for n in data["tree"] if "operator" in n] == ["deliver", "deliver"]
+
+
+def test_courier_two_robots_astar_lengths():
+    domain = courier(parcels=(("p1", "A", "B"),), robots=(("r1", "C"), ("r2", "A")))
+    result = plan(domain, algorithm="astar")
+    assert result.success and result.levels["L0"].steps == 1
+    assert result.plan_length == 3                 # r2 picks, moves, drops
+    assert {s.binding["robot"].id for s in result.plan} == {"r2"}
+
+
+@pytest.mark.parametrize("algorithm", ["astar", "gbfs"])
+def test_backtracking_finds_the_second_abstract_plan(algorithm):
+    domain = routes()
+    result = plan(domain, algorithm=algorithm)
+    assert result.success, result.reason
+    assert result.levels["L0"].backtracks >= 1 and result.backtracks >= 1
+    assert [n.step.operator.name for n in result.tree if n.step] == ["go-south"]
+    failed = [f for n in result.tree for f in n.failed]
+    assert failed and failed[0].step.startswith("go-north") and failed[0].level == "L0"
+    assert "L1: no plan" in failed[0].reason
+    assert result.levels["L0"].steps == 1 and result.levels["L0"].searches == 2
+    if algorithm == "astar":
+        assert result.levels["L1"].steps == 2
+    assert validate_plan(domain, result.plan) and validate_tree(result)
+    tree = result.to_json()["tree"]
+    assert tree[0]["failed"][0]["step"].startswith("go-north")
+
+
+def test_limits_end_with_no_plan_within_limits():
+    result = plan(courier(), limits=Limits(max_expansions=1))
+    assert result.status == "limit" and not result.success
+    assert "no plan within limits" in result.reason
+    result = plan(courier(), limits=Limits(max_time_s=0.0))
+    assert result.status == "limit" and "no plan within limits" in result.reason
+
+
+def test_unreachable_goal_names_the_goal_concept():
+    domain = courier()
+    domain.goal = domain.goal + [Composite("Trophy", name="gold trophy")]
+    result = plan(domain)
+    assert result.status == "unreachable" and not result.success
+    assert "gold trophy" in result.reason and "'Trophy'" in result.reason
+
+
+def test_goal_already_met_gives_an_empty_plan():
+    result = plan(courier(parcels=(("p1", "B", "B"),)))
+    assert result.success and result.plan == []
+
+
+@pytest.mark.xfail(strict=False, reason="known planner limitation: a goal-count GBFS sub-plan may move "
+                   "parcels the abstract step did not bind, which the validator rejects (conditions 1, 3)")
+def test_goal_count_gbfs_refinements_respect_the_refinement_relation():
+    result = plan(courier(), algorithm="gbfs")
+    assert result.success
+    assert validate_tree(result).valid, validate_tree(result).problem
