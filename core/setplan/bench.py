@@ -13,7 +13,6 @@ manner of the paper's figures 6 and 7, and prints the summary table.
 from __future__ import annotations
 
 import csv
-import math
 import os
 import statistics
 import sys
@@ -263,6 +262,9 @@ def _panel(ax, summary, domains, stat, ylabel, title):
     ax.set_ylabel(ylabel)
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
+    ax.set_ylim(bottom=0)
+    if ax.get_ylim()[1] <= 0:                      # all zero (no backtracking): keep a readable axis
+        ax.set_ylim(0, 1)
     ax.legend(fontsize=8)
 
 
@@ -305,17 +307,36 @@ def _names(text) -> list[str]:
     return [s.strip() for s in str(text).split(",") if s.strip()]
 
 
+def _ignore_sigint() -> None:
+    """Pool initializer: Ctrl-C is the parent's to handle (it stops the workers itself)."""
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _iter_local(tasks, workers, submit_args):
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
+    if not tasks:
+        return
     # spawn: safe in processes that already run threads (a Dask client, a test's LocalCluster)
-    pool = ProcessPoolExecutor(max_workers=max(1, workers), mp_context=mp.get_context("spawn"))
+    pool = ProcessPoolExecutor(max_workers=max(1, workers), mp_context=mp.get_context("spawn"),
+                               initializer=_ignore_sigint)
+    finished = False
     try:
         futures = [pool.submit(run_one, *submit_args(t)) for t in tasks]
         for fut in as_completed(futures):
             yield fut.result()
+        finished = True
     finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+        if finished:
+            pool.shutdown(wait=True)
+        else:                      # interrupted: drop the queue, stop the runs in flight now
+            procs = list((getattr(pool, "_processes", None) or {}).values())
+            pool.shutdown(wait=False, cancel_futures=True)
+            for proc in procs:
+                proc.terminate()
+            for proc in procs:
+                proc.join(5)
 
 
 def _iter_dask(tasks, address, submit_args):

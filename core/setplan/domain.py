@@ -129,6 +129,8 @@ class Domain:
         # by some operator of the next level
         for i, level in enumerate(self.levels[:-1]):
             below = self.operators_at(self.levels[i + 1])
+            if not below:
+                continue            # reported below as a level without operators
             produced = {r.concept.base for op in below for r in op.outputs}
             for op in self.operators_at(level):
                 missing = sorted({r.concept.base for r in op.outputs} - produced)

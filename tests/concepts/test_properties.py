@@ -151,10 +151,16 @@ def test_different_bases_never_compare(pair):
 
 def test_undecidable_is_raised_only_for_the_documented_case():
     from setplan.concepts import FiniteSet
+    from setplan.concepts import Box, PoseRegion
     u = Union([Interval("Real", 0, 1), FiniteSet("Real", [2])])
-    with pytest.raises(UndecidableInclusion):
-        more_detailed(Interval("Real", 0, 2), u)
-    assert documented_undecidable(Interval("Real", 0, 2), u)
+    # a counterexample sampled from the subset decides "not included" exactly
+    assert not more_detailed(Interval("Real", 0, 2), u)
+    halves = Union([PoseRegion("Pose", "w", Box("Vector", (0, 0, 0), (1, 2, 1))),
+                    PoseRegion("Pose", "w", Box("Vector", (1, 0, 0), (2, 2, 1)))])
+    whole = PoseRegion("Pose", "w", Box("Vector", (0, 0, 0), (2, 2, 1)))
+    with pytest.raises(UndecidableInclusion):      # covered, but by no single member
+        more_detailed(whole, halves)
+    assert documented_undecidable(whole, halves)
     assert more_detailed(Interval("Real", 0.2, 0.5), u)               # covered by a member
     assert more_detailed(FiniteSet("Real", [0.5, 2]), u)               # finite: decided
     assert more_detailed(Interval("Real", 0, 2), Union([Interval("Real", 0, 1),

@@ -85,8 +85,19 @@ class Everything(Concept):
                     and not self.with_empty)
         from .union import Union
         if isinstance(other, Union):
+            # a witness the whole base holds but the union may miss disproves inclusion exactly
+            for witness in self.witnesses():
+                if not other.contains(witness):
+                    return False
             return None
         return False
+
+    def witnesses(self) -> list:
+        """Members of the whole base that narrower concepts usually leave out."""
+        out = ["\u2063fresh-symbol", Instance(self.base, "\u2063fresh-id")]
+        if self.with_empty:
+            out.append(Instance(self.base, "\u2063fresh-id", empty=True))
+        return out
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, Everything) and (self.base, self.with_empty) == (other.base, other.with_empty)

@@ -49,6 +49,15 @@ class Union(Concept):
             return all(self.contains(e) for e in elements)
         if isinstance(other, Interval) and all(isinstance(m, Interval) for m in self.members):
             return any(other.lo >= lo and other.hi <= hi for lo, hi in _merged(self.members))
+        # a sampled member of `other` outside the union disproves inclusion exactly
+        rng = np.random.default_rng(0)
+        for _ in range(32):
+            try:
+                value = other.sample(rng)
+            except NotImplementedError:
+                break
+            if not self.contains(value):
+                return False
         return None
 
     def sample(self, rng: np.random.Generator) -> Any:

@@ -35,7 +35,7 @@ class _Solved:
 
 
 class HierarchicalPlanner:
-    def __init__(self, domain: Domain, algorithm: str = "gbfs", heuristic: str | Callable = "goal-count",
+    def __init__(self, domain: Domain, algorithm: str = "astar", heuristic: str | Callable = "goal-count",
                  limits: Limits = Limits(), executor: Executor | None = None,
                  max_backtracks: int = 200, max_replans_per_problem: int = 25,
                  progress: Callable[[str], None] | None = None) -> None:
@@ -245,7 +245,7 @@ def _twin_of(parent: Step | None):
     return preferred
 
 
-def plan(domain: Domain, algorithm: str = "gbfs", heuristic: str | Callable = "goal-count",
+def plan(domain: Domain, algorithm: str = "astar", heuristic: str | Callable = "goal-count",
          limits: Limits = Limits(), executor: Executor | None = None, **options: Any) -> PlanResult:
     """Plan (and, with an executor, run) `domain` from its initial state to its goal."""
     return HierarchicalPlanner(domain, algorithm, heuristic, limits, executor, **options).plan()

@@ -29,6 +29,9 @@ def _moved_roles(concept, ref) -> dict[str, str]:
     return moved
 
 
+from .plan_translation import translate_plan  # noqa: E402
+
+
 def harmonize(domain: Domain) -> Domain:
     analysis = analyze(domain)
     if not analysis.reformulations:
@@ -107,7 +110,7 @@ def harmonize(domain: Domain) -> Domain:
     result = replace(domain, bases=bases, operators=operators, initial=initial,
                      goal=list(domain.goal), concepts=concepts, goal_test=goal_test,
                      to_original=tr.back_state, original=domain,
-                     notes=dict(domain.notes, **{REPORT_KEY: report}))
+                     notes=dict(domain.notes, **{REPORT_KEY: report}, translate_plan=translate_plan))
     return result
 
 
