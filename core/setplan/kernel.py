@@ -269,7 +269,9 @@ class Kernel:
             services=services,
             heuristics={n: i.value for n, i in self.registered("heuristic").items()},
             notes={"product": product, "cell": cell, "params": dict(params), "optimized": False,
-                   "optimizers": []})
+                   "optimizers": [],
+                   "level_limits": {n: dict(i.extra.get("limits") or {})
+                                    for n, i in self.registered("level").items() if n in chosen}})
         if validate:
             domain.check()
         if optimize:

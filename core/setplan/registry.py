@@ -81,8 +81,13 @@ class Registrar:
         name = f"{operator}:{description or len(self.items)}"
         self._add("rule", name, (operator, precondition, effect), description=description, level=level)
 
-    def level(self, name: str, order: int, description: str = "") -> None:
-        self._add("level", name, int(order), description=description)
+    def level(self, name: str, order: int, description: str = "", **limits: float) -> None:
+        """A planning level; `limits` (max_expansions, max_time_s, max_depth) bound every
+        search on it: an expensive geometric level refines one step with a short search."""
+        unknown = set(limits) - {"max_expansions", "max_time_s", "max_depth"}
+        if unknown:
+            raise PluginError(self.origin, f"unknown level limits {sorted(unknown)}", name)
+        self._add("level", name, int(order), description=description, limits=dict(limits))
 
     def product(self, name: str, factory: Callable[..., Any], description: str = "") -> None:
         self._add("product", name, factory, description=description)

@@ -52,6 +52,16 @@ class HierarchicalPlanner:
         self.services = {k: v for k, v in domain.services.items()}
         self.execution_time_s = 0.0
         self._ops = {lvl: domain.operators_at(lvl) for lvl in domain.levels}
+        from ..registry import concept_bases
+        self._visible = {lvl: {b for op in self._ops[lvl] for r in list(op.inputs) + list(op.outputs)
+                               for b in concept_bases(r.concept)} for lvl in domain.levels}
+        self._limits = {}
+        for lvl in domain.levels:
+            own = (domain.notes.get("level_limits") or {}).get(lvl) or {}
+            self._limits[lvl] = Limits(
+                max_expansions=min(limits.max_expansions, int(own.get("max_expansions", limits.max_expansions))),
+                max_time_s=min(limits.max_time_s, float(own.get("max_time_s", limits.max_time_s))),
+                max_depth=min(limits.max_depth, int(own.get("max_depth", limits.max_depth))))
 
     # ------------------------------------------------------------------ public
     def plan(self, start: State | None = None) -> PlanResult:
@@ -74,12 +84,14 @@ class HierarchicalPlanner:
         nodes: list[PlanNode] = []
         failures: list[FailedRefinement] = []
         replans = 0
+        start = state
         while True:
             if self.stats[level].backtracks > self.max_backtracks:
                 return _Solved(False, state, nodes, f"more than {self.max_backtracks} backtracks on {level}", "limit")
             t_search = time.perf_counter()
-            res = search(state, self._ops[level], is_goal, h, self.algorithm, self.limits,
-                         self.forbidden[level], self.services, _twin_of(parent))
+            res = search(state, self._ops[level], is_goal, h, self.algorithm, self._limits[level],
+                         self.forbidden[level], self.services, _twin_of(parent),
+                         situation=lambda st, _l=level: self._situation(_l, st))
             st = self.stats[level]
             st.searches += 1
             st.expansions += res.expansions
@@ -140,10 +152,15 @@ class HierarchicalPlanner:
                 self._attach_failures(nodes, failures)
                 return _Solved(False, sub.state, nodes, f"{level}: cannot close the goal: {sub.reason}", sub.status)
             step, why, partial = failed_at
-            self.forbidden[level].add((hash(state), step.key()))
+            self.forbidden[level].add((self._situation(level, state), step.key()))
             self.stats[level].backtracks += 1
             failures.append(FailedRefinement(step.label(), level, why, partial))
             replans += 1
+            if self.executor is None:
+                # nothing ran: dismiss the whole abstract plan and re-plan from the start of
+                # this sub-problem; the failed step stays forbidden in the situation it failed in
+                failures[-1].partial = nodes + list(partial)
+                state, nodes = start, []
             if replans > self.max_replans:
                 self._attach_failures(nodes, failures)
                 return _Solved(False, state, nodes, f"{level}: gave up after {replans} failed refinements; "
@@ -166,6 +183,12 @@ class HierarchicalPlanner:
         return True, observed, ""
 
     # ------------------------------------------------------------------ helpers
+    def _situation(self, level: str, state: State) -> int:
+        """The state as the level sees it: instances of bases its operators never mention
+        (a geometric world, for a discrete level) do not make a new situation."""
+        visible = self._visible[level]
+        return hash(frozenset(i for i in state if i.base in visible))
+
     def _goal_functions(self, goal: list[Concept] | None):
         if goal is None:
             return self.domain.goal_holds, self._heuristic(self.domain.goal, self.domain.goal_holds)

@@ -64,7 +64,8 @@ class _Node:
 def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heuristic: Heuristic,
            algorithm: str = "gbfs", limits: Limits = Limits(),
            forbidden: Iterable[tuple[int, tuple]] = (), services: Mapping[str, Any] | None = None,
-           preferred: Callable[[Step], bool] | None = None) -> SearchResult:
+           preferred: Callable[[Step], bool] | None = None,
+           situation: Callable[[State], int] = hash) -> SearchResult:
     """Find a step sequence from `start` to a state where `is_goal` holds.
 
     `forbidden` holds (state hash, step key) pairs that must not be taken again: the
@@ -84,6 +85,8 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
     failures: list[tuple[str, str]] = []
 
     def result(status: str, node: _Node | None = None, reason: str = "") -> SearchResult:
+        if status != "found" and failures:
+            reason += f" (black-box failures: {len(failures)}; first: {failures[0][0]}: {failures[0][1]})"
         steps: list[SearchStep] = []
         while node is not None and node.via is not None:
             steps.append(node.via)
@@ -116,7 +119,7 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
             continue
         expansions += 1
         h_parent = heuristic(node.state)
-        key = hash(node.state)
+        key = situation(node.state) if banned else 0
         for op in operators:
             for step in op.ground(node.state):
                 if banned and (key, step.key()) in banned:
@@ -139,10 +142,7 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
                 child = _Node(after, g, node.depth + 1, node, SearchStep(step, outcome, after))
                 prio = _priority(algorithm, g, heuristic(after) + bonus, child.depth)
                 heapq.heappush(open_list, (prio, next(tie), child, None))
-    reason = "no plan: every reachable state was explored"
-    if failures:
-        reason += f" ({len(failures)} black-box failures, last: {failures[-1][0]}: {failures[-1][1]})"
-    return result("exhausted", reason=reason)
+    return result("exhausted", reason="no plan: every reachable state was explored")
 
 
 def _priority(algorithm: str, g: float, h: float, depth: int) -> tuple:

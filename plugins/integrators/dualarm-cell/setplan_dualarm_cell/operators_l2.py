@@ -63,10 +63,11 @@ def _held_id(arm: Instance) -> str:
     return arm["tool"][0].id
 
 
-def _call(skill: str, b, world: Instance):
+def _call(skill: str, b, world: Instance, outcome: Outcome):
     geo, eng = world["geo"].state, engine(world["screws"])
     if skill == "pick":
-        return eng.pick(geo, b["arm"].id, geo_name(b["object"].id, geo), "top")
+        mode = outcome.outputs["arm"]["grasp"]
+        return eng.pick(geo, b["arm"].id, geo_name(b["object"].id, geo), mode)
     if skill == "pick_tool":
         return eng.pick(geo, b["arm"].id, b["tool"].id, "top")
     if skill == "place":
@@ -101,7 +102,7 @@ def geometric_twin(l1: Operator) -> Operator:
         discrete = {k: v for k, v in binding.items() if k != "world"}
         result = _l1.implementation(discrete, ctx)
         outcome = result if isinstance(result, Outcome) else Outcome(dict(result))
-        geo = _call(_l1.name, discrete, world)
+        geo = _call(_l1.name, discrete, world, outcome)
         if not geo.ok:
             raise OperatorFailure(f"{_l1.name} (L2): {geo.reason}")
         outputs = dict(outcome.outputs)

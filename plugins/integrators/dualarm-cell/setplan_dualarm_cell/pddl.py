@@ -32,9 +32,8 @@ ACTIONS = {
               "(and (wields ?d ?t) (on-bit ?t ?s) (holds ?h ?b) (grasp-bottom ?h) (lid-attached ?b))",
               "(and (inserted ?s) (bit-empty ?t) (not (on-bit ?t ?s)))"),
     "assemble": ("(?a - arm ?b - part ?l - part)",
-                 "(and (holds ?a ?b) (grasp-top ?a) (is-box ?b) (is-lid ?l) (on-table ?l) (localized ?l))",
-                 "(and (lid-attached ?b) (on-table ?b) (free ?a) (not (holds ?a ?b)) (not (grasp-top ?a)) "
-                 "(not (on-table ?l)) (not (localized ?l)))"),
+                 "(and (holds ?a ?b) (grasp-bottom ?a) (is-box ?b) (is-lid ?l) (on-table ?l) (localized ?l))",
+                 "(and (lid-attached ?b) (not (on-table ?l)) (not (localized ?l)))"),
 }
 PREDICATES = ("(wrist ?c - camera) (free ?a - arm) (holds ?a - arm ?o - part) (grasp-top ?a - arm) "
               "(grasp-bottom ?a - arm) (wields ?a - arm ?t - tool) (on-table ?o - part) (localized ?o - part) "

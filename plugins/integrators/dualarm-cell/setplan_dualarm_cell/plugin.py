@@ -25,7 +25,10 @@ LEVELS = (("L0", "product-centric steps (designer)"),
 @setplan.hookimpl
 def setplan_integrator_register(register) -> None:
     for order, (name, text) in enumerate(LEVELS):
-        register.level(name, order, text)
+        # a geometric refinement of one L1 skill is that skill's twin; a short search bounds
+        # how long the planner looks for alternatives before it backtracks on L1
+        limits = {"max_expansions": 1, "max_depth": 1, "max_time_s": 60.0} if name == "L2" else {}
+        register.level(name, order, text, **limits)
     for base in ("Object", "Manipulator", "Tool", "Sensor", FIXTURE):
         register.base(base)
     register.cell("dualarm-cell", build_cell, description="two Pandas, screwdriver, screw magazine, cameras")

@@ -52,21 +52,21 @@ def register_rules(register) -> None:
 
 
 def _assemble(b, ctx):
+    """The held box is turned onto the lid (its opening meets the lid) and lifted with it."""
     arm, lid = b["arm"], b["lid"]
-    box = arm["holds"][0].with_roles(lid=lid.id, location="table", localized=False)
-    return {"arm": arm.with_roles(holds=(), grasp=None), "box": box}
+    return {"arm": arm.with_roles(holds=(arm["holds"][0].with_roles(lid=lid.id),))}
 
 
 def l1_operators() -> list[Operator]:
     from setplan import ArrayOf, Everything
     holding = Composite("Manipulator", {"holds": ArrayOf(Composite("Object", {"kind": FiniteSet("Symbol", ["box"])}), 1, 1),
-                                        "grasp": FiniteSet("Symbol", ["top"])}, name="ArmHoldingBoxFromAbove")
+                                        "grasp": FiniteSet("Symbol", ["bottom"])}, name="ArmHoldingBoxFromBelow")
     lid = Composite("Object", {"kind": FiniteSet("Symbol", ["lid"]), "location": FiniteSet("Symbol", ["table"])},
                     name="LidOnTable")
-    free = Composite("Manipulator", {"holds": ArrayOf(Everything("Object"), 0, 0)}, name="ArmWithoutObject")
+    lidded = Composite("Manipulator", {"holds": ArrayOf(Composite("Object", {"lid": Everything("Symbol")}), 1, 1)},
+                       name="ArmHoldingLiddedBox")
     return [Operator(
         "assemble", "L1", [InputRole("arm", holding), InputRole("lid", lid)],
-        [OutputRole("arm", free), OutputRole("box", Composite("Object", {"lid": Everything("Symbol"),
-                                                                         "location": Everything("Symbol")}))],
-        _assemble, precondition=lambda b, s: bool(b["lid"].get("localized")),
-        description="set the held box onto the lid; the lid is then attached")]
+        [OutputRole("arm", lidded)],
+        _assemble, precondition=lambda b, s: bool(b["lid"].get("localized")) and b["arm"]["holds"][0].get("lid") is None,
+        description="turn the held box onto the lid and lift both; the lid is then attached")]

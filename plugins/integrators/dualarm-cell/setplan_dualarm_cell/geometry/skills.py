@@ -269,7 +269,7 @@ class GeoSkills:
         if not grasps:
             return self._fail("pick", "grasp", arm, f"no grasp generator for {obj} mode {mode!r}", s)
         T_obj = T_from_pose(s.object_pose[obj])
-        grip = [(obj, k) for k in gripper(arm)]
+        grip = [(o, k) for o in [obj] + s.children(obj) for k in gripper(arm)]   # what is attached moves with it
         support = [(obj, f) for f in FIXTURES] + [(obj, o) for o in s.object_pose if o.startswith("screw_")]
         why: dict[str, int] = {}
         for g in grasps:
