@@ -17,3 +17,6 @@ class Executor(Protocol):
         """Run `step` from `state`; return the observed state (raise OperatorFailure with
         `observed` set when the step could not even be carried out)."""
         ...
+
+    # Optional: `observe(state) -> State` senses the world before planning starts (object
+    # poses from cameras); the planner calls it when present.

@@ -70,6 +70,11 @@ class HierarchicalPlanner:
         unreachable = self._unreachable_goal()
         if unreachable:
             return self._result("unreachable", unreachable, [], start, t0)
+        observe = getattr(self.executor, "observe", None)
+        if observe is not None:          # the world as sensed, before anything runs
+            t_obs = time.perf_counter()
+            start = observe(start)
+            self.execution_time_s += time.perf_counter() - t_obs
         solved = self._solve(0, start, None, None)
         status = "success" if solved.ok else (solved.status or "no-plan")
         if solved.ok and not self.domain.goal_holds(solved.state):
