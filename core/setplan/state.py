@@ -90,8 +90,16 @@ def unmatched_count(state: State, goal: Sequence[Concept]) -> int:
     return len(goal) - len(_max_matching(state, goal))
 
 
+def _candidates(state: State, concept: Concept) -> list[str]:
+    ids = getattr(concept, "ids", None)
+    if ids is not None and len(ids) < 8:      # identities named: look them up directly
+        found = (state.get(i) for i in sorted(ids))
+        return [i.id for i in found if i is not None and i.base == concept.base and concept.contains(i)]
+    return [i.id for i in state.of_base(concept.base) if concept.contains(i)]
+
+
 def _max_matching(state: State, goal: Sequence[Concept]) -> dict[int, str]:
-    candidates = [[i.id for i in state.of_base(c.base) if c.contains(i)] for c in goal]
+    candidates = [_candidates(state, c) for c in goal]
     owner: dict[str, int] = {}
 
     def augment(k: int, seen: set[str]) -> bool:

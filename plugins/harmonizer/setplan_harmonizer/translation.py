@@ -31,7 +31,7 @@ class Translator:
         self.by_key = {(r.holder_base, r.role): r for r in self.reformulations}
         self.holder_bases = set(self.by_holder)
         self.element_bases = {r.element_base for r in self.reformulations}
-        self._cache: OrderedDict[State, State] = OrderedDict()
+        self._cache: OrderedDict[int, tuple[State, State]] = OrderedDict()
         self._cache_size = cache_size
 
     # ------------------------------------------------------------------ instances
@@ -111,12 +111,14 @@ class Translator:
         return State([t for inst in state for t in self.forward_instance(inst)])
 
     def back_state(self, state: State) -> State:
-        hit = self._cache.get(state)
-        if hit is not None:
-            self._cache.move_to_end(state)
-            return hit
+        # keyed by object identity (the entry keeps the state alive, so ids are not reused):
+        # comparing whole states on every lookup cost more than translating them
+        hit = self._cache.get(id(state))
+        if hit is not None and hit[0] is state:
+            self._cache.move_to_end(id(state))
+            return hit[1]
         result = State(self.back_instances(state))
-        self._cache[state] = result
+        self._cache[id(state)] = (state, result)
         if len(self._cache) > self._cache_size:
             self._cache.popitem(last=False)
         return result

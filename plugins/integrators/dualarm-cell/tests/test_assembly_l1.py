@@ -80,3 +80,13 @@ def test_the_overall_goal_stays_firm(kernel):
     assert domain.goal_holds(result.final_state)
     before_closing = [n for n in result.tree if n.step is not None][-1]
     assert before_closing.children[-1].step.operator.name == "screw"
+
+
+@pytest.mark.parametrize("n", [1, 2, 3])
+def test_optimized_plan_is_as_short_as_the_shortest_flat_plan(kernel, results, n):
+    """Uniform-cost search on L1 alone (no hierarchy) gives the optimal flat plan."""
+    from setplan.planning import plan
+    flat = plan(kernel.compose("box-assembly", levels=["L1"], screws=n, optimize=False), heuristic="blind")
+    assert flat.success
+    assert results[n, True][1].plan_length == flat.plan_length
+    assert results[n, False][1].plan_length > flat.plan_length
