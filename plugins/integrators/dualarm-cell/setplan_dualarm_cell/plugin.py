@@ -33,6 +33,7 @@ def setplan_integrator_register(register) -> None:
         register.base(base)
     register.cell("dualarm-cell", build_cell, description="two Pandas, screwdriver, screw magazine, cameras")
     register_rules(register)
+    register.executor("sim", lambda domain, **kw: __import__("setplan_dualarm_cell.executor_sim", fromlist=["SimExecutor"]).SimExecutor(domain, **kw))
     for op in l1_operators():
         register.operator(op)
     register.base("Geometry", "the cell's geometric world state (joint configurations, poses)")

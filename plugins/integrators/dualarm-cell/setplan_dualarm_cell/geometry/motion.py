@@ -55,9 +55,39 @@ def path_valid(scene: Scene, path: np.ndarray, step: float = CHECK_STEP) -> bool
     return all(segment_valid(scene, a, b, step) for a, b in zip(path[:-1], path[1:]))
 
 
+def shortcut(scene: Scene, path: np.ndarray, step: float = CHECK_STEP) -> np.ndarray:
+    """Greedy vertex reduction: from each kept state jump to the farthest later state that a
+    valid joint line reaches (end points kept). Every returned segment has been checked."""
+    path = np.asarray(path, float)
+    out, i = [path[0]], 0
+    while i < len(path) - 1:
+        j = len(path) - 1
+        while j > i + 1 and not segment_valid(scene, path[i], path[j], step):
+            j -= 1
+        out.append(path[j])
+        i = j
+    return np.stack(out)
+
+
+def _densify(path: np.ndarray, max_step: float) -> np.ndarray:
+    """Insert states so that no joint moves more than max_step between consecutive states
+    (keeps the shortcut's candidates fine enough on long RRT edges)."""
+    out = [path[0]]
+    for a, b in zip(path[:-1], path[1:]):
+        k = max(1, int(np.ceil(np.abs(b - a).max() / max_step)))
+        out += [a + (b - a) * t for t in np.arange(1, k + 1) / k]
+    return np.stack(out)
+
+
 def plan(scene: Scene, q_start, q_goal, time_limit: float = 5.0, seed: int = 1, range_: float = 0.5,
-         simplify_time: float = 0.3, n_out: int = 0) -> MotionResult:
-    """RRTConnect from q_start to q_goal in the scene's moving joints (7 or 14)."""
+         simplify_time: float = 0.0, n_out: int = 0, vias=(), try_time: float = 0.75) -> MotionResult:
+    """Joint path from q_start to q_goal in the scene's moving joints (7 or 14).
+
+    In order, cheapest first: the straight joint line; paths through given via points (`vias`:
+    lists of interior waypoints, e.g. an earlier solution of the same phase, or a retracted
+    posture), each segment checked; then RRTConnect in tries of `try_time` s (fresh tree each
+    try) until `time_limit`, the result shortcut greedily. Every returned segment is checked at
+    CHECK_STEP rad. simplify_time > 0 adds OMPL's simplifier on top (slower, rarely shorter)."""
     qs, qg = np.asarray(q_start, float), np.asarray(q_goal, float)
     t0 = time.perf_counter()
     if not scene.valid(qs):
@@ -67,6 +97,13 @@ def plan(scene: Scene, q_start, q_goal, time_limit: float = 5.0, seed: int = 1, 
     if segment_valid(scene, qs, qg):
         return MotionResult(True, np.stack([qs, qg]), "straight line", time.perf_counter() - t0, True)
     n = len(qs)
+    for via in vias:
+        via = [np.asarray(v, float) for v in via]
+        if not via or any(v.shape != qs.shape for v in via):
+            continue
+        cand = np.stack([qs, *via, qg])
+        if all(scene.valid(v) for v in via) and path_valid(scene, cand):
+            return MotionResult(True, shortcut(scene, cand), "via points", time.perf_counter() - t0)
     lo = np.concatenate([scene.dual.model.lowerPositionLimit[scene.dual.idx_q[a]] for a in scene.moving])
     hi = np.concatenate([scene.dual.model.upperPositionLimit[scene.dual.idx_q[a]] for a in scene.moving])
     seed_ompl(seed)
@@ -92,16 +129,27 @@ def plan(scene: Scene, q_start, q_goal, time_limit: float = 5.0, seed: int = 1, 
     planner.setRange(range_)
     ss.setPlanner(planner)
     ss.setup()
-    status = ss.solve(time_limit)
-    if status.getStatus() != ob.PlannerStatus.EXACT_SOLUTION:
-        return MotionResult(False, None, f"RRTConnect found no path in {time_limit:.1f} s ({status.asString()})",
+    tries, solved = 0, False
+    while not solved:
+        left = time_limit - (time.perf_counter() - t0)
+        if left <= 0.02:
+            break
+        if tries:
+            ss.clear()                       # a fresh tree: a retry, not more of the same
+        tries += 1
+        status = ss.solve(min(try_time, left))
+        solved = status.getStatus() == ob.PlannerStatus.EXACT_SOLUTION
+    if not solved:
+        return MotionResult(False, None, f"RRTConnect found no path in {time_limit:.1f} s ({tries} tries)",
                             time.perf_counter() - t0)
-    ss.simplifySolution(simplify_time)
+    if simplify_time > 0:
+        ss.simplifySolution(simplify_time)
     p = ss.getSolutionPath()
-    if n_out:
-        p.interpolate(n_out)
     path = np.array([p.getState(i)[0:n] for i in range(p.getStateCount())])
     path[0], path[-1] = qs, qg
+    path = shortcut(scene, _densify(path, 0.25))
+    if n_out and len(path) < n_out:
+        path = _densify(path, max(np.abs(np.diff(path, axis=0)).max(axis=1).sum() / (n_out - 1), 1e-3))
     return MotionResult(True, path, "rrtconnect", time.perf_counter() - t0)
 
 

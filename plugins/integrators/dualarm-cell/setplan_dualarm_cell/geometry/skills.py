@@ -123,8 +123,13 @@ def initial_state(n_screws: int = 4, layout_yaw: Mapping[str, float] | None = No
 
 
 def screw_slots(n: int) -> list[tuple[float, float]]:
-    """Screw positions in the magazine (2 columns along its 16 cm side)."""
-    cols, pitch = 2, 0.03
+    """Screw positions in the magazine: 2 columns along its 16 cm side for up to 10 screws.
+
+    The pitch stays 3 cm (the padded 3 cm screwdriver bar must clear the neighbouring heads), so
+    more than 10 screws do not fit the 8 x 16 cm magazine: then the grid grows to ceil(n/10)
+    columns of up to 10 rows around the magazine's centre (a larger tray at the same height)."""
+    pitch = 0.03
+    cols = 2 if n <= 10 else -(-n // 10)
     rows = max(1, (n + cols - 1) // cols)
     out = []
     for i in range(n):
@@ -137,13 +142,18 @@ def screw_slots(n: int) -> list[tuple[float, float]]:
 class GeoSkills:
     """Holds the expensive, reusable parts: kinematics, IK solvers, collision world, cache."""
 
-    def __init__(self, n_screws: int = 4, margin: float = 0.01, seed: int = 0, plan_time: float = 5.0) -> None:
+    def __init__(self, n_screws: int = 4, margin: float = 0.01, seed: int = 0, plan_time: float = 3.0,
+                 try_time: float = 0.75, n_experience: int = 3) -> None:
         self.kin = {a: ArmKinematics(a, base_transform(L.ARM_BASE_XYZ[a])) for a in L.ARM_NAMES}
         self.ik = {a: PandaIK(self.kin[a], restarts=10, seed=seed + k) for k, a in enumerate(L.ARM_NAMES)}
         self.world = CollisionWorld(default_objects(n_screws), margin)
         self.cache = GeoCache()
         self.seed = seed
-        self.plan_time = plan_time
+        self.plan_time = plan_time          # s per RRT query in all, in tries of try_time s
+        self.try_time = try_time
+        self.n_experience = n_experience
+        self.experience: dict = {}          # (arm, phase, held) -> recent interior waypoints
+        self.motion_log: list = []          # (tag, how solved, seconds) per computed motion
         self.holes = L.HoleLayout.grid(max(1, n_screws))
 
     # ------------------------------------------------------------ world views
@@ -188,9 +198,36 @@ class GeoSkills:
 
         return self.cache.get_or_compute("ik", key, compute)
 
-    def move(self, s: GeoState, scene: Scene, allowed: frozenset, q0, q1) -> MotionResult:
+    def vias(self, tag, scene: Scene, q0, q1) -> list[list[np.ndarray]]:
+        """Via-point candidates for a joint motion, tried before RRT: earlier solutions of the
+        same phase (the per-screw loop repeats near-identical motions), then retracted postures
+        (ready, and start/goal pulled half-way towards ready). Each is collision-checked."""
+        out = [list(v) for v in self.experience.get(tag, ())]
+        if len(scene.moving) == 1:
+            r = self.kin[scene.moving[0]].q_ready
+            q0, q1 = np.asarray(q0, float), np.asarray(q1, float)
+            out += [[r], [0.5 * (q0 + r), 0.5 * (q1 + r)], [0.5 * (0.5 * (q0 + q1) + r)]]
+        return out
+
+    def remember(self, tag, path: np.ndarray) -> None:
+        if tag is None or len(path) < 3:
+            return
+        lst = self.experience.setdefault(tag, [])
+        lst.insert(0, np.array(path[1:-1]))
+        del lst[self.n_experience:]
+
+    def move(self, s: GeoState, scene: Scene, allowed: frozenset, q0, q1, tag=None) -> MotionResult:
         key = ("motion", scene.moving, s.key(), allowed, np.asarray(q0), np.asarray(q1))
-        return self.cache.get_or_compute("motion", key, lambda: plan(scene, q0, q1, self.plan_time, self.seed + 1))
+
+        def compute() -> MotionResult:
+            r = plan(scene, q0, q1, self.plan_time, self.seed + 1, vias=self.vias(tag, scene, q0, q1),
+                     try_time=self.try_time)
+            if r.ok and not r.straight:
+                self.remember(tag, r.path)
+            self.motion_log.append((tag, r.reason if r.ok else "failed", r.t_plan))
+            return r
+
+        return self.cache.get_or_compute("motion", key, compute)
 
     def line(self, arm: str, scene: Scene, q0, T0, T1, n: int = 8) -> MotionResult:
         return tcp_line(self.ik[arm], scene, np.asarray(q0, float), T0, T1, n)
@@ -233,8 +270,8 @@ class GeoSkills:
     # ------------------------------------------------------------ building blocks
     def _goto(self, s: GeoState, arm: str, q_goal, phase: str, allowed=()) -> tuple[MotionResult, Trajectory | None]:
         sc, snap, al = self.scene(s, [arm], allowed)
-        r = self.move(s, sc, al, np.asarray(s.arm_q[arm]), q_goal)
         held = s.held.get(arm)
+        r = self.move(s, sc, al, np.asarray(s.arm_q[arm]), q_goal, (arm, phase, held[0] if held else None))
         return r, (self.traj(arm, phase, r.path, snap, [arm], al, held[0] if held else None) if r.ok else None)
 
     def _line(self, s: GeoState, arm: str, T_goal: np.ndarray, phase: str, allowed=()):

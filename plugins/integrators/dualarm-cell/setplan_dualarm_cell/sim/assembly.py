@@ -23,6 +23,7 @@ ATTACH_TOL = 0.005      # [m] bit tip to screw head
 INSERT_TOL = 0.003      # [m] screw tip to hole
 ASSEMBLY_TOL = 0.004    # [m] lid centre to its place on the box
 ASSEMBLY_ROT_TOL = np.radians(4.0)
+LID_SYMMETRIES = (np.eye(3), rot_z(np.pi), np.diag([1.0, -1.0, -1.0]), np.diag([-1.0, 1.0, -1.0]))
 ASSEMBLY_VEL_TOL = 0.02  # [m/s] relative speed: "resting"
 
 
@@ -121,7 +122,8 @@ class AssemblyMixin:
         T_rel = np.linalg.inv(T_box) @ T_lid
         if np.linalg.norm(T_rel[:3, 3] - LID_IN_BOX) > ASSEMBLY_TOL:
             return False
-        if min(rot_angle(T_rel[:3, :3], rot_z(a)) for a in (0.0, np.pi)) > ASSEMBLY_ROT_TOL:
+        # the lid is a plain slab: any of its box symmetries (half turns about its axes) seats it
+        if min(rot_angle(T_rel[:3, :3], S) for S in LID_SYMMETRIES) > ASSEMBLY_ROT_TOL:
             return False
         v = np.asarray(self._bodies["lid"].linear_velocity) - np.asarray(self._bodies["box"].linear_velocity)
         if np.linalg.norm(v) > ASSEMBLY_VEL_TOL:

@@ -1,0 +1,398 @@
+"""The "sim" executor: L2 steps run in the SAPIEN cell (L3), perception closes the loop.
+
+`observe` renders the stationary depth camera, localizes every object (setplan_vision, open3d)
+and writes the ESTIMATED poses into the world's GeoState; the planner never sees SAPIEN's
+ground truth (`ground_truth_pose` is read here only to log localization errors for the report).
+`execute` runs an L2 step's joint trajectories on the simulated arms, with gripper actions,
+screw attachment/insertion and assembly checks at the phases the geometric skills define.
+A failed grasp, attach or insertion backs the arm(s) off along the executed trajectories,
+re-localizes what lies on the table and raises OperatorFailure with the observed state, so
+the planner re-plans from there.
+"""
+from __future__ import annotations
+
+import atexit
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from setplan import OperatorFailure, State
+
+from . import layout as L
+from .operators_l2 import LEVEL as L2, GeoHandle
+
+OBJECTS = ("box", "lid", "screwdriver", "magazine")
+GRASP_PHASE = {"pick": "grasp", "pick_tool": "grasp", "handover": "take"}
+
+
+def _sim_screw(ident: str) -> str:
+    """Planning "screw_01" / geometry "screw_0" -> simulator "screw_00"."""
+    return f"screw_{int(ident.split('_')[1]) - 1:02d}"
+
+
+def _arm(inst) -> str:
+    """The arm an arm-role binding stands for: the arm itself, or (optimized domains) the
+    arm's free "holds" slot or the object it holds, whose holder.id names the arm."""
+    return inst.get("holder.id") or inst.id
+
+
+class SimExecutor:
+    """Runs bottom-level (L2) steps in the simulated cell.
+
+    Args:
+        domain: the composed domain (its "world" instance gives the screw count).
+        seed, noise: the cell's initial-placement noise (seeded) [m].
+        record: GIF path; the report is written next to it as JSON (same stem, ".json").
+        cell: an existing SimCell to reuse (tests); it is reset with `seed`.
+        wrist: refine estimates with the wrist camera (pycolmap PnP) at localize steps.
+        fps: GIF frames per simulated second.
+    """
+
+    def __init__(self, domain, seed: int = 0, noise: float = L.DEFAULT_NOISE_M, record: str | None = None,
+                 cell=None, wrist: bool = True, fps: float = 5.0) -> None:
+        from .sim import SimCell
+        world = domain.initial.get("world")
+        if world is None:
+            raise ValueError("the sim executor needs the geometric level L2 (no 'world' instance)")
+        self.domain = domain
+        self.n_screws = int(world["screws"])
+        t0 = time.perf_counter()
+        if cell is None:
+            cell = SimCell(n_screws=max(1, self.n_screws), noise=noise, seed=seed)
+        else:
+            if len(cell.screw_names) < self.n_screws:
+                raise ValueError(f"cell has {len(cell.screw_names)} screws, domain needs {self.n_screws}")
+            cell.reset(seed)
+        self.cell = cell
+        self.build_s = time.perf_counter() - t0
+        self.seed, self.noise, self.record, self.wrist = seed, noise, record, wrist
+        self.steps: list[dict] = []
+        self.localization: list[dict] = []
+        self.events: list[str] = []
+        self.wrist_render_s: list[float] = []
+        self._static_render_s: list[float] = []
+        self._finished = False
+        self._t_start = time.perf_counter()
+        self._frame0 = 0
+        if record:
+            cell.start_recording(fps)
+            atexit.register(self.finish)
+        from .sim.placement import OBJECT_SIZES
+        from .sim.scene import OBJECT_COLOR
+        from setplan_vision.localizer import ObjectSpec
+        self.specs = {n: ObjectSpec(n, OBJECT_SIZES[n], OBJECT_COLOR[n]) for n in OBJECTS}
+
+    # ------------------------------------------------------------------ geometry helpers
+    @staticmethod
+    def _geo(state: State):
+        return state["world"]["geo"].state
+
+    @staticmethod
+    def _with_geo(state: State, geo) -> State:
+        world = state["world"]
+        return state.replaced([], [world.with_roles(geo=GeoHandle(geo))])
+
+    def _engine(self):
+        from .operators_l2 import engine
+        return engine(self.n_screws)
+
+    def _poses_with(self, geo, estimates: dict[str, np.ndarray]):
+        """GeoState with new object poses; the screws standing in the magazine follow it."""
+        from dataclasses import replace
+        from .geometry.skills import pose_from_T
+        poses = dict(geo.object_pose)
+        for n, T in estimates.items():
+            poses[n] = pose_from_T(T)
+        if "magazine" in estimates:
+            T_mag = estimates["magazine"]
+            from .sim.placement import magazine_slots
+            slots = magazine_slots(len(self.cell.screw_names))
+            for i in range(self.n_screws):
+                g = f"screw_{i}"
+                if g in geo.attached or geo.holder_of(g):
+                    continue
+                T = np.eye(4)
+                T[:3, 3] = slots[i]
+                poses[g] = pose_from_T(T_mag @ T)
+        return replace(geo, object_pose=poses)
+
+    def _free_objects(self, geo) -> list[str]:
+        """Objects resting on the table: not held, not attached to anything held or carried."""
+        carried = set()
+        for h in geo.held.values():
+            if h:
+                carried.add(h[0])
+                carried.update(geo.children(h[0]))
+        carried.update(geo.attached)
+        carried.update(p for p, _ in geo.attached.values())
+        return [n for n in OBJECTS if n not in carried]
+
+    # ------------------------------------------------------------------ perception
+    def _localize_static(self, geo, names, phase: str) -> dict[str, np.ndarray]:
+        """Depth picture + open3d registration of `names`, the GeoState's poses as priors."""
+        from setplan_vision.localizer import localize
+        from .geometry.skills import T_from_pose
+        if not names:
+            return {}
+        c = self.cell
+        t0 = time.perf_counter()
+        cloud = c.render_static()
+        t_render = time.perf_counter() - t0
+        self._static_render_s.append(t_render)
+        priors = {n: T_from_pose(geo.object_pose[n]) for n in names}
+        t1 = time.perf_counter()
+        est = localize(cloud.points, [self.specs[n] for n in names], priors, c.workspace_bounds,
+                       cloud.camera_position)
+        t_loc = time.perf_counter() - t1
+        out = {}
+        for n in names:
+            e = est.get(n)
+            if e is None or e.fitness < 0.5:
+                self.events.append(f"{phase}: {n} not found in the depth picture")
+                continue
+            out[n] = e.pose
+            self._log_error(phase, n, e.pose, "pointcloud", t_loc / len(names), t_render, e.fitness)
+        return out
+
+    def _log_error(self, phase, name, T_est, source, t_loc, t_render, fitness=None):
+        from setplan_vision.pointcloud_localization import symmetric_pose_error
+        T_true = self.cell.ground_truth_pose(name)          # EVALUATION ONLY: logged, never planned with
+        et, er = symmetric_pose_error(T_est, T_true, self.specs[name].size)
+        self.localization.append({"phase": phase, "object": name, "source": source,
+                                  "error_mm": round(1000 * et, 2), "error_deg": round(float(np.degrees(er)), 2),
+                                  "time_s": round(t_loc, 3), "render_s": round(t_render, 3),
+                                  **({"fitness": round(float(fitness), 3)} if fitness is not None else {})})
+
+    def _refine_wrist(self, arm: str, name: str, T_prior: np.ndarray) -> np.ndarray:
+        from setplan_vision.localizer import Estimate, refine_with_wrist
+        t0 = time.perf_counter()
+        img = self.cell.render_wrist(arm)
+        t_render = time.perf_counter() - t0
+        self.wrist_render_s.append(t_render)
+        t1 = time.perf_counter()
+        est, info = refine_with_wrist(img.rgb, img.K, img.T_world_cam, self.specs[name], Estimate(T_prior, 1.0, 0.0))
+        t_loc = time.perf_counter() - t1
+        if info.pose is None or not info.reprojection_px < 2.0:
+            self.events.append(f"wrist refinement of {name}: {info.reason or 'reprojection error too large'}")
+            return T_prior
+        T = est.pose.copy()
+        self._log_error("wrist", name, T, "wrist", t_loc, t_render)
+        return T
+
+    def observe(self, state: State) -> State:
+        """The world as sensed before planning: every object localized in the depth picture."""
+        geo = self._geo(state)
+        est = self._localize_static(geo, list(OBJECTS), "observe")
+        missing = [n for n in OBJECTS if n not in est]
+        if missing:
+            self.events.append(f"observe: kept the nominal pose of {missing}")
+        return self._with_geo(state, self._poses_with(geo, est))
+
+    # ------------------------------------------------------------------ execution
+    def _run(self, traj: dict, done: list) -> None:
+        q = np.asarray(traj["q"], float)
+        if len(q) == 0:
+            return
+        start = self.cell.arms[traj["arm"]].q_cmd.copy()
+        out = self.cell.execute(traj["arm"], q)
+        done.append((traj["arm"], start, q))
+        if not out.ok:
+            self.events.append(f"{traj['phase']} ({traj['arm']}): joint error {out.joint_error:.4f} rad")
+
+    def _back_off(self, done: list) -> None:
+        """Undo the motions of a failed step, last first (the arms end where the step started)."""
+        for arm, start, q in reversed(done):
+            self.cell.execute(arm, np.vstack([q[::-1], start]))
+
+    def _fail(self, state: State, done: list, reason: str, open_arm: str | None = None):
+        if open_arm is not None:
+            self.cell.open_gripper(open_arm)
+        self._back_off(done)
+        geo = self._geo(state)
+        est = self._localize_static(geo, self._free_objects(geo), "recover")
+        observed = self._with_geo(state, self._poses_with(geo, est))
+        raise OperatorFailure(reason, observed=observed)
+
+    def execute(self, step, state: State, predicted) -> State:
+        consumed = [step.binding[r.name].id for r in step.operator.inputs if r.consumed]
+        after = state.replaced(list(consumed) + list(predicted.removed), predicted.instances())
+        if step.operator.level != L2 or "world" not in state:
+            return after
+        t0 = time.perf_counter()
+        c = self.cell
+        sim0, frames0 = c.n_steps, len(c.frames)
+        name, b = step.operator.name, step.binding
+        trajs = list(predicted.info.get("trajectories", []))
+        geo_after = self._geo(after)
+        done: list = []
+        rec = {"step": step.label(), "skill": name}
+        try:
+            result = self._execute(name, b, state, geo_after, trajs, done)
+        finally:
+            rec.update(wall_s=round(time.perf_counter() - t0, 3), sim_s=round((c.n_steps - sim0) * c.timestep, 2),
+                       physics_steps=c.n_steps - sim0, frames=len(c.frames) - frames0)
+            self.steps.append(rec)
+        rec["ok"] = True
+        observed = self._with_geo(after, result)
+        if self.domain.goal_holds(observed):
+            self.finish()
+        return observed
+
+    def _execute(self, name, b, state, geo_after, trajs, done):
+        c = self.cell
+        if name.startswith("localize"):
+            target = b["target"].id
+            arm = b["camera"].get("mounted_on")
+            geo0 = self._geo(state)
+            est = self._localize_static(geo0, [target], f"localize {target}")
+            for t in trajs:
+                self._run(t, done)
+            T = est.get(target)
+            if T is None:
+                from .geometry.skills import T_from_pose
+                T = T_from_pose(geo0.object_pose[target])
+            if self.wrist and arm:
+                T = self._refine_wrist(arm, target, T)
+            return self._poses_with(geo_after, {target: T})
+        if name in ("pick", "pick_tool"):
+            arm = _arm(b["arm"])
+            obj = b["object"].id if name == "pick" else b["tool"].id
+            for t in trajs:
+                self._run(t, done)
+                if t["phase"] == "grasp":
+                    got = c.close_gripper(arm, self.specs[obj].size[1])
+                    if got != "holding":
+                        self._fail(state, done, f"{name} {obj}: grasp {got} (the object is not where it was "
+                                                f"estimated)", open_arm=arm)
+            return geo_after
+        if name == "handover":
+            giver, taker = _arm(b["giver"]), _arm(b["taker"])
+            obj = self._geo(state).held[giver][0]
+            for t in trajs:
+                if t["phase"] == "release":
+                    c.open_gripper(giver)
+                self._run(t, done)
+                if t["phase"] == "take":
+                    got = c.close_gripper(taker, self.specs[obj].size[1])
+                    if got != "holding":
+                        self._fail(state, done, f"handover {obj}: taker grasp {got}", open_arm=taker)
+            return geo_after
+        if name in ("place", "place_tool"):
+            arm = _arm(b["arm"])
+            for t in trajs:
+                self._run(t, done)
+                if t["phase"] == "release":
+                    c.open_gripper(arm)
+            return geo_after
+        if name == "assemble":
+            for t in trajs:
+                self._run(t, done)
+                if t["phase"] == "join":
+                    c.step(25)
+                    if not c.check_assembly():
+                        self._fail(state, done, "assemble: the lid did not seat on the box")
+            return geo_after
+        if name == "pick_screw":
+            screw = _sim_screw(b["screw"].id)
+            for t in trajs:
+                self._run(t, done)
+                if t["phase"] == "engage":
+                    r = c.attach_screw_to_bit(screw)
+                    if not r.ok:
+                        self._fail(state, done, f"pick_screw {screw}: {r.reason} ({1000 * r.error:.1f} mm)")
+            return geo_after
+        if name == "screw":
+            screw, hole = _sim_screw(b["screw"].id), int(b["screw"]["hole"]) - 1
+            for t in trajs:
+                if t["phase"] == "insert":
+                    r = self._insert(t, screw, hole, done)
+                    if not r.ok:
+                        self._fail(state, done, f"screw {screw}: {r.reason} ({1000 * r.error:.1f} mm)")
+                else:
+                    self._run(t, done)
+            return geo_after
+        for t in trajs:                     # an unknown skill: just run its motions
+            self._run(t, done)
+        return geo_after
+
+    def _insert(self, traj, screw, hole, done):
+        """Drive the insert motion; the screw goes in when its tip passes the hole entrance
+        within tolerance (the simulator judges, on its own poses)."""
+        from .sim.assembly import INSERT_TOL, SCREW_HALF_LEN, ScrewOutcome
+        c = self.cell
+        best = {"err": np.inf, "r": None}
+
+        def hook():
+            if best["r"] is not None and best["r"].ok:
+                return
+            if c.screw_parent[screw][0] != "bit" or not c.assembled:
+                return
+            tip = (c.screw_T(screw) @ [0, 0, -SCREW_HALF_LEN, 1])[:3]
+            err = float(np.linalg.norm(tip - c.hole_T(hole)[:3, 3]))
+            best["err"] = min(best["err"], err)
+            if err <= INSERT_TOL:
+                best["r"] = c.insert_screw(screw, hole)
+
+        c._step_hooks.append(hook)
+        try:
+            self._run(traj, done)
+        finally:
+            c._step_hooks.remove(hook)
+        if best["r"] is not None and best["r"].ok:
+            return best["r"]
+        if not c.assembled:
+            return ScrewOutcome(False, float("nan"), "lid not assembled on the box")
+        if c.screw_parent[screw][0] != "bit":
+            return ScrewOutcome(False, float("nan"), "screw not on the bit")
+        return ScrewOutcome(False, best["err"], "screw tip passed too far from the hole")
+
+    # ------------------------------------------------------------------ report
+    def report(self) -> dict:
+        c = self.cell
+        n_frames = len(c.frames)
+        errs = [r for r in self.localization]
+        return {
+            "seed": self.seed, "noise_m": self.noise, "screws": self.n_screws,
+            "cell_build_s": round(self.build_s, 3),
+            "run_wall_s": round(time.perf_counter() - self._t_start, 2),
+            "steps": self.steps,
+            "execution_wall_s": round(sum(s["wall_s"] for s in self.steps), 2),
+            "render": {
+                "static_mean_s": round(float(np.mean(self._static_render_s)), 4) if self._static_render_s else None,
+                "static_n": len(self._static_render_s),
+                "wrist_mean_s": round(float(np.mean(self.wrist_render_s)), 4) if self.wrist_render_s else None,
+                "wrist_n": len(self.wrist_render_s),
+                "frames": n_frames,
+            },
+            "physics_s": round(c.physics_time, 2), "physics_steps": c.n_steps,
+            "localization": errs,
+            "localization_max_error_mm": max((r["error_mm"] for r in errs), default=None),
+            "localization_max_error_deg": max((r["error_deg"] for r in errs), default=None),
+            "events": self.events,
+            "goal_in_sim": self.check_goal(),
+        }
+
+    def check_goal(self) -> dict:
+        """EVALUATION ONLY: the goal checked on the simulator's ground truth."""
+        from .sim.assembly import LID_IN_BOX
+        c = self.cell
+        T_rel = np.linalg.inv(c.ground_truth_pose("box")) @ c.ground_truth_pose("lid")
+        screws = {s: c.screw_parent[s][0] for s in c.screw_names[:self.n_screws]}
+        return {"lid_on_box": bool(c.assembled), "lid_offset_mm": round(1000 * float(np.linalg.norm(
+            T_rel[:3, 3] - LID_IN_BOX)), 2), "screws_in_box": sum(p == "box" for p in screws.values()),
+            "holes_filled": sorted(c.filled)}
+
+    def finish(self) -> dict:
+        """Write the GIF and the report (once); returns the report."""
+        rep = self.report()
+        if self.record and not self._finished:
+            self._finished = True
+            self.cell.stop_recording()
+            t0 = time.perf_counter()
+            if self.cell.frames:
+                self.cell.save_gif(self.record)
+            rep["gif_s"] = round(time.perf_counter() - t0, 2)
+            Path(self.record).with_suffix(".json").write_text(json.dumps(rep, indent=1, default=str))
+        return rep
