@@ -74,9 +74,14 @@ def cmd_plan(args) -> int:
     kernel = _kernel(args)
     _report_plugin_errors(kernel)
     try:
+        t0 = time.perf_counter()
+
+        def progress(message: str) -> None:
+            print(f"[{time.perf_counter() - t0:7.2f} s] {message}", file=sys.stderr, flush=True)
         domain, result, report = plan_once(kernel, args.product, args.screws, args.optimize,
                                            _levels(args.levels), args.seed, args.algorithm,
-                                           args.execute, args.noise, args.record)
+                                           args.execute, args.noise, args.record,
+                                           progress=progress if args.verbose else None)
     except Exception as exc:       # a bad product file, a broken plugin: say where
         print(f"setplan plan: error: {exc}", file=sys.stderr)
         return 2
@@ -141,11 +146,11 @@ def cmd_optimize(args) -> int:
     kernel = _kernel(args)
     domain = kernel.compose(args.product, levels=_levels(args.levels), optimize=True, screws=args.screws)
     try:
-        from setplan_harmonizer.io import write_domain
+        from setplan_harmonizer.io import save
     except ImportError:
         print("setplan optimize needs the harmonizer plugin (setplan-harmonizer)", file=sys.stderr)
         return 2
-    write_domain(domain, Path(args.out))
+    save(domain, Path(args.out))
     print(args.out)
     return 0
 
@@ -226,6 +231,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="out/bench")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--scheduler", default=None, help="a Dask distributed scheduler address")
+    p.add_argument("--seed", type=int, default=0, help="base seed: run k uses seed + k")
     p.set_defaults(func=cmd_bench)
     return parser
 

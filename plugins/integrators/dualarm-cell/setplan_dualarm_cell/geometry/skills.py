@@ -134,7 +134,7 @@ def screw_slots(n: int) -> list[tuple[float, float]]:
     out = []
     for i in range(n):
         r, c = divmod(i, cols)
-        out.append(((c - 0.5) * pitch, (r - (rows - 1) / 2) * pitch))
+        out.append(((c - (cols - 1) / 2) * pitch, (r - (rows - 1) / 2) * pitch))
     return out
 
 
