@@ -49,7 +49,7 @@ def plan_once(kernel, product: str, screws: int | None, optimize: bool, levels, 
               algorithm: str = "astar", execute: str | None = None, noise: float = 0.05,
               record: str | None = None, progress=None):
     """Compose, plan (and execute) once; return (domain, result, validation report)."""
-    from .planning import plan, validate_plan
+    from .planning import plan, validate_plan, validate_tree
     params = {"seed": seed}
     if screws is not None:
         params["screws"] = screws
@@ -67,6 +67,9 @@ def plan_once(kernel, product: str, screws: int | None, optimize: bool, levels, 
         steps = translate(result.plan) if translate else result.plan
         if executor is None:
             report = validate_plan(original, steps)
+            if report.valid:                  # and every refinement meets the paper's relation
+                tree = validate_tree(result)
+                report = report if tree.valid else tree
     return domain, result, report
 
 

@@ -28,9 +28,11 @@ def results(kernel):
 @pytest.mark.parametrize("n", range(1, 9))
 @pytest.mark.parametrize("optimize", [False, True])
 def test_every_plan_is_valid_for_the_original_domain(results, n, optimize):
+    from setplan.planning import validate_tree
     domain, result, report = results[n, optimize]
     assert result.success, result.reason
     assert report is not None and report.valid, report.problem
+    assert validate_tree(result).valid       # every refinement meets the paper's relation
 
 
 @pytest.mark.parametrize("n", range(1, 9))
