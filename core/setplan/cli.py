@@ -60,6 +60,8 @@ def plan_once(kernel, product: str, screws: int | None, optimize: bool, levels, 
     if execute:
         executor = kernel.executor(execute, domain, seed=seed, noise=noise, record=record)
     result = plan(domain, algorithm=algorithm, executor=executor, progress=progress)
+    if executor is not None and hasattr(executor, "report"):
+        result.extras["execution"] = executor.report()      # timings, localization errors
     report = None
     if result.success:
         original = domain.original or domain

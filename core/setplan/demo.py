@@ -22,11 +22,10 @@ def run_demo(kernel, args) -> int:
     for err in kernel.errors:
         print(f"setplan: warning: {err}")
     levels = [l.strip() for l in args.levels.split(",")] if args.levels else _deepest_levels(kernel)
+    levels = [l for l in levels if l != "L3"]          # execution is the last refinement
     execute = None
-    if "L3" in levels:
-        levels = [l for l in levels if l != "L3"]
-        if not args.no_execute and "sim" in kernel.registered("executor"):
-            execute = "sim"
+    if not args.no_execute and "sim" in kernel.registered("executor"):
+        execute = "sim"
     print(f"setplan demo: box with lid and {args.screws} screws ({args.screws + 2} parts), levels "
           f"{','.join(levels)}{' + execution in the simulated cell' if execute else ''}")
     rows = []
