@@ -3,6 +3,9 @@
 Prints: scene build, physics step, render per frame (static depth cloud, wrist RGB, GIF
 frame), and localization time and error per object over seeds (error vs ground truth).
 Run:  .venv/bin/python bench/bench_sim.py [n_seeds]
+      .venv/bin/python bench/bench_sim.py --run 1,4 [--record DIR]
+        closed-loop runs (plan + execute in the cell with the "sim" executor): whole-run time,
+        execution time per step (by skill), render times, localization time and error.
 """
 from __future__ import annotations
 
@@ -78,5 +81,49 @@ def main(n_seeds: int = 5) -> None:
               f"{r[:, 1].max():11.2f} {r[:, 2].mean() * 1e3:11.1f} {r[:, 3].min():7.2f}")
 
 
+def run(ns: list[int], record_dir: str | None = None, seed: int = 0) -> None:
+    """Closed-loop runs: L0..L2 planning with every L2 step executed in the cell."""
+    from setplan import Kernel
+    from setplan.planning import plan
+    from setplan_dualarm_cell.executor_sim import SimExecutor
+    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores")
+    kernel = Kernel.discover()
+    for n in ns:
+        t0 = time.perf_counter()
+        domain = kernel.compose("box-assembly", levels=["L0", "L1", "L2"], screws=n, noise=0.05, seed=seed)
+        record = os.path.join(record_dir, f"run_{n}.gif") if record_dir else None
+        ex = SimExecutor(domain, seed=seed, record=record)
+        result = plan(domain, executor=ex)
+        rep = ex.finish()
+        wall = time.perf_counter() - t0
+        print(f"\nN = {n}: {result.status} {result.reason[:200]}; plan length {result.plan_length}, backtracks "
+              f"{result.backtracks}; whole run {wall:.1f} s (planning {result.planning_time_s:.1f} s, execution "
+              f"{result.execution_time_s:.1f} s incl. sensing), goal in sim {rep['goal_in_sim']}")
+        by: dict[str, list] = {}
+        for st in rep["steps"]:
+            by.setdefault(st["skill"], []).append(st)
+        print(f"  {'skill':18s} {'n':>3s} {'wall s/step':>11s} {'sim s/step':>10s} {'failed':>6s}")
+        for k, v in by.items():
+            print(f"  {k:18s} {len(v):3d} {np.mean([x['wall_s'] for x in v]):11.2f} "
+                  f"{np.mean([x['sim_s'] for x in v]):10.2f} {sum(not x.get('ok') for x in v):6d}")
+        r = rep["render"]
+        print(f"  render: static depth {r['static_mean_s']} s/frame over {r['static_n']} (first of the process "
+              f"incl. shader compile), GIF frames {r['frames']}; physics {rep['physics_s']} s for "
+              f"{rep['physics_steps']} steps")
+        loc = rep["localization"]
+        if loc:
+            print(f"  localization: {len(loc)} estimates, error max {max(x['error_mm'] for x in loc):.2f} mm / "
+                  f"{max(x['error_deg'] for x in loc):.2f} deg, mean {np.mean([x['error_mm'] for x in loc]):.2f} mm; "
+                  f"time {np.mean([x['time_s'] for x in loc]):.3f} s per object (registration)")
+        if rep["events"]:
+            print("  events:", "; ".join(rep["events"])[:600])
+
+
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 5)
+    if "--run" in sys.argv:
+        args = sys.argv[1:]
+        ns = [int(x) for x in args[args.index("--run") + 1].split(",")]
+        rec = args[args.index("--record") + 1] if "--record" in args else None
+        run(ns, rec)
+    else:
+        main(int(sys.argv[1]) if len(sys.argv) > 1 else 5)

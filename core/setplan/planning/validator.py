@@ -106,7 +106,7 @@ def _singleton(inst) -> FiniteSet:
 
 
 def _abstract_signature(node) -> Signature:
-    inputs = tuple((r, _singleton(i)) for r, i in node.inputs.items())
+    inputs = tuple((r, _singleton(i)) for r, i in node.inputs.items() if not i.empty)
     outputs = tuple((f"goal{k}", c) for k, c in enumerate(node.goal))
     return Signature(inputs, outputs, node.label)
 

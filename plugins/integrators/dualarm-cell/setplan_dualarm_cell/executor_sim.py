@@ -44,14 +44,19 @@ class SimExecutor:
     Args:
         domain: the composed domain (its "world" instance gives the screw count).
         seed, noise: the cell's initial-placement noise (seeded) [m].
-        record: GIF path; the report is written next to it as JSON (same stem, ".json").
+        record: GIF path. The report (`report()`) is written next to it as JSON (same stem,
+            ".json") after every executed step; the GIF when the goal holds in the observed
+            state, on `finish()`, or at process exit.
         cell: an existing SimCell to reuse (tests); it is reset with `seed`.
-        wrist: refine estimates with the wrist camera (pycolmap PnP) at localize steps.
+        wrist: at localize steps, refine with the wrist camera (pycolmap PnP): "fallback" (when
+            the depth camera did not find the target), "always", or False. Seen straight
+            down from the L2 view pose the wrist estimate is worse than the depth one (3-8 mm
+            against < 1 mm in the runs measured), hence the default.
         fps: GIF frames per simulated second.
     """
 
     def __init__(self, domain, seed: int = 0, noise: float = L.DEFAULT_NOISE_M, record: str | None = None,
-                 cell=None, wrist: bool = True, fps: float = 5.0) -> None:
+                 cell=None, wrist: str | bool = "fallback", fps: float = 5.0) -> None:
         from .sim import SimCell
         world = domain.initial.get("world")
         if world is None:
@@ -230,10 +235,15 @@ class SimExecutor:
         rec = {"step": step.label(), "skill": name}
         try:
             result = self._execute(name, b, state, geo_after, trajs, done)
+        except OperatorFailure as exc:
+            rec.update(ok=False, failure=exc.reason)
+            self.events.append(f"{step.label()}: {exc.reason}")
+            raise
         finally:
             rec.update(wall_s=round(time.perf_counter() - t0, 3), sim_s=round((c.n_steps - sim0) * c.timestep, 2),
                        physics_steps=c.n_steps - sim0, frames=len(c.frames) - frames0)
             self.steps.append(rec)
+            self._write_report()
         rec["ok"] = True
         observed = self._with_geo(after, result)
         if self.domain.goal_holds(observed):
@@ -246,16 +256,17 @@ class SimExecutor:
             target = b["target"].id
             arm = b["camera"].get("mounted_on")
             geo0 = self._geo(state)
-            est = self._localize_static(geo0, [target], f"localize {target}")
+            # an object with something on it (the box with its lid) is not the model the depth
+            # registration knows: keep its estimate
+            simple = target in OBJECTS and not geo0.children(target) and target not in geo0.attached
+            est = self._localize_static(geo0, [target], f"localize {target}") if simple else {}
             for t in trajs:
                 self._run(t, done)
             T = est.get(target)
-            if T is None:
+            if self.wrist and arm and target in OBJECTS and (self.wrist == "always" or (simple and T is None)):
                 from .geometry.skills import T_from_pose
-                T = T_from_pose(geo0.object_pose[target])
-            if self.wrist and arm:
-                T = self._refine_wrist(arm, target, T)
-            return self._poses_with(geo_after, {target: T})
+                T = self._refine_wrist(arm, target, T if T is not None else T_from_pose(geo0.object_pose[target]))
+            return self._poses_with(geo_after, {target: T}) if T is not None else geo_after
         if name in ("pick", "pick_tool"):
             arm = _arm(b["arm"])
             obj = b["object"].id if name == "pick" else b["tool"].id
@@ -290,8 +301,12 @@ class SimExecutor:
             for t in trajs:
                 self._run(t, done)
                 if t["phase"] == "join":
-                    c.step(25)
-                    if not c.check_assembly():
+                    for _ in range(30):             # up to 0.6 s for the lid to come to rest
+                        if c.check_assembly():
+                            break
+                        c.step(5)
+                    if not c.assembled:
+                        self.events.append(f"assemble (evaluation): {self._lid_offset()}")
                         self._fail(state, done, "assemble: the lid did not seat on the box")
             return geo_after
         if name == "pick_screw":
@@ -348,6 +363,18 @@ class SimExecutor:
             return ScrewOutcome(False, float("nan"), "screw not on the bit")
         return ScrewOutcome(False, best["err"], "screw tip passed too far from the hole")
 
+    def _lid_offset(self) -> str:
+        """EVALUATION ONLY (event log): where the lid is relative to its seat on the box."""
+        from .sim.assembly import LID_IN_BOX, LID_SYMMETRIES
+        from .sim.se3 import rot_angle
+        c = self.cell
+        T_rel = np.linalg.inv(c.ground_truth_pose("box")) @ c.ground_truth_pose("lid")
+        ang = min(rot_angle(T_rel[:3, :3], S) for S in LID_SYMMETRIES)
+        v = np.linalg.norm(np.asarray(c._bodies["lid"].linear_velocity) - np.asarray(c._bodies["box"].linear_velocity))
+        return (f"lid offset {1000 * np.linalg.norm(T_rel[:3, 3] - LID_IN_BOX):.1f} mm "
+                f"{np.round(1000 * (T_rel[:3, 3] - LID_IN_BOX), 1).tolist()}, {np.degrees(ang):.1f} deg, "
+                f"relative speed {v:.3f} m/s")
+
     # ------------------------------------------------------------------ report
     def report(self) -> dict:
         c = self.cell
@@ -384,6 +411,14 @@ class SimExecutor:
             T_rel[:3, 3] - LID_IN_BOX)), 2), "screws_in_box": sum(p == "box" for p in screws.values()),
             "holes_filled": sorted(c.filled)}
 
+    def report_path(self) -> Path | None:
+        """Where the report goes: next to the GIF, same stem, ".json" (None without `record`)."""
+        return Path(self.record).with_suffix(".json") if self.record else None
+
+    def _write_report(self, rep: dict | None = None) -> None:
+        if self.record:
+            self.report_path().write_text(json.dumps(rep or self.report(), indent=1, default=str))
+
     def finish(self) -> dict:
         """Write the GIF and the report (once); returns the report."""
         rep = self.report()
@@ -394,5 +429,5 @@ class SimExecutor:
             if self.cell.frames:
                 self.cell.save_gif(self.record)
             rep["gif_s"] = round(time.perf_counter() - t0, 2)
-            Path(self.record).with_suffix(".json").write_text(json.dumps(rep, indent=1, default=str))
+            self._write_report(rep)
         return rep

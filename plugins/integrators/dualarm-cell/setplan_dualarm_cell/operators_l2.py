@@ -45,6 +45,12 @@ def engine(n_screws: int):
     return GeoSkills(n_screws=n_screws)
 
 
+def skill_result(world: Instance):
+    """The SkillResult (trajectories with the worlds they run in) that produced this world
+    instance's geometric state, or None (e.g. the initial world). Tests re-check them."""
+    return engine(world["screws"]).results.get(world["geo"]._key)
+
+
 def world_instance(n_screws: int) -> Instance:
     from .geometry.skills import initial_state
     return Instance(GEOMETRY, "world", {"geo": GeoHandle(initial_state(n_screws)), "screws": n_screws})
@@ -106,7 +112,9 @@ def geometric_twin(l1: Operator) -> Operator:
         if not geo.ok:
             raise OperatorFailure(f"{_l1.name} (L2): {geo.reason}")
         outputs = dict(outcome.outputs)
-        outputs["world"] = world.with_roles(geo=GeoHandle(geo.state))
+        handle = GeoHandle(geo.state)
+        engine(world["screws"]).results[handle._key] = geo     # for re-checks: skill_result()
+        outputs["world"] = world.with_roles(geo=handle)
         return Outcome(outputs, outcome.removed, {"trajectories": _trajectories_json(geo),
                                                   "geometry": geo.reason})
     return replace(l1, level=LEVEL, kind=BLACK_BOX, implementation=implementation,

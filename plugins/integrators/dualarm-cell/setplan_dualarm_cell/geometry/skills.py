@@ -30,6 +30,14 @@ SCREW_DEPTH = L.SCREW_SIZE[2]   # screws in 2 cm
 VIEW_HEIGHT = 0.30       # m: wrist camera above the object
 FIXTURES = ("table", "magazine")
 SCREW_TILTS_DEG = (35.0, 20.0, 50.0)   # box tilt towards the driver while screwing
+# The bit stops this far above the screw head (the magnetic bit lifts the screw): with the tip
+# exactly on the head the padded 3 cm bar and the padded magazine would touch (the head stands
+# 1 cm out, both paddings take 5 mm), and whether fcl calls that contact is rounding luck.
+ENGAGE_GAP = 0.002
+# Tool yaw candidates about the screw axis (k * 45 deg): square-on first; at 45 deg the 3 cm bar's
+# corners reach the neighbouring screws at 3 cm pitch.
+YAW_ORDER = (0, 2, 4, 6, 1, 3, 5, 7)
+IK_MEMORY = 4            # recent IK solutions per arm used as extra seeds
 
 
 # ---------------------------------------------------------------------- poses
@@ -152,7 +160,9 @@ class GeoSkills:
         self.plan_time = plan_time          # s per RRT query in all, in tries of try_time s
         self.try_time = try_time
         self.n_experience = n_experience
+        self.ik_memory: dict[str, list[np.ndarray]] = {a: [] for a in L.ARM_NAMES}
         self.experience: dict = {}          # (arm, phase, held) -> recent interior waypoints
+        self.results: dict = {}             # output state key -> SkillResult (filled by operators_l2)
         self.motion_log: list = []          # (tag, how solved, seconds) per computed motion
         self.holes = L.HoleLayout.grid(max(1, n_screws))
 
@@ -193,8 +203,15 @@ class GeoSkills:
         key = ("ik", arm, T, s.key(), allowed, tuple(np.asarray(e) for e in extra_seeds))
 
         def compute():
-            seeds = ik_seeds(self.kin[arm], [s.arm_q[arm], *extra_seeds])
-            return self.ik[arm].solve(T, seeds=seeds, accept=scene.valid)
+            # the current joints first, then recent solutions (near-identical targets recur in
+            # the per-screw loop), then ready and its wrist-turned variants, then random restarts
+            seeds = ik_seeds(self.kin[arm], [s.arm_q[arm], *extra_seeds, *self.ik_memory[arm]])
+            q = self.ik[arm].solve(T, seeds=seeds, accept=scene.valid)
+            if q is not None:
+                mem = self.ik_memory[arm]
+                mem.insert(0, q)
+                del mem[IK_MEMORY:]
+            return q
 
         return self.cache.get_or_compute("ik", key, compute)
 
@@ -505,11 +522,11 @@ class GeoSkills:
         if screw in s.attached:
             return self._fail("pick_screw", "precondition", arm, f"{screw} is not in the magazine", s)
         T_screw = T_from_pose(s.object_pose[screw])
-        T_head = make_T(None, T_screw[:3, 3] + (0, 0, L.SCREW_SIZE[2] / 2))
+        T_head = make_T(None, T_screw[:3, 3] + (0, 0, L.SCREW_SIZE[2] / 2 + ENGAGE_GAP))
         T_tip_tcp = np.linalg.inv(self._tip(s, arm))
         contact = [("screwdriver", screw)]
         why: dict[str, int] = {}
-        for k in range(8):
+        for k in YAW_ORDER:
             T_tcp = T_head @ make_T(rot_z(2 * np.pi * k / 8)) @ T_tip_tcp
             sc, _, al = self.scene(s, [arm], contact)
             q_e = self.solve_ik(s, arm, T_tcp, sc, al)
@@ -586,7 +603,7 @@ class GeoSkills:
                 s1 = s
             T_hole = T_box @ make_T(None, self.holes.positions[hole_index])
             q_in = T_in = None
-            for k in range(8):
+            for k in YAW_ORDER:
                 R = T_hole[:3, :3] @ rot_z(2 * np.pi * k / 8)
                 T_in = make_T(R, T_hole[:3, 3] - T_hole[:3, 2] * (SCREW_DEPTH / 2)) @ np.linalg.inv(T_tcp_screw)
                 sc, _, al = self.scene(s1, [driver], contact)

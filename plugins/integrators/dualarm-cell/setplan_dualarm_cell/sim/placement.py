@@ -55,11 +55,19 @@ def sample_placements(rng: np.random.Generator, noise: float, yaw_noise: float,
     return {n: (*L.NOMINAL[n].xyz, L.NOMINAL[n].yaw) for n in names}
 
 
+SLOT_PITCH = 0.03       # [m] the geometric level's magazine layout: 2 columns along the long side
+
+
 def magazine_slots(n: int) -> list[tuple[float, float, float]]:
-    """Screw centres in the magazine frame: a 6 x 10 grid, screws stuck 1 cm deep (half out)."""
+    """Screw centres in the magazine frame, screws stuck 1 cm deep (half out). Up to 10 screws
+    the layout L2 plans with (geometry.skills.screw_slots: 2 columns, 3 cm pitch, centred
+    rows); more than that do not fit it, and stand in a 6 x 10 grid."""
     if not 0 <= n <= 60:
         raise ValueError(f"screw count must be 0..60, got {n}")
     sx, sy, sz = L.MAGAZINE_SIZE
+    if n <= 10:
+        rows = max(1, (n + 1) // 2)
+        return [((k % 2 - 0.5) * SLOT_PITCH, (k // 2 - (rows - 1) / 2) * SLOT_PITCH, sz / 2) for k in range(n)]
     cols, rows = 6, 10
     dx, dy = sx / (cols + 1), sy / (rows + 1)
     return [(-sx / 2 + dx * (k % cols + 1), -sy / 2 + dy * (k // cols + 1), sz / 2) for k in range(n)]

@@ -9,7 +9,7 @@ from setplan_dualarm_cell.sim import SimCell
 
 @pytest.fixture(scope="session")
 def cell():
-    return SimCell(n_screws=12, noise=0.05, seed=0)
+    return SimCell(n_screws=8, noise=0.05, seed=0)     # <= 10: the magazine layout L2 plans with
 
 
 @pytest.fixture(scope="session")

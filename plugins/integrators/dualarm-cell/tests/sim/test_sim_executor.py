@@ -1,0 +1,93 @@
+"""The "sim" executor closes the loop: L2 plans run in the SAPIEN cell from estimated poses,
+and a world that changed after it was localized is detected and recovered by re-planning.
+
+Both runs share the session's SimCell (reset by the executor). Ground truth is read only to
+set up the fault and to check the end result."""
+import numpy as np
+import pytest
+
+from setplan import Kernel
+from setplan.planning import plan
+from setplan_dualarm_cell import layout as L
+from setplan_dualarm_cell.executor_sim import SimExecutor
+from setplan_dualarm_cell.sim.assembly import LID_IN_BOX
+from setplan_dualarm_cell.sim.placement import OBJECT_SIZES
+
+
+@pytest.fixture(scope="session")
+def kernel():
+    return Kernel.discover()
+
+
+def _domain(kernel):
+    return kernel.compose("box-assembly", levels=["L0", "L1", "L2"], screws=1, noise=0.05, seed=0)
+
+
+def _assert_goal_in_sim(cell):
+    T_box, T_lid = cell.ground_truth_pose("box"), cell.ground_truth_pose("lid")
+    T_rel = np.linalg.inv(T_box) @ T_lid
+    assert cell.assembled and np.linalg.norm(T_rel[:3, 3] - LID_IN_BOX) < 0.004
+    assert cell.screw_parent["screw_00"][0] == "box" and cell.filled == {0: "screw_00"}
+    tip = (cell.screw_T("screw_00") @ [0, 0, -L.SCREW_SIZE[2] / 2, 1])[:3]
+    hole = cell.hole_T(0)[:3, 3]
+    assert np.linalg.norm(tip - (hole - cell.hole_T(0)[:3, 2] * (L.SCREW_SIZE[2] - 0.002))) < 1e-3
+
+
+def test_full_run_reaches_the_goal_in_the_cell(kernel, cell):
+    domain = _domain(kernel)
+    ex = SimExecutor(domain, seed=0, cell=cell)
+    result = plan(domain, executor=ex)
+    assert result.success, result.reason
+    rep = ex.report()
+    assert all(s["ok"] for s in rep["steps"]), rep["steps"]
+    assert len(rep["steps"]) == result.plan_length
+    assert rep["goal_in_sim"]["lid_on_box"] and rep["goal_in_sim"]["screws_in_box"] == 1
+    _assert_goal_in_sim(cell)
+    # the planner saw estimates only: every one logged, all within 1 cm / 3 deg of the truth
+    obs = [r for r in rep["localization"] if r["phase"] == "observe"]
+    assert {r["object"] for r in obs} == {"box", "lid", "screwdriver", "magazine"}
+    assert all(r["error_mm"] < 10 and r["error_deg"] < 3 for r in rep["localization"])
+
+
+def _shift_away(cell, name="box", d=0.09):
+    """A shift of `d` that keeps the object on the table and clear of the others (test setup)."""
+    T = cell.ground_truth_pose(name)
+    half = np.linalg.norm(OBJECT_SIZES[name][:2]) / 2
+    lo = np.array(L.TABLE_CENTER[:2]) - np.array(L.TABLE_SIZE[:2]) / 2 + half + 0.01
+    hi = np.array(L.TABLE_CENTER[:2]) + np.array(L.TABLE_SIZE[:2]) / 2 - half - 0.01
+    for v in ((-d, 0), (d, 0), (0, -d), (0, d)):
+        p = T[:2, 3] + v
+        if np.any(p < lo) or np.any(p > hi):
+            continue
+        clear = all(np.linalg.norm(p - cell.ground_truth_pose(o)[:2, 3])
+                    > half + np.linalg.norm(OBJECT_SIZES[o][:2]) / 2 + 0.02 for o in OBJECT_SIZES if o != name)
+        if clear:
+            return (v[0], v[1], 0.0)
+    raise AssertionError("no free spot to move the box to")
+
+
+class FaultyWorld(SimExecutor):
+    """Moves the box once, after it was localized and before the first grasp on it."""
+
+    moved = None
+
+    def execute(self, step, state, predicted):
+        if self.moved is None and step.operator.name == "pick" and step.binding["object"].id == "box":
+            self.moved = _shift_away(self.cell)
+            self.cell.move_object("box", self.moved)
+        return super().execute(step, state, predicted)
+
+
+def test_object_moved_after_localization_is_detected_and_recovered(kernel, cell):
+    domain = _domain(kernel)
+    ex = FaultyWorld(domain, seed=0, cell=cell)
+    result = plan(domain, executor=ex)
+    assert ex.moved is not None
+    picks = [s for s in ex.report()["steps"] if s["skill"] == "pick" and "object=box" in s["step"]]
+    assert not picks[0]["ok"] and "grasp" in picks[0]["failure"], picks[0]
+    assert picks[1]["ok"]
+    assert result.success, result.reason
+    assert result.levels["L2"].backtracks >= 1 and result.backtracks >= 1
+    recover = [r for r in ex.report()["localization"] if r["phase"] == "recover" and r["object"] == "box"]
+    assert recover and recover[0]["error_mm"] < 10          # re-localized where it really is
+    _assert_goal_in_sim(cell)
