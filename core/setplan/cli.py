@@ -60,8 +60,10 @@ def plan_once(kernel, product: str, screws: int | None, optimize: bool, levels, 
     if execute:
         executor = kernel.executor(execute, domain, seed=seed, noise=noise, record=record)
     result = plan(domain, algorithm=algorithm, executor=executor, progress=progress)
-    if executor is not None and hasattr(executor, "report"):
-        result.extras["execution"] = executor.report()      # timings, localization errors
+    if executor is not None:
+        finish = getattr(executor, "finish", None) or getattr(executor, "report", None)
+        if finish is not None:
+            result.extras["execution"] = finish()     # timings, localization errors, recordings
     report = None
     if result.success:
         original = domain.original or domain
@@ -69,9 +71,15 @@ def plan_once(kernel, product: str, screws: int | None, optimize: bool, levels, 
         steps = translate(result.plan) if translate else result.plan
         if executor is None:
             report = validate_plan(original, steps)
-            if report.valid:                  # and every refinement meets the paper's relation
-                tree = validate_tree(result)
-                report = report if tree.valid else tree
+        else:
+            # what ran was re-planned from observations: check its discrete skeleton, the
+            # refined L1 steps, from the initial state against the original domain
+            level = "L1" if "L1" in domain.levels else domain.levels[-1]
+            refs = [n.step for n in result.steps_at(level)]
+            report = validate_plan(original, translate(refs) if translate else refs, level=level)
+        if report.valid:                      # and every refinement meets the paper's relation
+            tree = validate_tree(result)
+            report = report if tree.valid else tree
     return domain, result, report
 
 

@@ -15,6 +15,24 @@ def _deepest_levels(kernel) -> list[str]:
     return keep
 
 
+def _localization_table(rows) -> None:
+    """Per object: the largest localization error over the run (estimate vs. simulator truth)."""
+    for r in rows:
+        execution = r.get("execution") or {}
+        entries = execution.get("localization") or []
+        if not entries:
+            continue
+        worst: dict[str, tuple[float, float, int, float]] = {}
+        for e in entries:
+            mm, deg, n, t = worst.get(e["object"], (0.0, 0.0, 0, 0.0))
+            worst[e["object"]] = (max(mm, e["error_mm"]), max(deg, e["error_deg"]), n + 1,
+                                  t + (e.get("time_s") or 0.0))
+        print(f"\nlocalization, {r['domain']} run (estimates the planner saw vs. simulator truth):")
+        print(f"  {'object':<14}{'estimates':>10}{'max error [mm]':>16}{'max error [deg]':>17}{'mean time [s]':>15}")
+        for name, (mm, deg, n, t) in sorted(worst.items()):
+            print(f"  {name:<14}{n:>10}{mm:>16.2f}{deg:>17.2f}{t / n:>15.2f}")
+
+
 def run_demo(kernel, args) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -45,7 +63,8 @@ def run_demo(kernel, args) -> int:
                      "valid": None if report is None else report.valid,
                      "steps_per_level": {k: v.steps for k, v in result.levels.items()},
                      "wall_s": round(time.perf_counter() - t0, 2),
-                     **({k: v for k, v in result.extras.items() if k == "localization"}),
+                     "execution": result.extras.get("execution"),
+                     "gif": record if record and Path(record).exists() else None,
                      })
     print()
     header = f"{'':<22}" + "".join(f"{r['domain']:>14}" for r in rows)
@@ -59,6 +78,10 @@ def run_demo(kernel, args) -> int:
         print(f"{name:<22}" + "".join(f"{str(r[key]):>14}" for r in rows))
     for lvl in levels:
         print(f"{lvl + ' steps':<22}" + "".join(f"{r['steps_per_level'].get(lvl, 0):>14}" for r in rows))
+    _localization_table(rows)
+    for r in rows:
+        if r.get("gif"):
+            print(f"execution of the {r['domain']} plan: {r['gif']}")
     (out / "summary.json").write_text(json.dumps(rows, indent=1, default=str))
     print(f"\nwrote {out}/summary.json and plan_*.json; `setplan explain {out}/plan_optimized.json` shows the tree")
     return 0 if all(r["status"] == "success" for r in rows) else 1

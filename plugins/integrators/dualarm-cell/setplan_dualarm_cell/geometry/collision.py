@@ -149,7 +149,14 @@ class WorldSnapshot:
 
 
 class CollisionWorld:
-    """fcl shapes of both arms and the objects; builds a `Scene` per planning query."""
+    """fcl shapes of both arms and the objects; builds a `Scene` per planning query.
+
+    Static bodies never move inside a scene, so their fcl objects (keyed by body and exact
+    pose) and the broad-phase managers over sets of them are cached here and shared by all
+    scenes with the same surroundings (most queries of a skill share one snapshot)."""
+
+    STATIC_CACHE = 20000     # static fcl objects kept (dropped all at once beyond this)
+    MGR_CACHE = 512          # static managers kept
 
     def __init__(self, objects: dict[str, ObjectSpec] | None = None, margin: float = 0.01,
                  dual: DualArmModel | None = None) -> None:
@@ -172,153 +179,237 @@ class CollisionWorld:
             else:
                 raise TypeError(f"unsupported collision geometry {type(g).__name__} in {go.name}")
             self.arm_bodies[arm].append(ArmBody(go.name, key, arm, group, i, shape))
+        self._shapes: dict[str, fcl.Box] = {}
+        self._static_objs: dict = {}
+        self._static_mgrs: dict = {}
+        self.gdata = pin.GeometryData(self.dual.geom)   # shared: every use recomputes all placements
+        # key -> keys it may touch (SRDF-disabled pairs), the per-scene base of the allowed pairs
+        self.partners: dict[str, set[str]] = {}
+        for pr in self.dual.disabled:
+            _add_pair(self.partners, *tuple(pr) * (2 if len(pr) == 1 else 1))
 
     def object_shape(self, name: str) -> fcl.Box:
-        return fcl.Box(*(np.asarray(self.objects[name].size) + self.margin))
+        sh = self._shapes.get(name)
+        if sh is None:
+            sh = self._shapes[name] = fcl.Box(*(np.asarray(self.objects[name].size) + self.margin))
+        return sh
+
+    def static_obj(self, ident, shape, T: np.ndarray) -> tuple[tuple, fcl.CollisionObject]:
+        """The (shared, never moved) fcl object of a static body at pose T, and its cache key."""
+        T = np.ascontiguousarray(T, float)
+        k = (ident, T.tobytes())
+        o = self._static_objs.get(k)
+        if o is None:
+            if len(self._static_objs) >= self.STATIC_CACHE:
+                self._static_objs.clear()
+            o = self._static_objs[k] = fcl.CollisionObject(shape, _T_to_fcl(T))
+        return k, o
+
+    def static_mgr(self, keys: tuple, objs: list[fcl.CollisionObject]) -> fcl.DynamicAABBTreeCollisionManager:
+        m = self._static_mgrs.get(keys)
+        if m is None:
+            if len(self._static_mgrs) >= self.MGR_CACHE:
+                self._static_mgrs.pop(next(iter(self._static_mgrs)))
+            m = self._static_mgrs[keys] = _mgr_of(objs)
+        return m
 
     def scene(self, snap: WorldSnapshot, moving: Iterable[str], allowed: Iterable[Iterable[str]] = ()) -> "Scene":
         return Scene(self, snap, tuple(moving), {frozenset(p) for p in allowed})
 
 
+def _add_pair(partners: dict[str, set[str]], a: str, b: str) -> None:
+    partners.setdefault(a, set()).add(b)
+    partners.setdefault(b, set()).add(a)
+
+
+def _mgr_of(objs: list[fcl.CollisionObject]) -> fcl.DynamicAABBTreeCollisionManager:
+    m = fcl.DynamicAABBTreeCollisionManager()
+    m.registerObjects(list(objs))
+    m.setup()
+    return m
+
+
 class Scene:
-    """One planning query: some arms move, the rest of the world is fixed."""
+    """One planning query: some arms move, the rest of the world is fixed.
+
+    Check plan, fixed per scene: movers with the same set of statics they must avoid share one
+    manager that is collided against a (cached) manager of exactly those statics; mover group
+    pairs are checked manager against manager when no pair between them is allowed, else pair
+    by pair. That covers every mover-static and cross-group mover-mover pair not allowed."""
 
     def __init__(self, world: CollisionWorld, snap: WorldSnapshot, moving: tuple[str, ...],
                  allowed: set[frozenset[str]]) -> None:
         self.world, self.snap, self.moving = world, snap, moving
         self.dual = world.dual
         self.allowed = allowed | world.dual.disabled
+        extra = set(allowed)
         for arm, lst in snap.held.items():          # grasp exceptions: held parts touch their gripper
-            self.allowed |= {frozenset((o, k)) for o, _ in lst for k in gripper(arm)}
+            extra |= {frozenset((o, k)) for o, _ in lst for k in gripper(arm)}
+        self.allowed |= extra
+        partners = {k: set(v) for k, v in world.partners.items()}
+        for pr in extra:
+            t = tuple(pr)
+            _add_pair(partners, t[0], t[-1])
+        self.partners = partners
+        model, data = self.dual.model, self.dual.data
         self.q_full = self.dual.full_q(snap.arm_q, snap.finger)
-        pin.framesForwardKinematics(self.dual.model, self.dual.data, self.q_full)
-        self.gdata = pin.GeometryData(self.dual.geom)
-        pin.updateGeometryPlacements(self.dual.model, self.dual.data, self.dual.geom, self.gdata, self.q_full)
+        self._q = self.q_full.copy()
+        self._idx = np.concatenate([self.dual.idx_q[a] for a in moving]) if moving else np.zeros(0, int)
+        lo, hi = model.lowerPositionLimit, model.upperPositionLimit
+        self._lo, self._hi = lo[self._idx].copy(), hi[self._idx].copy()
+        pin.forwardKinematics(model, data, self.q_full)
+        pin.updateFramePlacements(model, data)
+        self.gdata = world.gdata
+        pin.updateGeometryPlacements(model, data, self.dual.geom, self.gdata)
         movers: list[Placed] = []
         statics: list[Placed] = []
+        skeys: list[tuple] = []
         for arm, bodies in world.arm_bodies.items():
             for b in bodies:
                 T = self.gdata.oMg[b.geom_index].homogeneous
-                p = Placed(b.name, b.link, fcl.CollisionObject(b.shape, _T_to_fcl(T)),
-                           arm if (arm in moving and b.group != "base") else None, b.geom_index,
-                           group=f"{arm}:{b.group}")
-                (movers if p.arm else statics).append(p)
+                if arm in moving and b.group != "base":
+                    movers.append(Placed(b.name, b.link, fcl.CollisionObject(b.shape, _T_to_fcl(T)), arm,
+                                         b.geom_index, group=f"{arm}:{b.group}"))
+                else:
+                    k, o = world.static_obj(b.geom_index, b.shape, T)
+                    statics.append(Placed(b.name, b.link, o, None, b.geom_index, group=f"{arm}:{b.group}"))
+                    skeys.append(k)
             for obj, T_tcp in snap.held.get(arm, []):
-                T = self.dual.data.oMf[self.dual.tcp[arm]].homogeneous @ T_tcp
-                p = Placed(obj, obj, fcl.CollisionObject(world.object_shape(obj), _T_to_fcl(T)),
-                           arm if arm in moving else None, T_tcp=T_tcp, group=f"{arm}:held")
-                (movers if p.arm else statics).append(p)
+                T = data.oMf[self.dual.tcp[arm]].homogeneous @ T_tcp
+                if arm in moving:
+                    movers.append(Placed(obj, obj, fcl.CollisionObject(world.object_shape(obj), _T_to_fcl(T)),
+                                         arm, T_tcp=np.asarray(T_tcp, float), group=f"{arm}:held"))
+                else:
+                    k, o = world.static_obj(obj, world.object_shape(obj), T)
+                    statics.append(Placed(obj, obj, o, None, T_tcp=T_tcp, group=f"{arm}:held"))
+                    skeys.append(k)
         held_names = {o for lst in snap.held.values() for o, _ in lst}
         for name, T in snap.object_T.items():
             if name in held_names:
                 continue
-            statics.append(Placed(name, name, fcl.CollisionObject(world.object_shape(name), _T_to_fcl(T))))
+            k, o = world.static_obj(name, world.object_shape(name), T)
+            statics.append(Placed(name, name, o))
+            skeys.append(k)
         self.movers, self.statics = movers, statics
+        self._skeys = skeys
         self._plan()
 
     # ------------------------------------------------------------------ check plan
     def _ok(self, a: Placed, b: Placed) -> bool:
         """True if the pair must be checked."""
-        return frozenset((a.key, b.key)) not in self.allowed and a.key != b.key
+        return a.key != b.key and b.key not in self.partners.get(a.key, ())
 
     def _plan(self) -> None:
         groups: dict[str, list[Placed]] = {}
         for p in self.movers:
             groups.setdefault(p.group, []).append(p)
         self.groups = groups
-        self.mgrs = {g: self._mgr(ps) for g, ps in groups.items()}
-        plain = [s for s in self.statics if all(self._ok(s, m) for m in self.movers)]
-        special = [s for s in self.statics if s not in plain]
-        self.static_mgr = self._mgr(plain) if plain else None
-        self.all_moving_mgr = self._mgr(self.movers) if self.movers else None
+        # mover vs statics: group movers by the statics they may touch
+        by_key: dict[str, list[int]] = {}
+        for i, s in enumerate(self.statics):
+            by_key.setdefault(s.key, []).append(i)
+        by_excl: dict[tuple, list[Placed]] = {}
+        for m in self.movers:
+            ex = set(by_key.get(m.key, ()))
+            for k in self.partners.get(m.key, ()):
+                ex.update(by_key.get(k, ()))
+            by_excl.setdefault(tuple(sorted(ex)), []).append(m)
+        self.vs_static: list[tuple[fcl.DynamicAABBTreeCollisionManager, fcl.DynamicAABBTreeCollisionManager]] = []
+        self._mover_mgrs: list[fcl.DynamicAABBTreeCollisionManager] = []
+        n = len(self.statics)
+        for ex, ms in by_excl.items():
+            exs = set(ex)
+            keep = [i for i in range(n) if i not in exs]
+            if not keep:
+                continue
+            smgr = self.world.static_mgr(tuple(self._skeys[i] for i in keep), [self.statics[i].obj for i in keep])
+            mm = _mgr_of([m.obj for m in ms])
+            self._mover_mgrs.append(mm)
+            self.vs_static.append((mm, smgr))
+        # mover vs mover, across groups
+        self.mgrs = {g: _mgr_of([p.obj for p in ps]) for g, ps in groups.items()}
         self.mgr_vs_mgr: list[tuple[str, str]] = []
-        self.mgr_vs_obj: list[tuple[str, Placed]] = []
         self.pairs: list[tuple[Placed, Placed]] = []
         names = list(groups)
+        used: set[str] = set()
         for i, g1 in enumerate(names):
             for g2 in names[i + 1:]:
-                self._classify(groups[g1], groups[g2], lambda: self.mgr_vs_mgr.append((g1, g2)))
-        for s in special:
-            for g in names:
-                self._classify([s], groups[g], lambda g=g, s=s: self.mgr_vs_obj.append((g, s)))
-
-    def _classify(self, A: list[Placed], B: list[Placed], whole) -> None:
-        ok = [(a, b) for a in A for b in B if self._ok(a, b)]
-        if len(ok) == len(A) * len(B):
-            whole()
-        else:
-            self.pairs.extend(ok)
-
-    @staticmethod
-    def _mgr(ps: list[Placed]) -> fcl.DynamicAABBTreeCollisionManager:
-        m = fcl.DynamicAABBTreeCollisionManager()
-        m.registerObjects([p.obj for p in ps])
-        m.setup()
-        return m
+                A, B = groups[g1], groups[g2]
+                ok = [(a, b) for a in A for b in B if self._ok(a, b)]
+                if len(ok) == len(A) * len(B):
+                    self.mgr_vs_mgr.append((g1, g2))
+                    used.update((g1, g2))
+                else:
+                    self.pairs.extend(ok)
+        self.mgrs = {g: m for g, m in self.mgrs.items() if g in used}
+        self._vs_mgr = [(self.mgrs[g1], self.mgrs[g2]) for g1, g2 in self.mgr_vs_mgr]
+        self._pair_objs = [(a.obj, b.obj) for a, b in self.pairs]
+        self._update = list(self.mgrs.values()) + self._mover_mgrs
+        self._req = fcl.CollisionRequest(num_max_contacts=1, enable_contact=False)
+        self._cd = fcl.CollisionData(request=self._req)
+        self._res = fcl.CollisionResult()
+        # references into the placement vectors (stable: gdata and data are never resized);
+        # indexing oMg / oMf through the bindings costs more than reading the pose itself
+        oMg, oMf = self.gdata.oMg, self.dual.data.oMf
+        self._tcp_movers = [(p.obj, p.T_tcp, self.dual.tcp[p.arm], oMf[self.dual.tcp[p.arm]])
+                            for p in self.movers if p.T_tcp is not None]
+        self._link_movers = [(p.obj, oMg[p.geom_index]) for p in self.movers if p.T_tcp is None]
+        self._memo: dict[bytes, bool] = {}
 
     # ------------------------------------------------------------------ queries
     def set_q(self, q: np.ndarray) -> None:
         """Move the moving arms: q is 7 (one arm) or 14 (two arms, order of self.moving)."""
-        q = np.asarray(q, float)
-        full = self.q_full.copy()
-        for k, arm in enumerate(self.moving):
-            full[self.dual.idx_q[arm]] = q[7 * k:7 * k + 7]
+        full = self._q
+        full[self._idx] = q
         model, data = self.dual.model, self.dual.data
-        pin.framesForwardKinematics(model, data, full)
-        pin.updateGeometryPlacements(model, data, self.dual.geom, self.gdata, full)
-        for p in self.movers:
-            T = self.gdata.oMg[p.geom_index].homogeneous if p.T_tcp is None else \
-                data.oMf[self.dual.tcp[p.arm]].homogeneous @ p.T_tcp
-            p.obj.setTransform(_T_to_fcl(T))
-        for m in self.mgrs.values():
+        pin.forwardKinematics(model, data, full)
+        pin.updateGeometryPlacements(model, data, self.dual.geom, self.gdata)
+        for obj, M in self._link_movers:
+            obj.setRotation(M.rotation)
+            obj.setTranslation(M.translation)
+        for obj, T_tcp, f, M in self._tcp_movers:
+            pin.updateFramePlacement(model, data, f)
+            T = M.homogeneous @ T_tcp
+            obj.setRotation(T[:3, :3])
+            obj.setTranslation(T[:3, 3])
+        for m in self._update:
             m.update()
-        if self.all_moving_mgr is not None:
-            self.all_moving_mgr.update()
 
     def in_limits(self, q: np.ndarray) -> bool:
-        lo, hi = self.dual.model.lowerPositionLimit, self.dual.model.upperPositionLimit
-        for k, arm in enumerate(self.moving):
-            idx = self.dual.idx_q[arm]
-            v = np.asarray(q[7 * k:7 * k + 7])
-            if np.any(v < lo[idx]) or np.any(v > hi[idx]):
-                return False
-        return True
+        return not (np.any(q < self._lo) or np.any(q > self._hi))
 
     def valid(self, q: np.ndarray) -> bool:
-        """Collision-free (with the padding) and inside the joint limits."""
-        if not self.in_limits(q):
-            return False
-        self.set_q(q)
-        return not self._collides()
+        """Collision-free (with the padding) and inside the joint limits (memoized per exact q)."""
+        q = np.asarray(q, float)
+        k = q.tobytes()
+        r = self._memo.get(k)
+        if r is None:
+            r = self._memo[k] = self.in_limits(q) and (self.set_q(q) or not self._collides())
+        return r
 
     def _collides(self) -> bool:
-        def hit(cd: fcl.CollisionData) -> bool:
-            return cd.result.is_collision
-
-        req = fcl.CollisionRequest(num_max_contacts=1, enable_contact=False)
-        if self.static_mgr is not None and self.all_moving_mgr is not None:
-            cd = fcl.CollisionData(request=req)
-            self.all_moving_mgr.collide(self.static_mgr, cd, fcl.defaultCollisionCallback)
-            if hit(cd):
+        cb = fcl.defaultCollisionCallback
+        cd = self._cd
+        for m1, m2 in self.vs_static:
+            m1.collide(m2, cd, cb)
+            if cd.result.is_collision:
+                self._cd = fcl.CollisionData(request=self._req)
                 return True
-        for g1, g2 in self.mgr_vs_mgr:
-            cd = fcl.CollisionData(request=req)
-            self.mgrs[g1].collide(self.mgrs[g2], cd, fcl.defaultCollisionCallback)
-            if hit(cd):
+        for m1, m2 in self._vs_mgr:
+            m1.collide(m2, cd, cb)
+            if cd.result.is_collision:
+                self._cd = fcl.CollisionData(request=self._req)
                 return True
-        for g, s in self.mgr_vs_obj:
-            cd = fcl.CollisionData(request=req)
-            self.mgrs[g].collide(s.obj, cd, fcl.defaultCollisionCallback)
-            if hit(cd):
-                return True
-        for a, b in self.pairs:
-            if fcl.collide(a.obj, b.obj, req, fcl.CollisionResult()):
+        req, res = self._req, self._res
+        for a, b in self._pair_objs:
+            if fcl.collide(a, b, req, res):
+                self._res = fcl.CollisionResult()
                 return True
         return False
 
     def colliding_pairs(self, q: np.ndarray) -> list[tuple[str, str]]:
         """Every checked pair in collision at q (slow; for failure reasons and debugging)."""
-        self.set_q(q)
+        self.set_q(np.asarray(q, float))
         req = fcl.CollisionRequest(num_max_contacts=1, enable_contact=False)
         out = []
         bodies = self.movers + self.statics

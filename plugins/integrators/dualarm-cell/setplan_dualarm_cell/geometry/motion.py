@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 import pinocchio as pin
@@ -45,10 +46,32 @@ class MotionResult:
     straight: bool = False
 
 
+@lru_cache(maxsize=4096)
+def _coarse_to_fine(n: int) -> tuple[np.ndarray, ...]:
+    """The n + 1 parameters of np.linspace(0, 1, n + 1), end points first, then by bisection
+    (a blocked segment is usually found after a few states; the set checked is the same)."""
+    ts = np.linspace(0.0, 1.0, n + 1)
+    order, seen, lvl = [0, n], {0, n}, [(0, n)]
+    while lvl:
+        nxt = []
+        for i, j in lvl:
+            if j - i > 1:
+                m = (i + j) // 2
+                if m not in seen:
+                    seen.add(m)
+                    order.append(m)
+                nxt += [(i, m), (m, j)]
+        lvl = nxt
+    return tuple(ts[k] for k in order if k <= n)
+
+
 def segment_valid(scene: Scene, a: np.ndarray, b: np.ndarray, step: float = CHECK_STEP) -> bool:
     """Every state at <= step rad along the joint line a -> b is valid (end points included)."""
-    n = max(1, int(np.ceil(np.abs(b - a).max() / step)))
-    return all(scene.valid(a + (b - a) * t) for t in np.linspace(0.0, 1.0, n + 1))
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    d = b - a
+    n = max(1, int(np.ceil(np.abs(d).max() / step)))
+    valid = scene.valid
+    return all(valid(a + d * t) for t in _coarse_to_fine(n))
 
 
 def path_valid(scene: Scene, path: np.ndarray, step: float = CHECK_STEP) -> bool:

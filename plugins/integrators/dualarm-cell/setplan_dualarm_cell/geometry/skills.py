@@ -66,6 +66,25 @@ def rot_x(a: float) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------- state
+class StateKey:
+    """GeoState.key(): the rounded key tuple with its hash computed once. make_key passes it
+    through unchanged, so cache keys that contain it do not re-walk the whole state."""
+
+    __slots__ = ("t", "h")
+
+    def __init__(self, t: tuple) -> None:
+        self.t, self.h = t, hash(t)
+
+    def __hash__(self) -> int:
+        return self.h
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, StateKey) and self.h == other.h and self.t == other.t
+
+    def __repr__(self) -> str:
+        return f"StateKey({self.h:#x})"
+
+
 @dataclass(frozen=True)
 class GeoState:
     """Geometric state: arm joints, object poses (world), what each arm holds.
@@ -82,8 +101,13 @@ class GeoState:
     attached: Mapping[str, tuple[str, Pose]] = field(default_factory=dict)
 
     def key(self):
-        return make_key((dict(self.arm_q), dict(self.object_pose), dict(self.held), dict(self.grasp),
-                         dict(self.attached)))
+        """Rounded, hashable identity of the state; computed once per (immutable) state."""
+        k = self.__dict__.get("_key_memo")
+        if k is None:
+            k = StateKey(make_key((dict(self.arm_q), dict(self.object_pose), dict(self.held), dict(self.grasp),
+                                   dict(self.attached))))
+            object.__setattr__(self, "_key_memo", k)
+        return k
 
     def holder_of(self, obj: str) -> str | None:
         return next((a for a, h in self.held.items() if h and h[0] == obj), None)
