@@ -376,7 +376,8 @@ class Scene:
             m.update()
 
     def in_limits(self, q: np.ndarray) -> bool:
-        return not (np.any(q < self._lo) or np.any(q > self._hi))
+        q = np.asarray(q, float)
+        return bool((q >= self._lo).all() and (q <= self._hi).all())
 
     def valid(self, q: np.ndarray) -> bool:
         """Collision-free (with the padding) and inside the joint limits (memoized per exact q)."""

@@ -6,13 +6,9 @@ drive so that closing on a part squeezes it with GRIP_FORCE.
 """
 from __future__ import annotations
 
-import glob
-import os
-import site
-import sys
-from dataclasses import dataclass
 
 import numpy as np
+from setplan_panda.kinematics import PandaAsset, find_panda
 
 ARM_JOINTS = tuple(f"panda_joint{i}" for i in range(1, 8))
 FINGER_JOINTS = ("panda_finger_joint1", "panda_finger_joint2")
@@ -28,29 +24,9 @@ GRIP_FORCE = 20.0                     # [N] per finger
 FRICTION = 1.0
 
 
-@dataclass(frozen=True)
-class PandaAsset:
-    share: str     # the package dir for package://example-robot-data/... URIs
-    urdf: str
-    srdf: str
-
-
 def find_panda_asset() -> PandaAsset:
-    """Locate example-robot-data's Panda (cmeel layout in site-packages, or $PANDA_SHARE)."""
-    roots = [os.environ.get("PANDA_SHARE", "")]
-    sp = []
-    try:
-        sp += site.getsitepackages()
-    except AttributeError:
-        pass
-    sp += [p for p in sys.path if p.endswith("site-packages")]
-    sp += glob.glob(os.path.join(sys.prefix, "lib", "python3*", "site-packages"))
-    roots += [os.path.join(r, "cmeel.prefix", "share") for r in sp]
-    for r in roots:
-        d = os.path.join(r, "example-robot-data", "robots", "panda_description")
-        if r and os.path.isdir(d):
-            return PandaAsset(r, os.path.join(d, "urdf", "panda.urdf"), os.path.join(d, "srdf", "panda.srdf"))
-    raise FileNotFoundError("example-robot-data's panda_description not found (pip install example-robot-data)")
+    """The arm supplier's model: the simulation loads the same URDF that L2 plans with."""
+    return find_panda()
 
 
 class PandaArm:
