@@ -33,6 +33,20 @@ def _localization_table(rows) -> None:
             print(f"  {name:<14}{n:>10}{mm:>16.2f}{deg:>17.2f}{t / n:>15.2f}")
 
 
+def _frame_strip(gif: Path, frames: int = 6) -> Path | None:
+    """Six evenly spaced frames of the execution side by side, for a quick look."""
+    try:
+        import imageio.v3 as iio
+        import numpy as np
+    except ImportError:
+        return None
+    video = iio.imread(gif, index=None)
+    picks = np.linspace(0, len(video) - 1, frames).astype(int)
+    path = gif.with_name(gif.stem + "_strip.png")
+    iio.imwrite(path, np.concatenate([video[i][..., :3] for i in picks], axis=1))
+    return path
+
+
 def run_demo(kernel, args) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -81,7 +95,8 @@ def run_demo(kernel, args) -> int:
     _localization_table(rows)
     for r in rows:
         if r.get("gif"):
-            print(f"execution of the {r['domain']} plan: {r['gif']}")
+            strip = _frame_strip(Path(r["gif"]))
+            print(f"execution of the {r['domain']} plan: {r['gif']}" + (f" (frame strip: {strip})" if strip else ""))
     (out / "summary.json").write_text(json.dumps(rows, indent=1, default=str))
     print(f"\nwrote {out}/summary.json and plan_*.json; `setplan explain {out}/plan_optimized.json` shows the tree")
     return 0 if all(r["status"] == "success" for r in rows) else 1
