@@ -125,9 +125,10 @@ def cmd_demo(args) -> int:
 def cmd_explain(args) -> int:
     if args.domain:
         try:
-            from setplan_harmonizer.explain import explain_file
-        except ImportError:
-            print("setplan explain --domain needs the harmonizer plugin (setplan-harmonizer)", file=sys.stderr)
+            explain_file = _kernel(args).exporter("optimized-domain-explainer")
+        except KeyError:
+            print("setplan explain --domain needs an optimizer plugin that registers an "
+                  "'optimized-domain-explainer' (setplan-harmonizer does)", file=sys.stderr)
             return 2
         print(explain_file(args.domain))
         return 0
@@ -159,9 +160,10 @@ def cmd_optimize(args) -> int:
     kernel = _kernel(args)
     domain = kernel.compose(args.product, levels=_levels(args.levels), optimize=True, screws=args.screws)
     try:
-        from setplan_harmonizer.io import save
-    except ImportError:
-        print("setplan optimize needs the harmonizer plugin (setplan-harmonizer)", file=sys.stderr)
+        save = kernel.exporter("optimized-domain")
+    except KeyError:
+        print("setplan optimize needs an optimizer plugin that registers an 'optimized-domain' "
+              "writer (setplan-harmonizer does)", file=sys.stderr)
         return 2
     save(domain, Path(args.out))
     print(args.out)

@@ -31,6 +31,12 @@ def _localization_table(rows) -> None:
         print(f"  {'object':<14}{'estimates':>10}{'max error [mm]':>16}{'max error [deg]':>17}{'mean time [s]':>15}")
         for name, (mm, deg, n, t) in sorted(worst.items()):
             print(f"  {name:<14}{n:>10}{mm:>16.2f}{deg:>17.2f}{t / n:>15.2f}")
+        checks = execution.get("wrist_checks") or []
+        if checks:
+            seen = [c for c in checks if c.get("ok")]
+            worst_gap = max((c["gap_to_depth_mm"] for c in seen), default=0.0)
+            print(f"  wrist-camera checks (pycolmap absolute pose): {len(seen)} of {len(checks)} found the "
+                  f"object, largest gap to the depth estimate {worst_gap:.1f} mm")
 
 
 def _frame_strip(gif: Path, frames: int = 6) -> Path | None:

@@ -48,15 +48,17 @@ class SimExecutor:
             ".json") after every executed step; the GIF when the goal holds in the observed
             state, on `finish()`, or at process exit.
         cell: an existing SimCell to reuse (tests); it is reset with `seed`.
-        wrist: at localize steps, refine with the wrist camera (pycolmap PnP): "fallback" (when
-            the depth camera did not find the target), "always", or False. Seen straight
-            down from the L2 view pose the wrist estimate is worse than the depth one (3-8 mm
-            against < 1 mm in the runs measured), hence the default.
+        wrist: what the wrist camera (pycolmap absolute pose) does at localize steps: "verify"
+            (default: an independent check of the depth estimate before the interaction,
+            reported in `wrist_checks`), "fallback" (estimate only when the depth camera did
+            not find the target), "always" (replace the depth estimate), or False. Seen
+            straight down from the L2 view pose the wrist estimate is worse than the depth one
+            (3-8 mm against < 1 mm in the runs measured), so it checks rather than replaces.
         fps: GIF frames per simulated second.
     """
 
     def __init__(self, domain, seed: int = 0, noise: float = L.DEFAULT_NOISE_M, record: str | None = None,
-                 cell=None, wrist: str | bool = "fallback", fps: float = 5.0) -> None:
+                 cell=None, wrist: str | bool = "verify", fps: float = 5.0) -> None:
         from .sim import SimCell
         world = domain.initial.get("world")
         if world is None:
@@ -77,6 +79,7 @@ class SimExecutor:
         self.localization: list[dict] = []
         self.events: list[str] = []
         self.wrist_render_s: list[float] = []
+        self.wrist_checks: list[dict] = []
         self._static_render_s: list[float] = []
         self._finished = False
         self._t_start = time.perf_counter()
@@ -186,6 +189,29 @@ class SimExecutor:
         self._log_error("wrist", name, T, "wrist", t_loc, t_render)
         return T
 
+    def _verify_with_wrist(self, arm: str, name: str, T_depth: np.ndarray) -> None:
+        """Before the interaction, the wrist camera checks the depth estimate independently
+        (pycolmap absolute pose from the object's corners in the wrist image). The depth
+        estimate stays the one planned with (it is the more accurate one from the view
+        pose); a disagreement beyond 2 cm is reported as a sign the object was disturbed."""
+        from setplan_vision.localizer import Estimate, refine_with_wrist
+        from setplan_vision.pointcloud_localization import symmetric_pose_error
+        t0 = time.perf_counter()
+        img = self.cell.render_wrist(arm)
+        self.wrist_render_s.append(time.perf_counter() - t0)
+        t1 = time.perf_counter()
+        est, info = refine_with_wrist(img.rgb, img.K, img.T_world_cam, self.specs[name], Estimate(T_depth, 1.0, 0.0))
+        entry = {"object": name, "arm": arm, "time_s": round(time.perf_counter() - t1, 3),
+                 "ok": info.pose is not None, "reason": info.reason or ""}
+        if info.pose is not None:
+            gap_t, gap_r = symmetric_pose_error(est.pose, T_depth, self.specs[name].size)
+            err_t, err_r = symmetric_pose_error(est.pose, self.cell.ground_truth_pose(name), self.specs[name].size)
+            entry.update(gap_to_depth_mm=round(1000 * gap_t, 2), gap_to_depth_deg=round(float(np.degrees(gap_r)), 2),
+                         error_mm=round(1000 * err_t, 2), error_deg=round(float(np.degrees(err_r)), 2))
+            if gap_t > 0.02:
+                self.events.append(f"wrist check of {name}: {1000 * gap_t:.0f} mm from the depth estimate")
+        self.wrist_checks.append(entry)
+
     def observe(self, state: State) -> State:
         """The world as sensed before planning: every object localized in the depth picture."""
         geo = self._geo(state)
@@ -263,7 +289,9 @@ class SimExecutor:
             for t in trajs:
                 self._run(t, done)
             T = est.get(target)
-            if self.wrist and arm and target in OBJECTS and (self.wrist == "always" or (simple and T is None)):
+            if self.wrist == "verify" and arm and simple and T is not None:
+                self._verify_with_wrist(arm, target, T)
+            elif self.wrist and arm and target in OBJECTS and (self.wrist == "always" or (simple and T is None)):
                 from .geometry.skills import T_from_pose
                 T = self._refine_wrist(arm, target, T if T is not None else T_from_pose(geo0.object_pose[target]))
             return self._poses_with(geo_after, {target: T}) if T is not None else geo_after
@@ -397,6 +425,7 @@ class SimExecutor:
             "localization": errs,
             "localization_max_error_mm": max((r["error_mm"] for r in errs), default=None),
             "localization_max_error_deg": max((r["error_deg"] for r in errs), default=None),
+            "wrist_checks": self.wrist_checks,
             "events": self.events,
             "goal_in_sim": self.check_goal(),
         }
