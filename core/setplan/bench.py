@@ -61,7 +61,7 @@ def _worker_kernel(block: tuple[str, ...]):
 
 
 def run_one(product: str, screws: int, domain: str, seed: int, levels: Sequence[str],
-            noise: float = 0.05, block: Sequence[str] = ()) -> dict:
+            noise: float = 0.05, block: Sequence[str] = (), execute: str | None = None) -> dict:
     """Plan once with plain parameters and return the runs.csv row (a dict of plain values).
 
     Never raises for a planning or composition error: the row then has success False and the
@@ -73,7 +73,7 @@ def run_one(product: str, screws: int, domain: str, seed: int, levels: Sequence[
     try:
         kernel = _worker_kernel(tuple(block))
         _, result, report = plan_once(kernel, product, screws, domain == "optimized", levels,
-                                      seed, noise=noise)
+                                      seed, execute=execute, noise=noise)
     except Exception as exc:                       # noqa: BLE001 - recorded in the row
         row.update(success=False, plan_length=0, backtracks=0, planning_time_s=0.0,
                    execution_time_s=0.0, valid="",
@@ -359,7 +359,7 @@ def _iter_dask(tasks, address, submit_args):
 def sweep(kernel, *, product: str, screws: Sequence[int], runs: int, domains: Sequence[str],
           levels: Sequence[str], out: Path, noise: float = 0.05, workers: int = 2,
           scheduler: str | None = None, seed: int = 0, block: Sequence[str] = (),
-          progress: bool = True) -> tuple[list[dict], list[dict]]:
+          progress: bool = True, execute: str | None = None) -> tuple[list[dict], list[dict]]:
     """Run (or continue) the sweep into ``out``; return (rows of this sweep, summary rows)."""
     from tqdm import tqdm
     out.mkdir(parents=True, exist_ok=True)
@@ -373,7 +373,7 @@ def sweep(kernel, *, product: str, screws: Sequence[int], runs: int, domains: Se
 
     def submit_args(t):
         s, d, sd = t
-        return (product, s, d, sd, list(levels), noise, tuple(block))
+        return (product, s, d, sd, list(levels), noise, tuple(block), execute)
 
     where = f"Dask scheduler {scheduler}" if scheduler else f"{workers} local worker process(es)"
     print(f"setplan bench: {len(wanted)} runs ({len(wanted) - len(todo)} already in {runs_path}), "
@@ -434,7 +434,8 @@ def run_bench(kernel, args) -> int:
                               domains=domains, levels=levels, out=out, noise=args.noise,
                               workers=args.workers, scheduler=args.scheduler,
                               seed=getattr(args, "seed", 0) or 0, block=block,
-                              progress=not getattr(args, "quiet", False))
+                              progress=not getattr(args, "quiet", False),
+                              execute=getattr(args, "execute", None))
     except KeyboardInterrupt:
         print(f"\nsetplan bench: interrupted; the finished runs are in {out / 'runs.csv'}, "
               f"run the same command again to continue", file=sys.stderr)

@@ -247,6 +247,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--scheduler", default=None, help="a Dask distributed scheduler address")
     p.add_argument("--seed", type=int, default=0, help="base seed: run k uses seed + k")
+    p.add_argument("--execute", choices=["sim"], default=None,
+                   help="also execute every plan in the simulated cell (noise then matters)")
     p.set_defaults(func=cmd_bench)
     return parser
 

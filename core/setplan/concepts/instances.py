@@ -2,8 +2,8 @@
 
 Search states hold instances by the thousand and compare them constantly, so an instance
 precomputes its hash and stores its roles as a sorted tuple. Role values may be atoms
-(str, int, float, bool, None), tuples of values, poses, or nested instances (a robot whose
-gripper array holds a box).
+(str, int, float, bool, None), tuples of values, poses, or nested instances (a holder
+whose array role holds other instances).
 """
 from __future__ import annotations
 
