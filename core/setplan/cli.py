@@ -47,10 +47,12 @@ def _levels(text: str | None):
 
 def plan_once(kernel, product: str, screws: int | None, optimize: bool, levels, seed: int,
               algorithm: str = "astar", execute: str | None = None, noise: float = 0.05,
-              record: str | None = None, progress=None):
+              record: str | None = None, progress=None, product_file: str | None = None):
     """Compose, plan (and execute) once; return (domain, result, validation report)."""
     from .planning import plan, validate_plan, validate_tree
     params = {"seed": seed}
+    if product_file:
+        params["product_file"] = product_file
     if screws is not None:
         params["screws"] = screws
     if execute:
@@ -94,7 +96,8 @@ def cmd_plan(args) -> int:
         domain, result, report = plan_once(kernel, args.product, args.screws, args.optimize,
                                            _levels(args.levels), args.seed, args.algorithm,
                                            args.execute, args.noise, args.record,
-                                           progress=progress if args.verbose else None)
+                                           progress=progress if args.verbose else None,
+                                           product_file=args.product_file)
     except Exception as exc:       # a bad product file, a broken plugin: say where
         print(f"setplan plan: error: {exc}", file=sys.stderr)
         return 2
@@ -201,6 +204,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("plan", help="plan (and optionally execute) a product in the cell")
     planning_args(p)
     p.add_argument("--json", metavar="FILE", help="write the result as JSON")
+    p.add_argument("--product-file", metavar="YAML", help="the designer's product file (default: the embedded one)")
     p.add_argument("--execute", choices=["sim"], default=None, help="run the plan in the simulated cell")
     p.add_argument("--noise", type=float, default=0.05, help="initial object position noise [m]")
     p.add_argument("--record", metavar="FILE", help="with --execute: write a GIF of the execution")

@@ -48,3 +48,12 @@ def test_screw_count_out_of_range_is_rejected():
     kernel = Kernel.discover()
     with pytest.raises(ValueError, match="1..60"):
         kernel.compose("box-assembly", levels=["L0", "L1"], screws=61)
+
+
+def test_cli_reports_a_bad_product_file_with_its_line(tmp_path, capsys):
+    from setplan.cli import main
+    path = tmp_path / "bad.yaml"
+    path.write_text(GOOD.replace("max: 60", "max: sixty"))
+    assert main(["plan", "--product-file", str(path), "--screws", "2"]) == 2
+    err = capsys.readouterr().err
+    assert f"{path}:" in err and "screws.max" in err
