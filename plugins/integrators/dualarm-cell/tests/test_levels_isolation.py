@@ -1,0 +1,49 @@
+"""L2 code is never called from L0 or L1: planning the discrete levels loads no geometry."""
+import subprocess
+import sys
+
+SCRIPT = """
+import sys
+from setplan import Kernel
+from setplan.planning import plan
+result = plan(Kernel.discover().compose("box-assembly", levels=["L0", "L1"], screws=2))
+assert result.success
+loaded = [m for m in ("pinocchio", "placo", "fcl", "ompl", "sapien",
+                      "setplan_dualarm_cell.geometry.skills") if m in sys.modules]
+print(",".join(loaded))
+"""
+
+
+def test_discrete_planning_loads_no_geometry_or_simulation():
+    out = subprocess.run([sys.executable, "-c", SCRIPT], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == ""
+
+
+def test_geometry_runs_only_in_level_l2_searches(monkeypatch):
+    from setplan import Kernel
+    from setplan.planning import hierarchical, plan
+    from setplan_dualarm_cell import operators_l2
+
+    levels_searching: list[str] = []
+    original_search = hierarchical.search
+
+    def tracking_search(state, operators, *args, **kwargs):
+        levels_searching.append(operators[0].level if operators else "?")
+        try:
+            return original_search(state, operators, *args, **kwargs)
+        finally:
+            levels_searching.pop()
+
+    calls: list[str] = []
+    original_call = operators_l2._call
+
+    def tracking_call(skill, *args, **kwargs):
+        calls.append(levels_searching[-1] if levels_searching else "outside any search")
+        return original_call(skill, *args, **kwargs)
+
+    monkeypatch.setattr(hierarchical, "search", tracking_search)
+    monkeypatch.setattr(operators_l2, "_call", tracking_call)
+    result = plan(Kernel.discover().compose("box-assembly", levels=["L0", "L1", "L2"], screws=1))
+    assert result.success
+    assert calls and set(calls) == {"L2"}
