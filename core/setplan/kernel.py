@@ -180,6 +180,8 @@ class Kernel:
                     continue
                 if item.kind == "base" and (mine.value.name, mine.value.with_empty) == (item.value.name, item.value.with_empty):
                     continue        # the same base declared by two parties: de-duplicated
+                if item.kind == "rule":
+                    continue        # rules of several integrators on one operator stack
                 problems.append(f"{item.kind} {item.name!r} is already registered by {item.origin}")
         return problems
 

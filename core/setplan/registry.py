@@ -78,8 +78,11 @@ class Registrar:
         operators of that name on `level` (all levels when None)."""
         if precondition is None and effect is None:
             raise PluginError(self.origin, "a rule needs a precondition or an effect", operator)
-        name = f"{operator}:{description or len(self.items)}"
-        self._add("rule", name, (operator, precondition, effect), description=description, level=level)
+        same = sum(1 for i in self.items if i.kind == "rule" and i.extra.get("operator") == operator
+                   and i.extra.get("description") == description)
+        name = f"{operator}:{description or 'rule'}" + (f" ({same + 1})" if same else "")
+        self._add("rule", name, (operator, precondition, effect), description=description, level=level,
+                  operator=operator)
 
     def level(self, name: str, order: int, description: str = "", **limits: float) -> None:
         """A planning level; `limits` (max_expansions, max_time_s, max_depth) bound every

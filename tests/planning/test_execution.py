@@ -49,7 +49,8 @@ def test_a_step_that_always_fails_stops_with_a_clear_report():
     failed = [f for n in result.tree for f in _all_failed(n)]
     assert any(f.step.startswith("pick") and "observed outcome is outside" in f.reason for f in failed)
     assert all(label.startswith("pick") for label, ok in executor.log if not ok)
-    assert result.plan == []        # nothing was delivered: every executed step before was a move
+    # nothing was delivered; what did run (moves) cannot be undone and stays in the plan
+    assert result.plan and all(step.operator.name == "move" for step in result.plan)
 
 
 def test_failure_rates_are_checked():

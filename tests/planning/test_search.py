@@ -36,7 +36,8 @@ def test_limits_and_exhaustion():
     res = search(domain.initial, ops, is_goal, h, "astar", Limits(max_expansions=2))
     assert res.status == "limit" and res.reason.startswith("no plan within limits") and res.expansions == 2
     res = search(domain.initial, ops, is_goal, h, "astar", Limits(max_depth=3))
-    assert res.status == "exhausted" and "every reachable state" in res.reason
+    # the depth bound cut the search: a limit, not a proof that no plan exists
+    assert res.status == "limit" and res.reason == "no plan within limits: depth 3"
     res = search(domain.initial, [], is_goal, h)
     assert res.status == "exhausted" and res.steps == []
 

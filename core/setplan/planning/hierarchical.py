@@ -112,6 +112,7 @@ class HierarchicalPlanner:
                 self.progress(f"{level}: plan of {len(res.steps)} steps")
             failed_at = None
             for sstep in res.steps:
+                pre = state                     # the situation the step is tried in
                 step = self._rebind(sstep.step, state)
                 if step is None:
                     failed_at = (sstep.step, "inputs changed: the step no longer applies to the refined state", [])
@@ -136,6 +137,10 @@ class HierarchicalPlanner:
                 sub = self._solve(k + 1, state, node.goal, step)
                 if not sub.ok:
                     failed_at = (step, sub.reason, sub.nodes)
+                    if self.executor is not None and sub.nodes:
+                        # what ran cannot be undone: keep it in the plan, under the step it served
+                        nodes.append(PlanNode(level, None, f"partly executed: {step.label()}",
+                                              dict(step.binding), [], node.goal, sub.nodes))
                     state = sub.state           # unchanged, unless execution moved the world
                     break
                 node.children = sub.nodes
@@ -146,6 +151,11 @@ class HierarchicalPlanner:
                     self._attach_failures(nodes, failures)
                     return _Solved(True, state, nodes)
                 if bottom:
+                    replans += 1            # executed, yet the goal is still not met: try again
+                    if replans > self.max_replans:
+                        self._attach_failures(nodes, failures)
+                        return _Solved(False, state, nodes, f"{level}: the goal still does not hold after "
+                                                            f"{replans} executed plans", "no-plan")
                     continue
                 # the abstract plan is done but the detailed state misses the goal: close it below
                 sub = self._solve(k + 1, state, goal, None)
@@ -155,9 +165,10 @@ class HierarchicalPlanner:
                     self._attach_failures(nodes, failures)
                     return _Solved(True, sub.state, nodes)
                 self._attach_failures(nodes, failures)
-                return _Solved(False, sub.state, nodes, f"{level}: cannot close the goal: {sub.reason}", sub.status)
+                return _Solved(False, start if self.executor is None else sub.state, nodes,
+                               f"{level}: cannot close the goal: {sub.reason}", sub.status)
             step, why, partial = failed_at
-            self.forbidden[level].add((self._situation(level, state), step.key()))
+            self.forbidden[level].add((self._situation(level, pre), step.key()))
             self.stats[level].backtracks += 1
             failures.append(FailedRefinement(step.label(), level, why, partial))
             replans += 1

@@ -82,6 +82,7 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
     open_list: list = [(_priority(algorithm, 0.0, h0, 0), next(tie), root, None)]
     best_g: dict[State, float] = {start: 0.0}
     expansions = generated = 0
+    pruned = False
     failures: list[tuple[str, str]] = []
 
     def result(status: str, node: _Node | None = None, reason: str = "") -> SearchResult:
@@ -116,6 +117,7 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
         if time.perf_counter() - t0 > limits.max_time_s:
             return result("limit", reason=f"no plan within limits: {limits.max_time_s:g} s")
         if node.depth >= limits.max_depth:
+            pruned = True
             continue
         expansions += 1
         h_parent = heuristic(node.state)
@@ -142,6 +144,8 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
                 child = _Node(after, g, node.depth + 1, node, SearchStep(step, outcome, after))
                 prio = _priority(algorithm, g, heuristic(after) + bonus, child.depth)
                 heapq.heappush(open_list, (prio, next(tie), child, None))
+    if pruned:
+        return result("limit", reason=f"no plan within limits: depth {limits.max_depth}")
     return result("exhausted", reason="no plan: every reachable state was explored")
 
 
