@@ -1,6 +1,6 @@
 """`setplan bench`: the paper's experiment (DESIGN.md section 7) as a resumable sweep.
 
-Each run is one (screws, domain, seed) triple -> one row of ``runs.csv``; parts = screws + 2
+Each run is one (screws, domain, seed) triple -> one row of ``runs.csv``; parts as the product model counts them (box + lid + screws here)
 (box + lid + screws).  Seeds are ``base seed + run index``, so the original and optimized
 domains of one part count see the same seeds.  Runs go to a local process pool by default or,
 with ``--scheduler ADDRESS``, to an existing Dask distributed cluster; in both cases the worker
@@ -69,11 +69,12 @@ def run_one(product: str, screws: int, domain: str, seed: int, levels: Sequence[
     """
     from .cli import plan_once
     levels = list(levels)
-    row: dict = {"parts": screws + 2, "screws": screws, "domain": domain, "seed": seed}
+    row: dict = {"parts": screws + 2, "screws": screws, "domain": domain, "seed": seed}   # replaced by the model's count
     try:
         kernel = _worker_kernel(tuple(block))
-        _, result, report = plan_once(kernel, product, screws, domain == "optimized", levels,
-                                      seed, execute=execute, noise=noise)
+        composed, result, report = plan_once(kernel, product, screws, domain == "optimized", levels,
+                                             seed, execute=execute, noise=noise)
+        row["parts"] = composed.notes.get("parts", row["parts"])     # as the product counts them
     except Exception as exc:                       # noqa: BLE001 - recorded in the row
         row.update(success=False, plan_length=0, backtracks=0, planning_time_s=0.0,
                    execution_time_s=0.0, valid="",
@@ -198,7 +199,7 @@ def summarize(rows: Iterable[dict], domains: Sequence[str]) -> list[dict]:
     for (screws, domain), rs in sorted(groups.items(), key=lambda kv: (kv[0][0], rank.get(kv[0][1], 99))):
         ok = [r for r in rs if r["success"]]
         checked = [r for r in rs if r["valid"] is not None]
-        s = {"parts": screws + 2, "screws": screws, "domain": domain, "runs": len(rs),
+        s = {"parts": int(rs[0]["parts"]), "screws": screws, "domain": domain, "runs": len(rs),
              "successes": len(ok), "success_rate": round(len(ok) / len(rs), 4),
              "valid_rate": round(sum(bool(r["valid"]) for r in checked) / len(checked), 4) if checked else ""}
         for stat in SUMMARY_STATS:

@@ -271,6 +271,7 @@ class Kernel:
             services=services,
             heuristics={n: i.value for n, i in self.registered("heuristic").items()},
             notes={"product": product, "cell": cell, "params": dict(params), "optimized": False,
+                   "parts": len(model.instances),
                    "optimizers": [],
                    "level_limits": {n: dict(i.extra.get("limits") or {})
                                     for n, i in self.registered("level").items() if n in chosen}})
