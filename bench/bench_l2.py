@@ -63,7 +63,7 @@ def main() -> None:
         for n in ns:
             operators_l2.engine.cache_clear()          # fresh engine: no cache from earlier runs
             t = time.perf_counter()
-            _, res, rep = plan_once(kernel, "box-assembly", n, optimize, ["L0", "L1", "L2"], 0)
+            _, res, rep = plan_once(kernel, "box-assembly", {"screws": n}, optimize, ["L0", "L1", "L2"], 0)
             wall = time.perf_counter() - t
             eng = operators_l2.engine(n)
             log = eng.motion_log

@@ -1,8 +1,9 @@
 """`setplan bench`: the paper's experiment (DESIGN.md section 7) as a resumable sweep.
 
-Each run is one (screws, domain, seed) triple -> one row of ``runs.csv``; parts as the product model counts them (box + lid + screws here)
-(box + lid + screws).  Seeds are ``base seed + run index``, so the original and optimized
-domains of one part count see the same seeds.  Runs go to a local process pool by default or,
+Each run is one (screws, domain, seed) triple -> one row of ``runs.csv`` (``--screws`` is the
+product parameter the sweep varies; ``parts`` is what the product model counts). Seeds are
+``base seed + run index``, so the original and optimized domains of one size see the same
+seeds.  Runs go to a local process pool by default or,
 with ``--scheduler ADDRESS``, to an existing Dask distributed cluster; in both cases the worker
 function :func:`run_one` gets plain parameters only and builds its own Kernel (cached per
 process).  Each finished row is appended to ``runs.csv`` and flushed at once, and a re-run with
@@ -69,10 +70,10 @@ def run_one(product: str, screws: int, domain: str, seed: int, levels: Sequence[
     """
     from .cli import plan_once
     levels = list(levels)
-    row: dict = {"parts": screws + 2, "screws": screws, "domain": domain, "seed": seed}   # replaced by the model's count
+    row: dict = {"parts": screws + 2, "screws": screws, "domain": domain, "seed": seed}   # fallback; replaced by the product model's count
     try:
         kernel = _worker_kernel(tuple(block))
-        composed, result, report = plan_once(kernel, product, screws, domain == "optimized", levels,
+        composed, result, report = plan_once(kernel, product, {"screws": screws}, domain == "optimized", levels,
                                              seed, execute=execute, noise=noise)
         row["parts"] = composed.notes.get("parts", row["parts"])     # as the product counts them
     except Exception as exc:                       # noqa: BLE001 - recorded in the row
@@ -259,7 +260,7 @@ def _panel(ax, summary, domains, stat, ylabel, title):
         style = _STYLE.get(d, {})
         ax.fill_between(xs, lo, hi, alpha=0.15, color=style.get("color"), linewidth=0)
         ax.errorbar(xs, mean, yerr=std, capsize=3, label=f"{d} (mean ± std, band: min-max)", **style)
-    ax.set_xlabel("number of parts (box + lid + screws)")
+    ax.set_xlabel("number of parts")
     ax.set_ylabel(ylabel)
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
@@ -420,6 +421,12 @@ def run_bench(kernel, args) -> int:
         return 2
     for err in getattr(kernel, "errors", []) or []:
         print(f"setplan: warning: {err}", file=sys.stderr)
+    from .cli import default_product
+    try:
+        args.product = default_product(kernel, args.product)
+    except ValueError as exc:
+        print(f"setplan bench: error: {exc}", file=sys.stderr)
+        return 2
     # fail fast, here and readably, on a product or level the kernel cannot compose
     try:
         for d in domains:

@@ -45,16 +45,40 @@ def _levels(text: str | None):
     return None if not text else [s.strip() for s in text.split(",") if s.strip()]
 
 
-def plan_once(kernel, product: str, screws: int | None, optimize: bool, levels, seed: int,
+def default_product(kernel, name: str | None) -> str:
+    """The product asked for, or the only one installed."""
+    if name:
+        return name
+    products = kernel.products()
+    if len(products) != 1:
+        raise ValueError(f"give --product; installed products: {products or 'none'}")
+    return products[0]
+
+
+def product_params(args) -> dict:
+    """Product parameters from the command line. `--screws` is the flag the showcase's
+    issues fixed; it is passed to the product factory as `screws` like any parameter."""
+    return {} if getattr(args, "screws", None) is None else {"screws": args.screws}
+
+
+def _formula_skeleton_level(domain) -> str:
+    """The deepest level whose operators are all formulas: what an executed run is
+    checked on (black boxes below it ran against observations, not the model)."""
+    from .operators import FORMULA
+    formula = [l for l in domain.levels if all(op.kind == FORMULA for op in domain.operators_at(l))]
+    return formula[-1] if formula else domain.levels[-1]
+
+
+def plan_once(kernel, product: str, params: dict | None, optimize: bool, levels, seed: int,
               algorithm: str = "astar", execute: str | None = None, noise: float = 0.05,
               record: str | None = None, progress=None, product_file: str | None = None):
-    """Compose, plan (and execute) once; return (domain, result, validation report)."""
+    """Compose, plan (and execute) once; return (domain, result, validation report).
+
+    `params` go to the product and cell factories (for the showcase: {"screws": N})."""
     from .planning import plan, validate_plan, validate_tree
-    params = {"seed": seed}
+    params = dict(params or {}, seed=seed)
     if product_file:
         params["product_file"] = product_file
-    if screws is not None:
-        params["screws"] = screws
     if execute:
         params["noise"] = noise
     domain = kernel.compose(product, levels=levels, optimize=optimize, **params)
@@ -74,9 +98,9 @@ def plan_once(kernel, product: str, screws: int | None, optimize: bool, levels, 
         if executor is None:
             report = validate_plan(original, steps)
         else:
-            # what ran was re-planned from observations: check its discrete skeleton, the
-            # refined L1 steps, from the initial state against the original domain
-            level = "L1" if "L1" in domain.levels else domain.levels[-1]
+            # what ran was re-planned from observations: check its skeleton on the deepest
+            # formula level, from the initial state, against the original domain
+            level = _formula_skeleton_level(domain)
             refs = [n.step for n in result.steps_at(level)]
             report = validate_plan(original, translate(refs) if translate else refs, level=level)
         if report.valid:                      # and every refinement meets the paper's relation
@@ -93,7 +117,8 @@ def cmd_plan(args) -> int:
 
         def progress(message: str) -> None:
             print(f"[{time.perf_counter() - t0:7.2f} s] {message}", file=sys.stderr, flush=True)
-        domain, result, report = plan_once(kernel, args.product, args.screws, args.optimize,
+        domain, result, report = plan_once(kernel, default_product(kernel, args.product),
+                                           product_params(args), args.optimize,
                                            _levels(args.levels), args.seed, args.algorithm,
                                            args.execute, args.noise, args.record,
                                            progress=progress if args.verbose else None,
@@ -148,8 +173,11 @@ def cmd_export_pddl(args) -> int:
     kernel = _kernel(args)
     try:
         exporter = kernel.exporter("pddl")
-        domain = kernel.compose(args.product, levels=["L0", args.level] if args.level != "L0" else ["L0"],
-                                optimize=args.optimize, screws=args.screws)
+        known = kernel.levels()
+        if args.level not in known:
+            raise ValueError(f"unknown level {args.level!r}; levels: {known}")
+        domain = kernel.compose(default_product(kernel, args.product), optimize=args.optimize,
+                                levels=known[:known.index(args.level) + 1], **product_params(args))
         paths = exporter(domain, args.level, Path(args.out))
     except Exception as exc:
         print(f"setplan export-pddl: error: {exc}", file=sys.stderr)
@@ -161,7 +189,8 @@ def cmd_export_pddl(args) -> int:
 
 def cmd_optimize(args) -> int:
     kernel = _kernel(args)
-    domain = kernel.compose(args.product, levels=_levels(args.levels), optimize=True, screws=args.screws)
+    domain = kernel.compose(default_product(kernel, args.product), levels=_levels(args.levels),
+                            optimize=True, **product_params(args))
     try:
         save = kernel.exporter("optimized-domain")
     except KeyError:
@@ -192,7 +221,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_plugins)
 
     def planning_args(p):
-        p.add_argument("--product", default="box-assembly")
+        p.add_argument("--product", default=None, help="default: the only installed product")
         p.add_argument("--screws", type=int, default=None)
         p.add_argument("--optimize", dest="optimize", action="store_true", default=True,
                        help="harmonize the domain before planning (default)")
@@ -212,6 +241,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_plan)
 
     p = sub.add_parser("demo", help="the dual-arm demo on the embedded default scenario")
+    p.add_argument("--product", default=None, help="default: the only installed product")
     p.add_argument("--screws", type=int, default=4)
     p.add_argument("--levels", default=None, help="default: the deepest levels available")
     p.add_argument("--out", default="out/demo")
@@ -225,14 +255,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_explain)
 
     p = sub.add_parser("optimize", help="harmonize offline and write the optimized domain to a file")
-    p.add_argument("--product", default="box-assembly")
+    p.add_argument("--product", default=None, help="default: the only installed product")
     p.add_argument("--screws", type=int, default=4)
     p.add_argument("--levels", default="L0,L1")
     p.add_argument("--out", required=True)
     p.set_defaults(func=cmd_optimize)
 
     p = sub.add_parser("export-pddl", help="export a discrete level as PDDL domain and problem")
-    p.add_argument("--product", default="box-assembly")
+    p.add_argument("--product", default=None, help="default: the only installed product")
     p.add_argument("--screws", type=int, default=4)
     p.add_argument("--level", default="L1")
     p.add_argument("--optimize", dest="optimize", action="store_true", default=True)
@@ -241,7 +271,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_export_pddl)
 
     p = sub.add_parser("bench", help="sweep parts x domains, write runs.csv, summary.csv and plots")
-    p.add_argument("--product", default="box-assembly")
+    p.add_argument("--product", default=None, help="default: the only installed product")
     p.add_argument("--screws", default="1,2,4,8")
     p.add_argument("--runs", type=int, default=3)
     p.add_argument("--noise", type=float, default=0.05)

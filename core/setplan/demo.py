@@ -6,37 +6,11 @@ import time
 from pathlib import Path
 
 
-def _deepest_levels(kernel) -> list[str]:
-    """L0..Lk up to the deepest level that has operators (so the demo grows with the cell)."""
-    levels = kernel.levels()
-    with_ops = {i.value.level for i in kernel.items if i.kind == "operator"}
-    with_ops.add("L0")
-    keep = [l for l in levels if l in with_ops]
-    return keep
-
-
-def _localization_table(rows) -> None:
-    """Per object: the largest localization error over the run (estimate vs. simulator truth)."""
-    for r in rows:
-        execution = r.get("execution") or {}
-        entries = execution.get("localization") or []
-        if not entries:
-            continue
-        worst: dict[str, tuple[float, float, int, float]] = {}
-        for e in entries:
-            mm, deg, n, t = worst.get(e["object"], (0.0, 0.0, 0, 0.0))
-            worst[e["object"]] = (max(mm, e["error_mm"]), max(deg, e["error_deg"]), n + 1,
-                                  t + (e.get("time_s") or 0.0))
-        print(f"\nlocalization, {r['domain']} run (estimates the planner saw vs. simulator truth):")
-        print(f"  {'object':<14}{'estimates':>10}{'max error [mm]':>16}{'max error [deg]':>17}{'mean time [s]':>15}")
-        for name, (mm, deg, n, t) in sorted(worst.items()):
-            print(f"  {name:<14}{n:>10}{mm:>16.2f}{deg:>17.2f}{t / n:>15.2f}")
-        checks = execution.get("wrist_checks") or []
-        if checks:
-            seen = [c for c in checks if c.get("ok")]
-            worst_gap = max((c["gap_to_depth_mm"] for c in seen), default=0.0)
-            print(f"  wrist-camera checks (pycolmap absolute pose): {len(seen)} of {len(checks)} found the "
-                  f"object, largest gap to the depth estimate {worst_gap:.1f} mm")
+def _levels_with_operators(kernel, product: str, params: dict) -> list[str]:
+    """The levels the composed domain has operators on (the demo grows with the cell);
+    execution, if an executor is registered, is the last refinement below them."""
+    domain = kernel.compose(product, optimize=False, **params)
+    return [level for level in domain.levels if domain.operators_at(level)]
 
 
 def _frame_strip(gif: Path, frames: int = 6) -> Path | None:
@@ -56,24 +30,25 @@ def _frame_strip(gif: Path, frames: int = 6) -> Path | None:
 def run_demo(kernel, args) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    from .cli import plan_once
+    from .cli import _levels, default_product, plan_once, product_params
     for err in kernel.errors:
         print(f"setplan: warning: {err}")
-    levels = [l.strip() for l in args.levels.split(",")] if args.levels else _deepest_levels(kernel)
-    levels = [l for l in levels if l != "L3"]          # execution is the last refinement
-    execute = None
-    if not args.no_execute and "sim" in kernel.registered("executor"):
-        execute = "sim"
-    print(f"setplan demo: box with lid and {args.screws} screws ({args.screws + 2} parts), levels "
-          f"{','.join(levels)}{' + execution in the simulated cell' if execute else ''}")
+    product = default_product(kernel, args.product)
+    params = product_params(args)
+    levels = _levels(args.levels) or _levels_with_operators(kernel, product, params)
+    executors = sorted(kernel.registered("executor"))
+    execute = None if args.no_execute or not executors else executors[0]
+    parts = kernel.compose(product, levels=levels[:1], optimize=False, **params).notes["parts"]
+    shown = ", ".join(f"{k}={v}" for k, v in params.items())
+    print(f"setplan demo: {product} ({shown}; {parts} parts), levels {','.join(levels)}"
+          f"{f' + execution by {execute!r}' if execute else ''}")
     rows = []
     for optimize in (True, False):
         label = "optimized" if optimize else "original"
         t0 = time.perf_counter()
         record = str(out / f"execution_{label}.gif") if execute else None
-        domain, result, report = plan_once(kernel, "box-assembly", args.screws, optimize, levels, args.seed,
-                                           execute=execute, record=record,
-                                           progress=None)
+        domain, result, report = plan_once(kernel, product, params, optimize, levels, args.seed,
+                                           execute=execute, record=record)
         (out / f"plan_{label}.json").write_text(json.dumps(
             result.to_json(valid=None if report is None else report.valid,
                            validation="" if report is None else report.problem), indent=1, default=str))
@@ -98,7 +73,10 @@ def run_demo(kernel, args) -> int:
         print(f"{name:<22}" + "".join(f"{str(r[key]):>14}" for r in rows))
     for lvl in levels:
         print(f"{lvl + ' steps':<22}" + "".join(f"{r['steps_per_level'].get(lvl, 0):>14}" for r in rows))
-    _localization_table(rows)
+    for r in rows:
+        lines = (r.get("execution") or {}).get("summary") or []
+        if lines:
+            print(f"\n{r['domain']} run, " + "\n".join(lines))
     for r in rows:
         if r.get("gif"):
             strip = _frame_strip(Path(r["gif"]))

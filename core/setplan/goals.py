@@ -1,9 +1,9 @@
 """Intermediate goals: what an abstract step hands down to the next level.
 
 A step's goal is its output concepts narrowed to what the step produced: the produced
-identity and the atomic values of the roles the output concept names ("the box, with the
-lid attached and screws 1..i"). Roles the output concept leaves open stay open, so a more
-detailed level is free to choose poses, grasps and configurations.
+identity and the atomic values of the roles the output concept names. Roles the output
+concept leaves open stay open, so a more detailed level is free to choose poses, grasps and
+configurations.
 """
 from __future__ import annotations
 

@@ -27,9 +27,9 @@ def setplan_designer_register(register) -> None:
 
 @hookspec
 def setplan_supplier_register(register) -> None:
-    """Role: component supplier (an arm, a gripper, a tool, a camera). Since 0.1.
+    """Role: component supplier (a manipulator, a tool, a sensor). Since 0.1.
 
-    Register component models and their skills, robot-centric: concept bases, named concepts,
+    Register component models and their skills, in the supplier's own style: concept bases, named concepts,
     operators per level (`register.operator`), component factories
     (`register.component(name, factory)`, factory(**params) -> list of Instances) and
     services that operators call (`register.service(name, factory)`, e.g. an IK solver).
@@ -59,7 +59,7 @@ def setplan_optimizer_register(register) -> None:
 
 @hookspec
 def setplan_executor_register(register) -> None:
-    """Role: executor (simulation or robot). Since 0.1.
+    """Role: executor (a simulation or real hardware). Since 0.1.
 
     Register executors: `register.executor(name, factory)`; `factory(domain, **options)`
     returns an object with `execute(step, state) -> State` (the observed state) that raises

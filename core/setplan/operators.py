@@ -19,7 +19,7 @@ BLACK_BOX = "blackbox"
 
 
 class OperatorFailure(Exception):
-    """A black box could not produce outputs (no IK, no path, a failed grasp)."""
+    """A black box could not produce outputs (no solution, no path, a failed execution)."""
 
     def __init__(self, reason: str, observed: "State | None" = None) -> None:
         super().__init__(reason)

@@ -12,7 +12,6 @@ Concept classes are concept bases.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Sequence
 
 from .concepts import Concept, UndecidableInclusion, more_detailed
 
@@ -71,29 +70,3 @@ def check_refinement(abstract: Signature, network: Signature) -> RefinementVerdi
             reasons.append(f"condition 3 (cardinality): class {concept.base!r} of abstract input "
                            f"{name!r} has {n_abstract} abstract inputs but {n_network} network inputs")
     return RefinementVerdict(not reasons, reasons)
-
-
-def network_signature(steps: Sequence, name: str = "network") -> Signature:
-    """The external inputs and final outputs of a sequence of grounded steps.
-
-    An input is external when no earlier step of the sequence produced its instance; an
-    output is final when no later step consumed it. Each uses its role's concept.
-    `steps` are (step, produced instance ids per output role) pairs.
-    """
-    produced: dict[str, tuple[str, Concept]] = {}
-    inputs: list[tuple[str, Concept]] = []
-    seen_external: set[str] = set()
-    for step, outputs in steps:
-        op = step.operator
-        for role in op.inputs:
-            ident = step.binding[role.name].id
-            if ident in produced:
-                if role.consumed:
-                    produced.pop(ident)
-            elif ident not in seen_external:
-                seen_external.add(ident)
-                inputs.append((f"{op.name}.{role.name}", role.concept))
-        for role in op.outputs:
-            for ident in outputs.get(role.name, ()):
-                produced[ident] = (f"{op.name}.{role.name}", role.concept)
-    return Signature(tuple(inputs), tuple(produced.values()), name)

@@ -12,9 +12,6 @@ from typing import Any, Callable
 from .concepts import ArrayOf, Composite, Concept, ConceptBase, PoseRegion, Union
 from .operators import Operator
 
-KINDS = ("base", "concept", "operator", "rule", "level", "product", "component", "cell",
-         "service", "optimizer", "executor", "sensor", "exporter", "heuristic")
-
 
 @dataclass(frozen=True)
 class Origin:

@@ -2,7 +2,7 @@
 
 A state is the set of top-level instances (keyed by identity). A goal is a set of concepts;
 it holds when each goal concept is matched by a distinct top-level instance of its base that
-it contains (DESIGN.md, section 3). Nested instances (a box in a gripper) are not top-level
+it contains (DESIGN.md, section 3). Nested instances (an element held in another instance's array) are not top-level
 and so cannot meet an Object goal: this is where modeling style matters.
 """
 from __future__ import annotations

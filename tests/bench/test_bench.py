@@ -39,7 +39,7 @@ def expected():
     for s in SCREWS:
         for d in DOMAINS:
             for seed in range(RUNS):
-                _, result, report = plan_once(kernel, PRODUCT, s, d == "optimized", LEVELS, seed)
+                _, result, report = plan_once(kernel, PRODUCT, {"screws": s}, d == "optimized", LEVELS, seed)
                 out[(s, d, seed)] = {
                     "success": str(result.success), "plan_length": str(result.plan_length),
                     "backtracks": str(result.backtracks),

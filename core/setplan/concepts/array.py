@@ -1,4 +1,4 @@
-"""Arrays of a concept with a length range: a gripper's content, a vehicle's cargo."""
+"""Arrays of a concept with a length range: what a holder holds (empty or several)."""
 from __future__ import annotations
 
 from typing import Any

@@ -10,7 +10,7 @@ from .instances import Instance, freeze
 
 
 class FiniteSet(Concept):
-    """An explicitly enumerated subset: {"red", "green"}, {box_1, box_2}, {0, 1, 2}."""
+    """An explicitly enumerated subset: {"red", "green"}, {part_1, part_2}, {0, 1, 2}."""
 
     def __init__(self, base: str, values: Iterable[Any]) -> None:
         self.base = base

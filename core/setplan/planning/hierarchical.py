@@ -41,7 +41,7 @@ class HierarchicalPlanner:
                  progress: Callable[[str], None] | None = None) -> None:
         if not domain.levels:
             raise ValueError(f"domain {domain.name!r} has no levels")
-        self.domain, self.algorithm, self.limits = domain, algorithm, limits
+        self.domain, self.algorithm = domain, algorithm
         self.executor = executor
         self.max_backtracks = max_backtracks
         self.max_replans = max_replans_per_problem

@@ -59,6 +59,7 @@ class _Node:
     depth: int
     parent: "_Node | None"
     via: SearchStep | None
+    h: float | None = None          # computed once, when the node is first evaluated
 
 
 def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heuristic: Heuristic,
@@ -77,8 +78,8 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
     t0 = time.perf_counter()
     banned = set(forbidden)
     tie = itertools.count()
-    root = _Node(start, 0.0, 0, None, None)
     h0 = heuristic(start)
+    root = _Node(start, 0.0, 0, None, None, h0)
     open_list: list = [(_priority(algorithm, 0.0, h0, 0), next(tie), root, None)]
     best_g: dict[State, float] = {start: 0.0}
     expansions = generated = 0
@@ -120,7 +121,9 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
             pruned = True
             continue
         expansions += 1
-        h_parent = heuristic(node.state)
+        if node.h is None:               # a black-box successor, evaluated only now
+            node.h = heuristic(node.state)
+        h_parent = node.h
         key = situation(node.state) if banned else 0
         for op in operators:
             for step in op.ground(node.state):
@@ -141,8 +144,8 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
                 if best_g.get(after, float("inf")) <= g:
                     continue
                 best_g[after] = g
-                child = _Node(after, g, node.depth + 1, node, SearchStep(step, outcome, after))
-                prio = _priority(algorithm, g, heuristic(after) + bonus, child.depth)
+                child = _Node(after, g, node.depth + 1, node, SearchStep(step, outcome, after), heuristic(after))
+                prio = _priority(algorithm, g, child.h + bonus, child.depth)
                 heapq.heappush(open_list, (prio, next(tie), child, None))
     if pruned:
         return result("limit", reason=f"no plan within limits: depth {limits.max_depth}")

@@ -428,7 +428,29 @@ class SimExecutor:
             "wrist_checks": self.wrist_checks,
             "events": self.events,
             "goal_in_sim": self.check_goal(),
+            "summary": self.summary_lines(errs),
         }
+
+    def summary_lines(self, errs: list[dict]) -> list[str]:
+        """A readable table for people (`setplan demo` prints it): per object the largest
+        error of the estimates the planner saw, against the simulator's truth."""
+        worst: dict[str, tuple[float, float, int, float]] = {}
+        for e in errs:
+            mm, deg, n, t = worst.get(e["object"], (0.0, 0.0, 0, 0.0))
+            worst[e["object"]] = (max(mm, e["error_mm"]), max(deg, e["error_deg"]), n + 1,
+                                  t + (e.get("time_s") or 0.0))
+        if not worst:
+            return []
+        lines = ["localization (estimates the planner saw vs. simulator truth):",
+                 f"  {'object':<14}{'estimates':>10}{'max error [mm]':>16}{'max error [deg]':>17}{'mean time [s]':>15}"]
+        lines += [f"  {name:<14}{n:>10}{mm:>16.2f}{deg:>17.2f}{t / n:>15.2f}"
+                  for name, (mm, deg, n, t) in sorted(worst.items())]
+        seen = [c for c in self.wrist_checks if c.get("ok")]
+        if self.wrist_checks:
+            gap = max((c["gap_to_depth_mm"] for c in seen), default=0.0)
+            lines.append(f"  wrist-camera checks (pycolmap absolute pose): {len(seen)} of {len(self.wrist_checks)} "
+                         f"found the object, largest gap to the depth estimate {gap:.1f} mm")
+        return lines
 
     def check_goal(self) -> dict:
         """EVALUATION ONLY: the goal checked on the simulator's ground truth."""

@@ -21,7 +21,7 @@ def results(kernel):
     out = {}
     for n in range(1, 9):
         for optimize in (False, True):
-            out[n, optimize] = plan_once(kernel, "box-assembly", n, optimize, ["L0", "L1"], 0)
+            out[n, optimize] = plan_once(kernel, "box-assembly", {"screws": n}, optimize, ["L0", "L1"], 0)
     return out
 
 

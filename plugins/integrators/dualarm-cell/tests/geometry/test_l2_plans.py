@@ -37,7 +37,7 @@ def plans(kernel):
     """Every (N, optimize) plan once; the engines (and their caches) are shared per N."""
     out = {}
     for n, opt in CASES:
-        out[(n, opt)] = plan_once(kernel, "box-assembly", n, opt, ["L0", "L1", "L2"], 0)
+        out[(n, opt)] = plan_once(kernel, "box-assembly", {"screws": n}, opt, ["L0", "L1", "L2"], 0)
     return out
 
 
