@@ -15,6 +15,8 @@ from setplan_dualarm_cell.geometry.motion import plan
 from setplan_dualarm_cell.geometry.skills import GeoSkills, initial_state
 from setplan_panda.kinematics import Q_READY
 
+from bench_l2 import bench_ik   # the same IK measurement in both benchmarks
+
 
 def stats(xs: list[float]) -> str:
     a = np.asarray(xs) * 1e3
@@ -32,15 +34,8 @@ def main() -> None:
     s = initial_state(4)
     snap = sk.snapshot(s)
     sc = sk.world.scene(snap, ["left"])
-    kin, ik = sk.kin["left"], sk.ik["left"]
-
-    ik_t, ik_ok = [], 0
-    for _ in range(n):
-        q_goal = kin.q_ready + 0.35 * rng.uniform(kin.lower - kin.q_ready, kin.upper - kin.q_ready)
-        T = kin.fk(q_goal)
-        t = time.perf_counter()
-        ik_ok += ik.solve(T) is not None
-        ik_t.append(time.perf_counter() - t)
+    kin = sk.kin["left"]
+    ik_t, ik_ok = bench_ik(n, sk)
 
     qs = [np.clip(Q_READY + rng.uniform(-0.8, 0.8, 7), kin.lower, kin.upper) for _ in range(300)]
     t = time.perf_counter()

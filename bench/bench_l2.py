@@ -22,9 +22,11 @@ def stats(xs) -> str:
     return f"median {np.median(a):8.2f} ms | p95 {np.percentile(a, 95):8.2f} ms | n {len(a)}"
 
 
-def bench_ik(n: int) -> tuple[list[float], int]:
-    from setplan_dualarm_cell.geometry.skills import GeoSkills
-    sk = GeoSkills(seed=0)
+def bench_ik(n: int, sk=None) -> tuple[list[float], int]:
+    """IK on n random reachable targets of the left arm: (times [s], how many solved)."""
+    if sk is None:
+        from setplan_dualarm_cell.geometry.skills import GeoSkills
+        sk = GeoSkills(seed=0)
     rng = np.random.default_rng(0)
     kin, ik = sk.kin["left"], sk.ik["left"]
     ts, ok = [], 0

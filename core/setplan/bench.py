@@ -274,25 +274,21 @@ def plot(summary: list[dict], domains: Sequence[str], out: Path, caption: str = 
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    paths = []
+    def save(fig, name: str) -> Path:
+        if caption:
+            fig.suptitle(caption, fontsize=9)
+        fig.tight_layout()
+        fig.savefig(out / name, dpi=120)
+        plt.close(fig)
+        return out / name
+
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
     _panel(a, summary, domains, "plan_length", "bottom-level plan length [steps]", "Plan length")
     _panel(b, summary, domains, "backtracks", "backtracking steps", "Backtracking")
-    if caption:
-        fig.suptitle(caption, fontsize=9)
-    fig.tight_layout()
-    paths.append(out / "fig6_plan_length_backtracks.png")
-    fig.savefig(paths[-1], dpi=120)
-    plt.close(fig)
+    fig6 = save(fig, "fig6_plan_length_backtracks.png")
     fig, ax = plt.subplots(figsize=(5.8, 4.2))
     _panel(ax, summary, domains, "planning_time_s", "planning time [s]", "Planning time")
-    if caption:
-        fig.suptitle(caption, fontsize=9)
-    fig.tight_layout()
-    paths.append(out / "fig7_planning_time.png")
-    fig.savefig(paths[-1], dpi=120)
-    plt.close(fig)
-    return paths
+    return [fig6, save(fig, "fig7_planning_time.png")]
 
 
 # --------------------------------------------------------------------------- the sweep

@@ -6,11 +6,12 @@ import time
 from pathlib import Path
 
 
-def _levels_with_operators(kernel, product: str, params: dict) -> list[str]:
-    """The levels the composed domain has operators on (the demo grows with the cell);
-    execution, if an executor is registered, is the last refinement below them."""
+def _scenario(kernel, product: str, params: dict) -> tuple[list[str], int]:
+    """The levels the composed domain has operators on (the demo grows with the cell;
+    execution, if an executor is registered, is the last refinement below them) and the
+    number of parts the product model counts."""
     domain = kernel.compose(product, optimize=False, **params)
-    return [level for level in domain.levels if domain.operators_at(level)]
+    return [level for level in domain.levels if domain.operators_at(level)], domain.notes["parts"]
 
 
 def _frame_strip(gif: Path, frames: int = 6) -> Path | None:
@@ -35,10 +36,10 @@ def run_demo(kernel, args) -> int:
         print(f"setplan: warning: {err}")
     product = default_product(kernel, args.product)
     params = product_params(args)
-    levels = _levels(args.levels) or _levels_with_operators(kernel, product, params)
+    deepest, parts = _scenario(kernel, product, params)
+    levels = _levels(args.levels) or deepest
     executors = sorted(kernel.registered("executor"))
     execute = None if args.no_execute or not executors else executors[0]
-    parts = kernel.compose(product, levels=levels[:1], optimize=False, **params).notes["parts"]
     shown = ", ".join(f"{k}={v}" for k, v in params.items())
     print(f"setplan demo: {product} ({shown}; {parts} parts), levels {','.join(levels)}"
           f"{f' + execution by {execute!r}' if execute else ''}")

@@ -8,6 +8,7 @@ the table), not out of rules.
 """
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass, field, replace
 from typing import Mapping
 
@@ -349,24 +350,24 @@ class GeoSkills:
         T_obj = T_from_pose(s.object_pose[obj])
         grip = [(o, k) for o in [obj] + s.children(obj) for k in gripper(arm)]   # what is attached moves with it
         support = [(obj, f) for f in FIXTURES] + [(obj, o) for o in s.object_pose if o.startswith("screw_")]
-        why: dict[str, int] = {}
+        why: Counter[str] = Counter()
         for g in grasps:
             T_g = T_obj @ g.T_obj_tcp
             T_pre = backed_off(T_obj, g.T_obj_tcp)
             sc_g, _, al_g = self.scene(s, [arm], grip)
             q_g = self.solve_ik(s, arm, T_g, sc_g, al_g)
             if q_g is None:
-                why["no collision-free IK at the grasp pose"] = why.get("no collision-free IK at the grasp pose", 0) + 1
+                why["no collision-free IK at the grasp pose"] += 1
                 continue
             s_g = self.with_arm(s, arm, q_g)
             r_back, _ = self._line(s_g, arm, T_pre, "approach", grip)       # grasp -> pre, reversed below
             if not r_back.ok:
-                why[f"approach line: {r_back.reason}"] = why.get(f"approach line: {r_back.reason}", 0) + 1
+                why[f"approach line: {r_back.reason}"] += 1
                 continue
             q_pre = r_back.path[-1]
             r_app, t_app = self._goto(s, arm, q_pre, "approach")
             if not r_app.ok:
-                why[f"approach motion: {r_app.reason}"] = why.get(f"approach motion: {r_app.reason}", 0) + 1
+                why[f"approach motion: {r_app.reason}"] += 1
                 continue
             s_pre = self.with_arm(s, arm, q_pre)
             _, snap_pre, al_pre = self.scene(s_pre, [arm], grip)
@@ -375,11 +376,11 @@ class GeoSkills:
             T_lift = make_T(None, (0, 0, APPROACH)) @ T_g
             r_lift, t_lift = self._line(s_held, arm, T_lift, "lift", support)
             if not r_lift.ok:
-                why[f"lift: {r_lift.reason}"] = why.get(f"lift: {r_lift.reason}", 0) + 1
+                why[f"lift: {r_lift.reason}"] += 1
                 continue
             return SkillResult(True, f"picked {obj} ({g.label})", [t_app, t_grasp, t_lift],
                                self.with_arm(s_held, arm, r_lift.path[-1]))
-        return self._fail("pick", "grasp", arm, f"{obj} mode {mode!r}: all {len(grasps)} grasps failed: {why}", s)
+        return self._fail("pick", "grasp", arm, f"{obj} mode {mode!r}: all {len(grasps)} grasps failed: {dict(why)}", s)
 
     def place(self, s: GeoState, arm: str, obj: str, target_xyz_yaw) -> SkillResult:
         """transfer (RRT to 8 cm above), release (down onto the table), retreat (tool line out)."""
@@ -389,7 +390,7 @@ class GeoSkills:
         x, y, z, yaw = target_xyz_yaw
         T_tcp_obj = T_from_pose(s.grasp[arm])
         support = [(o, f) for o in [obj, *s.children(obj)] for f in FIXTURES]
-        why: dict[str, int] = {}
+        why: Counter[str] = Counter()
         for yy in (yaw, yaw + np.pi):               # the box is symmetric under a half turn
             T_obj = make_T(rot_z(yy), (x, y, z))
             T_tcp = T_obj @ np.linalg.inv(T_tcp_obj)
@@ -402,28 +403,37 @@ class GeoSkills:
                     k = f"release pose in collision ({pairs[:2]})"
                 else:
                     k = "release pose out of reach (no IK)"
-                why[k] = why.get(k, 0) + 1
+                why[k] += 1
                 continue
-            s_t = self.with_arm(s, arm, q_t)
-            r_up, _ = self._line(s_t, arm, make_T(None, (0, 0, APPROACH)) @ T_tcp, "release", support)
-            if not r_up.ok:
-                why[f"release line: {r_up.reason}"] = why.get(f"release line: {r_up.reason}", 0) + 1
+            lowered = self._lower_onto(s, arm, q_t, T_tcp, "release", support, obj, why)
+            if lowered is None:
                 continue
-            r_tr, t_tr = self._goto(s, arm, r_up.path[-1], "transfer")
-            if not r_tr.ok:
-                why[f"transfer: {r_tr.reason}"] = why.get(f"transfer: {r_tr.reason}", 0) + 1
-                continue
-            s_pre = self.with_arm(s, arm, r_up.path[-1])
-            _, snap, al = self.scene(s_pre, [arm], support)
-            t_rel = self.traj(arm, "release", r_up.path[::-1], snap, [arm], al, obj)
+            s_t, t_tr, t_rel = lowered
             s_free = self.with_held(s_t, arm, None)
             r_ret, t_ret = self._line(s_free, arm, backed_off(T_obj, np.linalg.inv(T_tcp_obj)), "retreat",
                                       [(o, k) for o in [obj, *s.children(obj)] for k in gripper(arm)])
             if not r_ret.ok:
-                why[f"retreat: {r_ret.reason}"] = why.get(f"retreat: {r_ret.reason}", 0) + 1
+                why[f"retreat: {r_ret.reason}"] += 1
                 continue
             return SkillResult(True, f"placed {obj}", [t_tr, t_rel, t_ret], self.with_arm(s_free, arm, r_ret.path[-1]))
-        return self._fail("place", "release", arm, f"{obj} held {h[1]!r}: every placement failed: {why}", s)
+        return self._fail("place", "release", arm, f"{obj} held {h[1]!r}: every placement failed: {dict(why)}", s)
+
+    def _lower_onto(self, s: GeoState, arm: str, q_t, T_tcp: np.ndarray, phase: str, allowed,
+                    obj: str, why: Counter):
+        """Bring the held object to the tcp pose T_tcp (joints q_t) from APPROACH above it:
+        transfer there, then the straight descent. Returns (state at the target, transfer
+        trajectory, descent trajectory), or None with the reason counted in `why`."""
+        s_t = self.with_arm(s, arm, q_t)
+        r_up, _ = self._line(s_t, arm, make_T(None, (0, 0, APPROACH)) @ T_tcp, phase, allowed)
+        if not r_up.ok:
+            why[f"{phase} line: {r_up.reason}"] += 1
+            return None
+        r_tr, t_tr = self._goto(s, arm, r_up.path[-1], "transfer")
+        if not r_tr.ok:
+            why[f"transfer: {r_tr.reason}"] += 1
+            return None
+        _, snap, al = self.scene(self.with_arm(s, arm, r_up.path[-1]), [arm], allowed)
+        return s_t, t_tr, self.traj(arm, phase, r_up.path[::-1], snap, [arm], al, obj)
 
     def assemble(self, s: GeoState, arm: str, box: str = "box", lid: str = "lid") -> SkillResult:
         """Put the held box, opening down, onto the lid lying on the table; lift both.
@@ -438,7 +448,7 @@ class GeoSkills:
         d = L.BOX_SIZE[2] / 2 + L.LID_SIZE[2] / 2
         T_box_lid_flip = make_T(rot_x(np.pi), (0, 0, 0))
         T_tcp_box = T_from_pose(s.grasp[arm])
-        why: dict[str, int] = {}
+        why: Counter[str] = Counter()
         for yaw in (0.0, np.pi):
             T_box = T_lid @ make_T(rot_z(yaw)) @ T_box_lid_flip @ make_T(None, (0, 0, -d))
             T_tcp = T_box @ np.linalg.inv(T_tcp_box)
@@ -446,28 +456,21 @@ class GeoSkills:
             sc, _, al = self.scene(s, [arm], pairs)
             q_t = self.solve_ik(s, arm, T_tcp, sc, al)
             if q_t is None:
-                why["no collision-free IK at the join pose"] = why.get("no collision-free IK at the join pose", 0) + 1
+                why["no collision-free IK at the join pose"] += 1
                 continue
-            s_t = self.with_arm(s, arm, q_t)
-            r_up, _ = self._line(s_t, arm, make_T(None, (0, 0, APPROACH)) @ T_tcp, "join", pairs)
-            if not r_up.ok:
-                why[f"join line: {r_up.reason}"] = why.get(f"join line: {r_up.reason}", 0) + 1
+            lowered = self._lower_onto(s, arm, q_t, T_tcp, "join", pairs, box, why)
+            if lowered is None:
                 continue
-            r_tr, t_tr = self._goto(s, arm, r_up.path[-1], "transfer")
-            if not r_tr.ok:
-                why[f"transfer: {r_tr.reason}"] = why.get(f"transfer: {r_tr.reason}", 0) + 1
-                continue
-            _, snap, al = self.scene(self.with_arm(s, arm, r_up.path[-1]), [arm], pairs)
-            t_join = self.traj(arm, "join", r_up.path[::-1], snap, [arm], al, box)
+            s_t, t_tr, t_join = lowered
             T_box_lid = np.linalg.inv(T_box) @ T_lid
             s_j = self.with_attached(s_t, lid, box, T_box_lid)
             r_l, t_l = self._line(s_j, arm, make_T(None, (0, 0, APPROACH)) @ T_tcp, "lift", pairs)
             if not r_l.ok:
-                why[f"lift: {r_l.reason}"] = why.get(f"lift: {r_l.reason}", 0) + 1
+                why[f"lift: {r_l.reason}"] += 1
                 continue
             return SkillResult(True, f"assembled {lid} onto {box}", [t_tr, t_join, t_l],
                                self.with_arm(s_j, arm, r_l.path[-1]))
-        return self._fail("assemble", "join", arm, f"{box} held {h[1]!r}: {why}", s)
+        return self._fail("assemble", "join", arm, f"{box} held {h[1]!r}: {dict(why)}", s)
 
     def handover(self, s: GeoState, giver: str, taker: str, obj: str) -> SkillResult:
         """give (giver to the handover pose), take (taker approach + grasp with the other mode),
@@ -481,7 +484,7 @@ class GeoSkills:
         T_obj_gtcp = np.linalg.inv(T_tcp_obj)
         size = self.world.objects[obj].size
         mode_t = "bottom" if h[1] == "top" else "top"
-        why: dict[str, int] = {}
+        why: Counter[str] = Counter()
         pairs = handover_pairs(size, h[1], L.HANDOVER_XYZ, obj=obj)
         tried = set()
         for pr in pairs:
@@ -496,8 +499,7 @@ class GeoSkills:
             sc, _, al = self.scene(s, [giver])
             q_g = self.solve_ik(s, giver, T_g, sc, al)
             if q_g is None:
-                why["giver: no collision-free IK at the handover pose"] = why.get(
-                    "giver: no collision-free IK at the handover pose", 0) + 1
+                why["giver: no collision-free IK at the handover pose"] += 1
                 continue
             s_g = self.with_arm(s, giver, q_g)
             grip_t = [(o, k) for o in [obj, *s.children(obj)] for k in gripper(taker)]
@@ -505,20 +507,20 @@ class GeoSkills:
             sc_t, _, al_t = self.scene(s_g, [taker], grip_t)
             q_t = self.solve_ik(s_g, taker, T_t, sc_t, al_t)
             if q_t is None:
-                why["taker: no collision-free IK at the grasp"] = why.get("taker: no collision-free IK at the grasp", 0) + 1
+                why["taker: no collision-free IK at the grasp"] += 1
                 continue
             r_back, _ = self._line(self.with_arm(s_g, taker, q_t), taker, backed_off(pr.T_world_obj, pr.taker.T_obj_tcp),
                                    "take", grip_t)
             if not r_back.ok:
-                why[f"taker approach line: {r_back.reason}"] = why.get(f"taker approach line: {r_back.reason}", 0) + 1
+                why[f"taker approach line: {r_back.reason}"] += 1
                 continue
             r_give, t_give = self._goto(s, giver, q_g, "give")
             if not r_give.ok:
-                why[f"give motion: {r_give.reason}"] = why.get(f"give motion: {r_give.reason}", 0) + 1
+                why[f"give motion: {r_give.reason}"] += 1
                 continue
             r_app, t_app = self._goto(s_g, taker, r_back.path[-1], "take_approach")
             if not r_app.ok:
-                why[f"taker approach motion: {r_app.reason}"] = why.get(f"taker approach motion: {r_app.reason}", 0) + 1
+                why[f"taker approach motion: {r_app.reason}"] += 1
                 continue
             _, snap, al = self.scene(self.with_arm(s_g, taker, r_back.path[-1]), [taker], grip_t)
             t_take = self.traj(taker, "take", r_back.path[::-1], snap, [taker], al)
@@ -528,7 +530,7 @@ class GeoSkills:
             grip_g = [(o, k) for o in [obj, *s.children(obj)] for k in gripper(giver)]
             r_ret, t_ret = self._line(s_new, giver, backed_off(pr.T_world_obj, T_obj_gtcp), "release", grip_g)
             if not r_ret.ok:
-                why[f"giver retreat: {r_ret.reason}"] = why.get(f"giver retreat: {r_ret.reason}", 0) + 1
+                why[f"giver retreat: {r_ret.reason}"] += 1
                 continue
             return SkillResult(True, f"handed {obj} {giver}->{taker} ({mode_t})", [t_give, t_app, t_take, t_ret],
                                self.with_arm(s_new, giver, r_ret.path[-1]))
@@ -549,24 +551,23 @@ class GeoSkills:
         T_head = make_T(None, T_screw[:3, 3] + (0, 0, L.SCREW_SIZE[2] / 2 + ENGAGE_GAP))
         T_tip_tcp = np.linalg.inv(self._tip(s, arm))
         contact = [("screwdriver", screw)]
-        why: dict[str, int] = {}
+        why: Counter[str] = Counter()
         for k in YAW_ORDER:
             T_tcp = T_head @ make_T(rot_z(2 * np.pi * k / 8)) @ T_tip_tcp
             sc, _, al = self.scene(s, [arm], contact)
             q_e = self.solve_ik(s, arm, T_tcp, sc, al)
             if q_e is None:
-                why["no collision-free IK with the bit on the screw"] = why.get(
-                    "no collision-free IK with the bit on the screw", 0) + 1
+                why["no collision-free IK with the bit on the screw"] += 1
                 continue
             s_e = self.with_arm(s, arm, q_e)
             T_up = make_T(None, (0, 0, 0.05)) @ T_tcp
             r_up, _ = self._line(s_e, arm, T_up, "engage", contact)
             if not r_up.ok:
-                why[f"engage line: {r_up.reason}"] = why.get(f"engage line: {r_up.reason}", 0) + 1
+                why[f"engage line: {r_up.reason}"] += 1
                 continue
             r_app, t_app = self._goto(s, arm, r_up.path[-1], "approach")
             if not r_app.ok:
-                why[f"approach: {r_app.reason}"] = why.get(f"approach: {r_app.reason}", 0) + 1
+                why[f"approach: {r_app.reason}"] += 1
                 continue
             _, snap, al = self.scene(self.with_arm(s, arm, r_up.path[-1]), [arm], contact)
             t_eng = self.traj(arm, "engage", r_up.path[::-1], snap, [arm], al, "screwdriver")
@@ -574,10 +575,10 @@ class GeoSkills:
             s_a = self.with_attached(s_e, screw, "screwdriver", np.linalg.inv(T_sd) @ T_screw)
             r_l, t_l = self._line(s_a, arm, T_up, "lift", [(screw, "magazine"), *contact])
             if not r_l.ok:
-                why[f"lift: {r_l.reason}"] = why.get(f"lift: {r_l.reason}", 0) + 1
+                why[f"lift: {r_l.reason}"] += 1
                 continue
             return SkillResult(True, f"{screw} on the bit", [t_app, t_eng, t_l], self.with_arm(s_a, arm, r_l.path[-1]))
-        return self._fail("pick_screw", "engage", arm, f"{screw}: {why}", s)
+        return self._fail("pick_screw", "engage", arm, f"{screw}: {dict(why)}", s)
 
     def screw_poses(self, s: GeoState, driver: str, box: str) -> list[np.ndarray]:
         """Candidate box poses for screwing: upright-ish at SCREWING_XYZ, tilted towards the
@@ -609,10 +610,10 @@ class GeoSkills:
         T_tcp_screw = T_from_pose(s.grasp[driver]) @ T_from_pose(s.attached[screw][1])
         contact = [(screw, box), ("screwdriver", box), ("screwdriver", screw)] + \
             [(screw, c) for c in s.children(box)] + [("screwdriver", c) for c in s.children(box)]
-        why: dict[str, int] = {}
+        why: Counter[str] = Counter()
 
         def bump(k: str) -> None:
-            why[k] = why.get(k, 0) + 1
+            why[k] += 1
 
         for T_box in self.screw_poses(s, driver, box):
             moved = not np.allclose(T_box, T_from_pose(s.object_pose[box]), atol=1e-6)
@@ -664,24 +665,24 @@ class GeoSkills:
                 continue
             return SkillResult(True, f"{screw} in hole {hole_index}", trajs + [t_tr, t_ins, t_r],
                                self.with_arm(s_done, driver, r_r.path[-1]))
-        return self._fail("screw", "insert", f"{driver}/{holder}", f"{screw} hole {hole_index}: {why}", s)
+        return self._fail("screw", "insert", f"{driver}/{holder}", f"{screw} hole {hole_index}: {dict(why)}", s)
 
     def localize_view(self, s: GeoState, arm: str, obj: str) -> SkillResult:
         """view: wrist camera (along the tool axis) VIEW_HEIGHT above the object, looking down."""
         T_obj = T_from_pose(s.object_pose[obj])
-        why: dict[str, int] = {}
+        why: Counter[str] = Counter()
         for yaw in (0.0, np.pi / 2, -np.pi / 2, np.pi):
             T = make_T(rot_z(yaw) @ np.diag([1.0, -1.0, -1.0]), T_obj[:3, 3] + (0, 0, VIEW_HEIGHT))
             sc, _, al = self.scene(s, [arm])
             q = self.solve_ik(s, arm, T, sc, al)
             if q is None:
-                why["no collision-free IK"] = why.get("no collision-free IK", 0) + 1
+                why["no collision-free IK"] += 1
                 continue
             r, t = self._goto(s, arm, q, "view")
             if r.ok:
                 return SkillResult(True, f"viewing {obj}", [t], self.with_arm(s, arm, q))
-            why[r.reason] = why.get(r.reason, 0) + 1
-        return self._fail("localize_view", "view", arm, f"{obj}: {why}", s)
+            why[r.reason] += 1
+        return self._fail("localize_view", "view", arm, f"{obj}: {dict(why)}", s)
 
 
 # ---------------------------------------------------------------------- module-level API

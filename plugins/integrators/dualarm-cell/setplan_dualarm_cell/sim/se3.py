@@ -2,19 +2,7 @@
 from __future__ import annotations
 
 import numpy as np
-
-
-def rot_z(a: float) -> np.ndarray:
-    c, s = np.cos(a), np.sin(a)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def make_T(R: np.ndarray | None = None, p=(0.0, 0.0, 0.0)) -> np.ndarray:
-    T = np.eye(4)
-    if R is not None:
-        T[:3, :3] = R
-    T[:3, 3] = p
-    return T
+from setplan_panda.kinematics import make_T, rot_z  # noqa: F401  (one set of SE(3) helpers)
 
 
 def rot_angle(Ra: np.ndarray, Rb: np.ndarray) -> float:
