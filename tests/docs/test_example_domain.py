@@ -1,0 +1,144 @@
+"""The tutorial's warehouse example, pip-installed from docs/examples/ as five distributions.
+
+The distributions are built and installed with `pip install --no-deps --target` into a
+temporary folder put on sys.path, so the main environment stays untouched; the kernel finds
+them through their entry points, like any user's plugins.
+"""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from setplan import Kernel
+from setplan.planning import Limits, plan, search, validate_plan, validate_tree
+from setplan.planning.heuristics import blind
+
+ROOT = Path(__file__).resolve().parents[2]
+EXAMPLE = ROOT / "docs" / "examples" / "warehouse"
+DISTRIBUTIONS = {"parcels": "warehouse-parcels", "truck": "warehouse-truck",
+                 "packer": "warehouse-packer", "scanner": "warehouse-scanner",
+                 "site": "warehouse-site"}
+PLUGINS = [*DISTRIBUTIONS, "harmonizer"]
+SHORTEST = {1: 7, 2: 15}          # uniform-cost search on the flat L1 domain (tutorial, step 6)
+
+
+def pip_install_target(sources: list[Path], target: Path) -> None:
+    """`pip install --no-deps --target`; without build isolation when the environment can
+    build wheels itself (no network needed), else with it."""
+    try:
+        import wheel  # noqa: F401
+        isolation = ["--no-build-isolation"]
+    except ImportError:
+        isolation = []
+    cmd = [sys.executable, "-m", "pip", "install", "-q", "--no-deps", *isolation,
+           "--target", str(target), *map(str, sources)]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout + done.stderr
+
+
+@pytest.fixture(scope="module")
+def site_dir(tmp_path_factory):
+    """The example installed into a temporary target folder that is on sys.path."""
+    src = tmp_path_factory.mktemp("warehouse-src")
+    copies = [Path(shutil.copytree(EXAMPLE / d, src / d)) for d in DISTRIBUTIONS]  # build outside docs/
+    target = tmp_path_factory.mktemp("warehouse-site")
+    t0 = time.perf_counter()
+    pip_install_target(copies, target)
+    print(f"pip install of the 5 example distributions: {time.perf_counter() - t0:.1f} s")
+    with pytest.MonkeyPatch.context() as mp:
+        mp.syspath_prepend(str(target))
+        mp.delenv("SETPLAN_PLUGINS", raising=False)
+        yield target
+    for module in [m for m in sys.modules if m.startswith("warehouse_")]:
+        del sys.modules[module]
+
+
+def kernel() -> Kernel:
+    return Kernel.discover(allow=PLUGINS)
+
+
+def run(domain):
+    """Plan; return the result, the plan in the original domain's ids and both verdicts."""
+    result = plan(domain)
+    assert result.success, result.reason
+    translate = domain.notes.get("translate_plan")
+    steps = translate(result.plan) if translate else result.plan
+    return result, validate_plan(domain.original or domain, steps), validate_tree(result)
+
+
+def test_the_five_distributions_are_discovered_by_role(site_dir):
+    k = kernel()
+    assert k.errors == []
+    infos = {i.name: i for i in k.plugins()}
+    assert set(infos) == set(PLUGINS)
+    for name, dist in DISTRIBUTIONS.items():
+        assert infos[name].distribution == dist and infos[name].version == "0.1.0"
+        assert str(site_dir) in str(sys.modules[f"warehouse_{name}"].__file__)
+    roles = {name: infos[name].roles for name in DISTRIBUTIONS}
+    assert roles == {"parcels": ["designer"], "truck": ["supplier"], "packer": ["supplier"],
+                     "scanner": ["supplier"], "site": ["integrator"]}
+    assert infos["truck"].registered["operator"] == ["drive@L1", "load-crate@L1", "unload-crate@L1"]
+    assert k.products() == ["shipment"] and k.cells() == ["warehouse"] and k.levels() == ["L0", "L1"]
+
+
+@pytest.mark.parametrize("parcels", [1, 2])
+def test_plans_validate_and_harmonizing_shortens_them(site_dir, parcels):
+    k = kernel()
+    original = k.compose("shipment", optimize=False, parcels=parcels)
+    optimized = k.compose("shipment", optimize=True, parcels=parcels)
+    assert optimized.notes["optimizers"] == ["harmonize"]
+    lengths = {}
+    for name, domain in (("original", original), ("optimized", optimized)):
+        result, replay, tree = run(domain)
+        assert replay.valid, f"{name}: {replay.problem}"
+        assert tree.valid, f"{name}: {tree.problem}"
+        lengths[name] = result.plan_length
+    assert lengths["optimized"] < lengths["original"], lengths
+
+
+@pytest.mark.parametrize("parcels", [1, 2])
+def test_the_shortest_flat_plan_is_known(site_dir, parcels):
+    """Uniform-cost search over L1 alone, from the original domain's initial state."""
+    domain = kernel().compose("shipment", optimize=False, parcels=parcels, levels=["L1"])
+    found = search(domain.initial, domain.operators_at("L1"), domain.goal_holds,
+                   blind(None, None), "astar", Limits(max_expansions=20_000))
+    assert found.found and len(found.steps) == SHORTEST[parcels]
+    assert validate_plan(domain, [s.step for s in found.steps]).valid
+
+
+@pytest.mark.xfail(strict=True, reason="issue 11: the harmonizer reformulates only holders that "
+                   "directly contain goal elements; parcels in crates on a truck are two levels deep, "
+                   "so every set-down/pick-up cycle of the crate stays")
+@pytest.mark.parametrize("parcels", [1, 2])
+def test_harmonized_plan_is_as_short_as_the_shortest_flat_plan(site_dir, parcels):
+    result, replay, tree = run(kernel().compose("shipment", optimize=True, parcels=parcels))
+    assert replay.valid and tree.valid
+    assert result.plan_length == SHORTEST[parcels]
+
+
+def test_the_tutorial_commands(site_dir, tmp_path):
+    """`setplan plugins`, `setplan plan --product shipment --json`, `setplan explain`."""
+    env = dict(os.environ, SETPLAN_PLUGINS=",".join(PLUGINS),
+               PYTHONPATH=os.pathsep.join([str(site_dir), os.environ.get("PYTHONPATH", "")]))
+    cli = [sys.executable, "-m", "setplan.cli"]
+
+    def setplan(*args: str) -> subprocess.CompletedProcess:
+        return subprocess.run([*cli, *args], capture_output=True, text=True, env=env, timeout=120)
+
+    listed = setplan("plugins", "--json")
+    assert listed.returncode == 0, listed.stderr
+    assert {p["name"] for p in json.loads(listed.stdout)} == set(PLUGINS)
+    out = tmp_path / "plan.json"
+    planned = setplan("plan", "--product", "shipment", "--json", str(out))
+    assert planned.returncode == 0, planned.stdout + planned.stderr
+    data = json.loads(out.read_text())
+    assert data["success"] and data["valid"] and data["domain"] == "shipment@warehouse"
+    explained = setplan("explain", str(out))
+    assert explained.returncode == 0 and "scan-truck" in explained.stdout
