@@ -1,13 +1,14 @@
 """Arrays of a concept with a length range: what a holder holds (empty or several)."""
 from __future__ import annotations
 
+from collections.abc import Iterable
+from itertools import product
 from typing import Any
 
 import numpy as np
 
 from .base import Concept, more_detailed
 from .finite import finite_elements
-from itertools import product
 
 
 def array_base(element_base: str) -> str:
@@ -15,13 +16,23 @@ def array_base(element_base: str) -> str:
 
 
 class ArrayOf(Concept):
-    """Tuples of `min_len..max_len` elements, each in `element` (max_len None: unbounded)."""
+    """Tuples of `min_len..max_len` elements, each in `element` (max_len None: unbounded).
 
-    def __init__(self, element: Concept, min_len: int = 0, max_len: int | None = None) -> None:
+    `inherits` names roles of the holder (the instance whose role this array is) that an
+    element takes while it is held here, e.g. ("at",): a held element is where its holder
+    is. It is a modelling declaration for optimizers (the harmonizer reads it); it does not
+    change the set, so equality, hashing and inclusion ignore it.
+    """
+
+    def __init__(self, element: Concept, min_len: int = 0, max_len: int | None = None,
+                 inherits: Iterable[str] = ()) -> None:
         self.element = element
         self.base = array_base(element.base)
         self.min_len = int(min_len)
         self.max_len = None if max_len is None else int(max_len)
+        if isinstance(inherits, str):
+            raise TypeError("ArrayOf(inherits=...) takes a tuple of role names, not a string")
+        self.inherits = tuple(inherits)
 
     @property
     def effective_max(self) -> int | None:

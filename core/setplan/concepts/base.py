@@ -23,15 +23,23 @@ class ConceptBase:
     """A named universe of instances (Object, Manipulator, Pose, ...).
 
     `with_empty` is the extension B* = B ∪ {∅}: the base then also holds "no object"
-    elements. All concepts over one base form one concept class.
+    elements. All concepts over one base form one concept class. `inherits` names roles an
+    element of this base takes from whatever holds it while it is held (("at",): a held
+    element is where its holder is); optimizers read it, membership does not.
     """
 
     name: str
     description: str = ""
     with_empty: bool = False
+    inherits: tuple[str, ...] = ()
 
-    def extended(self) -> "ConceptBase":
-        return ConceptBase(self.name, self.description, True)
+    def __post_init__(self) -> None:
+        if isinstance(self.inherits, str):
+            raise TypeError(f"ConceptBase {self.name!r}: inherits takes a tuple of role names")
+        object.__setattr__(self, "inherits", tuple(self.inherits))
+
+    def extended(self) -> ConceptBase:
+        return ConceptBase(self.name, self.description, True, self.inherits)
 
 
 class Concept(ABC):
@@ -51,11 +59,11 @@ class Concept(ABC):
         """Is this the empty subset? (Then it is included in every concept of its base.)"""
         return False
 
-    def _included_in(self, other: "Concept") -> bool | None:
+    def _included_in(self, other: Concept) -> bool | None:
         """Decide self ⊆ other, or return None when this kind does not know `other`'s kind."""
         return None
 
-    def _includes(self, other: "Concept") -> bool | None:
+    def _includes(self, other: Concept) -> bool | None:
         """Decide other ⊆ self from the superset's side, or None when unknown."""
         return None
 
@@ -65,7 +73,7 @@ class Concept(ABC):
     def describe(self) -> str:
         return repr(self)
 
-    def more_detailed(self, other: "Concept") -> bool:
+    def more_detailed(self, other: Concept) -> bool:
         return more_detailed(self, other)
 
 

@@ -7,7 +7,8 @@ base extended with the empty set (section 3.4).
 """
 from __future__ import annotations
 
-from typing import Any, Iterable, Mapping
+from collections.abc import Iterable, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -54,7 +55,7 @@ class Composite(Concept):
                 return False
         return True
 
-    def narrowed(self, ids: Iterable[str] | None = None, **roles: Concept) -> "Composite":
+    def narrowed(self, ids: Iterable[str] | None = None, **roles: Concept) -> Composite:
         """A more detailed composite: fewer identities and/or more or narrower roles."""
         merged = dict(self.roles)
         merged.update(roles)

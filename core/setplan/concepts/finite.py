@@ -1,7 +1,8 @@
 """Finite sets of atoms or instances, and the whole base (the top of a concept class)."""
 from __future__ import annotations
 
-from typing import Any, Iterable
+from collections.abc import Iterable
+from typing import Any
 
 import numpy as np
 

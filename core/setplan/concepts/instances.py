@@ -7,8 +7,9 @@ whose array role holds other instances).
 """
 from __future__ import annotations
 
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
-from typing import Any, Iterator, Mapping
+from typing import Any
 
 Value = Any
 
@@ -31,7 +32,7 @@ class Instance:
     (paper, section 3.4): it carries the holder's roles but is no real object.
     """
 
-    __slots__ = ("base", "id", "_roles", "empty", "_hash", "_index")
+    __slots__ = ("_hash", "_index", "_roles", "base", "empty", "id")
 
     def __init__(self, base: str, id: str, roles: Mapping[str, Value] | None = None,
                  empty: bool = False) -> None:
@@ -69,13 +70,13 @@ class Instance:
     def has(self, role: str) -> bool:
         return role in self.roles
 
-    def with_roles(self, **changes: Value) -> "Instance":
+    def with_roles(self, **changes: Value) -> Instance:
         """A copy with some roles replaced (None values are kept as None)."""
         roles = dict(self._roles)
         roles.update(changes)
         return Instance(self.base, self.id, roles, self.empty)
 
-    def without_roles(self, *names: str) -> "Instance":
+    def without_roles(self, *names: str) -> Instance:
         roles = {k: v for k, v in self._roles if k not in names}
         return Instance(self.base, self.id, roles, self.empty)
 
@@ -104,7 +105,7 @@ class Instance:
                 "roles": {k: value_to_json(v) for k, v in self._roles}}
 
     @staticmethod
-    def from_json(data: Mapping[str, Any]) -> "Instance":
+    def from_json(data: Mapping[str, Any]) -> Instance:
         return Instance(data["base"], data["id"],
                         {k: value_from_json(v) for k, v in data.get("roles", {}).items()},
                         bool(data.get("empty", False)))

@@ -8,7 +8,8 @@ the first cone, so its largest angle from direction_b is ∠(d_a, d_b) + α + θ
 from __future__ import annotations
 
 import math
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
