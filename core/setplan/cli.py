@@ -284,6 +284,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--execute", choices=["sim"], default=None,
                    help="also execute every plan in the simulated cell (noise then matters)")
     p.set_defaults(func=cmd_bench)
+
+    from .scaffold import add_subcommand as add_new_plugin      # setplan new-plugin
+    add_new_plugin(sub)
     return parser
 
 
