@@ -5,21 +5,37 @@ Where the parts are, who holds them, what is localized: not the designer's conce
 """
 from __future__ import annotations
 
-from setplan import (Composite, Everything, FiniteSet, InputRole, Instance, Operator, OutputRole,
-                     ProductModel)
+from setplan import (
+    Composite,
+    Everything,
+    FiniteSet,
+    InputRole,
+    Instance,
+    Operator,
+    OutputRole,
+    ProductModel,
+)
 
 OBJECT = "Object"
 LEVEL = "L0"
 
 
-def screw_id(i: int) -> str:
-    return f"screw_{i:02d}"
+def screw_id(i: int, n_screws: int = 0) -> str:
+    """`screw_07`, or `screw_007` among 100 or more: zero-padded to the count's width, so the
+    text order of the ids (how states list instances) is their numeric order for any count."""
+    return f"screw_{i:0{max(2, len(str(n_screws)))}d}"
 
 
-def part_instances(n_screws: int) -> list[Instance]:
-    box = Instance(OBJECT, "box", {"kind": "box", "lid": None, "filled": ()})
-    lid = Instance(OBJECT, "lid", {"kind": "lid"})
-    screws = [Instance(OBJECT, screw_id(i), {"kind": "screw", "hole": i, "location": "magazine"})
+def part_instances(n_screws: int, sizes: dict[str, tuple[float, float, float]] | None = None) -> list[Instance]:
+    """The parts; each carries its `size` (x, y, z in metres) from the product file, which is
+    where the geometric level and the simulation read object sizes from."""
+    sizes = sizes or {}
+
+    def sized(kind: str, roles: dict) -> dict:
+        return {**roles, "size": tuple(sizes[kind])} if kind in sizes else roles
+    box = Instance(OBJECT, "box", sized("box", {"kind": "box", "lid": None, "filled": ()}))
+    lid = Instance(OBJECT, "lid", sized("lid", {"kind": "lid"}))
+    screws = [Instance(OBJECT, screw_id(i, n_screws), sized("screw", {"kind": "screw", "hole": i, "location": "magazine"}))
               for i in range(1, n_screws + 1)]
     return [box, lid, *screws]
 
@@ -64,13 +80,15 @@ def goal(n_screws: int) -> list:
     holes = tuple(range(1, n_screws + 1))
     box = Composite(OBJECT, {"lid": FiniteSet("Symbol", ["lid"]), "filled": FiniteSet("Vector", [holes])},
                     ids=["box"], name="AssembledBox")
-    screws = [Composite(OBJECT, {"location": FiniteSet("Symbol", ["hole"])}, ids=[screw_id(i)],
-                        name=f"Inserted{screw_id(i)}") for i in range(1, n_screws + 1)]
+    screws = [Composite(OBJECT, {"location": FiniteSet("Symbol", ["hole"])}, ids=[screw_id(i, n_screws)],
+                        name=f"Inserted{screw_id(i, n_screws)}") for i in range(1, n_screws + 1)]
     return [box, *screws]
 
 
 def product_model(n_screws: int, spec) -> ProductModel:
-    if not spec.min_screws <= n_screws <= spec.max_screws:
-        raise ValueError(f"{spec.source}: screws must be {spec.min_screws}..{spec.max_screws}, got {n_screws}")
-    return ProductModel(spec.name, tuple(part_instances(n_screws)), tuple(goal(n_screws)),
+    """The product model of `spec` (a validated ProductSpec) with `n_screws` screws."""
+    if isinstance(n_screws, bool) or not isinstance(n_screws, int) or not spec.min_screws <= n_screws <= spec.max_screws:
+        raise ValueError(f"{spec.source}: screws must be {spec.min_screws}..{spec.max_screws} "
+                         f"(screws.min..screws.max of the product file), got {n_screws!r}")
+    return ProductModel(spec.name, tuple(part_instances(n_screws, spec.part_sizes)), tuple(goal(n_screws)),
                         tuple(l0_operators()), {"screws": n_screws, "part_sizes": spec.part_sizes})

@@ -13,7 +13,7 @@ def setplan_designer_register(register) -> None:
     register.base(OBJECT, "physical parts and workpieces")
 
     def factory(screws: int | None = None, product_file: str | None = None, **_ignored):
-        chosen = load_product_file(product_file) if product_file else spec
+        chosen = load_product_file(product_file, expected_name=spec.name) if product_file else spec
         return product_model(chosen.default_screws if screws is None else int(screws), chosen)
 
     register.product(spec.name, factory, description=spec.description)

@@ -1,23 +1,99 @@
-"""Reading the designer's declarative product file (YAML, safe loader only).
+"""Reading the designer's declarative product file: YAML in, a validated ProductSpec out.
 
-Errors name the file, the line and the field, and nothing is registered from a bad file.
+A product file comes from a user, so it is untrusted input. It is read within a size limit,
+decoded strictly as UTF-8, parsed with a safe loader that refuses anchors and aliases (a
+product file needs none, and they are how a few lines expand to gigabytes), refuses duplicate
+keys and deep nesting, and is then checked against a strict schema (pydantic): unknown or
+misspelt keys are refused with a suggestion, numbers must be finite and within range. Every
+problem is one exception type, ProductFileError, naming the file, the line and the field.
 """
 from __future__ import annotations
 
+import difflib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Literal
 
 import yaml
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 DEFAULT_FILE = Path(__file__).with_name("box-assembly.yaml")
+MAX_FILE_BYTES = 64 * 1024          # the shipped file is 400 bytes
+MAX_DEPTH = 8                       # nesting the schema needs: 4
+MAX_SCREWS = 500                    # a bound on what a file may ask for (the hole list is O(n))
+MAX_SIDE_M = 0.5                    # no part of this product is larger than half a metre
+MIN_SIDE_M = 0.001                  # nor smaller than a millimetre
 
 
 class ProductFileError(ValueError):
+    """A product file that cannot be used, with where and what: `path:line: field 'f': ...`."""
+
     def __init__(self, path: str, line: int | None, field: str, message: str) -> None:
-        self.path, self.line, self.field = path, line, field
+        self.path, self.line, self.field, self.problem = path, line, field, message
         where = f"{path}:{line}" if line else path
         super().__init__(f"{where}: field {field!r}: {message}")
+
+
+# ---------------------------------------------------------------------------- the schema
+Length = Annotated[float, Field(ge=MIN_SIDE_M, le=MAX_SIDE_M, allow_inf_nan=False)]
+Count = Annotated[int, Field(ge=1, le=MAX_SCREWS)]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+
+
+class PartSchema(_Strict):
+    size: list[Length] = Field(min_length=3, max_length=3, description="x, y, z side lengths [m]")
+
+
+class PartsSchema(_Strict):
+    box: PartSchema
+    lid: PartSchema
+    screw: PartSchema
+
+
+class ScrewsSchema(_Strict):
+    default: Count
+    min: Count
+    max: Count
+
+    @model_validator(mode="after")
+    def _ordered(self) -> ScrewsSchema:
+        if not self.min <= self.default <= self.max:
+            raise ValueError(f"need min <= default <= max, got min={self.min} default={self.default} "
+                             f"max={self.max}")
+        return self
+
+
+class GoalSchema(_Strict):
+    lid_attached: bool
+    screws_inserted: Literal["all"] = "all"
+
+    @field_validator("lid_attached")
+    @classmethod
+    def _buildable(cls, value: bool) -> bool:
+        # every goal field must change the goal or be refused: the screws go through the
+        # lid's holes, so a box with screws but no lid is not a product this designer builds
+        if not value:
+            raise ValueError("false cannot be built: the screws fasten the lid, so every goal of "
+                             "this product has the lid attached")
+        return value
+
+
+class ProductFileSchema(_Strict):
+    product: str = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
+    description: str = Field(default="", max_length=1000)
+    parts: PartsSchema
+    screws: ScrewsSchema
+    goal: GoalSchema
 
 
 @dataclass(frozen=True)
@@ -32,68 +108,166 @@ class ProductSpec:
     source: str
 
 
-def _lines(node: yaml.Node, prefix: str = "") -> dict[str, int]:
-    """field path -> 1-based line, from the YAML node tree."""
-    out = {}
+# ---------------------------------------------------------------------------- safe YAML
+class _Refused(yaml.MarkedYAMLError):
+    """What the loader refuses before anything is built (aliases, duplicates, depth)."""
+
+    def __init__(self, problem: str, problem_mark, field: str = "<syntax>") -> None:
+        super().__init__(problem=problem, problem_mark=problem_mark)
+        self.field = field
+
+
+class _ProductLoader(yaml.SafeLoader):
+    """SafeLoader that refuses anchors and aliases at the event level, before the composer
+    resolves any alias, and bounds the nesting depth (the composer recurses)."""
+
+    def __init__(self, stream: str) -> None:
+        super().__init__(stream)
+        self._depth = 0
+
+    def compose_node(self, parent, index):
+        event = self.peek_event()
+        if isinstance(event, yaml.AliasEvent) or getattr(event, "anchor", None) is not None:
+            raise _Refused(problem="anchors and aliases (&name, *name) are not allowed in a product "
+                                   "file", problem_mark=event.start_mark)
+        self._depth += 1
+        try:
+            if self._depth > MAX_DEPTH:
+                raise _Refused(problem=f"nested deeper than {MAX_DEPTH} levels", problem_mark=event.start_mark)
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+
+def _lines(node: yaml.Node, prefix: str, out: dict[str, int]) -> None:
+    """field path -> 1-based line; refuses duplicate and non-name keys. The loader refused
+    aliases, so this walk visits each node once (a tree, no shared subtrees)."""
     if isinstance(node, yaml.MappingNode):
         for key, value in node.value:
+            if not isinstance(key, yaml.ScalarNode) or key.tag != "tag:yaml.org,2002:str":
+                raise _Refused(problem=f"keys must be plain names, got a {key.tag.rsplit(':', 1)[-1]} key",
+                               problem_mark=key.start_mark, field=prefix or "<root>")
             path = f"{prefix}.{key.value}" if prefix else str(key.value)
+            if path in out:
+                raise _Refused(problem=f"duplicate key {key.value!r} (first on line {out[path]})",
+                               problem_mark=key.start_mark, field=path)
             out[path] = key.start_mark.line + 1
-            out.update(_lines(value, path))
+            _lines(value, path, out)
     elif isinstance(node, yaml.SequenceNode):
         for k, item in enumerate(node.value):
             out[f"{prefix}[{k}]"] = item.start_mark.line + 1
-            out.update(_lines(item, f"{prefix}[{k}]"))
-    return out
+            _lines(item, f"{prefix}[{k}]", out)
 
 
-def load_product_file(path: str | Path = DEFAULT_FILE) -> ProductSpec:
-    path = Path(path)
-    text = path.read_text(encoding="utf-8")
+def _parse(path: Path, text: str) -> tuple[Any, dict[str, int]]:
+    loader = _ProductLoader(text)
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
+        node = loader.get_single_node()
+        lines: dict[str, int] = {}
+        if node is not None:
+            _lines(node, "", lines)
+        data = None if node is None else loader.construct_document(node)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        problem = exc.problem or str(exc)
+        field = getattr(exc, "field", "<syntax>")
+        raise ProductFileError(str(path), mark.line + 1 if mark else None, field, problem) from None
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise ProductFileError(str(path), mark.line + 1 if mark else None, "<syntax>", str(exc)) from exc
-    lines = _lines(node) if node is not None else {}
+        raise ProductFileError(str(path), None, "<syntax>", str(exc)) from None
+    except (ValueError, OverflowError, TypeError) as exc:   # e.g. an integer with 10^5 digits
+        raise ProductFileError(str(path), None, "<syntax>", f"unreadable value: {exc}") from None
+    finally:
+        loader.dispose()
+    return data, lines
 
-    def fail(field: str, message: str) -> ProductFileError:
-        parent = field
-        while parent and parent not in lines:
-            parent = parent.rpartition(".")[0]
-        return ProductFileError(str(path), lines.get(parent), field, message)
 
-    if not isinstance(data, dict):
-        raise fail("<root>", "the product file must be a mapping")
+# ---------------------------------------------------------------------------- errors
+def _allowed_keys(model: type[BaseModel], loc: tuple) -> list[str]:
+    """The field names the schema allows at `loc` (for did-you-mean suggestions)."""
+    for part in loc:
+        field = model.model_fields.get(part) if isinstance(part, str) else None
+        annotation = getattr(field, "annotation", None)
+        if not (isinstance(annotation, type) and issubclass(annotation, BaseModel)):
+            return []
+        model = annotation
+    return list(model.model_fields)
 
-    def need(mapping: Any, key: str, field: str, kind: type | tuple) -> Any:
-        if not isinstance(mapping, dict) or key not in mapping:
-            raise fail(field, "is missing")
-        value = mapping[key]
-        if not isinstance(value, kind) or isinstance(value, bool) and kind is not bool:
-            names = kind.__name__ if isinstance(kind, type) else "/".join(k.__name__ for k in kind)
-            raise fail(field, f"must be {names}, got {type(value).__name__} {value!r}")
-        return value
 
-    name = need(data, "product", "product", str)
-    parts = need(data, "parts", "parts", dict)
-    sizes = {}
-    for part in ("box", "lid", "screw"):
-        spec = need(parts, part, f"parts.{part}", dict)
-        size = need(spec, "size", f"parts.{part}.size", list)
-        if len(size) != 3 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and v > 0 for v in size):
-            raise fail(f"parts.{part}.size", f"must be three positive lengths in metres, got {size!r}")
-        sizes[part] = tuple(float(v) for v in size)
-    screws = need(data, "screws", "screws", dict)
-    lo = need(screws, "min", "screws.min", int)
-    hi = need(screws, "max", "screws.max", int)
-    default = need(screws, "default", "screws.default", int)
-    if not 1 <= lo <= default <= hi:
-        raise fail("screws", f"need 1 <= min <= default <= max, got min={lo} default={default} max={hi}")
-    goal = need(data, "goal", "goal", dict)
-    lid = need(goal, "lid_attached", "goal.lid_attached", bool)
-    inserted = goal.get("screws_inserted", "all")
-    if inserted != "all":
-        raise fail("goal.screws_inserted", f"only 'all' is supported, got {inserted!r}")
-    return ProductSpec(name, str(data.get("description", "")), sizes, default, lo, hi, lid, str(path))
+def _field_name(loc: tuple) -> str:
+    out = ""
+    for part in loc:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out or "<root>"
+
+
+def _describe(error: dict) -> str:
+    loc, kind, value = tuple(error["loc"]), error["type"], error.get("input")
+    if kind == "extra_forbidden":
+        allowed = _allowed_keys(ProductFileSchema, loc[:-1])
+        close = difflib.get_close_matches(str(loc[-1]), allowed, n=1, cutoff=0.6)
+        hint = f"did you mean {close[0]!r}?" if close else f"allowed here: {', '.join(allowed)}"
+        return f"unknown field {loc[-1]!r} ({hint})"
+    if kind == "missing":
+        return "is missing"
+    if kind in ("model_type", "model_attributes_type", "dict_type"):
+        return f"must be a mapping of fields, got {type(value).__name__}"
+    shown = repr(value)
+    shown = shown if len(shown) <= 60 else shown[:57] + "..."
+    message = error["msg"].removeprefix("Value error, ").replace("Input should be", "should be")
+    return f"{message}, got {type(value).__name__} {shown}" if kind != "value_error" else message
+
+
+def _first(errors: list[dict]) -> dict:
+    """The most telling error first: a misspelt key explains the 'missing' one beside it."""
+    rank = {"extra_forbidden": 0, "missing": 2}
+    return min(errors, key=lambda e: rank.get(e["type"], 1))
+
+
+def _line_of(lines: dict[str, int], field: str) -> int | None:
+    while field:
+        if field in lines:
+            return lines[field]
+        field = field[:max(field.rfind("."), field.rfind("["), 0)]
+    return min(lines.values(), default=None)
+
+
+# ---------------------------------------------------------------------------- loading
+def load_product_file(path: str | Path = DEFAULT_FILE, expected_name: str | None = None) -> ProductSpec:
+    """Read and validate a product file; raise ProductFileError (a ValueError) on any problem.
+
+    `expected_name` is the product the file is given for: a file that describes another
+    product is refused rather than silently built under the wrong name."""
+    path = Path(path)
+    try:
+        with path.open("rb") as fh:
+            raw = fh.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise ProductFileError(str(path), None, "<file>", f"cannot be read: {exc.strerror or exc}") from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise ProductFileError(str(path), None, "<file>", f"is larger than {MAX_FILE_BYTES // 1024} KiB; "
+                               "a product file is a few hundred bytes")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[:exc.start].count(b"\n") + 1
+        raise ProductFileError(str(path), line, "<encoding>",
+                               f"is not valid UTF-8 (byte {exc.start}: {raw[exc.start:exc.start + 1]!r})") from None
+    data, lines = _parse(path, text)
+    if data is None:
+        raise ProductFileError(str(path), None, "<root>", "the file is empty; a product file is a mapping "
+                               "with product, parts, screws and goal")
+    try:
+        parsed = ProductFileSchema.model_validate(data)
+    except ValidationError as exc:
+        errors = exc.errors(include_url=False)
+        first = _first(errors)
+        field = _field_name(tuple(first["loc"]))
+        more = f" (and {len(errors) - 1} more problem{'s' * (len(errors) > 2)})" if len(errors) > 1 else ""
+        raise ProductFileError(str(path), _line_of(lines, field), field, _describe(first) + more) from None
+    if expected_name is not None and parsed.product != expected_name:
+        raise ProductFileError(str(path), lines.get("product"), "product",
+                               f"the file describes product {parsed.product!r}, but it was given for "
+                               f"{expected_name!r}")
+    sizes = {name: tuple(getattr(parsed.parts, name).size) for name in PartsSchema.model_fields}
+    return ProductSpec(parsed.product, parsed.description, sizes, parsed.screws.default,
+                       parsed.screws.min, parsed.screws.max, parsed.goal.lid_attached, str(path))

@@ -1,8 +1,11 @@
 """The designer's product file: the embedded default loads, bad files name file, line, field."""
 import pytest
-
 from setplan import Kernel
-from setplan_box_assembly.product_file import DEFAULT_FILE, ProductFileError, load_product_file
+from setplan_box_assembly.product_file import (
+    DEFAULT_FILE,
+    ProductFileError,
+    load_product_file,
+)
 
 GOOD = DEFAULT_FILE.read_text()
 
@@ -24,7 +27,7 @@ def test_malformed_file_names_file_line_and_field(tmp_path, old, new, field, lin
     path.write_text(GOOD.replace(old, new))
     with pytest.raises(ProductFileError) as err:
         load_product_file(path)
-    assert err.value.field == field and str(path) in str(err.value)
+    assert err.value.field.startswith(field) and str(path) in str(err.value)
     assert err.value.line is not None and abs(err.value.line - line) <= 2
 
 
