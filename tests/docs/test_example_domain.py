@@ -15,7 +15,6 @@ import time
 from pathlib import Path
 
 import pytest
-
 from setplan import Kernel
 from setplan.planning import Limits, plan, search, validate_plan, validate_tree
 from setplan.planning.heuristics import blind
@@ -39,7 +38,7 @@ def pip_install_target(sources: list[Path], target: Path) -> None:
         isolation = []
     cmd = [sys.executable, "-m", "pip", "install", "-q", "--no-deps", *isolation,
            "--target", str(target), *map(str, sources)]
-    done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    done = subprocess.run(cmd, check=False, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stdout + done.stderr
 
 
@@ -130,7 +129,8 @@ def test_the_tutorial_commands(site_dir, tmp_path):
     cli = [sys.executable, "-m", "setplan.cli"]
 
     def setplan(*args: str) -> subprocess.CompletedProcess:
-        return subprocess.run([*cli, *args], capture_output=True, text=True, env=env, timeout=120)
+        return subprocess.run([*cli, *args], check=False, capture_output=True, text=True, env=env,
+                              timeout=120)
 
     listed = setplan("plugins", "--json")
     assert listed.returncode == 0, listed.stderr
