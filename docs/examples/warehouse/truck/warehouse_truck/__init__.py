@@ -19,8 +19,11 @@ from setplan import (
 CAPACITY = 1
 ANYWHERE = Everything("Symbol")
 CRATE = Composite("Crate", {"at": ANYWHERE}, name="crate")
-TRUCK = Composite("Truck", {"at": ANYWHERE, "cargo": ArrayOf(CRATE, 0, CAPACITY)}, name="truck")
-LOADED = Composite("Truck", {"at": ANYWHERE, "cargo": ArrayOf(CRATE, 1, CAPACITY)},
+# a crate aboard is where the truck is: `inherits` tells the harmonizer (docs/harmonizer.md)
+INHERITED = ("at",)
+TRUCK = Composite("Truck", {"at": ANYWHERE, "cargo": ArrayOf(CRATE, 0, CAPACITY, inherits=INHERITED)},
+                  name="truck")
+LOADED = Composite("Truck", {"at": ANYWHERE, "cargo": ArrayOf(CRATE, 1, CAPACITY, inherits=INHERITED)},
                    name="loaded truck")
 
 
