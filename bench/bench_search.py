@@ -1,6 +1,7 @@
-"""Benchmark: node expansions per second of one level's search, and kernel discovery + compose.
+"""Benchmark: independent items (expansions and times, with and without the partial-order
+reduction), node expansions per second of one level's search, and kernel discovery + compose.
 
-Run:  .venv/bin/python bench/bench_search.py [--rooms N] [--parcels N]
+Run:  .venv/bin/python bench/bench_search.py [--items 1,2,4,8] [--rooms N] [--parcels N]
 Not a test. Prints the machine, the command and the figures.
 """
 from __future__ import annotations
@@ -13,11 +14,10 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "planning"))
-from domains import courier  # noqa: E402  (the test domains, scaled up)
-
-from setplan import Kernel  # noqa: E402
-from setplan.planning import Limits, search  # noqa: E402
-from setplan.planning.heuristics import goal_count  # noqa: E402
+from domains import courier, workshop
+from setplan import Kernel
+from setplan.planning import Limits, plan, search, validate_plan, validate_tree
+from setplan.planning.heuristics import goal_count
 
 
 def main() -> None:
@@ -27,10 +27,15 @@ def main() -> None:
     ap.add_argument("--robots", type=int, default=2)
     ap.add_argument("--algorithm", default="astar")
     ap.add_argument("--max-expansions", type=int, default=60_000)
+    ap.add_argument("--items", default="1,2,3,4,5,6,7,8", help="independent-item counts (workshop domain)")
+    ap.add_argument("--unreduced-up-to", type=int, default=6,
+                    help="also plan without the reduction up to this many items (it explodes)")
     args = ap.parse_args()
     print("command:", " ".join([Path(sys.executable).name] + sys.argv))
     print(f"machine: {platform.machine()} {platform.processor() or ''} {os.cpu_count()} cpus, "
           f"{platform.system()} {platform.release()}, Python {platform.python_version()}")
+    independent_items([int(x) for x in args.items.split(",") if x.strip()], args.algorithm,
+                      args.unreduced_up_to)
     rooms = tuple(f"R{i}" for i in range(args.rooms))
     parcels = tuple((f"p{i}", rooms[i % len(rooms)], rooms[(i * 3 + 1) % len(rooms)])
                     for i in range(args.parcels))
@@ -65,6 +70,26 @@ def main() -> None:
         print(f"compose({products[0]!r}) failed after {(time.perf_counter() - t0) * 1000:.1f} ms: "
               f"{type(exc).__name__}: {str(exc).splitlines()[0]} ({len(str(exc).splitlines()) - 1} problems)")
     print(f"discover + compose: {(time.perf_counter() - t0 + t_discover) * 1000:.1f} ms")
+
+
+def independent_items(counts, algorithm: str, unreduced_up_to: int) -> None:
+    """The workshop domain (tests/planning/domains.py): items of three L0 stages each, two L1
+    steps per stage, no operator binding two items. L0 expansions per item and L0-L1 time."""
+    print(f"\nindependent items (workshop), {algorithm}, levels L0,L1")
+    print(f"{'items':>5} {'reduction':>9} {'plan':>5} {'L0 exp':>7} {'L0 exp/item':>11} {'L1 exp':>7} "
+          f"{'L0-L1 [s]':>9} {'valid':>5}")
+    for n in counts:
+        for reduced in (True, False):
+            if not reduced and n > unreduced_up_to:
+                continue
+            domain = workshop(n)
+            t0 = time.perf_counter()
+            res = plan(domain, algorithm=algorithm, reduction=reduced, limits=Limits(max_time_s=60))
+            dt = time.perf_counter() - t0
+            valid = res.success and bool(validate_plan(domain, res.plan)) and bool(validate_tree(res))
+            l0, l1 = res.levels["L0"], res.levels["L1"]
+            print(f"{n:>5} {'on' if reduced else 'off':>9} {res.plan_length:>5} {l0.expansions:>7} "
+                  f"{l0.expansions / n:>11.1f} {l1.expansions:>7} {dt:>9.3f} {valid!s:>5}")
 
 
 if __name__ == "__main__":

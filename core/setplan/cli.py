@@ -71,7 +71,8 @@ def _formula_skeleton_level(domain) -> str:
 
 def plan_once(kernel, product: str, params: dict | None, optimize: bool, levels, seed: int,
               algorithm: str = "astar", execute: str | None = None, noise: float = 0.05,
-              record: str | None = None, progress=None, product_file: str | None = None):
+              record: str | None = None, progress=None, product_file: str | None = None,
+              heuristic: str = "goal-count", reduction: bool = True):
     """Compose, plan (and execute) once; return (domain, result, validation report).
 
     `params` go to the product and cell factories (for the showcase: {"screws": N})."""
@@ -85,7 +86,8 @@ def plan_once(kernel, product: str, params: dict | None, optimize: bool, levels,
     executor = None
     if execute:
         executor = kernel.executor(execute, domain, seed=seed, noise=noise, record=record)
-    result = plan(domain, algorithm=algorithm, executor=executor, progress=progress)
+    result = plan(domain, algorithm=algorithm, heuristic=heuristic, executor=executor, progress=progress,
+                  reduction=reduction)
     if executor is not None:
         finish = getattr(executor, "finish", None) or getattr(executor, "report", None)
         if finish is not None:
@@ -122,7 +124,8 @@ def cmd_plan(args) -> int:
                                            _levels(args.levels), args.seed, args.algorithm,
                                            args.execute, args.noise, args.record,
                                            progress=progress if args.verbose else None,
-                                           product_file=args.product_file)
+                                           product_file=args.product_file, heuristic=args.heuristic,
+                                           reduction=args.reduction)
     except Exception as exc:       # a bad product file, a broken plugin: say where
         print(f"setplan plan: error: {exc}", file=sys.stderr)
         return 2
@@ -164,8 +167,36 @@ def cmd_explain(args) -> int:
         print("setplan explain: give a plan JSON file or --domain FILE", file=sys.stderr)
         return 2
     from .explain import explain_plan_json
-    data = json.loads(Path(args.file).read_text())
+    from .plan_file import PlanFileError, load_plan_json
+    try:
+        data = load_plan_json(args.file, product=getattr(args, "product", None))
+    except PlanFileError as exc:
+        print(f"setplan explain: error: {exc}", file=sys.stderr)
+        return 2
     print(explain_plan_json(data))
+    return 0
+
+
+def cmd_view(args) -> int:
+    """Write the plan inspector page through the registered "plan-view" exporter."""
+    from .plan_file import PlanFileError, load_plan_json
+    kernel = _kernel(args)
+    try:
+        data = load_plan_json(args.file)
+        write_view = kernel.exporter("plan-view")
+    except PlanFileError as exc:
+        print(f"setplan view: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyError:
+        print("setplan view needs a plugin that registers a 'plan-view' exporter (setplan-viewer does)",
+              file=sys.stderr)
+        return 2
+    try:
+        page = write_view(data, Path(args.out), kernel=kernel, open_browser=args.open)
+    except Exception as exc:       # a scene the viewer cannot draw: say which file and why
+        print(f"setplan view: error: {exc}", file=sys.stderr)
+        return 2
+    print(page)
     return 0
 
 
@@ -228,7 +259,12 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--no-optimize", dest="optimize", action="store_false")
         p.add_argument("--levels", default="L0,L1", help="comma-separated levels (default L0,L1)")
         p.add_argument("--seed", type=int, default=0)
-        p.add_argument("--algorithm", choices=["astar", "gbfs"], default="astar")
+        p.add_argument("--algorithm", choices=["astar", "gbfs", "ucs"], default="astar",
+                       help="astar (default), gbfs (greedy), ucs (uniform cost: shortest plans)")
+        p.add_argument("--heuristic", default="goal-count",
+                       help="goal-count (default; not admissible), zero, or a registered heuristic")
+        p.add_argument("--no-reduction", dest="reduction", action="store_false", default=True,
+                       help="search without the partial-order reduction of independent items")
 
     p = sub.add_parser("plan", help="plan (and optionally execute) a product in the cell")
     planning_args(p)
@@ -252,7 +288,14 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("explain", help="print a plan tree (or an optimized domain) readably")
     p.add_argument("file", nargs="?")
     p.add_argument("--domain", metavar="FILE", help="an optimized domain written by `setplan optimize`")
+    p.add_argument("--product", default=None, help="refuse a plan file of another product")
     p.set_defaults(func=cmd_explain)
+
+    p = sub.add_parser("view", help="write an offline browser page: plan tree, failures, figures, 3D replay")
+    p.add_argument("file", help="a plan JSON written by `setplan plan --json`")
+    p.add_argument("--out", default="out/view", help="folder for index.html and assets/ (default out/view)")
+    p.add_argument("--open", action="store_true", help="open the page in the default browser")
+    p.set_defaults(func=cmd_view)
 
     p = sub.add_parser("optimize", help="harmonize offline and write the optimized domain to a file")
     p.add_argument("--product", default=None, help="default: the only installed product")

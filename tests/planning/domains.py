@@ -96,3 +96,45 @@ def courier_heuristic(goal, goal_holds):
                     if c.ids and p.id in c.ids and not c.contains(p) and not p["at"].startswith("r"))
         return float(n + loose)
     return h
+
+
+# ------------------------------------------------------------------ workshop
+STAGES = ("raw", "cut", "painted", "packed")
+
+
+def workshop(items: int = 2) -> Domain:
+    """Independent items, each taken through three stages (raw -> cut -> painted -> packed).
+
+    L0 has one operator per stage, each binding only its item, so the items never interact:
+    a search that multiplies the items' interleavings explodes (4^n states), one that does
+    not needs a few expansions per item. On L1 every stage is a `prepare` then the stage's
+    operator of the same name."""
+    item = Composite("Item", {"stage": SYM, "prepared": Everything("Bool")}, name="Item")
+
+    def at(stage: str) -> Composite:
+        return Composite("Item", {"stage": FiniteSet("Symbol", [stage])}, name=f"{stage} item")
+
+    def advance(stage: str, prepared: bool):
+        def impl(b, ctx):
+            return {"item": b["item"].with_roles(stage=stage, prepared=False)}
+
+        def pre(b, s):
+            return b["item"]["stage"] == STAGES[STAGES.index(stage) - 1] and (b["item"]["prepared"] or not prepared)
+        return impl, pre
+
+    ops = []
+    for stage, name in zip(STAGES[1:], ("cut", "paint", "pack")):
+        for level, prepared in (("L0", False), ("L1", True)):
+            impl, pre = advance(stage, prepared)
+            ops.append(Operator(name, level, (InputRole("item", item),), (OutputRole("item", at(stage)),),
+                                impl, precondition=pre, description=f"take an item to stage {stage!r}"))
+    ops.append(Operator(
+        "prepare", "L1", (InputRole("item", item),),
+        (OutputRole("item", Composite("Item", {"prepared": FiniteSet("Bool", [True])})),),
+        lambda b, ctx: {"item": b["item"].with_roles(prepared=True)},
+        precondition=lambda b, s: not b["item"]["prepared"] and b["item"]["stage"] != "packed"))
+    names = [f"item{k:02d}" for k in range(1, items + 1)]
+    initial = State([Instance("Item", n, {"stage": "raw", "prepared": False}) for n in names])
+    goal = [Composite("Item", {"stage": FiniteSet("Symbol", ["packed"])}, ids=[n], name=f"{n} packed")
+            for n in names]
+    return Domain("workshop", _bases("Item"), ["L0", "L1"], ops, initial, goal)

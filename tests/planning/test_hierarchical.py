@@ -4,8 +4,7 @@ from __future__ import annotations
 import json
 
 import pytest
-from domains import courier, courier_heuristic, routes
-
+from domains import courier, courier_heuristic, routes, workshop
 from setplan import Composite
 from setplan.planning import Limits, plan, validate_plan, validate_tree
 
@@ -82,3 +81,39 @@ def test_goal_count_gbfs_refinements_respect_the_refinement_relation():
     result = plan(courier(), algorithm="gbfs")
     assert result.success
     assert validate_tree(result).valid, validate_tree(result).problem
+
+
+@pytest.mark.parametrize("items", [1, 2, 8])
+@pytest.mark.parametrize("algorithm", ["astar", "ucs"])
+def test_independent_items_plan_linearly_on_both_levels(items, algorithm):
+    domain = workshop(items)
+    result = plan(domain, algorithm=algorithm)
+    assert result.success, result.reason
+    assert result.levels["L0"].steps == 3 * items and result.plan_length == 6 * items
+    assert result.levels["L0"].expansions <= 20 * items
+    assert validate_plan(domain, result.plan) and validate_tree(result)
+
+
+def test_a_failed_refinement_is_never_retried_in_the_same_situation():
+    # without the reduction, greedy sub-plans wander over other items and break the next
+    # abstract step: every failure must be a new (situation, step) pair
+    result = plan(workshop(3), algorithm="gbfs", reduction=False)
+    failed = [f for n in result.tree for f in n.failed]
+    pairs = [(f.situation, f.step) for f in failed]
+    assert failed and len(pairs) == len(set(pairs))
+
+
+def test_registered_heuristics_are_used_by_name():
+    domain = courier()
+    calls = []
+
+    def factory(goal, goal_holds):
+        calls.append(goal)
+        return courier_heuristic(goal, goal_holds)
+    domain.heuristics = {"courier": factory}
+    result = plan(domain, heuristic="courier")
+    assert result.success and calls
+    with pytest.raises(ValueError, match="unknown heuristic 'nope'.*registered: \\['courier'\\]"):
+        plan(domain, heuristic="nope")
+    with pytest.raises(ValueError, match="unknown search algorithm"):
+        plan(domain, algorithm="dfs")

@@ -1,11 +1,16 @@
-"""One level's forward search: A* optimality, GBFS validity, duplicates, limits, forbidden steps."""
+"""One level's forward search: A* optimality, GBFS validity, duplicates, limits, forbidden steps,
+the partial-order reduction of independent items, incremental goal count."""
 from __future__ import annotations
 
-import pytest
-from domains import courier
+from dataclasses import replace
 
+import pytest
+from domains import courier, workshop
+from setplan import Composite, FiniteSet, OutputRole
+from setplan.operators import Outcome
 from setplan.planning import Limits, search
 from setplan.planning.heuristics import blind, goal_count
+from setplan.planning.reduction import Reduction
 
 
 def level1(domain):
@@ -63,3 +68,71 @@ def test_forbidden_steps_are_not_taken():
 def test_unknown_algorithm():
     with pytest.raises(ValueError, match="unknown search algorithm"):
         search(courier().initial, [], lambda s: True, lambda s: 0, "dfs")
+
+
+def test_ucs_is_astar_with_a_zero_heuristic():
+    domain = courier()
+    ops, is_goal, h = level1(domain)
+    res = search(domain.initial, ops, is_goal, h, "ucs")
+    assert res.found and len(res.steps) == 7
+
+
+@pytest.mark.parametrize("items", [2, 3, 8])
+@pytest.mark.parametrize("algorithm", ["astar", "gbfs", "ucs"])
+def test_independent_items_do_not_multiply_the_search(items, algorithm):
+    domain = workshop(items)
+    ops = domain.operators_at("L0")
+    h = goal_count(domain.goal, domain.goal_holds)
+    reduction = Reduction.build(domain.initial, ops, domain.goal)
+    assert reduction is not None and len(set(reduction.group_of.values())) == items
+    res = search(domain.initial, ops, domain.goal_holds, h, algorithm, reduction=reduction)
+    assert res.found and len(res.steps) == 3 * items          # shortest: three stages each
+    assert res.expansions <= 4 * items
+    # the items are done one after another: the reduction fixes an order, it does not interleave
+    order = [s.step.binding["item"].id for s in res.steps]
+    assert order == sorted(order)
+
+
+def test_without_the_reduction_the_interleavings_multiply():
+    domain = workshop(4)
+    ops = domain.operators_at("L0")
+    res = search(domain.initial, ops, domain.goal_holds, goal_count(domain.goal, domain.goal_holds), "astar")
+    assert res.found and len(res.steps) == 12 and res.expansions > 100
+
+
+def test_reduction_applies_only_to_independent_groups():
+    # a robot binds with every parcel: one group, nothing to reduce
+    domain = courier()
+    assert Reduction.build(domain.initial, domain.operators_at("L1"), domain.goal) is None
+    # a goal without identities couples the groups
+    domain = workshop(3)
+    anonymous = [Composite("Item", {"stage": FiniteSet("Symbol", ["packed"])})]
+    assert Reduction.build(domain.initial, domain.operators_at("L0"), anonymous) is None
+
+
+def test_a_step_that_touches_another_group_ends_the_reduction():
+    domain = workshop(2)
+    cut = next(op for op in domain.operators_at("L0") if op.name == "cut")
+
+    def sneaky(b, ctx):          # claims independence, but also packs the other item
+        other = next(i for i in ctx.state if i.id != b["item"].id)
+        return Outcome({"item": b["item"].with_roles(stage="cut"), "other": other.with_roles(stage="packed")})
+    bad = replace(cut, implementation=sneaky,
+                  outputs=cut.outputs + (OutputRole("other", Composite("Item")),))
+    ops = [bad] + [op for op in domain.operators_at("L0") if op.name != "cut"]
+    red = Reduction.build(domain.initial, ops, domain.goal)
+    h = goal_count(domain.goal, domain.goal_holds)
+    res = search(domain.initial, ops, domain.goal_holds, h, "astar", reduction=red)
+    assert res.found                                  # repeated without the reduction
+    assert domain.goal_holds(res.steps[-1].state)
+
+
+def test_goal_count_updates_match_full_evaluation():
+    domain = workshop(3)
+    ops = domain.operators_at("L0")
+    h = goal_count(domain.goal, domain.goal_holds)
+    fresh = goal_count(domain.goal, domain.goal_holds)
+    res = search(domain.initial, ops, domain.goal_holds, h, "astar")
+    for s in res.steps:
+        assert h(s.state) == fresh(s.state)
+    assert fresh(res.steps[-1].state) == 0

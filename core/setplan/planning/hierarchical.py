@@ -11,18 +11,20 @@ detailed state does not yet meet is handed to level k+1 as a closing sub-problem
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable, Sequence
+from typing import Any
 
 from ..concepts import Concept
 from ..domain import Domain
 from ..goals import step_goal
-from ..operators import Operator, OperatorFailure, Outcome, Step
+from ..operators import OperatorFailure, Outcome, Step
 from ..state import State, match_goal
 from .executor import Executor
-from .heuristics import HEURISTICS
+from .heuristics import resolve
+from .reduction import Reduction
 from .results import FailedRefinement, LevelStats, PlanNode, PlanResult
-from .search import Limits, search
+from .search import ALGORITHMS, Limits, search
 
 
 @dataclass
@@ -38,15 +40,18 @@ class HierarchicalPlanner:
     def __init__(self, domain: Domain, algorithm: str = "astar", heuristic: str | Callable = "goal-count",
                  limits: Limits = Limits(), executor: Executor | None = None,
                  max_backtracks: int = 200, max_replans_per_problem: int = 25,
-                 progress: Callable[[str], None] | None = None) -> None:
+                 progress: Callable[[str], None] | None = None, reduction: bool = True) -> None:
         if not domain.levels:
             raise ValueError(f"domain {domain.name!r} has no levels")
+        if algorithm not in ALGORITHMS:
+            raise ValueError(f"unknown search algorithm {algorithm!r} ({', '.join(ALGORITHMS)})")
         self.domain, self.algorithm = domain, algorithm
+        self.reduction = reduction
         self.executor = executor
         self.max_backtracks = max_backtracks
         self.max_replans = max_replans_per_problem
         self.progress = progress
-        self._heuristic = HEURISTICS[heuristic] if isinstance(heuristic, str) else heuristic
+        self._heuristic = resolve(heuristic, domain.heuristics)
         self.stats = {lvl: LevelStats() for lvl in domain.levels}
         self.forbidden: dict[str, set] = {lvl: set() for lvl in domain.levels}
         self.services = {k: v for k, v in domain.services.items()}
@@ -94,9 +99,11 @@ class HierarchicalPlanner:
             if self.stats[level].backtracks > self.max_backtracks:
                 return _Solved(False, state, nodes, f"more than {self.max_backtracks} backtracks on {level}", "limit")
             t_search = time.perf_counter()
+            reduction = Reduction.build(state, self._ops[level], self.domain.goal if goal is None else goal) \
+                if self.reduction else None
             res = search(state, self._ops[level], is_goal, h, self.algorithm, self._limits[level],
                          self.forbidden[level], self.services, _twin_of(parent),
-                         situation=lambda st, _l=level: self._situation(_l, st))
+                         situation=lambda st, _l=level: self._situation(_l, st), reduction=reduction)
             st = self.stats[level]
             st.searches += 1
             st.expansions += res.expansions
@@ -111,6 +118,7 @@ class HierarchicalPlanner:
             if self.progress:
                 self.progress(f"{level}: plan of {len(res.steps)} steps")
             failed_at = None
+            predicted = state                   # the situation as this level's search saw it
             for sstep in res.steps:
                 pre = state                     # the situation the step is tried in
                 step = self._rebind(sstep.step, state)
@@ -133,6 +141,7 @@ class HierarchicalPlanner:
                         break
                     state = new_state
                     nodes.append(node)
+                    predicted = sstep.state
                     continue
                 sub = self._solve(k + 1, state, node.goal, step)
                 if not sub.ok:
@@ -146,6 +155,7 @@ class HierarchicalPlanner:
                 node.children = sub.nodes
                 nodes.append(node)
                 state = sub.state
+                predicted = sstep.state
             if failed_at is None:
                 if is_goal(state):
                     self._attach_failures(nodes, failures)
@@ -168,9 +178,13 @@ class HierarchicalPlanner:
                 return _Solved(False, start if self.executor is None else sub.state, nodes,
                                f"{level}: cannot close the goal: {sub.reason}", sub.status)
             step, why, partial = failed_at
+            # never the same choice in the same situation: as refined, and as this level's
+            # search predicted it (where an earlier refinement left more detail behind)
             self.forbidden[level].add((self._situation(level, pre), step.key()))
+            self.forbidden[level].add((self._situation(level, predicted), step.key()))
             self.stats[level].backtracks += 1
-            failures.append(FailedRefinement(step.label(), level, why, partial))
+            failures.append(FailedRefinement(step.label(), level, why, partial,
+                                             situation=self._situation(level, predicted)))
             replans += 1
             if self.executor is None:
                 # nothing ran: dismiss the whole abstract plan and re-plan from the start of

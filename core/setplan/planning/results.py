@@ -28,7 +28,8 @@ class FailedRefinement:
     step: str
     level: str
     reason: str
-    partial: list["PlanNode"] = field(default_factory=list)
+    partial: list[PlanNode] = field(default_factory=list)
+    situation: int = 0           # the level's state (as its search saw it) the step failed in
 
     def to_json(self) -> dict:
         return {"step": self.step, "level": self.level, "reason": self.reason,
@@ -45,7 +46,7 @@ class PlanNode:
     inputs: dict[str, Any] = field(default_factory=dict)        # role -> bound Instance
     outputs: list[Any] = field(default_factory=list)             # produced Instances
     goal: list[Any] = field(default_factory=list)                # concepts handed down
-    children: list["PlanNode"] = field(default_factory=list)
+    children: list[PlanNode] = field(default_factory=list)
     failed: list[FailedRefinement] = field(default_factory=list)
     executed: bool = False
     info: dict[str, Any] = field(default_factory=dict)

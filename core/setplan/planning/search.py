@@ -1,7 +1,11 @@
 """Forward state-space search over one level's operators.
 
-Greedy best-first (default) or A*, with a pluggable heuristic (goal count by default),
-duplicate detection on hashable states and limits on nodes, time and depth. Black-box
+A* (the planner's default), greedy best-first (`gbfs`) or uniform cost (`ucs`: A* with a
+zero heuristic, the one that proves plans shortest), with a pluggable heuristic (goal count
+by default), duplicate detection on hashable states, partial-order reduction for groups of
+instances that no operator binds together (`reduction.py`) and limits on nodes, time and
+depth. A heuristic may offer `update(parent, child, changed_ids)` to be evaluated from its
+parent's value and the identities a step changed, instead of from the whole state. Black-box
 operators (solvers, simulations) are evaluated lazily: a black-box successor is queued with
 its parent's heuristic and only run when it is taken from the queue, so expensive calls
 happen for the successors the search actually pursues.
@@ -11,11 +15,15 @@ from __future__ import annotations
 import heapq
 import itertools
 import time
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Callable, Iterable, Mapping, Sequence
+from typing import Any
 
 from ..operators import BLACK_BOX, Operator, OperatorFailure, Outcome, Step
 from ..state import State
+from .reduction import Reduction, ReductionBroken
+
+ALGORITHMS = ("astar", "gbfs", "ucs")
 
 Heuristic = Callable[[State], float]
 GoalCheck = Callable[[State], bool]
@@ -57,29 +65,62 @@ class _Node:
     state: State
     g: float
     depth: int
-    parent: "_Node | None"
+    parent: _Node | None
     via: SearchStep | None
     h: float | None = None          # computed once, when the node is first evaluated
+    group: int = 0                  # the reduction's active group (0 without a reduction)
 
 
 def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heuristic: Heuristic,
-           algorithm: str = "gbfs", limits: Limits = Limits(),
+           algorithm: str = "astar", limits: Limits = Limits(),
            forbidden: Iterable[tuple[int, tuple]] = (), services: Mapping[str, Any] | None = None,
            preferred: Callable[[Step], bool] | None = None,
-           situation: Callable[[State], int] = hash) -> SearchResult:
+           situation: Callable[[State], int] = hash,
+           reduction: Reduction | None = None) -> SearchResult:
     """Find a step sequence from `start` to a state where `is_goal` holds.
 
     `forbidden` holds (state hash, step key) pairs that must not be taken again: the
     refinements that already failed in that situation. `preferred` marks steps tried first
-    among equals (used to try the detailed twin of an abstract step first).
+    among equals (used to try the detailed twin of an abstract step first). `reduction`
+    (see `Reduction.build`) expands only the steps of one independent group at a time; if a
+    step breaks its assumption, or the reduced search finds nothing, the search is repeated
+    without it, so the reduction never costs a plan.
     """
-    if algorithm not in ("gbfs", "astar"):
-        raise ValueError(f"unknown search algorithm {algorithm!r} (gbfs or astar)")
+    if algorithm not in ALGORITHMS:
+        raise ValueError(f"unknown search algorithm {algorithm!r} ({', '.join(ALGORITHMS)})")
+    if reduction is not None:
+        t0 = time.perf_counter()
+        try:
+            res = _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden,
+                          services, preferred, situation, reduction)
+        except ReductionBroken as exc:
+            res = SearchResult("broken", [], reason=str(exc))
+        if res.status in ("found", "limit"):
+            return res
+        spent = time.perf_counter() - t0
+        rest = Limits(max(limits.max_expansions - res.expansions, 1), max(limits.max_time_s - spent, 0.0),
+                      limits.max_depth)
+        full = _search(start, operators, is_goal, heuristic, algorithm, rest, forbidden, services,
+                       preferred, situation, None)
+        full.expansions += res.expansions
+        full.generated += res.generated
+        full.time_s += spent
+        return full
+    return _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, services,
+                   preferred, situation, None)
+
+
+def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, services,
+            preferred, situation, reduction: Reduction | None) -> SearchResult:
     t0 = time.perf_counter()
     banned = set(forbidden)
     tie = itertools.count()
+    if algorithm == "ucs":
+        heuristic, algorithm = _zero, "astar"
+    update = getattr(heuristic, "update", None)
     h0 = heuristic(start)
-    root = _Node(start, 0.0, 0, None, None, h0)
+    group0 = 0 if reduction is None else reduction.active(start, 0)
+    root = _Node(start, 0.0, 0, None, None, h0, -1 if group0 is None else group0)
     open_list: list = [(_priority(algorithm, 0.0, h0, 0), next(tie), root, None)]
     best_g: dict[State, float] = {start: 0.0}
     expansions = generated = 0
@@ -96,6 +137,15 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
         return SearchResult(status, steps[::-1], expansions, generated,
                             time.perf_counter() - t0, reason, failures)
 
+    def child_of(node: _Node, step: Step, after: State, outcome: Outcome, g: float) -> tuple[_Node, list[str]]:
+        changed = _changed(step, outcome)
+        group = node.group
+        if reduction is not None and group >= 0:
+            reduction.check(step, changed, group)
+            nxt = reduction.active(after, group)
+            group = -1 if nxt is None else nxt
+        return _Node(after, g, node.depth + 1, node, SearchStep(step, outcome, after), None, group), changed
+
     while open_list:
         _, _, node, pending = heapq.heappop(open_list)
         if pending is not None:                       # a lazily evaluated black-box step
@@ -108,7 +158,7 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
             if after in best_g and best_g[after] <= g:
                 continue
             best_g[after] = g
-            node = _Node(after, g, node.depth + 1, node, SearchStep(pending, outcome, after))
+            node, _ = child_of(node, pending, after, outcome, g)
         elif node.g > best_g.get(node.state, float("inf")):
             continue
         if is_goal(node.state):
@@ -125,9 +175,12 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
             node.h = heuristic(node.state)
         h_parent = node.h
         key = situation(node.state) if banned else 0
+        group = node.group if reduction is not None else -1
         for op in operators:
             for step in op.ground(node.state):
                 if banned and (key, step.key()) in banned:
+                    continue
+                if group >= 0 and not reduction.allows(step, group):
                     continue
                 generated += 1
                 bonus = -0.5 if preferred is not None and preferred(step) else 0.0
@@ -144,12 +197,26 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
                 if best_g.get(after, float("inf")) <= g:
                     continue
                 best_g[after] = g
-                child = _Node(after, g, node.depth + 1, node, SearchStep(step, outcome, after), heuristic(after))
+                child, changed = child_of(node, step, after, outcome, g)
+                child.h = update(node.state, after, changed) if update is not None else heuristic(after)
                 prio = _priority(algorithm, g, child.h + bonus, child.depth)
                 heapq.heappush(open_list, (prio, next(tie), child, None))
     if pruned:
         return result("limit", reason=f"no plan within limits: depth {limits.max_depth}")
     return result("exhausted", reason="no plan: every reachable state was explored")
+
+
+def _changed(step: Step, outcome: Outcome) -> list[str]:
+    """The identities a step may have changed: its consumed inputs, what it removed and what
+    it produced."""
+    out = [step.binding[r.name].id for r in step.operator.inputs if r.consumed]
+    out += outcome.removed
+    out += [i.id for i in outcome.instances()]
+    return out
+
+
+def _zero(state: State) -> float:
+    return 0.0
 
 
 def _priority(algorithm: str, g: float, h: float, depth: int) -> tuple:

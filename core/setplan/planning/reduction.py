@@ -1,0 +1,119 @@
+"""Partial-order reduction for independent parts of a problem.
+
+When no operator can ever bind two instances of different groups (its input roles never mix
+the groups' bases), steps of different groups have disjoint bindings: they commute, and one
+never enables or disables another. Then every plan can be reordered to finish one group's
+goals before the next group's, and a search only needs to expand the steps of the first
+group whose goal concepts are not yet met. This removes the n! interleavings (and the
+product of the groups' partial states) that independent items otherwise cost: k items of s
+steps each take about k*s expansions instead of (s+1)^k.
+
+The groups come from the operators' input concepts (bases that share an operator are
+joined) and the goal's identities. The reduction is used only where it applies: every goal
+concept names its identities, and there are at least two groups (the steps of groups without
+unmet goals are never expanded). It
+assumes what disjoint bindings suggest - that an operator's precondition and effect depend
+on its bound instances - and checks the part it can: a step that removes or produces an
+instance of another group ends the reduction (the search then runs unreduced).
+"""
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+from ..concepts import Concept
+from ..operators import Operator, Step
+from ..state import State
+
+
+class ReductionBroken(Exception):
+    """A step touched an instance of another group: the independence assumption failed."""
+
+
+class Reduction:
+    """Groups of instance identities, in a fixed order, with the goal concepts of each."""
+
+    def __init__(self, group_of: dict[str, int], goals: list[list[Concept]]) -> None:
+        self.group_of = group_of
+        self.goals = goals
+
+    @classmethod
+    def build(cls, start: State, operators: Sequence[Operator],
+              goal: Sequence[Concept] | None) -> Reduction | None:
+        """The reduction for this sub-problem, or None where it does not apply."""
+        if not goal or not operators:
+            return None
+        if any(not getattr(c, "ids", None) for c in goal):
+            return None                       # a goal without identities couples every group
+        if any(not op.inputs for op in operators):
+            return None                       # a step binding nothing belongs to no group
+        parent: dict[str, str] = {}
+
+        def find(x: str) -> str:
+            while parent.setdefault(x, x) != x:
+                parent[x] = parent[parent[x]]
+                x = parent[x]
+            return x
+
+        def union(a: str, b: str) -> None:
+            ra, rb = find(a), find(b)
+            if ra != rb:
+                parent[max(ra, rb)] = min(ra, rb)
+
+        # bases that one operator binds together form one group with all their instances
+        shared = set()
+        for op in operators:
+            if len(op.inputs) > 1:
+                bases = [f"base:{r.concept.base}" for r in op.inputs]
+                shared.update(bases)
+                for b in bases[1:]:
+                    union(bases[0], b)
+        for inst in start:
+            key = f"base:{inst.base}"
+            if key in shared:
+                union(key, f"id:{inst.id}")
+            else:
+                find(f"id:{inst.id}")         # bound alone by every operator: its own group
+        for concept in goal:
+            ids = sorted(concept.ids)
+            for other in ids[1:]:
+                union(f"id:{ids[0]}", f"id:{other}")
+        roots: dict[str, int] = {}
+        group_of: dict[str, int] = {}
+        for inst in start:
+            root = find(f"id:{inst.id}")
+            group_of[inst.id] = roots.setdefault(root, len(roots))
+        goals: list[list[Concept]] = [[] for _ in roots]
+        for concept in goal:
+            ident = min(concept.ids)
+            if ident not in group_of:         # a goal on an instance the start lacks
+                return None
+            goals[group_of[ident]].append(concept)
+        red = cls(group_of, goals)
+        if len(goals) < 2 or red.active(start, 0) is None:
+            return None                       # one group, or nothing left to do: nothing to reduce
+        return red
+
+    def met(self, state: State, group: int) -> bool:
+        """Every goal concept of `group` is met by its named instance."""
+        for concept in self.goals[group]:
+            if not any((inst := state.get(i)) is not None and concept.contains(inst) for i in concept.ids):
+                return False
+        return True
+
+    def active(self, state: State, previous: int) -> int | None:
+        """The group to expand: `previous` while its goals are unmet, else the next unmet
+        group in order (the groups after it are untouched); None when all are met."""
+        for k in range(max(previous, 0), len(self.goals)):
+            if self.goals[k] and not self.met(state, k):
+                return k
+        return None
+
+    def allows(self, step: Step, group: int) -> bool:
+        return all(self.group_of.get(i.id) == group for i in step.binding.values())
+
+    def check(self, step: Step, changed: Iterable[str], group: int) -> None:
+        """New identities join the active group; touching another group breaks the reduction."""
+        for ident in changed:
+            mine = self.group_of.setdefault(ident, group)
+            if mine != group:
+                raise ReductionBroken(f"{step.label()} touched {ident!r} of another group")
