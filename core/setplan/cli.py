@@ -193,7 +193,7 @@ def cmd_view(args) -> int:
         return 2
     try:
         page = write_view(data, Path(args.out), kernel=kernel, open_browser=args.open)
-    except Exception as exc:       # a scene the viewer cannot draw: say which file and why
+    except Exception as exc:  # noqa: BLE001 - a scene the viewer cannot draw: say which file and why
         print(f"setplan view: error: {exc}", file=sys.stderr)
         return 2
     print(page)

@@ -1,0 +1,17 @@
+"""Entry point: registers the page generator as the exporter "plan-view".
+
+The kernel has no viewer role; the viewer replays plans, so it registers through the
+executor role's hook (like the harmonizer registers its file writers as an optimizer)."""
+from __future__ import annotations
+
+import setplan
+
+
+def _plan_view(plan: dict, out, kernel=None, open_browser: bool = False):
+    from .page import write_view
+    return write_view(plan, out, kernel=kernel, open_browser=open_browser)
+
+
+@setplan.hookimpl
+def setplan_executor_register(register) -> None:
+    register.exporter("plan-view", _plan_view)

@@ -1,0 +1,493 @@
+/* setplan plan inspector: the plan tree, failed refinements, figures and a three.js replay
+ * of the bottom level's trajectories. Reads the page's #plan-data JSON and the model assets
+ * (window.SETPLAN_ASSETS); forward kinematics runs here from the URDF's kinematic tree. */
+(function () {
+  "use strict";
+  const D = JSON.parse(document.getElementById("plan-data").textContent);
+  const ASSETS = window.SETPLAN_ASSETS || {};
+  const side = document.getElementById("side");
+  const el = (tag, cls, text) => {
+    const e = document.createElement(tag);
+    if (cls) e.className = cls;
+    if (text !== undefined && text !== null) e.textContent = String(text);
+    return e;
+  };
+  const fmt = (x, nd) => (x === null || x === undefined ? "-" : Number(x).toFixed(nd === undefined ? 3 : nd));
+
+  // ------------------------------------------------------------------ summary and figures
+  function summary() {
+    const s = D.summary, box = el("section", "summary");
+    box.appendChild(el("h1", "", s.domain || "plan"));
+    const ok = s.status === "success";
+    const line = el("div", "status " + (ok ? "ok" : "bad"),
+      `${s.status}${s.reason ? " - " + s.reason : ""} · ${s.optimized ? "optimized" : "original"} domain`);
+    box.appendChild(line);
+    const facts = el("div", "facts");
+    facts.textContent = `${s.plan_length} ${s.bottom_level || ""} steps · ${s.backtracks} backtracks · ` +
+      `${D.failures} failed refinements · planning ${fmt(s.planning_time_s, 2)} s` +
+      (s.execution_time_s ? ` · execution ${fmt(s.execution_time_s, 1)} s` : "") +
+      (s.valid === null || s.valid === undefined ? "" : ` · validator: ${s.valid ? "valid" : "INVALID " + (s.validation || "")}`);
+    box.appendChild(facts);
+    side.appendChild(box);
+  }
+
+  function bars(title, rows, key, unit, nd) {
+    const max = Math.max(1e-12, ...rows.map(r => r[1][key] || 0));
+    const wrap = el("div", "bars");
+    wrap.appendChild(el("div", "bars-title", title));
+    for (const [name, st] of rows) {
+      const row = el("div", "bar-row");
+      row.appendChild(el("span", "bar-name", name));
+      const track = el("span", "bar-track"), bar = el("span", "bar");
+      bar.style.width = (100 * (st[key] || 0) / max).toFixed(1) + "%";
+      track.appendChild(bar);
+      row.appendChild(track);
+      row.appendChild(el("span", "bar-value", fmt(st[key] || 0, nd) + unit));
+      wrap.appendChild(row);
+    }
+    return wrap;
+  }
+
+  function levels() {
+    const rows = Object.entries(D.levels || {});
+    if (!rows.length) return;
+    const sec = section("Levels", true);
+    const t = el("table", "levels");
+    const head = el("tr");
+    for (const h of ["level", "steps", "searches", "expansions", "generated", "backtracks", "time [s]"]) head.appendChild(el("th", "", h));
+    t.appendChild(head);
+    for (const [name, st] of rows) {
+      const tr = el("tr");
+      for (const v of [name, st.steps, st.searches, st.expansions, st.generated, st.backtracks, fmt(st.time_s, 3)]) tr.appendChild(el("td", "", v));
+      t.appendChild(tr);
+    }
+    sec.body.appendChild(t);
+    const fig = el("div", "figures");
+    fig.appendChild(bars("planning time per level", rows, "time_s", " s", 3));
+    fig.appendChild(bars("expansions per level", rows, "expansions", "", 0));
+    fig.appendChild(bars("backtracks per level", rows, "backtracks", "", 0));
+    sec.body.appendChild(fig);
+  }
+
+  function section(title, open) {
+    const d = el("details", "section");
+    d.open = !!open;
+    d.appendChild(el("summary", "", title));
+    const body = el("div", "section-body");
+    d.appendChild(body);
+    side.appendChild(d);
+    return { root: d, body: body };
+  }
+
+  function harmonizer() {
+    const sec = section("Harmonizer report", false);
+    sec.root.id = "harmonizer";
+    const r = D.harmonizer;
+    sec.body.appendChild(el("div", "source", "source: " + D.harmonizer_source));
+    if (!r) return;
+    const list = el("ul", "report");
+    const add = (text, cls) => list.appendChild(el("li", cls || "", text));
+    add("goal concept bases: " + ((r.goal_bases || []).join(", ") || "-"));
+    if (!r.changed) add("nothing changed: " + (r.reason || "no reformulation applies"));
+    for (const f of r.reformulations || []) add("reformulation: " + (f.description || f.name || JSON.stringify(f)));
+    for (const c of r.concepts || []) add(`concept ${c.where || ""}: ${c.before || ""} → ${c.after || ""}`, "mono");
+    for (const e of r.empty_extensions || []) add("empty extension: " + (typeof e === "string" ? e : JSON.stringify(e)));
+    for (const w of r.wrapped_operators || []) add(`wrapped operator ${w.level || ""} ${w.name}` + (w.cost !== undefined ? ` (cost ${w.cost})` : ""));
+    for (const v of r.state_view_operators || []) add(`state-view operator ${v.level || ""} ${v.name}`);
+    for (const s of r.skipped || []) add("skipped: " + (typeof s === "string" ? s : JSON.stringify(s)));
+    sec.body.appendChild(list);
+  }
+
+  function execution() {
+    const ex = D.execution;
+    if (!ex) return;
+    const sec = section("Execution: localization estimates vs. truth", true);
+    sec.root.id = "execution";
+    if (ex.goal_in_sim !== undefined) sec.body.appendChild(el("div", "facts", "goal in the simulated cell: " + JSON.stringify(ex.goal_in_sim)));
+    const loc = ex.localization || [];
+    if (loc.length) {
+      const t = el("table", "levels");
+      const head = el("tr");
+      for (const h of ["object", "phase", "source", "error [mm]", "error [deg]", "time [s]"]) head.appendChild(el("th", "", h));
+      t.appendChild(head);
+      for (const r of loc) {
+        const tr = el("tr");
+        for (const v of [r.object, r.phase, r.source, fmt(r.error_mm, 2), fmt(r.error_deg, 2), fmt(r.time_s, 2)]) tr.appendChild(el("td", "", v));
+        t.appendChild(tr);
+      }
+      sec.body.appendChild(t);
+    }
+    for (const line of ex.summary || []) sec.body.appendChild(el("pre", "mono", line));
+    if ((ex.events || []).length) {
+      const ul = el("ul", "report");
+      for (const e of ex.events) ul.appendChild(el("li", "", e));
+      sec.body.appendChild(ul);
+    }
+  }
+
+  // ------------------------------------------------------------------ the plan tree
+  const nodeEls = {}, nodeFirstStep = {};
+  let replayIndex = {};          // node id -> index into timeline.steps
+
+  function firstReplayed(n) {
+    if (n.id in replayIndex) return replayIndex[n.id];
+    for (const c of n.children) {
+      const k = firstReplayed(c);
+      if (k !== undefined) return k;
+    }
+    return undefined;
+  }
+
+  function nodeRow(n, discarded) {
+    const label = el("span", "label");
+    label.appendChild(el("span", "lvl lvl-" + n.level, n.level));
+    label.appendChild(el("span", "step", n.step || "(meet the goal on this level)"));
+    if (n.executed) label.appendChild(el("span", "tag executed", "executed"));
+    if (n.failed.length) label.appendChild(el("span", "tag backtrack", `${n.failed.length} backtrack${n.failed.length > 1 ? "s" : ""}`));
+    if (n.has_traj) label.appendChild(el("span", "tag traj", n.phases.length + " motions"));
+    if (!discarded) {
+      const k = firstReplayed(n);
+      if (k !== undefined) {
+        nodeFirstStep[n.id] = k;
+        label.classList.add("seekable");
+        label.title = "replay from here";
+        label.addEventListener("click", ev => { ev.preventDefault(); ev.stopPropagation(); seekStep(k); });
+      }
+    }
+    return label;
+  }
+
+  function renderNode(n, discarded) {
+    const hasKids = n.children.length || n.failed.length;
+    let box;
+    if (hasKids) {
+      box = el("details", "node");
+      box.open = true;
+      const s = el("summary");
+      s.appendChild(nodeRow(n, discarded));
+      box.appendChild(s);
+    } else {
+      box = el("div", "node leaf");
+      box.appendChild(nodeRow(n, discarded));
+    }
+    box.dataset.node = n.id;
+    box.dataset.level = n.level;
+    if (n.failed.length) box.classList.add("backtracked");
+    nodeEls[n.id] = box;
+    const kids = el("div", "kids");
+    for (const f of n.failed) {
+      const fd = el("div", "failed");
+      fd.appendChild(el("div", "failed-head", `✗ failed refinement (${f.level}) ${f.step}`));
+      fd.appendChild(el("div", "reason", f.reason));
+      if (f.partial.length) {
+        const pd = el("details", "partial");
+        pd.appendChild(el("summary", "", `discarded partial refinement: ${f.partial.length} step${f.partial.length > 1 ? "s" : ""}`));
+        for (const p of f.partial) pd.appendChild(renderNode(p, true));
+        fd.appendChild(pd);
+      }
+      kids.appendChild(fd);
+    }
+    for (const c of n.children) kids.appendChild(renderNode(c, discarded));
+    if (hasKids) box.appendChild(kids);
+    return box;
+  }
+
+  function tree() {
+    const sec = section("Plan tree", true);
+    sec.root.id = "tree";
+    const tools = el("div", "tree-tools");
+    const levelsSeen = [];
+    (function walk(ns) { for (const n of ns) { if (!levelsSeen.includes(n.level)) levelsSeen.push(n.level); walk(n.children); } })(D.tree);
+    for (const lv of levelsSeen) {
+      const b = el("button", "", "expand to " + lv);
+      b.addEventListener("click", () => {
+        const depth = levelsSeen.indexOf(lv);
+        document.querySelectorAll("#tree details.node").forEach(d => {
+          d.open = levelsSeen.indexOf(d.dataset.level) < depth;
+        });
+      });
+      tools.appendChild(b);
+    }
+    const fb = el("button", "", "failures only");
+    fb.addEventListener("click", () => {
+      document.querySelectorAll("#tree details.node").forEach(d => { d.open = !!d.querySelector(".failed"); });
+    });
+    tools.appendChild(fb);
+    sec.body.appendChild(tools);
+    const root = el("div", "tree");
+    for (const n of D.tree) root.appendChild(renderNode(n, false));
+    sec.body.appendChild(root);
+  }
+
+  // ------------------------------------------------------------------ 3D replay
+  const V = D.view3d;
+  let T = null, renderer, scene3, camera, controls, armsState = [], objectMeshes = {}, ghosts = [];
+  let playing = false, speed = 1, t = 0, tEnd = 0, lastStep = -1, dirty = true, lastClock = null;
+
+  function m4(flat) { const m = new THREE.Matrix4(); m.set(...flat); return m; }
+  function m4rows(rows) { return m4(rows.flat ? rows.flat() : rows); }
+  function decode(b64, Type) {
+    const bin = atob(b64), bytes = new Uint8Array(bin.length);
+    for (let i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
+    return new Type(bytes.buffer);
+  }
+
+  function buildArm(a, k) {
+    const asset = ASSETS[a.asset];
+    if (!asset) throw new Error("setplan view: model asset " + a.asset + " is missing (assets/" + a.asset + ".js)");
+    const tint = [[0.93, 0.95, 1.0], [1.0, 0.95, 0.9]][k % 2];
+    const geoms = asset.meshes.map(m => {
+      const g = new THREE.BufferGeometry();
+      g.setAttribute("position", new THREE.BufferAttribute(decode(m.v, Float32Array), 3));
+      g.setIndex(new THREE.BufferAttribute(decode(m.i, m.i32 ? Uint32Array : Uint16Array), 1));
+      g.computeVertexNormals();
+      return g;
+    });
+    const byName = {};
+    asset.joints.forEach((j, idx) => { byName[j.name] = idx; });
+    const q0 = new Float64Array(Math.max(1, asset.nq));
+    for (const [name, v] of Object.entries(a.fixed || {})) if (name in byName) q0[asset.joints[byName[name]].iq] = v;
+    const armIq = a.joints.map(n => {
+      if (!(n in byName)) throw new Error("setplan view: joint " + n + " not in the URDF of arm " + a.name);
+      return asset.joints[byName[n]].iq;
+    });
+    const visuals = asset.visuals.map(v => {
+      const dark = /hand|finger|link7/.test(v.name);
+      const c = dark ? [0.25, 0.25, 0.28] : v.color.map((x, i) => Math.min(1, x * tint[i]));
+      const mat = new THREE.MeshStandardMaterial({ color: new THREE.Color(c[0], c[1], c[2]), roughness: 0.6, metalness: 0.05 });
+      const mesh = new THREE.Mesh(geoms[v.mesh], mat);
+      mesh.matrixAutoUpdate = false;
+      mesh.name = a.name + "/" + v.name;
+      scene3.add(mesh);
+      return { v: v, mesh: mesh, origin: m4(v.origin) };
+    });
+    return { spec: a, asset: asset, q0: q0, armIq: armIq, visuals: visuals, base: m4rows(a.base || [1,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1]),
+             jointOrigins: asset.joints.map(j => m4(j.origin)), oMi: asset.joints.map(() => new THREE.Matrix4()),
+             tcpFrame: asset.frames[a.tcp] };
+  }
+
+  const tmpM = new THREE.Matrix4(), tmpV = new THREE.Vector3();
+  function armFK(arm, row) {
+    const q = arm.q0.slice();
+    arm.armIq.forEach((iq, k) => { q[iq] = row[k]; });
+    arm.asset.joints.forEach((j, idx) => {
+      const M = arm.oMi[idx];
+      if (j.parent < 0) { M.copy(arm.base); return; }
+      M.multiplyMatrices(arm.oMi[j.parent], arm.jointOrigins[idx]);
+      if (j.type === "R") M.multiply(tmpM.makeRotationAxis(tmpV.set(j.axis[0], j.axis[1], j.axis[2]), q[j.iq]));
+      else if (j.type === "P") M.multiply(tmpM.makeTranslation(j.axis[0] * q[j.iq], j.axis[1] * q[j.iq], j.axis[2] * q[j.iq]));
+    });
+    const f = arm.tcpFrame;
+    return new THREE.Matrix4().multiplyMatrices(arm.oMi[f.joint], m4(f.origin));
+  }
+
+  function boxMesh(o, color, wire) {
+    const s = o.size || [0.05, 0.05, 0.05];
+    const g = o.shape === "cylinder" ? new THREE.CylinderGeometry(s[0], s[0], s[2], 24).rotateX(Math.PI / 2)
+                                     : new THREE.BoxGeometry(s[0], s[1], s[2]);
+    const mat = wire ? new THREE.MeshBasicMaterial({ color: color, wireframe: true })
+                     : new THREE.MeshStandardMaterial({ color: color, roughness: 0.7 });
+    const m = new THREE.Mesh(g, mat);
+    m.matrixAutoUpdate = false;
+    return m;
+  }
+
+  function init3d() {
+    T = V.timeline;
+    tEnd = T.times.length ? T.times[T.times.length - 1] : 0;
+    const stage = document.getElementById("stage");
+    controlsBar();
+    renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    renderer.setPixelRatio(1);
+    renderer.setSize(stage.clientWidth, stage.clientHeight);
+    renderer.setClearColor(0xeef1f5);
+    stage.appendChild(renderer.domElement);
+    scene3 = new THREE.Scene();
+    camera = new THREE.PerspectiveCamera(45, stage.clientWidth / Math.max(1, stage.clientHeight), 0.02, 20);
+    camera.up.set(0, 0, 1);
+    camera.position.set(1.75, -1.05, 1.05);
+    controls = new THREE.OrbitControls(camera, renderer.domElement);
+    controls.target.set(0.35, 0.0, 0.3);
+    controls.update();
+    controls.addEventListener("change", () => { dirty = true; });
+    scene3.add(new THREE.HemisphereLight(0xffffff, 0x8899aa, 0.75));
+    const sun = new THREE.DirectionalLight(0xffffff, 0.75);
+    sun.position.set(1.5, -1.0, 2.5);
+    scene3.add(sun);
+    const grid = new THREE.GridHelper(3, 30, 0xb0b8c0, 0xd0d6dc);
+    grid.rotation.x = Math.PI / 2;
+    scene3.add(grid);
+    armsState = V.arms.map(buildArm);
+    for (const o of V.objects) {
+      const m = boxMesh(o, o.color || "#999999", false);
+      m.name = o.name;
+      scene3.add(m);
+      objectMeshes[o.name] = { mesh: m, pose0: m4rows(o.pose) };
+    }
+    ghostBoxes();
+    window.addEventListener("resize", () => {
+      renderer.setSize(stage.clientWidth, stage.clientHeight);
+      camera.aspect = stage.clientWidth / Math.max(1, stage.clientHeight);
+      camera.updateProjectionMatrix();
+      dirty = true;
+    });
+    apply(0);
+    requestAnimationFrame(loop);
+  }
+
+  function ghostBoxes() {
+    const loc = (D.execution || {}).localization || [];
+    const sizes = {};
+    for (const o of V.objects) sizes[o.name] = o;
+    for (const r of loc) {
+      if (!r.estimate || !r.truth) continue;
+      const o = sizes[r.object] || { size: [0.05, 0.05, 0.05] };
+      for (const [pose, color] of [[r.estimate, 0xffaa00], [r.truth, 0x00aa44]]) {
+        const g = boxMesh(o, color, true);
+        g.matrix.copy(m4rows(pose));
+        g.visible = false;
+        scene3.add(g);
+        ghosts.push(g);
+      }
+    }
+    if (ghosts.length) {
+      const lab = el("label", "ghosts"), cb = el("input");
+      cb.type = "checkbox";
+      cb.id = "ghosts";
+      cb.addEventListener("change", () => { ghosts.forEach(g => { g.visible = cb.checked; }); dirty = true; });
+      lab.append(cb, document.createTextNode(" localization: estimates (orange) vs truth (green)"));
+      document.getElementById("controls").insertBefore(lab, document.querySelector("#controls .source"));
+    }
+  }
+
+  function frameAt(time) {
+    const ts = T.times;
+    let lo = 0, hi = ts.length - 1;
+    if (time <= ts[0]) return [0, 0];
+    if (time >= ts[hi]) return [hi, 0];
+    while (hi - lo > 1) { const mid = (lo + hi) >> 1; if (ts[mid] <= time) lo = mid; else hi = mid; }
+    return [lo, (time - ts[lo]) / Math.max(1e-9, ts[lo + 1] - ts[lo])];
+  }
+
+  function segmentOf(frame) {
+    const S = T.segments;
+    let lo = 0, hi = S.length - 1;
+    while (lo < hi) { const mid = (lo + hi + 1) >> 1; if (S[mid].frame <= frame) lo = mid; else hi = mid - 1; }
+    return lo;
+  }
+
+  function stepOf(seg) {
+    let k = 0;
+    while (k + 1 < T.steps.length && T.steps[k + 1].first <= seg) k++;
+    return k;
+  }
+
+  function apply(time) {
+    if (!T || !T.times.length) return;
+    t = Math.max(0, Math.min(tEnd, time));
+    const [i, a] = frameAt(t);
+    const j = Math.min(i + 1, T.times.length - 1);
+    const tcp = {};
+    for (const arm of armsState) {
+      const Q = T.q[arm.spec.name];
+      const row = Q[i].map((v, k) => v + a * (Q[j][k] - v));
+      tcp[arm.spec.name] = armFK(arm, row);
+      for (const vis of arm.visuals) vis.mesh.matrix.multiplyMatrices(arm.oMi[vis.v.joint], vis.origin);
+    }
+    const s = segmentOf(i);
+    for (const name in objectMeshes) objectMeshes[name].mesh.matrix.copy(objectMeshes[name].pose0);
+    for (let k = 0; k <= s; k++) {
+      for (const [name, pose] of Object.entries(T.segments[k].rest || {})) {
+        if (objectMeshes[name]) objectMeshes[name].mesh.matrix.copy(m4(pose));
+      }
+    }
+    for (const [armName, list] of Object.entries(T.segments[s].held || {})) {
+      for (const [name, rel] of list) {
+        if (objectMeshes[name] && tcp[armName]) objectMeshes[name].mesh.matrix.multiplyMatrices(tcp[armName], m4(rel));
+      }
+    }
+    const k = stepOf(s);
+    if (k !== lastStep) { highlight(k); lastStep = k; }
+    const seg = T.segments[s];
+    const info = document.getElementById("now");
+    if (info) info.textContent = `step ${k + 1}/${T.steps.length} · ${seg.arm}: ${seg.phase} · ${t.toFixed(2)} / ${tEnd.toFixed(2)} s`;
+    const scrub = document.getElementById("scrubber");
+    if (scrub && document.activeElement !== scrub) scrub.value = String(Math.round(1000 * t / Math.max(1e-9, tEnd)));
+    dirty = true;
+  }
+
+  function highlight(k) {
+    document.querySelectorAll("#tree .current").forEach(e => e.classList.remove("current"));
+    const st = T.steps[k];
+    if (!st) return;
+    const box = nodeEls[st.node];
+    if (!box) return;
+    box.classList.add("current");
+    let p = box.parentElement;
+    while (p && p.id !== "tree") { if (p.tagName === "DETAILS" && p.classList.contains("node")) p.open = true; p = p.parentElement; }
+    if (playing) box.scrollIntoView({ block: "nearest" });
+  }
+
+  function seekStep(k) {
+    if (!T || !T.steps[k]) return;
+    apply(T.times[T.segments[T.steps[k].first].frame]);
+    renderNow();
+  }
+
+  function controlsBar() {
+    const bar = document.getElementById("controls");
+    const play = el("button", "", "▶ play");
+    play.id = "play";
+    play.addEventListener("click", () => { playing ? pause() : start(); });
+    const sp = el("select");
+    sp.id = "speed";
+    for (const v of [0.25, 0.5, 1, 2, 4, 8, 16]) { const o = el("option", "", v + "x"); o.value = v; if (v === 1) o.selected = true; sp.appendChild(o); }
+    sp.addEventListener("change", () => { speed = Number(sp.value); });
+    const scrub = el("input");
+    scrub.type = "range"; scrub.min = 0; scrub.max = 1000; scrub.value = 0; scrub.id = "scrubber";
+    scrub.addEventListener("input", () => { apply(tEnd * Number(scrub.value) / 1000); });
+    const prev = el("button", "", "◀ step"), next = el("button", "", "step ▶");
+    prev.addEventListener("click", () => seekStep(Math.max(0, lastStep - 1)));
+    next.addEventListener("click", () => seekStep(Math.min(T.steps.length - 1, lastStep + 1)));
+    bar.append(play, prev, next, sp, scrub, el("span", "now", ""));
+    bar.lastChild.id = "now";
+    const src = el("div", "source", `scene: ${V.scene_source} · held objects: ${T.held_source}`);
+    bar.appendChild(src);
+  }
+
+  function start() { if (t >= tEnd) t = 0; playing = true; lastClock = null; document.getElementById("play").textContent = "❚❚ pause"; }
+  function pause() { playing = false; document.getElementById("play").textContent = "▶ play"; }
+
+  function renderNow() { renderer.render(scene3, camera); dirty = false; }
+
+  function loop(now) {
+    if (playing) {
+      if (lastClock !== null) apply(t + speed * (now - lastClock) / 1000);
+      lastClock = now;
+      if (t >= tEnd) pause();
+    }
+    if (dirty) renderNow();
+    if (window.setplanReady === undefined) window.setplanReady = performance.now();
+    requestAnimationFrame(loop);
+  }
+
+  // ------------------------------------------------------------------ page
+  if (V && V.timeline) V.timeline.steps.forEach((st, k) => { replayIndex[st.node] = k; });
+  summary();
+  levels();
+  tree();
+  if (D.execution) execution();
+  harmonizer();
+  if (V && V.timeline && V.timeline.times.length) {
+    init3d();
+  } else {
+    document.getElementById("stage").appendChild(el("div", "no3d", "no 3D replay: " + D.scene_source));
+    window.setplanReady = performance.now();
+  }
+  window.setplanView = {
+    seekStep: seekStep, play: start, pause: pause, time: () => t, duration: () => tEnd,
+    steps: () => (T ? T.steps.length : 0), currentStep: () => lastStep,
+    tcp: (arm, row) => { const a = armsState.find(x => x.spec.name === arm); return a ? armFK(a, row).elements.slice() : null; },
+    objectMatrix: name => (objectMeshes[name] ? objectMeshes[name].mesh.matrix.elements.slice() : null),
+  };
+})();

@@ -1,0 +1,49 @@
+"""The plan tree as the page shows it: every node with an id, failed refinements (with their
+reasons and the partial plans that were thrown away) kept in place, and the bottom-level
+nodes that carry trajectories, in plan order, for the replay."""
+from __future__ import annotations
+
+
+def _node(n: dict, ids: list[int], replay: list | None) -> dict:
+    ids[0] += 1
+    nid = f"n{ids[0]}"
+    out = {"id": nid, "level": n.get("level", ""), "step": n.get("step", ""),
+           "operator": n.get("operator"), "executed": bool(n.get("executed")),
+           "has_traj": bool(n.get("trajectories")),
+           "phases": [f"{t.get('arm', '?')}:{t.get('phase', '')}" for t in n.get("trajectories") or []]}
+    if replay is not None and n.get("trajectories"):
+        replay.append((nid, n))
+    out["failed"] = [{"step": f.get("step", ""), "level": f.get("level", ""), "reason": f.get("reason", ""),
+                      "partial": [_node(p, ids, None) for p in f.get("partial", [])]}
+                     for f in n.get("failed", [])]
+    out["children"] = [_node(c, ids, replay) for c in n.get("children", [])]
+    return out
+
+
+def page_tree(plan: dict) -> tuple[list[dict], list[tuple[str, dict]]]:
+    """(tree for the page, [(node id, node with trajectories)] of the plan in order).
+
+    A plan JSON without a tree (or whose tree carries no trajectories) is replayed from its
+    flat `plan` list, each step then a root of its own."""
+    ids, replay = [0], []
+    tree = [_node(n, ids, replay) for n in plan.get("tree", [])]
+    if not replay:
+        flat = [{"level": s.get("level", plan.get("bottom_level", "")), "step": _label(s),
+                 "operator": s.get("operator"), "trajectories": s.get("trajectories"), "children": [],
+                 "failed": []} for s in plan.get("plan", []) if isinstance(s, dict)]
+        if any(s["trajectories"] for s in flat):
+            replay = []
+            tree += [_node(s, ids, replay) for s in flat]
+    return tree, replay
+
+
+def _label(step: dict) -> str:
+    args = ", ".join(f"{k}={v}" for k, v in (step.get("bindings") or {}).items())
+    return f"{step.get('operator', '?')}({args})"
+
+
+def failure_count(tree: list[dict]) -> int:
+    def walk(ns):
+        return sum(len(n["failed"]) + walk(n["children"]) + sum(walk(f["partial"]) for f in n["failed"])
+                   for n in ns)
+    return walk(tree)
