@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 from typing import Sequence
 
-from . import __version__
+from . import __version__, inputs
 
 
 def _kernel(args):
@@ -258,7 +258,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help="harmonize the domain before planning (default)")
         p.add_argument("--no-optimize", dest="optimize", action="store_false")
         p.add_argument("--levels", default="L0,L1", help="comma-separated levels (default L0,L1)")
-        p.add_argument("--seed", type=int, default=0)
+        p.add_argument("--seed", type=inputs.seed, default=0)
         p.add_argument("--algorithm", choices=["astar", "gbfs", "ucs"], default="astar",
                        help="astar (default), gbfs (greedy), ucs (uniform cost: shortest plans)")
         p.add_argument("--heuristic", default="goal-count",
@@ -268,11 +268,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("plan", help="plan (and optionally execute) a product in the cell")
     planning_args(p)
-    p.add_argument("--json", metavar="FILE", help="write the result as JSON")
+    p.add_argument("--json", metavar="FILE", type=inputs.output_file, help="write the result as JSON")
     p.add_argument("--product-file", metavar="YAML", help="the designer's product file (default: the embedded one)")
     p.add_argument("--execute", choices=["sim"], default=None, help="run the plan in the simulated cell")
-    p.add_argument("--noise", type=float, default=0.05, help="initial object position noise [m]")
-    p.add_argument("--record", metavar="FILE", help="with --execute: write a GIF of the execution")
+    p.add_argument("--noise", type=inputs.noise_m, default=0.05,
+                   help=f"initial object position noise [m], 0..{inputs.MAX_NOISE_M}")
+    p.add_argument("--record", metavar="FILE", type=inputs.output_file,
+                   help="with --execute: write a GIF of the execution")
     p.add_argument("-v", "--verbose", action="store_true", help="print the bottom-level plan")
     p.set_defaults(func=cmd_plan)
 
@@ -280,8 +282,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--product", default=None, help="default: the only installed product")
     p.add_argument("--screws", type=int, default=4)
     p.add_argument("--levels", default=None, help="default: the deepest levels available")
-    p.add_argument("--out", default="out/demo")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", default="out/demo", type=inputs.output_dir)
+    p.add_argument("--seed", type=inputs.seed, default=0)
     p.add_argument("--no-execute", action="store_true", help="plan only, do not run the simulation")
     p.set_defaults(func=cmd_demo)
 
@@ -293,7 +295,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("view", help="write an offline browser page: plan tree, failures, figures, 3D replay")
     p.add_argument("file", help="a plan JSON written by `setplan plan --json`")
-    p.add_argument("--out", default="out/view", help="folder for index.html and assets/ (default out/view)")
+    p.add_argument("--out", default="out/view", type=inputs.output_dir, help="folder for index.html and assets/ (default out/view)")
     p.add_argument("--open", action="store_true", help="open the page in the default browser")
     p.set_defaults(func=cmd_view)
 
@@ -301,7 +303,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--product", default=None, help="default: the only installed product")
     p.add_argument("--screws", type=int, default=4)
     p.add_argument("--levels", default="L0,L1")
-    p.add_argument("--out", required=True)
+    p.add_argument("--out", required=True, type=inputs.output_file)
     p.set_defaults(func=cmd_optimize)
 
     p = sub.add_parser("export-pddl", help="export a discrete level as PDDL domain and problem")
@@ -310,20 +312,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--level", default="L1")
     p.add_argument("--optimize", dest="optimize", action="store_true", default=True)
     p.add_argument("--no-optimize", dest="optimize", action="store_false")
-    p.add_argument("--out", required=True)
+    p.add_argument("--out", required=True, type=inputs.output_dir)
     p.set_defaults(func=cmd_export_pddl)
 
     p = sub.add_parser("bench", help="sweep parts x domains, write runs.csv, summary.csv and plots")
     p.add_argument("--product", default=None, help="default: the only installed product")
     p.add_argument("--screws", default="1,2,4,8")
-    p.add_argument("--runs", type=int, default=3)
-    p.add_argument("--noise", type=float, default=0.05)
+    p.add_argument("--runs", type=inputs.count, default=3)
+    p.add_argument("--noise", type=inputs.noise_m, default=0.05)
     p.add_argument("--domains", default="original,optimized")
     p.add_argument("--levels", default="L0,L1")
-    p.add_argument("--out", default="out/bench")
-    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--out", default="out/bench", type=inputs.output_dir)
+    p.add_argument("--workers", type=inputs.count, default=2)
     p.add_argument("--scheduler", default=None, help="a Dask distributed scheduler address")
-    p.add_argument("--seed", type=int, default=0, help="base seed: run k uses seed + k")
+    p.add_argument("--seed", type=inputs.seed, default=0, help="base seed: run k uses seed + k")
     p.add_argument("--execute", choices=["sim"], default=None,
                    help="also execute every plan in the simulated cell (noise then matters)")
     p.set_defaults(func=cmd_bench)
@@ -335,7 +337,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    return int(args.func(args) or 0)
+    try:
+        code = int(args.func(args) or 0)
+        sys.stdout.flush()                          # a closed pipe shows here, not at exit
+        return code
+    except BrokenPipeError:        # `setplan plugins --json | head -1`: the reader left, end quietly
+        import os
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())       # no second error when Python flushes stdout
+        return 141                                  # what a shell reports for SIGPIPE
 
 
 if __name__ == "__main__":
