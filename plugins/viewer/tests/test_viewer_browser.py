@@ -1,0 +1,145 @@
+"""The page in a real browser: Debian's chromium (scripts/setup.sh installs it) driven by
+playwright with the system executable; nothing is downloaded. One browser per module."""
+from __future__ import annotations
+
+import io
+import os
+import shutil
+
+import numpy as np
+import pytest
+
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+ARGS = ["--no-sandbox", "--disable-gpu", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+        "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run"]
+
+
+def _need_browser():
+    if os.environ.get("SETPLAN_SKIP_BROWSER") == "1":
+        pytest.skip("SETPLAN_SKIP_BROWSER=1")
+    if not os.path.exists(CHROMIUM):
+        pytest.fail("no chromium: scripts/setup.sh installs Debian's chromium for these tests "
+                    "(or set SETPLAN_SKIP_BROWSER=1)")
+    return pytest.importorskip("playwright.sync_api", reason="pip install 'setplan-viewer[test]'")
+
+
+@pytest.fixture(scope="module")
+def browser():
+    api = _need_browser()
+    with api.sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        yield b
+        b.close()
+
+
+def _open(browser, page_path):
+    page = browser.new_page(viewport={"width": 1280, "height": 800})
+    errors = []
+    page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.on("request", lambda r: errors.append(f"network: {r.url}") if not r.url.startswith("file:") else None)
+    page.goto(page_path.resolve().as_uri())
+    page.wait_for_function("window.setplanReady !== undefined", timeout=60_000)
+    return page, errors
+
+
+def _canvas(page) -> np.ndarray:
+    from PIL import Image
+    return np.asarray(Image.open(io.BytesIO(page.locator("#stage canvas").screenshot())).convert("L"), float)
+
+
+@pytest.fixture(scope="module")
+def planned(browser, view_dir):
+    page, errors = _open(browser, view_dir / "planned" / "index.html")
+    yield page, errors
+    page.close()
+
+
+def test_loads_offline_without_console_errors(planned):
+    page, errors = planned
+    assert page.evaluate("window.setplanView.steps()") == 13
+    assert errors == []
+
+
+def test_tree_lists_every_step(planned, plan_json):
+    page, _ = planned
+    text = page.locator("#tree").inner_text()
+    labels = [n["step"] for top in plan_json["tree"] for l1 in top["children"] for n in l1["children"]]
+    assert len(labels) == plan_json["plan_length"]
+    for label in labels:
+        assert label in text
+    assert page.locator("#tree .label.seekable").count() >= plan_json["plan_length"]
+
+
+def test_click_on_a_step_moves_the_replay(planned):
+    page, _ = planned
+    before = _canvas(page)
+    seekable = page.locator("#tree .node.leaf .label.seekable")
+    target = seekable.nth(seekable.count() - 2)            # a late step: both arms elsewhere
+    target.click()
+    page.wait_for_timeout(200)
+    after = _canvas(page)
+    assert page.evaluate("window.setplanView.currentStep()") > 0
+    assert "current" in (target.locator("xpath=..").get_attribute("class") or "")
+    changed = np.mean(np.abs(after - before) > 8)
+    assert changed > 0.01, f"only {changed:.2%} of the canvas changed"
+
+
+def test_failed_refinement_is_visible_with_its_reason(planned):
+    page, _ = planned
+    failed = page.locator("#tree .failed").first
+    failed.scroll_into_view_if_needed()
+    assert failed.is_visible()
+    assert "no collision-free IK" in failed.inner_text()
+    assert page.locator("#tree .tag.backtrack").count() >= 1
+
+
+def test_screenshot_is_not_blank(planned, tmp_path):
+    from PIL import Image, ImageStat
+    page, _ = planned
+    path = tmp_path / "shot.png"
+    page.screenshot(path=str(path))
+    assert ImageStat.Stat(Image.open(path).convert("L")).stddev[0] > 20
+    assert _canvas(page).std() > 10                          # the 3D view itself draws something
+
+
+def test_browser_kinematics_match_pinocchio(planned, plan_json):
+    """The page's FK (from the URDF's kinematic tree) against pinocchio at random joints."""
+    from setplan_viewer.robot import ArmFK, ArmSpec
+    page, _ = planned
+    rng = np.random.default_rng(0)
+    for spec in plan_json["extras"]["scene"]["arms"]:
+        fk = ArmFK(ArmSpec.from_json(spec))
+        for _ in range(5):
+            q = rng.uniform(-2.5, 2.5, 7).tolist()
+            js = np.array(page.evaluate(f"window.setplanView.tcp({spec['name']!r}, {q})")).reshape(4, 4).T
+            assert np.allclose(js, fk.tcp(q), atol=1e-6)
+
+
+def test_executed_run_shows_estimates_against_truth(browser, view_dir):
+    page, errors = _open(browser, view_dir / "executed" / "index.html")
+    try:
+        table = page.locator("#execution table")
+        assert table.is_visible()
+        text = table.inner_text()
+        assert "error [mm]" in text and "box" in text
+        assert page.locator("#tree .tag.executed").count() == 13
+        assert errors == []
+    finally:
+        page.close()
+
+
+def test_play_pause_and_speed(planned):
+    page, _ = planned
+    page.evaluate("window.setplanView.seekStep(0)")
+    page.select_option("#speed", "8")
+    page.click("#play")
+    page.wait_for_timeout(600)
+    page.click("#play")                                       # pause
+    t_paused = page.evaluate("window.setplanView.time()")
+    assert t_paused > 0.5                                     # 8x: about 4.8 s of plan time in 0.6 s
+    page.wait_for_timeout(300)
+    assert page.evaluate("window.setplanView.time()") == t_paused
+    page.fill("#scrubber", "1000")
+    page.dispatch_event("#scrubber", "input")
+    assert page.evaluate("window.setplanView.currentStep()") == page.evaluate("window.setplanView.steps()") - 1

@@ -1,0 +1,81 @@
+"""The page's content without a browser: offline, every step listed, the replay's timeline
+and the carried objects consistent with forward kinematics."""
+from __future__ import annotations
+
+import json
+import re
+
+import numpy as np
+from setplan_viewer.page import build_page
+from setplan_viewer.robot import ArmFK, ArmSpec
+from setplan_viewer.scene import resolve_scene
+from setplan_viewer.timeline import build_timeline
+from setplan_viewer.tree import page_tree
+
+
+def _data(html: str) -> dict:
+    m = re.search(r'<script id="plan-data" type="application/json">(.*?)</script>', html, re.DOTALL)
+    return json.loads(m.group(1))
+
+
+def test_page_is_offline_and_lists_every_step(plan_json, tmp_path):
+    html, scripts = build_page(plan_json, tmp_path)
+    assert not re.findall(r'(?:src|href)\s*=\s*["\'](?:https?:)?//', html)
+    assert scripts and all((tmp_path / s).exists() for s in scripts)
+    data = _data(html)
+    tree_steps = []
+
+    def walk(nodes):
+        for n in nodes:
+            tree_steps.append(n["step"])
+            walk(n["children"])
+    walk(data["tree"])
+    for step in plan_json["plan"]:
+        assert step["operator"] in html
+    bottom = [n for n in tree_steps if "world=world" in n]
+    assert len(bottom) == plan_json["plan_length"]
+    assert data["failures"] >= 1 and "no collision-free IK" in html      # the fixture's L1 backtracks
+    assert len(html.encode()) < 2_000_000
+
+
+def test_timeline_covers_every_trajectory(plan_json):
+    _, replay = page_tree(plan_json)
+    scene, _ = resolve_scene(plan_json)
+    tl = build_timeline(replay, scene)
+    rows = sum(len(t["q"]) for _, n in replay for t in n["trajectories"])
+    assert len(tl.times) == rows and len(tl.steps) == plan_json["plan_length"]
+    assert all(b > a for a, b in zip(tl.times, tl.times[1:]))
+    assert [s["node"] for s in tl.steps] == [nid for nid, _ in replay]
+
+
+def test_carried_object_moves_with_the_hand(plan_json):
+    """After the pick's grasp the box rides on the left tcp: its pose is FK(tcp) @ T at every
+    frame of the lift, and the lift moves it up."""
+    _, replay = page_tree(plan_json)
+    scene, _ = resolve_scene(plan_json)
+    tl = build_timeline(replay, scene)
+    lift = next(s for s in tl.segments if s["phase"] == "lift" and "left" in s["held"])
+    names = [o for o, _ in lift["held"]["left"]]
+    assert "box" in names
+    T = np.asarray(dict(lift["held"]["left"])["box"]).reshape(4, 4)
+    arm = ArmFK(ArmSpec.from_json(next(a for a in scene["arms"] if a["name"] == "left")))
+    z = [(arm.tcp(tl.q["left"][f]) @ T)[2, 3] for f in range(lift["frame"], lift["end_frame"] + 1)]
+    assert z[-1] - z[0] > 0.03
+    assert np.linalg.norm(T[:3, 3]) < 0.1               # held near the fingers
+
+
+def test_executed_page_shows_localization(executed_json, tmp_path):
+    html, _ = build_page(executed_json, tmp_path)
+    data = _data(html)
+    loc = data["execution"]["localization"]
+    assert loc and {"object", "error_mm", "error_deg"} <= set(loc[0])
+    assert any(n["executed"] for n in data["tree"][0]["children"][0]["children"])
+
+
+def test_plan_without_trajectories_gets_a_page_without_replay(tmp_path):
+    plan = {"domain": "x@y", "status": "success", "plan": [{"operator": "a", "bindings": {}}],
+            "tree": [{"level": "L0", "step": "a()", "operator": "a", "children": [], "failed": []}],
+            "levels": {"L0": {"steps": 1, "time_s": 0.1}}}
+    html, scripts = build_page(plan, tmp_path)
+    data = _data(html)
+    assert data["view3d"] is None and not scripts and "a()" in html
