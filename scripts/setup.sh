@@ -67,6 +67,24 @@ install_python() {
   echo "$want" > "$stamp"
 }
 
+# The viewer's browser tests: Debian's chromium (never a browser download) and playwright,
+# which drives it through executable_path=/usr/bin/chromium.
+install_browser() {
+  if ! dpkg -s chromium >/dev/null 2>&1; then
+    if command -v apt-get >/dev/null; then
+      log "installing chromium (browser tests of the plan viewer)"
+      as_root apt-get update -qq
+      as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends chromium >/dev/null
+    else
+      log "no apt-get: install chromium yourself for the viewer's browser tests"
+    fi
+  fi
+  if [ -d plugins/viewer ] && ! .venv/bin/python -c 'import playwright' 2>/dev/null; then
+    .venv/bin/python -m pip install -q -e "plugins/viewer[test]" 2>&1 | grep -v "is ignored: it is neither" >&2 || true
+  fi
+}
+
 install_apt
 install_python
+install_browser
 log "ready: .venv/bin/setplan"
