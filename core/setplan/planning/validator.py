@@ -7,8 +7,9 @@ with the paper's refinement predicate, on the instances actually bound and produ
 """
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any
 
 from ..concepts import FiniteSet
 from ..domain import Domain
@@ -26,11 +27,11 @@ class StepRef:
     params: Mapping[str, Any] = field(default_factory=dict)
 
     @staticmethod
-    def of(step: Step) -> "StepRef":
+    def of(step: Step) -> StepRef:
         return StepRef(step.operator.name, {r: i.id for r, i in step.binding.items()}, dict(step.params))
 
     @staticmethod
-    def from_json(data: Mapping[str, Any]) -> "StepRef":
+    def from_json(data: Mapping[str, Any]) -> StepRef:
         return StepRef(data["operator"], dict(data["bindings"]), dict(data.get("params", {})))
 
 
@@ -105,30 +106,72 @@ def _singleton(inst) -> FiniteSet:
     return FiniteSet(inst.base, [inst])
 
 
+def _view(step, role: str | None, inst) -> tuple[str, str, tuple]:
+    """What a bound or produced instance stands for: (class, identity, holders it is in).
+
+    An optimized domain's operator may define `binding_view(role, instance)`: a harmonized
+    domain binds a holder through one of its elements, and that binding reads the holder
+    (its own class), not the element. Without it an instance stands for itself."""
+    view = getattr(step.operator, "binding_view", None) if step is not None else None
+    return view(role, inst) if view is not None else (inst.base, inst.id, ())
+
+
+def _as_input(inst, base: str, ident: str) -> FiniteSet:
+    """An input as a concept of its class: the instance itself, or the holder it stands for."""
+    if base == inst.base and ident == inst.id:
+        return _singleton(inst)
+    return FiniteSet(base, [f"{base}:{ident}"])
+
+
+def _abstract_inputs(node) -> tuple[dict, dict]:
+    inputs: dict[tuple[str, str], Any] = {}
+    within: dict[tuple[str, str], tuple] = {}
+    for role, inst in node.inputs.items():
+        base, ident, links = _view(node.step, role, inst)
+        if inst.empty and (base, ident) == (inst.base, inst.id):
+            continue                              # a "no object" element: the ∅ extension
+        inputs.setdefault((base, ident), _as_input(inst, base, ident))
+        within[(base, ident)] = tuple(links)
+    return inputs, within
+
+
 def _abstract_signature(node) -> Signature:
-    inputs = tuple((r, _singleton(i)) for r, i in node.inputs.items() if not i.empty)
+    inputs, _ = _abstract_inputs(node)
     outputs = tuple((f"goal{k}", c) for k, c in enumerate(node.goal))
-    return Signature(inputs, outputs, node.label)
+    return Signature(tuple((f"{b}:{i}", c) for (b, i), c in inputs.items()), outputs, node.label)
 
 
 def _network_signature(node) -> Signature:
     """External inputs and final outputs of the children, as the instances bound and made.
-    "No object" elements are the ∅ extension, not inputs of their class."""
-    produced: dict[str, Any] = {}
-    inputs: dict[str, Any] = {}
-    touched: list[str] = []
+    "No object" elements are the ∅ extension, not inputs of their class. A child that binds
+    a holder reads the holder; the abstract step's own inputs nested in that holder are read
+    through it (so they count once, as themselves)."""
+    abstract, within = _abstract_inputs(node)
+    produced: set[tuple[str, str]] = set()
+    inputs: dict[tuple[str, str], Any] = {}
+    finals: dict[str, Any] = {}
     for child in _leaves_of_level(node):
         for role, inst in child.inputs.items():
-            if inst.id not in produced and inst.id not in inputs and not inst.empty:
-                inputs[inst.id] = inst
-            touched.append(inst.id)
+            base, ident, _links = _view(child.step, role, inst)
+            key = (base, ident)
+            if key in produced or key in inputs:
+                continue
+            if inst.empty and key == (inst.base, inst.id):
+                continue
+            inputs[key] = _as_input(inst, key[0], key[1])
+            if key != (inst.base, inst.id):       # a holder: abstract inputs read through it
+                for akey, links in within.items():
+                    if key in links and akey not in inputs and akey not in produced:
+                        inputs[akey] = abstract[akey]
+            finals.setdefault(inst.id, inst)
         for inst in child.outputs:
-            produced[inst.id] = inst
-    finals = dict(inputs)
-    finals.update(produced)
+            base, ident, links = _view(child.step, None, inst)
+            produced.add((base, ident))
+            produced.update(tuple(link) for link in links)
+            finals[inst.id] = inst
     for inst in node.inputs.values():
         finals.setdefault(inst.id, inst)
-    return Signature(tuple((i, _singleton(x)) for i, x in inputs.items()),
+    return Signature(tuple((f"{b}:{i}", c) for (b, i), c in inputs.items()),
                      tuple((i, _singleton(x)) for i, x in finals.items()), "network")
 
 

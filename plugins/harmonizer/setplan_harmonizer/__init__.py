@@ -10,5 +10,14 @@ from .harmonize import harmonize
 from .plan_translation import StepRef, translate_plan
 from .translation import HOLDER, Translator
 
-__all__ = ["Analysis", "HOLDER", "Reformulation", "StepRef", "Translator", "analyze",
-           "harmonize", "translate_concept", "translate_plan"]
+__all__ = [
+           "HOLDER",
+           "Analysis",
+           "Reformulation",
+           "StepRef",
+           "Translator",
+           "analyze",
+           "harmonize",
+           "translate_concept",
+           "translate_plan",
+]

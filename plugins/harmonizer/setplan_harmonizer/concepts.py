@@ -2,14 +2,25 @@
 
 A holder concept over another base becomes a concept over the element's base: its element
 part (the direct role's concept, or the array's element concept) with the holder's other
-roles moved to `holder.<r>`; a possibly empty array adds {∅} × ∏ holder roles. Array length
-bounds above one are not expressible per instance; wrappers check them on the regrouped
-holder, so bindings stay exact.
+roles moved to `holder.<r>`; a possibly empty array adds {∅} × ∏ holder roles. A role the
+element inherits from its holder reads the holder's concept for that role. Where the
+element base is itself a reformulated holder base, the element part is reformulated again,
+down the chain to the goal base. Several reformulated roles give a union of their parts.
+Array length bounds above one, and constraints on the value an element keeps while it
+inherits, are not expressible per instance; wrappers check them on the regrouped holder, so
+bindings stay exact.
 """
 from __future__ import annotations
 
-from setplan.concepts import (ArrayOf, Composite, Concept, EmptyElement, Everything, FiniteSet,
-                              Union)
+from setplan.concepts import (
+    ArrayOf,
+    Composite,
+    Concept,
+    EmptyElement,
+    Everything,
+    FiniteSet,
+    Union,
+)
 
 from .analysis import Reformulation
 from .translation import H_BASE, H_ID, H_ROLE, HOLDER, Translator
@@ -17,10 +28,11 @@ from .translation import H_BASE, H_ID, H_ROLE, HOLDER, Translator
 SYMBOL = "Symbol"
 
 
-def holder_roles(concept: Composite | None, ref: Reformulation) -> dict[str, Concept]:
+def holder_roles(concept: Composite | None, ref: Reformulation, taken: set[str] | None = None) -> dict[str, Concept]:
+    taken = {ref.role} if taken is None else taken
     roles: dict[str, Concept] = {}
     if concept is not None:
-        roles = {HOLDER + r: c for r, c in concept.roles.items() if r != ref.role}
+        roles = {HOLDER + r: c for r, c in concept.roles.items() if r not in taken}
         if concept.ids is not None:
             roles[H_ID] = FiniteSet(SYMBOL, concept.ids)
     roles[H_BASE] = FiniteSet(SYMBOL, [ref.holder_base])
@@ -33,56 +45,90 @@ def _label(concept: Composite | None, ref: Reformulation, suffix: str = "") -> s
     return f"{name}{suffix}@{ref.element_base}"
 
 
-def _element_parts(element: Concept, hroles: dict, label: str, ref: Reformulation) -> list[Concept]:
+def _inherited(concept: Composite | None, ref: Reformulation) -> dict[str, Concept]:
+    if concept is None:
+        return {}
+    return {r: concept.roles[r] for r in ref.inherits if r in concept.roles}
+
+
+def _element_parts(element: Concept, hroles: dict, inherited: dict, label: str,
+                   ref: Reformulation) -> list[Concept]:
     if isinstance(element, Union):
-        return [p for m in element.members for p in _element_parts(m, hroles, label, ref)]
+        return [p for m in element.members for p in _element_parts(m, hroles, inherited, label, ref)]
     if isinstance(element, Composite):
-        return [Composite(ref.element_base, {**element.roles, **hroles}, element.ids,
+        own = {r: c for r, c in element.roles.items() if r not in ref.inherits}
+        return [Composite(ref.element_base, {**own, **inherited, **hroles}, element.ids,
                           element.empty, label)]
     # Everything and kinds without roles: only the holder roles constrain (wrappers recheck)
-    return [Composite(ref.element_base, dict(hroles), None, False, label)]
+    return [Composite(ref.element_base, {**inherited, **hroles}, None, False, label)]
 
 
-def translate_holder(concept: Composite | None, ref: Reformulation) -> Concept:
-    """C' for one holder composite (None: the whole holder base)."""
-    hroles = holder_roles(concept, ref)
+def _parts_of_role(concept: Composite | None, ref: Reformulation, taken: set[str]) -> list[Concept]:
+    hroles = holder_roles(concept, ref, taken)
+    inherited = _inherited(concept, ref)
     sub = None if concept is None else concept.roles.get(ref.role)
     parts: list[Concept] = []
     empty_ok = ref.may_be_empty
+    label = _label(concept, ref)
     if sub is None:
-        parts.append(Composite(ref.element_base, dict(hroles), None, False, _label(concept, ref)))
+        parts.append(Composite(ref.element_base, {**inherited, **hroles}, None, False, label))
     elif ref.array and isinstance(sub, ArrayOf):
         if sub.effective_max != 0 and not sub.element.is_empty_set():
-            parts += _element_parts(sub.element, hroles, _label(concept, ref), ref)
+            parts += _element_parts(sub.element, hroles, inherited, label, ref)
         empty_ok = empty_ok and sub.min_len == 0
     else:
-        parts += _element_parts(sub, hroles, _label(concept, ref), ref)
+        parts += _element_parts(sub, hroles, inherited, label, ref)
         empty_ok = False
+    out: list[Concept] = []
+    for p in parts:
+        out.extend(_members(p))
     if empty_ok:
-        parts.append(EmptyElement(ref.element_base, dict(hroles), _label(concept, ref, "∅")))
+        out.append(EmptyElement(ref.target, dict(hroles), _label(concept, ref, "∅")))
+    return out
+
+
+def _members(concept: Concept) -> list[Concept]:
+    return list(concept.members) if isinstance(concept, Union) else [concept]
+
+
+def translate_holder(concept: Composite | None, ref: Reformulation | list[Reformulation],
+                     translator: Translator | None = None) -> Concept:
+    """C' for one holder composite (None: the whole holder base), over its goal base."""
+    refs = ref if isinstance(ref, list) else [ref]
+    taken = {r.role for r in refs}
+    parts: list[Concept] = []
+    for r in refs:
+        for p in _parts_of_role(concept, r, taken):
+            if translator is not None and p.base in translator.holder_bases:
+                parts.extend(_members(translate_concept(p, translator)))
+            else:
+                parts.append(p)
     if not parts:      # no instance can be in it: keep an empty set over the new base
-        return FiniteSet(ref.element_base, [])
+        return FiniteSet(refs[0].target, [])
     return parts[0] if len(parts) == 1 else Union(parts)
 
 
 def translate_concept(concept: Concept, translator: Translator) -> Concept:
     """The concept as it reads in the harmonized domain (unchanged if not over a holder base)."""
-    ref = translator.by_holder.get(concept.base)
-    if ref is None:
+    refs = translator.roles_of.get(concept.base)
+    if refs is None:
         return concept
     if isinstance(concept, Union):
         parts: list[Concept] = []
         for m in concept.members:
-            t = translate_concept(m, translator)
-            parts.extend(t.members if isinstance(t, Union) else (t,))
+            parts.extend(_members(translate_concept(m, translator)))
         return parts[0] if len(parts) == 1 else Union(parts)
     if isinstance(concept, Composite):
         if concept.empty:
-            return FiniteSet(ref.element_base, [])
-        return translate_holder(concept, ref)
+            # the ∅ element of a holder nested in another: the same ∅ element, read in the
+            # goal base (as the translator makes it); an original ∅ holder has no image
+            if any(r.startswith(HOLDER) for r in concept.roles):
+                return EmptyElement(refs[0].target, dict(concept.roles), concept.name)
+            return FiniteSet(refs[0].target, [])
+        return translate_holder(concept, list(refs), translator)
     if isinstance(concept, Everything):
-        return translate_holder(None, ref)
-    return translate_holder(None, ref)     # other kinds: widest form, wrappers recheck
+        return translate_holder(None, list(refs), translator)
+    return translate_holder(None, list(refs), translator)     # other kinds: widest form, wrappers recheck
 
 
 def union_members(concept: Concept) -> list[Concept]:

@@ -14,9 +14,15 @@ def explain_report(report: dict, title: str = "") -> str:
         lines.append(f"  nothing changed: {report.get('reason', 'no reformulation applies')}")
     for r in report.get("reformulations", []):
         kind = "array" if r["array"] else "direct role"
+        target = r.get("target_base") or r["element_base"]
+        via = "" if target == r["element_base"] else f" (itself reformulated into {target})"
         lines.append(f"  reformulated: {r['holder_base']}.{r['role']} ({kind}) -> "
-                     f"instances of {r['element_base']}"
-                     + (f"; {r['element_base']} extended with ∅" if r["may_be_empty"] else ""))
+                     f"instances of {r['element_base']}{via}"
+                     + (f"; {target} extended with ∅" if r["may_be_empty"] else "")
+                     + (f"; elements inherit {', '.join(r['inherits'])} from the holder"
+                        if r.get("inherits") else ""))
+    for c in report.get("chains", []):
+        lines.append(f"  holder chain: {c}")
     if report.get("concepts"):
         lines.append("  concepts (before -> after):")
         for c in report["concepts"]:
@@ -38,7 +44,8 @@ def explain_report(report: dict, title: str = "") -> str:
         lines.append(f"  operators seeing the back-translated state only: "
                      f"{', '.join(v['name'] for v in views)}")
     for s in report.get("skipped", []):
-        lines.append(f"  skipped {s['holder_base']}.{s['role']}: {s['reason']}")
+        lines.append(f"  not reformulated: {s['holder_base']}.{s['role']} (holds {s['element_base']}): "
+                     f"{s['reason']}")
     return "\n".join(lines)
 
 

@@ -19,26 +19,34 @@ from .wrapping import holder_aware_levels, is_affected, role_kind, wrap
 REPORT_KEY = "harmonizer"
 
 
-def _moved_roles(concept, ref) -> dict[str, str]:
+def _moved_roles(concept, refs) -> dict[str, str]:
+    taken = {r.role for r in refs}
+    inherits = {i for r in refs for i in r.inherits}
     moved = {}
     for c in union_members(concept):
         if isinstance(c, Composite):
             for r in c.roles:
-                if r != ref.role:
-                    moved[r] = HOLDER_PREFIX + r
+                if r not in taken:
+                    moved[r] = HOLDER_PREFIX + r + (f" (and inherited as {r})" if r in inherits else "")
     return moved
 
 
-from .plan_translation import translate_plan  # noqa: E402
+def _promoted(concept_base: str, tr) -> str:
+    return ", ".join(r.role for r in tr.roles_of[concept_base])
+
+
+from .plan_translation import translate_plan
 
 
 def harmonize(domain: Domain) -> Domain:
     analysis = analyze(domain)
     if not analysis.reformulations:
+        reason = "no composite concept over another base holds a goal-base concept"
+        if analysis.skipped:
+            reason = "no candidate could be reformulated (see skipped)"
         report = {"changed": False, "goal_bases": analysis.goal_bases, "reformulations": [],
-                  "concepts": [], "empty_extensions": [], "wrapped_operators": [],
-                  "state_view_operators": [], "skipped": analysis.skipped,
-                  "reason": "no composite concept over another base holds a goal-base concept"}
+                  "chains": [], "concepts": [], "empty_extensions": [], "wrapped_operators": [],
+                  "state_view_operators": [], "skipped": analysis.skipped, "reason": reason}
         return replace(domain, notes=dict(domain.notes, **{REPORT_KEY: report}))
 
     tr = Translator(analysis.reformulations)
@@ -46,9 +54,9 @@ def harmonize(domain: Domain) -> Domain:
     extensions = []
     for ref in analysis.reformulations:
         if ref.may_be_empty:
-            base = bases.get(ref.element_base) or ConceptBase(ref.element_base)
-            bases[ref.element_base] = base.extended()
-            extensions.append({"base": ref.element_base, "holder_base": ref.holder_base,
+            base = bases.get(ref.target) or ConceptBase(ref.target)
+            bases[ref.target] = base.extended()
+            extensions.append({"base": ref.target, "holder_base": ref.holder_base,
                                "role": ref.role,
                                "empty_concept": f"{{∅}} × ∏ {ref.holder_base} roles except "
                                                 f"{ref.role!r} (as holder.<r>)",
@@ -70,14 +78,14 @@ def harmonize(domain: Domain) -> Domain:
             roles[f"{direction}:{old_role.name}"] = kind
             if kind == "holder":
                 before, after = repr(old_role.concept), repr(new_role.concept)
-                ref = tr.by_holder[old_role.concept.base]
+                refs = tr.roles_of[old_role.concept.base]
                 if before not in seen:
                     seen.add(before)
                     concept_report.append({
                         "where": f"{op.name}.{old_role.name}", "before": before, "after": after,
                         "before_base": old_role.concept.base, "after_base": new_role.concept.base,
-                        "moved_roles": _moved_roles(old_role.concept, ref),
-                        "promoted_from": ref.role,
+                        "moved_roles": _moved_roles(old_role.concept, refs),
+                        "promoted_from": _promoted(old_role.concept.base, tr),
                         "with_empty": any(getattr(m, "empty", False)
                                           for m in union_members(new_role.concept))})
         wrapped_report.append({"name": op.name, "level": op.level, "cost": op.cost,
@@ -90,13 +98,14 @@ def harmonize(domain: Domain) -> Domain:
             concept_report.append({"where": f"concept:{name}", "before": repr(concept),
                                    "after": repr(after), "before_base": concept.base,
                                    "after_base": after.base,
-                                   "moved_roles": _moved_roles(concept, tr.by_holder[concept.base]),
-                                   "promoted_from": tr.by_holder[concept.base].role,
+                                   "moved_roles": _moved_roles(concept, tr.roles_of[concept.base]),
+                                   "promoted_from": _promoted(concept.base, tr),
                                    "with_empty": any(getattr(m, "empty", False)
                                                      for m in union_members(after))})
     initial = tr.forward_state(domain.initial)
     report = {"changed": True, "goal_bases": analysis.goal_bases,
               "reformulations": [r.to_json() for r in analysis.reformulations],
+              "chains": [" -> ".join(c) for c in analysis.chains()],
               "concepts": concept_report, "empty_extensions": extensions,
               "wrapped_operators": wrapped_report, "state_view_operators": view_report,
               "skipped": analysis.skipped, "holder_aware_levels": sorted(aware),
@@ -119,5 +128,4 @@ def translator_of(domain: Domain) -> Translator | None:
     report = domain.notes.get(REPORT_KEY) or {}
     if not report.get("changed"):
         return None
-    return Translator([Reformulation(**dict(r, sources=tuple(r.get("sources", ()))))
-                       for r in report["reformulations"]])
+    return Translator([Reformulation.from_json(r) for r in report["reformulations"]])

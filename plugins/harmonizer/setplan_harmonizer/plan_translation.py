@@ -5,31 +5,32 @@ a holder role stands for its holder, whose id is the original top-level id.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any, Iterable, Mapping
+from collections.abc import Iterable
 
-from .translation import H_ID
+from setplan.planning import StepRef
 
-try:  # the planner's own type, when it is installed
-    from setplan.planning import StepRef  # type: ignore
-except Exception:  # pragma: no cover - fallback with the same fields
-    @dataclass(frozen=True)
-    class StepRef:  # type: ignore[no-redef]
-        operator: str
-        bindings: Mapping[str, str]
-        params: Mapping[str, Any] = field(default_factory=dict)
+from .translation import H_ID, chain
 
 
-def original_id(inst, role_kind: str = "holder") -> str:
-    """A held element stands for its holder only where it is bound to a holder role."""
-    return inst[H_ID] if role_kind == "holder" and inst.has(H_ID) else inst.id
+def original_id(inst, role_kind: str = "holder", holder_base: str | None = None) -> str:
+    """A held element stands for its holder only where it is bound to a holder role (for a
+    chain, the holder of the role's base)."""
+    if role_kind != "holder" or not inst.has(H_ID):
+        return inst.id
+    if holder_base is not None:
+        for hid, base, _role, _index in chain(inst):
+            if base == holder_base:
+                return hid
+    return inst[H_ID]
 
 
-def translate_step(step) -> "StepRef":
+def translate_step(step) -> StepRef:
     wrapper = getattr(step.operator, "harmonizer_wrapper", None)
     kinds = wrapper.kinds if wrapper is not None else {}
+    bases = {r.name: r.concept.base for r in wrapper.op.inputs} if wrapper is not None else {}
     return StepRef(operator=step.operator.name,
-                   bindings={r: original_id(i, kinds.get(r, "holder")) for r, i in step.binding.items()},
+                   bindings={r: original_id(i, kinds.get(r, "holder"), bases.get(r))
+                             for r, i in step.binding.items()},
                    params=dict(step.params))
 
 

@@ -1,56 +1,131 @@
 """The isomorphism between holder-centric and element-centric instances and states.
 
-A holder H whose role j holds element E becomes E (same id) with E's roles plus
-`holder.<r>` for H's other roles and `holder.id/base/role/index`; an empty array becomes the
-∅ element `∅.<H.id>.<j>`. Back-translation groups by `holder.id`, ordered by `holder.index`,
-and is exact, so plans and goals can always be judged in the original representation.
+A holder H whose reformulated role j holds element E becomes E (same id) with E's roles plus
+`holder.<r>` for H's roles that are not reformulated and `holder.id/base/role/index`; an
+empty array becomes the ∅ element `∅.<H.id>.<j>`. Chains translate outermost first: a
+holder nested in another already carries `holder.*` roles, which its own elements receive
+as `holder.holder.*`, so an element's roles name its whole chain of holders.
+
+Inherited roles (`inherits` of the reformulation): E's role r reads H's r (H as already
+translated, so the value comes down the whole chain); E's own value is kept in
+`holder.own` and restored on the way back. Back-translation collapses the deepest groups
+first (grouped by `holder.id`, ordered by role and `holder.index`) and is exact.
 """
 from __future__ import annotations
 
 from collections import OrderedDict
-from typing import Iterable, Sequence
+from collections.abc import Iterable, Sequence
 
 from setplan.concepts import Instance
 from setplan.state import State
 
-from .analysis import HOLDER_PREFIX, Reformulation, translatable
+from .analysis import HOLDER_PREFIX, Reformulation
 
 HOLDER = HOLDER_PREFIX
-H_ID, H_BASE, H_ROLE, H_INDEX = (HOLDER + k for k in ("id", "base", "role", "index"))
-_META = {H_ID, H_BASE, H_ROLE, H_INDEX}
+H_ID, H_BASE, H_ROLE, H_INDEX, H_OWN = (HOLDER + k for k in ("id", "base", "role", "index", "own"))
+_META = {H_ID, H_BASE, H_ROLE, H_INDEX, H_OWN}
 
 
 class NotTranslatable(ValueError):
-    """A holder-base instance that the chosen reformulation cannot re-express."""
+    """A holder-base instance that the chosen reformulations cannot re-express."""
+
+
+def depth(inst: Instance) -> int:
+    """How many holders an element of the harmonized domain is nested in."""
+    k, key = 0, H_ID
+    while inst.has(key):
+        k += 1
+        key = HOLDER + key
+    return k
+
+
+def chain(inst: Instance) -> list[tuple[str, str, str, int]]:
+    """(holder id, base, role, index) from the innermost holder outwards."""
+    out, prefix = [], HOLDER
+    while inst.has(prefix + "id"):
+        out.append((inst[prefix + "id"], inst[prefix + "base"], inst[prefix + "role"],
+                    inst[prefix + "index"]))
+        prefix = HOLDER + prefix
+    return out
 
 
 class Translator:
     def __init__(self, reformulations: Sequence[Reformulation], cache_size: int = 4096) -> None:
         self.reformulations = list(reformulations)
-        self.by_holder = {r.holder_base: r for r in self.reformulations}
+        self.roles_of: dict[str, list[Reformulation]] = {}
+        for r in sorted(self.reformulations, key=lambda r: (r.holder_base, r.role)):
+            self.roles_of.setdefault(r.holder_base, []).append(r)
+        # the first reformulation of each holder base: kept for callers that expect one
+        self.by_holder = {hb: refs[0] for hb, refs in self.roles_of.items()}
         self.by_key = {(r.holder_base, r.role): r for r in self.reformulations}
-        self.holder_bases = set(self.by_holder)
-        self.element_bases = {r.element_base for r in self.reformulations}
+        self.holder_bases = set(self.roles_of)
+        self.element_bases = {r.target for r in self.reformulations}
         self._cache: OrderedDict[int, tuple[State, State]] = OrderedDict()
         self._cache_size = cache_size
 
-    # ------------------------------------------------------------------ instances
+    def first_role(self, holder_base: str) -> str:
+        return self.roles_of[holder_base][0].role
+
+    # ------------------------------------------------------------------ forward
     def forward_instance(self, inst: Instance) -> tuple[Instance, ...]:
         """One original top-level instance as its harmonized instances."""
-        ref = self.by_holder.get(inst.base)
-        if ref is None:
+        if inst.base not in self.holder_bases:
             return (inst,)
-        if not translatable(inst, ref):
-            raise NotTranslatable(f"{inst!r} cannot be re-expressed over {ref.element_base!r}")
-        common = {HOLDER + r: v for r, v in inst.role_items() if r != ref.role}
-        common.update({H_ID: inst.id, H_BASE: inst.base, H_ROLE: ref.role})
-        value = inst[ref.role]
-        elems = value if ref.array else (value,)
-        if not elems:
-            return (Instance(ref.element_base, ref.empty_id(inst.id), {**common, H_INDEX: 0}, empty=True),)
-        return tuple(Instance(e.base, e.id, {**e.roles, **common, H_INDEX: k}, e.empty)
-                     for k, e in enumerate(elems))
+        self._check_original(inst)
+        return self._forward(inst)
 
+    def _check_original(self, inst: Instance) -> None:
+        if any(r.startswith(HOLDER) for r in inst.roles):
+            raise NotTranslatable(f"{inst!r} already has {HOLDER}* roles")
+        for ref in self.roles_of.get(inst.base, ()):
+            if inst.empty or not inst.has(ref.role):
+                raise NotTranslatable(f"{inst.base}:{inst.id} has no role {ref.role!r}")
+            value = inst[ref.role]
+            elems = value if ref.array else (value,)
+            if not isinstance(elems, tuple) or (not elems and not ref.may_be_empty):
+                raise NotTranslatable(f"{inst.base}:{inst.id}.{ref.role} = {value!r} cannot be "
+                                      f"re-expressed over {ref.target!r}")
+            for e in elems:
+                if not isinstance(e, Instance) or e.base != ref.element_base or e.empty:
+                    raise NotTranslatable(f"{inst.base}:{inst.id}.{ref.role} holds {e!r}, not an "
+                                          f"instance of {ref.element_base!r}")
+                if e.base in self.holder_bases:
+                    self._check_original(e)
+                elif any(r.startswith(HOLDER) for r in e.roles):
+                    raise NotTranslatable(f"{e!r} already has {HOLDER}* roles")
+
+    def _forward(self, inst: Instance) -> tuple[Instance, ...]:
+        refs = self.roles_of.get(inst.base)
+        if not refs:
+            return (inst,)
+        taken = {r.role for r in refs}
+        common = {HOLDER + r: v for r, v in inst.role_items() if r not in taken}
+        common.update({H_ID: inst.id, H_BASE: inst.base})
+        out: list[Instance] = []
+        for ref in refs:
+            value = inst[ref.role]
+            elems = value if ref.array else (value,)
+            meta = dict(common, **{H_ROLE: ref.role})
+            if not elems:
+                out.append(Instance(ref.target, ref.empty_id(inst.id), dict(meta, **{H_INDEX: 0}), empty=True))
+                continue
+            for k, e in enumerate(elems):
+                roles = dict(e.role_items())
+                own = tuple((r, roles[r]) for r in ref.inherits if inst.has(r) and r in roles)
+                for r in ref.inherits:
+                    if inst.has(r):
+                        roles[r] = inst[r]
+                roles.update(meta)
+                roles[H_INDEX] = k
+                if own:
+                    roles[H_OWN] = own
+                out.extend(self._forward(Instance(e.base, e.id, roles, e.empty)))
+        return tuple(out)
+
+    def forward_state(self, state: State) -> State:
+        return State([t for inst in state for t in self.forward_instance(inst)])
+
+    # ------------------------------------------------------------------ views
     @staticmethod
     def holder_id(inst: Instance) -> str | None:
         return inst.get(H_ID) if inst.has(H_ID) else None
@@ -58,57 +133,90 @@ class Translator:
     def is_held(self, inst: Instance) -> bool:
         return inst.has(H_ID)
 
+    def stands_for(self, inst: Instance, holder_base: str) -> str | None:
+        """The id of the holder of `holder_base` that `inst` represents in a binding: `inst`
+        must be its canonical instance (first role, index 0, at every level up to it)."""
+        for hid, base, role, index in chain(inst):
+            if index != 0 or role != self.first_role(base):
+                return None
+            if base == holder_base:
+                return hid
+        return None
+
     def is_canonical(self, inst: Instance, holder_base: str | None = None) -> bool:
         """The one instance per holder that stands for it in a binding (∅ or index 0)."""
-        if not inst.has(H_ID) or (holder_base is not None and inst.get(H_BASE) != holder_base):
+        if not inst.has(H_ID):
             return False
-        return inst.empty or inst.get(H_INDEX) == 0
+        base = holder_base or inst[H_BASE]
+        return self.stands_for(inst, base) is not None
 
-    def back_group(self, group: Iterable[Instance]) -> Instance:
-        """The holder that a group of harmonized instances (one holder.id) stands for."""
-        members = sorted(group, key=lambda i: i[H_INDEX])
-        first = members[0]
-        ref = self.by_key[(first[H_BASE], first[H_ROLE])]
-        common = {k: v for k, v in first.role_items() if k.startswith(HOLDER) and k not in _META}
-        for m in members[1:]:
-            mine = {k: v for k, v in m.role_items() if k.startswith(HOLDER) and k not in _META}
-            if mine != common or m[H_ID] != first[H_ID]:
-                raise ValueError(f"inconsistent holder roles in group of {first[H_ID]!r}")
-        roles = {k[len(HOLDER):]: v for k, v in common.items()}
-        if first.empty:
-            if len(members) != 1:
-                raise ValueError(f"∅ element of {first[H_ID]!r} has siblings")
-            roles[ref.role] = ()
-        else:
-            elems = tuple(self.strip(m) for m in members)
-            roles[ref.role] = elems if ref.array else elems[0]
-            if not ref.array and len(elems) != 1:
-                raise ValueError(f"direct role of {first[H_ID]!r} holds {len(elems)} elements")
-        return Instance(ref.holder_base, first[H_ID], roles)
-
-    @staticmethod
-    def strip(inst: Instance) -> Instance:
-        """A held element without its holder roles: the element as nested in its holder."""
+    def as_element(self, inst: Instance) -> Instance:
+        """A held element as a level that does not model holders sees it: its own roles,
+        with inherited roles read from its holder."""
         return Instance(inst.base, inst.id, {k: v for k, v in inst.role_items()
                                              if not k.startswith(HOLDER)}, inst.empty)
 
-    def back_instances(self, instances: Iterable[Instance]) -> list[Instance]:
-        """Harmonized instances as original ones (groups collapse into their holders)."""
-        out: list[Instance] = []
-        groups: dict[str, list[Instance]] = {}
-        for inst in instances:
-            if inst.has(H_ID):
-                if inst[H_ID] not in groups:
-                    groups[inst[H_ID]] = []
-                    out.append(inst[H_ID])          # placeholder keeps the order
-                groups[inst[H_ID]].append(inst)
-            else:
-                out.append(inst)
-        return [self.back_group(groups[x]) if isinstance(x, str) else x for x in out]
+    def strip(self, inst: Instance) -> Instance:
+        """A held element as nested in its holder: no holder roles, own values restored."""
+        roles = {k: v for k, v in inst.role_items() if not k.startswith(HOLDER)}
+        ref = self.by_key.get((inst.get(H_BASE), inst.get(H_ROLE)))
+        if ref is not None:
+            for r in ref.inherits:
+                if inst.has(HOLDER + r):
+                    roles.pop(r, None)
+            roles.update(dict(inst.get(H_OWN, ())))
+        return Instance(inst.base, inst.id, roles, inst.empty)
 
-    # ------------------------------------------------------------------ states
-    def forward_state(self, state: State) -> State:
-        return State([t for inst in state for t in self.forward_instance(inst)])
+    # ------------------------------------------------------------------ back
+    def back_group(self, group: Iterable[Instance]) -> Instance:
+        """The holder that a group of harmonized instances (one holder.id) stands for."""
+        members = list(group)
+        first = members[0]
+        hid, hbase = first[H_ID], first[H_BASE]
+        common = {k: v for k, v in first.role_items() if k.startswith(HOLDER) and k not in _META}
+        for m in members[1:]:
+            mine = {k: v for k, v in m.role_items() if k.startswith(HOLDER) and k not in _META}
+            if mine != common or m[H_ID] != hid or m[H_BASE] != hbase:
+                raise ValueError(f"inconsistent holder roles in group of {hid!r}")
+        roles = {k[len(HOLDER):]: v for k, v in common.items()}
+        refs = self.roles_of.get(hbase)
+        if refs is None:
+            raise ValueError(f"group of {hid!r}: {hbase!r} is not a reformulated holder base")
+        for ref in refs:
+            part = sorted((m for m in members if m[H_ROLE] == ref.role), key=lambda m: m[H_INDEX])
+            if not part:
+                raise ValueError(f"group of {hid!r} has no instance for role {ref.role!r}")
+            if part[0].empty:
+                if len(part) != 1:
+                    raise ValueError(f"∅ element of {hid!r}.{ref.role} has siblings")
+                roles[ref.role] = ()
+                continue
+            elems = tuple(self.strip(m) for m in part)
+            if not ref.array and len(elems) != 1:
+                raise ValueError(f"direct role {hid!r}.{ref.role} holds {len(elems)} elements")
+            roles[ref.role] = elems if ref.array else elems[0]
+        return Instance(hbase, hid, roles)
+
+    def back_instances(self, instances: Iterable[Instance]) -> list[Instance]:
+        """Harmonized instances as original ones (groups collapse into their holders,
+        deepest first, so a holder nested in another collapses before its own holder)."""
+        items: list = list(instances)
+        while True:
+            top = max((depth(i) for i in items), default=0)
+            if top == 0:
+                return items
+            groups: dict[str, list[Instance]] = {}
+            out: list = []
+            for inst in items:
+                if depth(inst) == top:
+                    hid = inst[H_ID]
+                    if hid not in groups:
+                        groups[hid] = []
+                        out.append(hid)           # placeholder keeps the order
+                    groups[hid].append(inst)
+                else:
+                    out.append(inst)
+            items = [self.back_group(groups[x]) if isinstance(x, str) else x for x in out]
 
     def back_state(self, state: State) -> State:
         # keyed by object identity (the entry keeps the state alive, so ids are not reused):
@@ -124,8 +232,9 @@ class Translator:
         return result
 
     def group(self, state: State, holder_id: str) -> list[Instance]:
-        """Every harmonized instance in `state` that belongs to the holder `holder_id`."""
+        """Every harmonized instance in `state` nested (at any depth) in `holder_id`."""
         out = []
         for base in self.element_bases:
-            out.extend(i for i in state.of_base(base) if i.get(H_ID) == holder_id and i.has(H_ID))
+            out.extend(i for i in state.of_base(base)
+                       if i.has(H_ID) and any(c[0] == holder_id for c in chain(i)))
         return out

@@ -11,16 +11,24 @@ output of the same identity stays in its holder.
 """
 from __future__ import annotations
 
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 from setplan.concepts import Instance
 from setplan.goals import pin
-from setplan.operators import (ApplyContext, InputRole, Operator, OperatorFailure, Outcome,
-                               OutputRole, Step)
+from setplan.operators import (
+    ApplyContext,
+    InputRole,
+    Operator,
+    OperatorFailure,
+    Outcome,
+    OutputRole,
+    Step,
+)
 from setplan.state import State
 
 from .concepts import translate_concept, union_members
-from .translation import H_ID, HOLDER, NotTranslatable, Translator
+from .translation import HOLDER, NotTranslatable, Translator, chain
 
 HOLDER_ROLE, ELEMENT_ROLE, OTHER_ROLE = "holder", "element", "other"
 ORIGINAL_BINDING = "harmonizer.original_binding"
@@ -29,7 +37,7 @@ ORIGINAL_BINDING = "harmonizer.original_binding"
 def role_kind(concept_base: str, tr: Translator) -> str:
     if concept_base in tr.holder_bases:
         return HOLDER_ROLE
-    if concept_base in tr.element_bases:
+    if concept_base in tr.element_bases:       # a goal base that holders hold
         return ELEMENT_ROLE
     return OTHER_ROLE
 
@@ -52,19 +60,31 @@ class _Wrapper:
             inst = binding[role.name]
             kind = self.kinds[role.name]
             if kind == HOLDER_ROLE:
-                if not self.tr.is_canonical(inst, role.concept.base):
-                    return None
-                holder = back.get(inst[H_ID])
+                hid = self.tr.stands_for(inst, role.concept.base)
+                holder = None if hid is None else back.get(hid)
                 if holder is None or not role.concept.contains(holder):
                     return None
                 out[role.name] = holder
             elif kind == ELEMENT_ROLE and self.tr.is_held(inst):
                 if self.holder_aware:
                     return None
-                out[role.name] = self.tr.strip(inst)
+                out[role.name] = self.tr.as_element(inst)
             else:
                 out[role.name] = inst
         return out
+
+    def binding_view(self, role: str | None, inst: Instance) -> tuple[str, str, tuple]:
+        """What a bound (or produced) instance stands for in the original domain:
+        (base, id, the (base, id) of each holder it is nested in, innermost first).
+        The validator reads refinements through it (a holder bound through its element
+        is the holder, not another element)."""
+        links = tuple((base, hid) for hid, base, _r, _i in chain(inst))
+        if role is not None and self.kinds.get(role) == HOLDER_ROLE:
+            base = self.op.input(role).concept.base
+            for k, (b, hid) in enumerate(links):
+                if b == base:
+                    return (b, hid, links[k + 1:])
+        return (inst.base, inst.id, links)
 
     def precondition(self, binding: Mapping[str, Instance], state: State) -> bool:
         back = self.tr.back_state(state)
@@ -100,7 +120,8 @@ class _Wrapper:
         for role in self.op.inputs:
             inst = binding[role.name]
             if role.consumed and self.kinds[role.name] == HOLDER_ROLE:
-                removed += [i.id for i in tr.group(state, inst[H_ID])]
+                hid = tr.stands_for(inst, self.op.input(role.name).concept.base)
+                removed += [i.id for i in tr.group(state, hid)] if hid is not None else []
         for ident in outcome.removed:
             group = tr.group(state, ident)
             removed += [i.id for i in group] if group else [ident]
@@ -175,4 +196,5 @@ def wrap(op: Operator, tr: Translator, view_only: bool = False, holder_aware: bo
     wrapped.wrapped_from = op          # type: ignore[attr-defined]
     wrapped.harmonizer_wrapper = w     # type: ignore[attr-defined]
     wrapped.holder_aware = holder_aware  # type: ignore[attr-defined]
+    wrapped.binding_view = w.binding_view  # type: ignore[attr-defined]
     return wrapped
