@@ -20,11 +20,9 @@ CAPACITY = 1
 ANYWHERE = Everything("Symbol")
 ARM = Composite("Arm", {"at": ANYWHERE}, name="packing arm")
 PARCEL = Composite("Parcel", {"at": ANYWHERE}, name="parcel")
-# a packed parcel is where its crate is: `inherits` tells the harmonizer (docs/harmonizer.md)
-INHERITED = ("at",)
-CRATE = Composite("Crate", {"at": ANYWHERE, "contents": ArrayOf(PARCEL, 0, CAPACITY, inherits=INHERITED)},
+CRATE = Composite("Crate", {"at": ANYWHERE, "contents": ArrayOf(PARCEL, 0, CAPACITY)},
                   name="crate")
-FULL = Composite("Crate", {"at": ANYWHERE, "contents": ArrayOf(PARCEL, 1, CAPACITY, inherits=INHERITED)},
+FULL = Composite("Crate", {"at": ANYWHERE, "contents": ArrayOf(PARCEL, 1, CAPACITY)},
                  name="crate with parcels")
 
 

@@ -19,11 +19,9 @@ from setplan import (
 CAPACITY = 1
 ANYWHERE = Everything("Symbol")
 CRATE = Composite("Crate", {"at": ANYWHERE}, name="crate")
-# a crate aboard is where the truck is: `inherits` tells the harmonizer (docs/harmonizer.md)
-INHERITED = ("at",)
-TRUCK = Composite("Truck", {"at": ANYWHERE, "cargo": ArrayOf(CRATE, 0, CAPACITY, inherits=INHERITED)},
+TRUCK = Composite("Truck", {"at": ANYWHERE, "cargo": ArrayOf(CRATE, 0, CAPACITY)},
                   name="truck")
-LOADED = Composite("Truck", {"at": ANYWHERE, "cargo": ArrayOf(CRATE, 1, CAPACITY, inherits=INHERITED)},
+LOADED = Composite("Truck", {"at": ANYWHERE, "cargo": ArrayOf(CRATE, 1, CAPACITY)},
                    name="loaded truck")
 
 
