@@ -6,6 +6,7 @@ each error carries the plugin's name and distribution.
 """
 from __future__ import annotations
 
+import difflib
 import os
 import time
 from dataclasses import dataclass, field, replace
@@ -48,6 +49,8 @@ class Kernel:
         self.infos: dict[str, PluginInfo] = {}
         self.items: list[Item] = []
         self.errors: list[PluginError] = []
+        self.warnings: list[str] = []            # not errors, but what a user must see
+        self.not_allowed: dict[str, str] = {}    # installed plugin -> distribution, left out by the allow-list
         self.load_time_s = 0.0
 
     # ------------------------------------------------------------------ discovery
@@ -66,7 +69,17 @@ class Kernel:
             allow = [p.strip() for p in os.environ[ALLOW_ENV].split(",") if p.strip()]
         allowed = None if allow is None else set(allow)
         blocked = set(block)
-        for ep in sorted(metadata.entry_points(group=ENTRY_POINT_GROUP), key=lambda e: e.name):
+        installed = sorted(metadata.entry_points(group=ENTRY_POINT_GROUP), key=lambda e: e.name)
+        if allowed:
+            names = {ep.name for ep in installed} | {name for name, _ in extra}
+            for name in sorted(allowed - names):
+                close = difflib.get_close_matches(name, sorted(names), n=1)
+                kernel.warnings.append(f"{ALLOW_ENV} names {name!r}, which is not an installed plugin"
+                                       + (f" (did you mean {close[0]!r}?)" if close else
+                                          f" (installed: {', '.join(sorted(names))})"))
+        for ep in installed:
+            if allowed is not None and ep.name not in allowed and ep.name not in blocked:
+                kernel.not_allowed[ep.name] = ep.dist.name if ep.dist else "unknown"
             if ep.name in blocked or (allowed is not None and ep.name not in allowed):
                 continue
             dist = ep.dist.name if ep.dist else "unknown"
@@ -185,6 +198,14 @@ class Kernel:
                 problems.append(f"{item.kind} {item.name!r} is already registered by {item.origin}")
         return problems
 
+    def not_allowed_hint(self) -> str:
+        """What an error about something missing should add when the allow-list left
+        installed plugins out: they may be what is missing."""
+        if not self.not_allowed:
+            return ""
+        shown = ", ".join(f"{n} ({d})" for n, d in sorted(self.not_allowed.items()))
+        return f"; installed but not allowed by {ALLOW_ENV}: {shown}"
+
     # ------------------------------------------------------------------ listings
     def plugins(self, role: str | None = None) -> list[PluginInfo]:
         infos = sorted(self.infos.values(), key=lambda i: i.name)
@@ -210,13 +231,15 @@ class Kernel:
     def exporter(self, name: str):
         item = self.registered("exporter").get(name)
         if item is None:
-            raise KeyError(f"no exporter {name!r}; registered: {sorted(self.registered('exporter'))}")
+            raise KeyError(f"no exporter {name!r}; registered: {sorted(self.registered('exporter'))}"
+                           + self.not_allowed_hint())
         return item.value
 
     def executor(self, name: str, domain: Domain, **options: Any):
         item = self.registered("executor").get(name)
         if item is None:
-            raise KeyError(f"no executor {name!r}; registered: {sorted(self.registered('executor'))}")
+            raise KeyError(f"no executor {name!r}; registered: {sorted(self.registered('executor'))}"
+                           + self.not_allowed_hint())
         return item.value(domain, **options)
 
     # ------------------------------------------------------------------ composition
@@ -226,7 +249,8 @@ class Kernel:
         the chosen levels, and (when `optimize`) every registered optimizer in order."""
         products = self.registered("product")
         if product not in products:
-            raise KeyError(f"no product {product!r}; registered products: {sorted(products)}")
+            raise KeyError(f"no product {product!r}; registered products: {sorted(products)}"
+                           + self.not_allowed_hint())
         model: ProductModel = products[product].value(**params)
         if not isinstance(model, ProductModel):
             raise PluginError(products[product].origin,
@@ -236,7 +260,7 @@ class Kernel:
         chosen = list(all_levels) if levels is None else [l for l in all_levels if l in levels]
         if levels is not None and set(levels) - set(all_levels):
             raise ValueError(f"unknown levels {sorted(set(levels) - set(all_levels))}; "
-                             f"registered levels: {all_levels}")
+                             f"registered levels: {all_levels}" + self.not_allowed_hint())
         instances = list(model.instances)
         cell_model = None
         if cell is None and len(self.registered("cell")) == 1:
@@ -244,13 +268,14 @@ class Kernel:
         if cell is not None:
             cells = self.registered("cell")
             if cell not in cells:
-                raise KeyError(f"no cell {cell!r}; registered cells: {sorted(cells)}")
+                raise KeyError(f"no cell {cell!r}; registered cells: {sorted(cells)}" + self.not_allowed_hint())
             components = {n: i.value for n, i in self.registered("component").items()}
             try:
                 cell_model = cells[cell].value(model, components=components, levels=tuple(chosen), **params)
             except KeyError as exc:
-                raise PluginError(cells[cell].origin, f"cell needs component {exc}, which no installed "
-                                  f"supplier registered (have: {sorted(components)})", cell) from exc
+                raise PluginError(cells[cell].origin, f"cell needs component {exc}, which no loaded "
+                                  f"supplier registered (have: {sorted(components)})"
+                                  + self.not_allowed_hint(), cell) from exc
             if not isinstance(cell_model, CellModel):
                 raise PluginError(cells[cell].origin,
                                   f"cell factory returned {type(cell_model).__name__}, not CellModel", cell)
@@ -277,6 +302,11 @@ class Kernel:
                                     for n, i in self.registered("level").items() if n in chosen}})
         if validate:
             domain.check()
+        if optimize and not self.registered("optimizer"):
+            note = ("an optimized domain was asked for, but no optimizer plugin is loaded: planning "
+                    "the original domain (optimized: false)" + self.not_allowed_hint())
+            if note not in self.warnings:
+                self.warnings.append(note)
         if optimize:
             for name, item in sorted(self.registered("optimizer").items(),
                                      key=lambda kv: (kv[1].extra.get("order", 0), kv[0])):
