@@ -88,6 +88,9 @@ def plan_once(kernel, product: str, params: dict | None, optimize: bool, levels,
         executor = kernel.executor(execute, domain, seed=seed, noise=noise, record=record)
     result = plan(domain, algorithm=algorithm, heuristic=heuristic, executor=executor, progress=progress,
                   reduction=reduction)
+    describe = kernel.registered("exporter").get("scene")      # the 3D scene `setplan view` draws
+    if describe is not None and "scene" not in result.extras:
+        result.extras["scene"] = describe.value(domain)
     if executor is not None:
         finish = getattr(executor, "finish", None) or getattr(executor, "report", None)
         if finish is not None:
