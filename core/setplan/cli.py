@@ -18,8 +18,12 @@ def _kernel(args):
 
 
 def _report_plugin_errors(kernel) -> None:
-    for err in kernel.errors:
-        print(f"setplan: warning: {err}", file=sys.stderr)
+    """Plugin errors and kernel warnings on stderr, each once (call again after composing)."""
+    shown = kernel.__dict__.setdefault("_shown", set())
+    for message in [str(e) for e in kernel.errors] + list(getattr(kernel, "warnings", [])):
+        if message not in shown:
+            shown.add(message)
+            print(f"setplan: warning: {message}", file=sys.stderr)
 
 
 def cmd_plugins(args) -> int:
@@ -41,6 +45,14 @@ def cmd_plugins(args) -> int:
     return 1 if kernel.errors and args.strict else 0
 
 
+DEFAULT_LEVELS = ["L0", "L1"]
+
+
+def _message(exc: Exception) -> str:
+    """An exception's text for a user (a KeyError's str() adds quotes)."""
+    return str(exc.args[0]) if isinstance(exc, KeyError) and exc.args else str(exc)
+
+
 def _levels(text: str | None):
     return None if not text else [s.strip() for s in text.split(",") if s.strip()]
 
@@ -51,7 +63,8 @@ def default_product(kernel, name: str | None) -> str:
         return name
     products = kernel.products()
     if len(products) != 1:
-        raise ValueError(f"give --product; installed products: {products or 'none'}")
+        raise ValueError(f"give --product; installed products: {products or 'none'}"
+                         + kernel.not_allowed_hint())
     return products[0]
 
 
@@ -59,6 +72,28 @@ def product_params(args) -> dict:
     """Product parameters from the command line. `--screws` is the flag the showcase's
     issues fixed; it is passed to the product factory as `screws` like any parameter."""
     return {} if getattr(args, "screws", None) is None else {"screws": args.screws}
+
+
+def executor_levels(kernel, product: str, params: dict, execute: str) -> list[str]:
+    """The levels an executed run plans on when none are given: those the executor declares
+    (`levels=` at registration), else every level the composed domain has operators on (an
+    executor runs the bottom-level plan, so it needs the deepest refinement there is)."""
+    item = kernel.registered("executor").get(execute)
+    declared = item.extra.get("levels") if item is not None else None
+    if declared:
+        return list(declared)
+    domain = kernel.compose(product, optimize=False, **params)
+    return [level for level in domain.levels if domain.operators_at(level)]
+
+
+def _check_levels_have_operators(domain) -> None:
+    """A chosen level without operators cannot refine anything: say so, instead of letting
+    the search fail there with a reason that blames something else."""
+    empty = [level for level in domain.levels if not domain.operators_at(level)]
+    if empty:
+        have = [level for level in domain.levels if domain.operators_at(level)]
+        raise ValueError(f"level {empty[0]} has no operators (levels with operators here: "
+                         f"{', '.join(have) or 'none'}); leave {empty[0]} out of --levels")
 
 
 def _formula_skeleton_level(domain) -> str:
@@ -83,6 +118,7 @@ def plan_once(kernel, product: str, params: dict | None, optimize: bool, levels,
     if execute:
         params["noise"] = noise
     domain = kernel.compose(product, levels=levels, optimize=optimize, **params)
+    _check_levels_have_operators(domain)
     executor = None
     if execute:
         executor = kernel.executor(execute, domain, seed=seed, noise=noise, record=record)
@@ -122,16 +158,21 @@ def cmd_plan(args) -> int:
 
         def progress(message: str) -> None:
             print(f"[{time.perf_counter() - t0:7.2f} s] {message}", file=sys.stderr, flush=True)
-        domain, result, report = plan_once(kernel, default_product(kernel, args.product),
+        product = default_product(kernel, args.product)
+        levels = _levels(args.levels) or (executor_levels(kernel, product, product_params(args), args.execute)
+                                          if args.execute else DEFAULT_LEVELS)
+        domain, result, report = plan_once(kernel, product,
                                            product_params(args), args.optimize,
-                                           _levels(args.levels), args.seed, args.algorithm,
+                                           levels, args.seed, args.algorithm,
                                            args.execute, args.noise, args.record,
                                            progress=progress if args.verbose else None,
                                            product_file=args.product_file, heuristic=args.heuristic,
                                            reduction=args.reduction)
     except Exception as exc:       # a bad product file, a broken plugin: say where
-        print(f"setplan plan: error: {exc}", file=sys.stderr)
+        _report_plugin_errors(kernel)
+        print(f"setplan plan: error: {_message(exc)}", file=sys.stderr)
         return 2
+    _report_plugin_errors(kernel)
     valid = None if report is None else report.valid
     data = result.to_json(valid=valid, validation="" if report is None else report.problem)
     if args.json:
@@ -260,7 +301,8 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--optimize", dest="optimize", action="store_true", default=True,
                        help="harmonize the domain before planning (default)")
         p.add_argument("--no-optimize", dest="optimize", action="store_false")
-        p.add_argument("--levels", default="L0,L1", help="comma-separated levels (default L0,L1)")
+        p.add_argument("--levels", default=None, help="comma-separated levels (default L0,L1; with "
+                       "--execute, the levels the executor needs)")
         p.add_argument("--seed", type=inputs.seed, default=0)
         p.add_argument("--algorithm", choices=["astar", "gbfs", "ucs"], default="astar",
                        help="astar (default), gbfs (greedy), ucs (uniform cost: shortest plans)")
