@@ -176,6 +176,26 @@ class RunsWriter:
         self._fh.close()
 
 
+def check_settings(path: Path, settings: dict, has_rows: bool) -> None:
+    """Refuse to continue a sweep written with other settings (its rows would be mixed with
+    this sweep's under the same keys); record the settings of a new sweep in ``path``."""
+    import json
+    if path.exists():
+        try:
+            before = json.loads(path.read_text())
+        except (OSError, ValueError) as exc:
+            raise ValueError(f"{path}: unreadable settings of an earlier sweep ({exc}); use another --out") from None
+        differ = [f"{k}: {before.get(k)!r} there, {v!r} here" for k, v in settings.items() if before.get(k) != v]
+        if differ:
+            raise ValueError(f"{path.parent} holds a sweep with other settings ({'; '.join(differ)}); "
+                             "use another --out, or the same settings to continue it")
+        return
+    if has_rows:
+        print(f"setplan bench: note: {path.parent} has runs but no settings.json (an older sweep); "
+              "continuing it with these settings", file=sys.stderr)
+    path.write_text(json.dumps(settings, indent=1, sort_keys=True) + "\n")
+
+
 def _rewrite_sorted(path: Path, columns: Sequence[str], rows: list[dict], order) -> None:
     """Rewrite runs.csv sorted by (screws, domain, seed), atomically."""
     tmp = path.with_suffix(".csv.tmp")
@@ -364,6 +384,9 @@ def sweep(kernel, *, product: str, screws: Sequence[int], runs: int, domains: Se
     columns = run_columns(levels)
     runs_path = out / "runs.csv"
     done = {_key(r) for r in load_runs(runs_path, columns)}
+    check_settings(out / "settings.json", {"product": product, "levels": list(levels), "execute": execute,
+                                           "noise": noise if execute else None, "blocked": sorted(block)},
+                   has_rows=bool(done))
     wanted = [(s, d, seed + i) for s in screws for d in domains for i in range(runs)]
     todo = [t for t in wanted if t not in done]
     # big part counts first: the slowest runs do not end the sweep alone
