@@ -1,0 +1,194 @@
+"""The PDDL export of level L1: domain, problem and the name map, from the composed domain.
+
+Objects are the model's identities (nested ones included), typed by their concept base;
+init and goal are the initial state and the goal concepts read through the encoding; the
+actions are schemas.py's, for the representation the domain is in: the harmonized one when
+the domain was optimized (`--optimize`), else the original. `names.json` maps every PDDL
+object back to its model identity and every action to its operator and roles, so plans
+translate both ways without guessing.
+"""
+from __future__ import annotations
+
+import json
+from collections.abc import Iterator
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+
+from setplan.concepts import Instance
+
+from .encoding import (
+    INSTANCES,
+    INTEGER_TYPE,
+    Encoding,
+    ExportError,
+    Fact,
+    integer_name,
+    pddl_name,
+)
+from .schemas import HARMONIZED, ORIGINAL, harmonized_schemas, original_schemas
+from .strips import Schema, check_arity, domain_text, problem_text
+
+LEVEL = "L1"
+EMPTY_OF = "empty-of"
+# the one reformulation the harmonized schemas are written for: arms re-expressed by what
+# their gripper holds (rules_l1 and the suppliers' concepts make the harmonizer choose it)
+HARMONIZED_AS = {"holder_base": "Manipulator", "role": "holds", "element": "Object"}
+
+
+@dataclass
+class Export:
+    representation: str            # "original" or "harmonized"
+    name: str
+    encoding: Encoding
+    schemas: list[Schema]
+    objects: dict[str, str]        # PDDL object -> PDDL type
+    model_ids: dict[str, str]      # PDDL object -> model identity
+    types: dict[str, str]          # concept base -> PDDL type
+    init: set[Fact]
+    goal: list[Fact]
+    predicates: dict[str, int]
+    rename: dict[str, str]         # predicate -> written name, where a role name is an object's
+
+    @cached_property
+    def base_of(self) -> dict[str, str]:
+        """PDDL object -> concept base."""
+        by_type = {t: b for b, t in self.types.items()}
+        return {o: by_type[t] for o, t in self.objects.items()}
+
+    def facts(self, state) -> set[Fact]:
+        """What a model state of this domain reads as (projected on the declared predicates)."""
+        return {f for f in self.encoding.state_facts(state) if f[0] in self.predicates} | self.static
+
+    @property
+    def static(self) -> set[Fact]:
+        return {f for f in self.init if f[0] in (EMPTY_OF, "succ")}
+
+    def domain_text(self) -> str:
+        return domain_text(self.name, self.schemas, sorted(set(self.types.values())),
+                           self.predicates, self.types, self.rename)
+
+    def problem_text(self) -> str:
+        return problem_text(f"{self.name}-problem", self.name, self.objects, self.init, self.goal,
+                            self.rename)
+
+    def names(self) -> dict:
+        return {"representation": self.representation, "domain": self.name,
+                "objects": self.model_ids,
+                "actions": {s.name: {"operator": s.operator, "roles": [r for r, _, _ in s.roles]}
+                            for s in self.schemas}}
+
+
+def _walk(inst: Instance, encoding: Encoding) -> Iterator[Instance]:
+    yield inst
+    for role, kind in encoding.roles.items():
+        if kind == INSTANCES and inst.has(role):
+            for e in inst[role]:
+                yield from _walk(e, encoding)
+
+
+def _reformulation(domain) -> dict | None:
+    """The harmonizer's reformulation if the domain is harmonized; refuse one the schemas
+    were not written for, saying what it is."""
+    report = domain.notes.get("harmonizer") or {}
+    if domain.original is None:
+        return None
+    if not report.get("changed"):
+        raise ExportError("the domain is optimized but the harmonizer reports no change: "
+                          "export it with --no-optimize")
+    refs = report.get("reformulations") or []
+    found = [{"holder_base": r.get("holder_base"), "role": r.get("role"),
+              "element": r.get("element_base") or r.get("target"),
+              "inherits": tuple(r.get("inherits") or ())} for r in refs]
+    if len(found) != 1 or {k: found[0][k] for k in HARMONIZED_AS} != HARMONIZED_AS or found[0]["inherits"]:
+        raise ExportError(f"the harmonized domain re-expresses {found}; this cell's PDDL schemas are "
+                          f"written for {HARMONIZED_AS} only: export with --no-optimize")
+    return refs[0]
+
+
+def _check_operators(domain, schemas: list[Schema]) -> None:
+    """Every L1 operator has schemas, and every rule folded into it is one they encode."""
+    by_op: dict[str, set[str]] = {}
+    for s in schemas:
+        by_op.setdefault(s.operator, set()).update(s.covers)
+    for op in domain.operators_at(LEVEL):
+        where = f"L1 operator {op.name!r}" + (f" from {op.origin}" if op.origin else "")
+        if op.name not in by_op:
+            raise ExportError(f"{where} has no PDDL translation in this cell's exporter")
+        ruled = getattr(op, "wrapped_from", op)
+        missing = [r for r in getattr(ruled, "rules", []) if r not in by_op[op.name]]
+        if missing:
+            raise ExportError(f"{where} carries rules {missing} that the PDDL translation does not encode")
+    present = {op.name for op in domain.operators_at(LEVEL)}
+    for s in schemas:
+        if s.operator not in present:
+            raise ExportError(f"the PDDL translation has action {s.name!r} for operator {s.operator!r}, "
+                              f"which the composed domain lacks at L1")
+
+
+def build(domain, level: str = LEVEL) -> Export:
+    if level != LEVEL:
+        raise ExportError(f"PDDL export covers the discrete level L1 of this cell, not {level!r}")
+    if LEVEL not in domain.levels:
+        raise ExportError(f"the domain has no level L1 (levels: {domain.levels})")
+    ref = _reformulation(domain)
+    representation = "original" if ref is None else "harmonized"
+    base_encoding, schemas = (ORIGINAL, original_schemas()) if ref is None else (HARMONIZED, harmonized_schemas())
+    _check_operators(domain, schemas)
+    instances = [i for top in domain.initial for i in _walk(top, base_encoding)]
+    encoding = base_encoding.with_universe(domain.initial)
+
+    typed: dict[str, str] = {}                  # model identity -> base
+    for inst in instances:
+        typed.setdefault(inst.id, inst.base)
+    static: set[Fact] = encoding.static_facts()
+    if ref is not None:
+        # arms live on as the holders' identities; each has a ∅ element for "free"
+        for inst in instances:
+            if inst.has("holder.id"):
+                typed.setdefault(inst["holder.id"], inst["holder.base"])
+        for holder in domain.original.initial.of_base(ref["holder_base"]):
+            empty = f"∅.{holder.id}.{ref['role']}"
+            typed.setdefault(empty, ref.get("element_base") or ref.get("target"))
+            typed.setdefault(holder.id, holder.base)
+            static.add((EMPTY_OF, pddl_name(empty), pddl_name(holder.id)))
+    for k in encoding.universe:
+        typed[integer_name(k)] = INTEGER_TYPE
+    types = {base: pddl_name(base) + "-base" for base in sorted(set(typed.values()) |
+                                                                 {b for s in schemas for _, b in s.params})}
+    model_ids: dict[str, str] = {}
+    for ident in typed:
+        name = pddl_name(ident)
+        if model_ids.setdefault(name, ident) != ident:
+            raise ExportError(f"identities {model_ids[name]!r} and {ident!r} share the PDDL name {name!r}")
+    objects = {pddl_name(i): types[b] for i, b in typed.items()}
+
+    predicates: dict[str, int] = {}
+    for s in schemas:
+        check_arity(predicates, f"action {s.name}", s.pre + s.add + s.delete)
+    goal = encoding.goal_facts(domain.goal)
+    if ref is not None:
+        # met in the original domain means top-level there: not held by any holder
+        goal += [("holder-id-none", f[1]) for f in goal if f[0] == "top-level"]
+    check_arity(predicates, "goal", goal)
+    missing = [f for f in goal if f[0] not in predicates]
+    if missing:
+        raise ExportError(f"goal facts {missing} use predicates no action reads or writes")
+    init = {f for f in encoding.state_facts(domain.initial) if f[0] in predicates} | static
+    taken = set(objects) | set(types.values()) | {s.name for s in schemas}
+    rename = {p: p + "-role" for p in predicates if p in taken}
+    name = pddl_name(domain.name.replace("@", "-at-")) + ("-harmonized" if ref is not None else "")
+    return Export(representation, name, encoding, schemas, objects, model_ids, types, init, goal,
+                  predicates, rename)
+
+
+def export_pddl(domain, level: str, out: Path) -> list[Path]:
+    """Write domain.pddl, problem.pddl and names.json for `level` of `domain` into `out`."""
+    export = build(domain, level)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = [out / "domain.pddl", out / "problem.pddl", out / "names.json"]
+    paths[0].write_text(export.domain_text())
+    paths[1].write_text(export.problem_text())
+    paths[2].write_text(json.dumps(export.names(), indent=1, ensure_ascii=False) + "\n")
+    return paths
