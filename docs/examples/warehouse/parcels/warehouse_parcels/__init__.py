@@ -47,10 +47,11 @@ DELIVER = Operator("deliver", "L0", (InputRole("parcel", SCANNED),),
 
 
 def shipment(parcels: int = 1, **context) -> ProductModel:
-    """A shipment of `parcels` parcels, waiting at the dock, to be scanned and delivered.
+    """A shipment of parcels waiting at the dock, to be scanned and delivered.
 
-    `context` receives what the command line passes to every product (a seed, say);
-    this product does not need it.
+    Args:
+        parcels: how many parcels the shipment holds
+        context: what a run passes to every product (its seed, say); not needed here
     """
     items = tuple(Instance("Parcel", f"p{k}", {"at": "dock", "status": "new"})
                   for k in range(1, int(parcels) + 1))
