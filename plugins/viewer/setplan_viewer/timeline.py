@@ -57,7 +57,9 @@ def build_timeline(steps: list[tuple[str, dict]], scene: dict) -> Timeline:
     objects = {o["name"]: o for o in scene.get("objects", [])}
     names = scene.get("names") or {}
     tl = Timeline(q={a: [] for a in arms})
-    current: dict[str, list[float] | None] = {a: (scene.get("initial_q") or {}).get(a) for a in arms}
+    start = {a["name"]: a.get("q") for a in scene.get("arms", [])}
+    current: dict[str, list[float] | None] = {a: (scene.get("initial_q") or {}).get(a) or start.get(a)
+                                             for a in arms}
     for _, node in steps:                       # arms not yet moved stand at their first configuration
         for traj in node.get("trajectories") or []:
             for d in _rows(traj, arms, width)[:1]:

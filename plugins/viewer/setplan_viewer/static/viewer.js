@@ -425,7 +425,7 @@
     box.classList.add("current");
     let p = box.parentElement;
     while (p && p.id !== "tree") { if (p.tagName === "DETAILS" && p.classList.contains("node")) p.open = true; p = p.parentElement; }
-    if (playing) box.scrollIntoView({ block: "nearest" });
+    box.scrollIntoView({ block: "nearest" });
   }
 
   function seekStep(k) {
