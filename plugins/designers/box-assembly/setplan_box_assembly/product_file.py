@@ -10,6 +10,7 @@ problem is one exception type, ProductFileError, naming the file, the line and t
 from __future__ import annotations
 
 import difflib
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -139,6 +140,12 @@ class _ProductLoader(yaml.SafeLoader):
             self._depth -= 1
 
 
+# YAML 1.1 reads `1e-3` (no dot, no exponent sign) as a string; a product file means a number
+_ProductLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float", re.compile(r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."))
+
+
 def _lines(node: yaml.Node, prefix: str, out: dict[str, int]) -> None:
     """field path -> 1-based line; refuses duplicate and non-name keys. The loader refused
     aliases, so this walk visits each node once (a tree, no shared subtrees)."""
@@ -169,7 +176,7 @@ def _parse(path: Path, text: str) -> tuple[Any, dict[str, int]]:
         data = None if node is None else loader.construct_document(node)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
-        problem = exc.problem or str(exc)
+        problem = " ".join(p for p in (exc.context, exc.problem) if p) or str(exc)
         field = getattr(exc, "field", "<syntax>")
         raise ProductFileError(str(path), mark.line + 1 if mark else None, field, problem) from None
     except yaml.YAMLError as exc:

@@ -1,13 +1,35 @@
-"""The designer's product file: the embedded default loads, bad files name file, line, field."""
+"""The designer's product file: the embedded default loads; bad, hostile or mistaken files are
+one ProductFileError naming file, line and field; what the file says is what is built."""
 import pytest
 from setplan import Kernel
+from setplan_box_assembly.model import product_model, screw_id
 from setplan_box_assembly.product_file import (
     DEFAULT_FILE,
+    MAX_FILE_BYTES,
+    MAX_SCREWS,
     ProductFileError,
     load_product_file,
 )
 
 GOOD = DEFAULT_FILE.read_text()
+
+
+@pytest.fixture(scope="module")
+def kernel():
+    return Kernel.discover()
+
+
+def _file(tmp_path, text: str | bytes, name: str = "bad.yaml"):
+    path = tmp_path / name
+    path.write_bytes(text if isinstance(text, bytes) else text.encode())
+    return path
+
+
+def _error(path) -> ProductFileError:
+    with pytest.raises(ProductFileError) as err:
+        load_product_file(path, expected_name="box-assembly")
+    assert str(path) in str(err.value)
+    return err.value
 
 
 def test_default_file_loads():
@@ -22,41 +44,126 @@ def test_default_file_loads():
     ("lid_attached: true", "lid_attached: 3", "goal.lid_attached", 18),
 ])
 def test_malformed_file_names_file_line_and_field(tmp_path, old, new, field, line):
-    path = tmp_path / "bad.yaml"
     assert old in GOOD
-    path.write_text(GOOD.replace(old, new))
-    with pytest.raises(ProductFileError) as err:
-        load_product_file(path)
-    assert err.value.field.startswith(field) and str(path) in str(err.value)
-    assert err.value.line is not None and abs(err.value.line - line) <= 2
+    err = _error(_file(tmp_path, GOOD.replace(old, new)))
+    assert err.field.startswith(field)
+    assert err.line is not None and abs(err.line - line) <= 2
 
 
-def test_yaml_syntax_error_has_a_line(tmp_path):
-    path = tmp_path / "broken.yaml"
-    path.write_text("product: [unclosed\n")
-    with pytest.raises(ProductFileError) as err:
-        load_product_file(path)
-    assert err.value.line is not None
+@pytest.mark.parametrize("text,field,words", [
+    (GOOD.replace("lid_attached", "lid_atached"), "goal.lid_atached", ["lid_atached", "did you mean 'lid_attached'"]),
+    (GOOD + "colour: red\n", "colour", ["unknown field 'colour'", "allowed here"]),
+    (GOOD + "product: again\n", "product", ["duplicate key 'product'", "line 2"]),
+    (GOOD.replace("[0.10, 0.06, 0.05]", "[.inf, 0.06, 0.05]"), "parts.box.size[0]", ["finite"]),
+    (GOOD.replace("[0.10, 0.06, 0.05]", "[1.0e300, 0.06, 0.05]"), "parts.box.size[0]", ["less than or equal"]),
+    (GOOD.replace("[0.10, 0.06, 0.05]", "[1e300, 0.06, 0.05]"), "parts.box.size[0]", ["less than or equal"]),
+    (GOOD.replace("[0.10, 0.06, 0.05]", "[1e-9, 0.06, 0.05]"), "parts.box.size[0]", ["greater than or equal"]),
+    (GOOD.replace("[0.10, 0.06, 0.05]", "[0.0, 0.06, 0.05]"), "parts.box.size[0]", ["greater than or equal"]),
+    (GOOD.replace("[0.10, 0.06, 0.05]", "[.nan, 0.06, 0.05]"), "parts.box.size[0]", ["finite"]),
+    (GOOD.replace("[0.10, 0.06, 0.05]", "[0.1, 0.06]"), "parts.box.size", ["at least 3"]),
+    (GOOD.replace("[0.10, 0.06, 0.05]", "[true, 0.06, 0.05]"), "parts.box.size[0]", ["number"]),
+    (GOOD.replace("default: 4", "default: 1000000").replace("max: 60", "max: 1000000"), "screws.",
+     [f"less than or equal to {MAX_SCREWS}"]),
+    (GOOD.replace("default: 4", "default: 99"), "screws", ["min <= default <= max"]),
+    (GOOD.replace("lid_attached: true", "lid_attached: false"), "goal.lid_attached", ["cannot be built"]),
+    (GOOD.replace("screws_inserted: all", "screws_inserted: some"), "goal.screws_inserted", ["'all'"]),
+    (GOOD.replace("product: box-assembly", "product: something-else"), "product", ["something-else", "box-assembly"]),
+    (GOOD.replace("product: box-assembly", "product: [a]"), "product", ["string"]),
+    (GOOD.replace("min: 1", "min: 1.0"), "screws.min", ["integer"]),
+    ("", "<root>", ["empty"]),
+    ("[1, 2]\n", "<root>", ["mapping"]),
+    ("product: [unclosed\n", "<syntax>", []),
+    ("--- {}\n--- {}\n", "<syntax>", ["single document"]),
+    ("[" * 5000, "<syntax>", ["nested deeper"]),
+    ("? [a, b]\n: 1\n", "<root>", ["plain names"]),
+    ("x: 1" + "0" * 20000 + "\n", "<syntax>", ["unreadable value"]),
+    ("x: !!python/object/apply:os.system [echo hi]\n", "<syntax>", []),
+])
+def test_mistaken_and_hostile_files_are_one_error_with_file_line_field(tmp_path, text, field, words):
+    err = _error(_file(tmp_path, text))
+    assert err.field.startswith(field), (err.field, str(err))
+    for word in words:
+        assert word in str(err)
 
 
-def test_a_bad_product_file_registers_nothing_and_plans_nothing(tmp_path):
-    path = tmp_path / "bad.yaml"
-    path.write_text(GOOD.replace("max: 60", "max: 0"))
-    kernel = Kernel.discover()
+def test_an_alias_bomb_is_refused_at_the_first_anchor_before_any_expansion(tmp_path):
+    lines = ['a: &a ["x","x","x","x","x","x","x","x","x"]']
+    for prev, name in zip("abcdefghij", "bcdefghijk"):
+        lines.append(f"{name}: &{name} [" + ",".join([f"*{prev}"] * 9) + "]")
+    err = _error(_file(tmp_path, "\n".join(lines) + "\n" + GOOD, "bomb.yaml"))
+    assert err.line == 1 and "anchors and aliases" in str(err)
+
+
+def test_an_alias_without_anchor_syntax_is_refused_too(tmp_path):
+    err = _error(_file(tmp_path, GOOD.replace("size: [0.10, 0.06, 0.012]", "size: *box_size")))
+    assert "anchors and aliases" in str(err) and err.line == 8
+
+
+def test_invalid_utf8_names_the_file_and_line(tmp_path):
+    err = _error(_file(tmp_path, GOOD.encode() + b"description: \xff\xfe\n", "bytes.yaml"))
+    assert err.field == "<encoding>" and "UTF-8" in str(err) and err.line == GOOD.count("\n") + 1
+
+
+def test_a_file_over_the_size_limit_is_not_parsed(tmp_path):
+    err = _error(_file(tmp_path, GOOD + "#" * MAX_FILE_BYTES))
+    assert err.field == "<file>" and "KiB" in str(err)
+
+
+def test_a_missing_file_is_a_product_file_error(tmp_path):
+    err = _error(tmp_path / "nothere.yaml")
+    assert "cannot be read" in str(err)
+
+
+def test_the_error_is_a_value_error_with_its_parts(tmp_path):
+    err = _error(_file(tmp_path, GOOD.replace("max: 60", "max: sixty")))
+    assert isinstance(err, ValueError) and err.path.endswith("bad.yaml") and err.problem in str(err)
+
+
+def test_a_bad_product_file_registers_nothing_and_plans_nothing(tmp_path, kernel):
+    path = _file(tmp_path, GOOD.replace("max: 60", "max: 0"))
     with pytest.raises(ProductFileError):
         kernel.compose("box-assembly", levels=["L0", "L1"], screws=2, product_file=str(path))
 
 
-def test_screw_count_out_of_range_is_rejected():
-    kernel = Kernel.discover()
+def test_a_file_of_another_product_is_refused_by_the_factory(tmp_path, kernel):
+    path = _file(tmp_path, GOOD.replace("product: box-assembly", "product: other"))
+    with pytest.raises(ProductFileError, match="describes product 'other'"):
+        kernel.compose("box-assembly", levels=["L0"], screws=2, product_file=str(path))
+
+
+def test_screw_count_out_of_range_is_rejected(kernel):
     with pytest.raises(ValueError, match="1..60"):
         kernel.compose("box-assembly", levels=["L0", "L1"], screws=61)
 
 
+def test_the_file_sizes_are_carried_by_the_part_instances(tmp_path):
+    path = _file(tmp_path, GOOD.replace("[0.10, 0.06, 0.05]", "[0.12, 0.07, 0.04]"))
+    model = product_model(3, load_product_file(path))
+    sizes = {i.id: i["size"] for i in model.instances}
+    assert sizes["box"] == (0.12, 0.07, 0.04) and sizes["lid"] == (0.10, 0.06, 0.012)
+    assert sizes[screw_id(1, 3)] == (0.008, 0.008, 0.02)
+    assert model.params["part_sizes"]["box"] == (0.12, 0.07, 0.04)
+
+
+@pytest.mark.parametrize("n", [9, 99, 100, 120, MAX_SCREWS])
+def test_screw_ids_sort_as_their_numbers(n):
+    ids = [screw_id(i, n) for i in range(1, n + 1)]
+    assert sorted(ids) == ids and len(set(ids)) == n
+
+
+def test_100_screws_plan_where_the_file_allows_them(tmp_path, kernel):
+    from setplan.planning import plan
+    path = _file(tmp_path, GOOD.replace("max: 60", "max: 120"), "big.yaml")
+    domain = kernel.compose("box-assembly", levels=["L0", "L1"], screws=100, product_file=str(path))
+    result = plan(domain)
+    assert result.success and result.backtracks == 0
+    inserted = [n.step.binding["screw"].id for n in result.steps_at("L0") if "screw" in n.step.binding]
+    assert inserted == [screw_id(i, 100) for i in range(1, 101)]
+
+
 def test_cli_reports_a_bad_product_file_with_its_line(tmp_path, capsys):
     from setplan.cli import main
-    path = tmp_path / "bad.yaml"
-    path.write_text(GOOD.replace("max: 60", "max: sixty"))
+    path = _file(tmp_path, GOOD.replace("max: 60", "max: sixty"))
     assert main(["plan", "--product-file", str(path), "--screws", "2"]) == 2
     err = capsys.readouterr().err
-    assert f"{path}:" in err and "screws.max" in err
+    assert f"{path}:" in err and "screws.max" in err and "Traceback" not in err
