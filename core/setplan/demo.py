@@ -28,6 +28,13 @@ def _frame_strip(gif: Path, frames: int = 6) -> Path | None:
     return path
 
 
+def _view_page(kernel, plan_path: Path, folder: Path) -> Path | None:
+    """The plan inspector page (`setplan view`) of a plan file, where a viewer is installed."""
+    if "plan-view" not in kernel.registered("exporter"):
+        return None
+    return kernel.exporter("plan-view")(json.loads(plan_path.read_text()), folder, kernel=kernel)
+
+
 def run_demo(kernel, args) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -61,6 +68,7 @@ def run_demo(kernel, args) -> int:
                      "wall_s": round(time.perf_counter() - t0, 2),
                      "execution": result.extras.get("execution"),
                      "gif": record if record and Path(record).exists() else None,
+                     "view": _view_page(kernel, out / f"plan_{label}.json", out / f"view_{label}"),
                      })
     print()
     header = f"{'':<22}" + "".join(f"{r['domain']:>14}" for r in rows)
@@ -82,6 +90,9 @@ def run_demo(kernel, args) -> int:
         if r.get("gif"):
             strip = _frame_strip(Path(r["gif"]))
             print(f"execution of the {r['domain']} plan: {r['gif']}" + (f" (frame strip: {strip})" if strip else ""))
+    for r in rows:
+        if r["view"]:
+            print(f"plan inspector of the {r['domain']} plan (open in a browser): {r['view']}")
     (out / "summary.json").write_text(json.dumps(rows, indent=1, default=str))
     print(f"\nwrote {out}/summary.json and plan_*.json; `setplan explain {out}/plan_optimized.json` shows the tree")
     return 0 if all(r["status"] == "success" for r in rows) else 1
