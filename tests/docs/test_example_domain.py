@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -112,14 +113,30 @@ def test_the_shortest_flat_plan_is_known(site_dir, parcels):
     assert validate_plan(domain, [s.step for s in found.steps]).valid
 
 
-@pytest.mark.xfail(strict=True, reason="issue 11: the harmonizer reformulates only holders that "
-                   "directly contain goal elements; parcels in crates on a truck are two levels deep, "
-                   "so every set-down/pick-up cycle of the crate stays")
 @pytest.mark.parametrize("parcels", [1, 2])
 def test_harmonized_plan_is_as_short_as_the_shortest_flat_plan(site_dir, parcels):
+    """Parcels in crates on a truck are two levels deep: the harmonizer re-expresses the
+    whole chain, so no crate is set down and picked up again between the L0 steps."""
     result, replay, tree = run(kernel().compose("shipment", optimize=True, parcels=parcels))
     assert replay.valid and tree.valid
     assert result.plan_length == SHORTEST[parcels]
+
+
+def test_tutorial_excerpts_are_the_example_code():
+    """Every python excerpt in docs/tutorial.md is verbatim in the example (or this test)."""
+    blocks = re.findall(r"```python\n(.*?)```", (ROOT / "docs" / "tutorial.md").read_text(), flags=re.DOTALL)
+    sources = [p.read_text() for p in EXAMPLE.rglob("*.py")] + [Path(__file__).read_text()]
+    assert len(blocks) >= 10
+    for block in blocks:
+        assert any(_contains_lines(src, block) for src in sources), \
+            f"tutorial excerpt not found in docs/examples/warehouse:\n{block}"
+
+
+def _contains_lines(source: str, excerpt: str) -> bool:
+    """The excerpt's non-blank lines appear consecutively in `source` (indentation aside)."""
+    src = [line.strip() for line in source.splitlines() if line.strip()]
+    want = [line.strip() for line in excerpt.splitlines() if line.strip()]
+    return any(src[i:i + len(want)] == want for i in range(len(src)))
 
 
 def test_the_tutorial_commands(site_dir, tmp_path):
