@@ -56,7 +56,7 @@ install_python() {
   fi
   [ -x .venv/bin/python ] || { log "creating .venv"; "$PY" -m venv .venv; }
   log "installing the kernel and plugins into .venv (first run downloads ~1.5 GB)"
-  local args=(-e ".[dev]")
+  local args=(-e ".[dev,bench]")
   for d in $(plugin_dirs); do args+=(-e "$d"); done
   .venv/bin/python -m pip install -q --upgrade pip >/dev/null
   local pip_log; pip_log="$(mktemp)"
