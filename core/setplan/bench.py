@@ -1,7 +1,9 @@
 """`setplan bench`: the paper's experiment (DESIGN.md section 7) as a resumable sweep.
 
-Each run is one (screws, domain, seed) triple -> one row of ``runs.csv`` (``--screws`` is the
-product parameter the sweep varies; ``parts`` is what the product model counts). Seeds are
+Each run is one (value, domain, seed) triple -> one row of ``runs.csv``, where the value is
+that of the swept integer parameter (``--sweep NAME=1,2,4``, or a declared parameter's own
+flag with a comma list); the column is named after the parameter (``point`` when nothing is
+swept) and ``parts`` is what the product model counts. Seeds are
 ``base seed + run index``, so the original and optimized domains of one size see the same
 seeds.  Runs go to a local process pool by default or,
 with ``--scheduler ADDRESS``, to an existing Dask distributed cluster; in both cases the worker
@@ -22,15 +24,15 @@ from pathlib import Path
 from typing import Iterable, Sequence
 
 DOMAINS = ("original", "optimized")
-BASE_COLUMNS = ("parts", "screws", "domain", "seed", "success", "plan_length")
+POINT = "point"            # the key column when no parameter is swept
 SUMMARY_STATS = ("plan_length", "backtracks", "planning_time_s")
 
 
 # --------------------------------------------------------------------------- columns
 
-def run_columns(levels: Sequence[str]) -> list[str]:
-    """The runs.csv header for these levels."""
-    cols = list(BASE_COLUMNS)
+def run_columns(levels: Sequence[str], swept: str = POINT) -> list[str]:
+    """The runs.csv header for these levels and the swept parameter."""
+    cols = ["parts", swept, "domain", "seed", "success", "plan_length"]
     cols += [f"steps_{lv}" for lv in levels]
     cols += ["backtracks"] + [f"backtracks_{lv}" for lv in levels]
     cols += ["planning_time_s"] + [f"time_{lv}_s" for lv in levels]
@@ -38,8 +40,8 @@ def run_columns(levels: Sequence[str]) -> list[str]:
     return cols
 
 
-def summary_columns() -> list[str]:
-    cols = ["parts", "screws", "domain", "runs", "successes", "success_rate", "valid_rate"]
+def summary_columns(swept: str = POINT) -> list[str]:
+    cols = ["parts", swept, "domain", "runs", "successes", "success_rate", "valid_rate"]
     for stat in SUMMARY_STATS:
         cols += [f"{stat}_{agg}" for agg in ("mean", "std", "min", "max")]
     return cols
@@ -61,21 +63,23 @@ def _worker_kernel(block: tuple[str, ...]):
         return kernel
 
 
-def run_one(product: str, screws: int, domain: str, seed: int, levels: Sequence[str],
-            noise: float = 0.05, block: Sequence[str] = (), execute: str | None = None) -> dict:
+def run_one(product: str, params: dict, domain: str, seed: int, levels: Sequence[str],
+            noise: float = 0.05, block: Sequence[str] = (), execute: str | None = None,
+            cell: str | None = None, swept: str = POINT, value: int = 0) -> dict:
     """Plan once with plain parameters and return the runs.csv row (a dict of plain values).
 
-    Never raises for a planning or composition error: the row then has success False and the
-    error in ``status``, so one bad run does not end the sweep.
+    `params` are the product's and cell's parameters with the swept one (`swept` = `value`)
+    set. Never raises for a planning or composition error: the row then has success False and
+    the error in ``status``, so one bad run does not end the sweep.
     """
     from .cli import plan_once
     levels = list(levels)
-    row: dict = {"parts": screws + 2, "screws": screws, "domain": domain, "seed": seed}   # fallback; replaced by the product model's count
+    row: dict = {"parts": 0, swept: value, "domain": domain, "seed": seed}   # parts: from the model
     try:
         kernel = _worker_kernel(tuple(block))
-        composed, result, report = plan_once(kernel, product, {"screws": screws}, domain == "optimized", levels,
-                                             seed, execute=execute, noise=noise)
-        row["parts"] = composed.notes.get("parts", row["parts"])     # as the product counts them
+        composed, result, report = plan_once(kernel, product, dict(params), domain == "optimized", levels,
+                                             seed, execute=execute, noise=noise, cell=cell)
+        row["parts"] = composed.notes.get("parts", 0)     # as the product counts them
     except Exception as exc:                       # noqa: BLE001 - recorded in the row
         row.update(success=False, plan_length=0, backtracks=0, planning_time_s=0.0,
                    execution_time_s=0.0, valid="",
@@ -100,8 +104,13 @@ def run_one(product: str, screws: int, domain: str, seed: int, levels: Sequence[
 
 # --------------------------------------------------------------------------- runs.csv
 
+def _swept(row: dict) -> str:
+    """The key column of a runs.csv or summary.csv row: the second one (after ``parts``)."""
+    return list(row)[1]
+
+
 def _key(row: dict) -> tuple[int, str, int]:
-    return int(row["screws"]), str(row["domain"]), int(row["seed"])
+    return int(row[_swept(row)]), str(row["domain"]), int(row["seed"])
 
 
 def _parse(row: dict) -> dict:
@@ -111,7 +120,7 @@ def _parse(row: dict) -> dict:
             continue
         if k in ("success", "valid"):
             out[k] = None if v in ("", None) else v == "True"
-        elif k in ("parts", "screws", "seed", "plan_length", "backtracks") or \
+        elif k in ("parts", _swept(row), "seed", "plan_length", "backtracks") or \
                 k.startswith(("steps_", "backtracks_")):
             out[k] = int(v)
         else:
@@ -197,7 +206,7 @@ def check_settings(path: Path, settings: dict, has_rows: bool) -> None:
 
 
 def _rewrite_sorted(path: Path, columns: Sequence[str], rows: list[dict], order) -> None:
-    """Rewrite runs.csv sorted by (screws, domain, seed), atomically."""
+    """Rewrite runs.csv sorted by (swept value, domain, seed), atomically."""
     tmp = path.with_suffix(".csv.tmp")
     with open(tmp, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(columns), extrasaction="ignore")
@@ -209,18 +218,18 @@ def _rewrite_sorted(path: Path, columns: Sequence[str], rows: list[dict], order)
 
 # --------------------------------------------------------------------------- summary
 
-def summarize(rows: Iterable[dict], domains: Sequence[str]) -> list[dict]:
-    """Per parts x domain: runs, success rate, mean/std/min/max of plan length (successful
-    runs), backtracks and planning time (all runs)."""
+def summarize(rows: Iterable[dict], domains: Sequence[str], swept: str = POINT) -> list[dict]:
+    """Per swept value x domain: runs, success rate, mean/std/min/max of plan length
+    (successful runs), backtracks and planning time (all runs)."""
     groups: dict[tuple[int, str], list[dict]] = {}
     for r in rows:
-        groups.setdefault((int(r["screws"]), r["domain"]), []).append(r)
+        groups.setdefault((int(r[swept]), r["domain"]), []).append(r)
     rank = {d: i for i, d in enumerate(domains)}
     out = []
-    for (screws, domain), rs in sorted(groups.items(), key=lambda kv: (kv[0][0], rank.get(kv[0][1], 99))):
+    for (value, domain), rs in sorted(groups.items(), key=lambda kv: (kv[0][0], rank.get(kv[0][1], 99))):
         ok = [r for r in rs if r["success"]]
         checked = [r for r in rs if r["valid"] is not None]
-        s = {"parts": int(rs[0]["parts"]), "screws": screws, "domain": domain, "runs": len(rs),
+        s = {"parts": int(rs[0]["parts"]), swept: value, "domain": domain, "runs": len(rs),
              "successes": len(ok), "success_rate": round(len(ok) / len(rs), 4),
              "valid_rate": round(sum(bool(r["valid"]) for r in checked) / len(checked), 4) if checked else ""}
         for stat in SUMMARY_STATS:
@@ -237,9 +246,9 @@ def summarize(rows: Iterable[dict], domains: Sequence[str]) -> list[dict]:
     return out
 
 
-def write_summary(path: Path, summary: list[dict]) -> None:
+def write_summary(path: Path, summary: list[dict], swept: str = POINT) -> None:
     with open(path, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=summary_columns())
+        w = csv.DictWriter(fh, fieldnames=summary_columns(swept))
         w.writeheader()
         w.writerows(summary)
 
@@ -374,27 +383,32 @@ def _iter_dask(tasks, address, submit_args):
         client.close()
 
 
-def sweep(kernel, *, product: str, screws: Sequence[int], runs: int, domains: Sequence[str],
+def sweep(kernel, *, product: str, values: Sequence[int], runs: int, domains: Sequence[str],
           levels: Sequence[str], out: Path, noise: float = 0.05, workers: int = 2,
           scheduler: str | None = None, seed: int = 0, block: Sequence[str] = (),
-          progress: bool = True, execute: str | None = None) -> tuple[list[dict], list[dict]]:
-    """Run (or continue) the sweep into ``out``; return (rows of this sweep, summary rows)."""
+          progress: bool = True, execute: str | None = None, swept: str = POINT,
+          params: dict | None = None, cell: str | None = None) -> tuple[list[dict], list[dict]]:
+    """Run (or continue) the sweep of parameter `swept` over `values` (with the fixed
+    `params`) into ``out``; return (rows of this sweep, summary rows)."""
     from tqdm import tqdm
     out.mkdir(parents=True, exist_ok=True)
-    columns = run_columns(levels)
+    columns = run_columns(levels, swept)
     runs_path = out / "runs.csv"
     done = {_key(r) for r in load_runs(runs_path, columns)}
-    check_settings(out / "settings.json", {"product": product, "levels": list(levels), "execute": execute,
-                                           "noise": noise if execute else None, "blocked": sorted(block)},
-                   has_rows=bool(done))
-    wanted = [(s, d, seed + i) for s in screws for d in domains for i in range(runs)]
+    settings = {"product": product, "levels": list(levels), "execute": execute,
+                "noise": noise if execute else None, "blocked": sorted(block)}
+    if cell is not None or params:            # recorded only where given: older sweeps continue
+        settings.update(cell=cell, params={k: str(v) for k, v in sorted((params or {}).items())})
+    check_settings(out / "settings.json", settings, has_rows=bool(done))
+    wanted = [(s, d, seed + i) for s in values for d in domains for i in range(runs)]
     todo = [t for t in wanted if t not in done]
     # big part counts first: the slowest runs do not end the sweep alone
     todo.sort(key=lambda t: (-t[0], t[1], t[2]))
 
     def submit_args(t):
         s, d, sd = t
-        return (product, s, d, sd, list(levels), noise, tuple(block), execute)
+        point = dict(params or {}) if swept == POINT else dict(params or {}, **{swept: s})
+        return (product, point, d, sd, list(levels), noise, tuple(block), execute, cell, swept, s)
 
     where = f"Dask scheduler {scheduler}" if scheduler else f"{workers} local worker process(es)"
     print(f"setplan bench: {len(wanted)} runs ({len(wanted) - len(todo)} already in {runs_path}), "
@@ -406,7 +420,7 @@ def sweep(kernel, *, product: str, screws: Sequence[int], runs: int, domains: Se
     try:
         for row in it:
             writer.write(row)
-            bar.set_postfix_str(f"{row['parts']} parts {row['domain']}", refresh=False)
+            bar.set_postfix_str(f"{swept} {row[swept]} {row['domain']}", refresh=False)
             bar.update(1)
     finally:
         bar.close()
@@ -416,26 +430,63 @@ def sweep(kernel, *, product: str, screws: Sequence[int], runs: int, domains: Se
     rank = {d: i for i, d in enumerate(domains)}
     all_rows = load_runs(runs_path, columns)
     _rewrite_sorted(runs_path, columns, all_rows,
-                    order=lambda r: (int(r["screws"]), rank.get(r["domain"], 99), r["domain"], int(r["seed"])))
+                    order=lambda r: (int(r[swept]), rank.get(r["domain"], 99), r["domain"], int(r["seed"])))
     wanted_set = set(wanted)
     rows = [r for r in all_rows if _key(r) in wanted_set]
-    summary = summarize(rows, domains)
-    write_summary(out / "summary.csv", summary)
+    summary = summarize(rows, domains, swept)
+    write_summary(out / "summary.csv", summary, swept)
     return rows, summary
+
+
+def sweep_of(kernel, product: str, cell: str | None, args) -> tuple[str, list[int], dict]:
+    """(swept parameter, its values, the fixed parameters) from the command line: `--sweep
+    NAME=V1,V2`, else the one integer parameter given by its own flag (`--NAME 1,2,4`); every
+    other parameter (`--param NAME=VALUE`, other flags) is fixed. Nothing swept: one point."""
+    from .cli import PARAM_DEST, product_params
+    params = product_params(args)
+    own = {d[len(PARAM_DEST):]: v for d, v in vars(args).items() if d.startswith(PARAM_DEST) and v is not None}
+    known = kernel.parameters(product, cell)
+    ints = [n for n, p in known.items() if p.type is int and n not in ("seed",)]
+    chosen: tuple[str, str] | None = None
+    if getattr(args, "sweep", None):
+        name, sep, text = args.sweep.partition("=")
+        if not sep or not name.strip():
+            raise ValueError(f"--sweep expects NAME=V1,V2,..., got {args.sweep!r}")
+        chosen = (name.strip().replace("-", "_"), text)
+    else:
+        flagged = [(n, v) for n, v in own.items() if n in ints]
+        listed = [(n, v) for n, v in flagged if "," in v]
+        if len(listed) > 1:
+            raise ValueError(f"one parameter is swept at a time; comma lists given for "
+                             f"{', '.join(n for n, _ in listed)} (use --sweep NAME=... and --param for the rest)")
+        chosen = listed[0] if listed else (flagged[0] if len(flagged) == 1 else None)
+    if chosen is None:
+        return POINT, [0], params
+    name, text = chosen
+    if name not in ints:
+        raise ValueError(f"--sweep {name}: not an integer parameter of {product!r}; integer parameters: "
+                         f"{', '.join(ints) or 'none'}")
+    try:
+        values = _ints(text)
+    except ValueError:
+        raise ValueError(f"--sweep {name}: values must be integers, got {text!r}") from None
+    if not values:
+        raise ValueError(f"--sweep {name}: no values given")
+    params.pop(name, None)
+    return name, values, params
 
 
 def run_bench(kernel, args) -> int:
     """The `setplan bench` command (see cli.py for the arguments)."""
     try:
-        screws = _ints(args.screws)
         domains = _names(args.domains)
         levels = _names(args.levels)
     except ValueError as exc:
         print(f"setplan bench: error: {exc}", file=sys.stderr)
         return 2
     bad = [d for d in domains if d not in DOMAINS]
-    if bad or not screws or not domains or not levels or args.runs < 1:
-        print(f"setplan bench: error: need --screws, --runs >= 1, --levels and --domains from "
+    if bad or not domains or not levels or args.runs < 1:
+        print(f"setplan bench: error: need --runs >= 1, --levels and --domains from "
               f"{','.join(DOMAINS)} (got domains {domains})", file=sys.stderr)
         return 2
     for err in getattr(kernel, "errors", []) or []:
@@ -443,13 +494,16 @@ def run_bench(kernel, args) -> int:
     from .cli import default_product
     try:
         args.product = default_product(kernel, args.product)
-    except ValueError as exc:
-        print(f"setplan bench: error: {exc}", file=sys.stderr)
+        cell = kernel.default_cell(getattr(args, "cell", None))
+        swept, values, params = sweep_of(kernel, args.product, cell, args)
+    except (KeyError, ValueError) as exc:
+        print(f"setplan bench: error: {str(exc).strip(chr(34))}", file=sys.stderr)
         return 2
-    # fail fast, here and readably, on a product or level the kernel cannot compose
+    # fail fast, here and readably, on a product, parameter or level the kernel cannot compose
     try:
+        first = params if swept == POINT else dict(params, **{swept: min(values)})
         for d in domains:
-            kernel.compose(args.product, levels=levels, optimize=d == "optimized", screws=min(screws), seed=0)
+            kernel.compose(args.product, cell=cell, levels=levels, optimize=d == "optimized", seed=0, **first)
     except Exception as exc:                        # noqa: BLE001
         print(f"setplan bench: error: cannot compose {args.product} with levels {','.join(levels)}: {exc}",
               file=sys.stderr)
@@ -457,12 +511,13 @@ def run_bench(kernel, args) -> int:
     block = [p[3:] for p in (getattr(args, "plugin_opts", None) or []) if p.startswith("no:")]
     out = Path(args.out)
     try:
-        rows, summary = sweep(kernel, product=args.product, screws=screws, runs=args.runs,
+        rows, summary = sweep(kernel, product=args.product, values=values, runs=args.runs,
                               domains=domains, levels=levels, out=out, noise=args.noise,
                               workers=args.workers, scheduler=args.scheduler,
                               seed=getattr(args, "seed", 0) or 0, block=block,
                               progress=not getattr(args, "quiet", False),
-                              execute=getattr(args, "execute", None))
+                              execute=getattr(args, "execute", None), swept=swept, params=params,
+                              cell=cell)
     except KeyboardInterrupt:
         print(f"\nsetplan bench: interrupted; the finished runs are in {out / 'runs.csv'}, "
               f"run the same command again to continue", file=sys.stderr)

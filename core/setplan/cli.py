@@ -11,10 +11,25 @@ from typing import Sequence
 from . import __version__, inputs
 
 
+_KERNELS: dict[tuple, object] = {}
+
+
+def _discover(block: tuple[str, ...]):
+    """One discovery per command (the declared flags need it before parsing, the command
+    after); `main` starts every command with a fresh one."""
+    import os
+
+    from .kernel import ALLOW_ENV, Kernel
+    key = (block, os.environ.get(ALLOW_ENV))
+    if key not in _KERNELS:
+        _KERNELS.clear()
+        _KERNELS[key] = Kernel.discover(block=list(block))
+    return _KERNELS[key]
+
+
 def _kernel(args):
-    from .kernel import Kernel
-    block = [p[3:] for p in (args.plugin_opts or []) if p.startswith("no:")]
-    return Kernel.discover(block=block)
+    block = tuple(p[3:] for p in (args.plugin_opts or []) if p.startswith("no:"))
+    return _discover(block)
 
 
 def _report_plugin_errors(kernel) -> None:
@@ -53,6 +68,34 @@ def _message(exc: Exception) -> str:
     return str(exc.args[0]) if isinstance(exc, KeyError) and exc.args else str(exc)
 
 
+def cmd_products(args) -> int:
+    """Products and cells with the parameters each declares (`--param NAME=VALUE`, `--NAME`)."""
+    kernel = _kernel(args)
+    _report_plugin_errors(kernel)
+
+    def entry(kind: str, name: str) -> dict:
+        item = kernel.registered(kind)[name]
+        pset = kernel.product_params(name) if kind == "product" else kernel.cell_params(name)
+        return {"name": name, "description": item.extra.get("description", ""),
+                "plugin": item.origin.plugin, "distribution": item.origin.distribution,
+                "params": [p.to_json() for p in pset.params.values()]}
+    data = {"products": [entry("product", n) for n in kernel.products()],
+            "cells": [entry("cell", n) for n in kernel.cells()]}
+    if args.json:
+        print(json.dumps(data, indent=2, default=str))
+        return 0
+    for kind in ("products", "cells"):
+        print(f"{kind}:" if data[kind] else f"{kind}: none installed")
+        for e in data[kind]:
+            print(f"  {e['name']:<20} {e['description']}  [{e['plugin']} ({e['distribution']})]")
+            for p in e["params"]:
+                rng = "" if p["min"] is None and p["max"] is None else \
+                    f", {'' if p['min'] is None else p['min']}..{'' if p['max'] is None else p['max']}"
+                flag = "--" + p["name"].replace("_", "-")
+                print(f"      {flag:<18} {p['type']}{rng}, default {p['default']!r}: {p['help'] or '-'}")
+    return 0
+
+
 def _levels(text: str | None):
     return None if not text else [s.strip() for s in text.split(",") if s.strip()]
 
@@ -68,13 +111,25 @@ def default_product(kernel, name: str | None) -> str:
     return products[0]
 
 
+PARAM_DEST = "param__"          # argparse dest prefix of a declared parameter's own flag
+PARAM_COMMANDS = ("plan", "bench", "demo", "optimize", "export-pddl")
+
+
 def product_params(args) -> dict:
-    """Product parameters from the command line. `--screws` is the flag the showcase's
-    issues fixed; it is passed to the product factory as `screws` like any parameter."""
-    return {} if getattr(args, "screws", None) is None else {"screws": args.screws}
+    """The product's and cell's parameters from the command line, as given (strings; the
+    kernel parses and checks them against the declarations): each declared parameter's own
+    flag (`--NAME VALUE`), then every `--param NAME=VALUE`."""
+    values = {dest[len(PARAM_DEST):]: v for dest, v in vars(args).items()
+              if dest.startswith(PARAM_DEST) and v is not None}
+    for text in getattr(args, "param", None) or []:
+        name, sep, value = text.partition("=")
+        if not sep or not name.strip():
+            raise ValueError(f"--param expects NAME=VALUE, got {text!r}")
+        values[name.strip().replace("-", "_")] = value
+    return values
 
 
-def executor_levels(kernel, product: str, params: dict, execute: str) -> list[str]:
+def executor_levels(kernel, product: str, params: dict, execute: str, cell: str | None = None) -> list[str]:
     """The levels an executed run plans on when none are given: those the executor declares
     (`levels=` at registration), else every level the composed domain has operators on (an
     executor runs the bottom-level plan, so it needs the deepest refinement there is)."""
@@ -82,7 +137,7 @@ def executor_levels(kernel, product: str, params: dict, execute: str) -> list[st
     declared = item.extra.get("levels") if item is not None else None
     if declared:
         return list(declared)
-    domain = kernel.compose(product, optimize=False, **params)
+    domain = kernel.compose(product, cell=cell, optimize=False, **params)
     return [level for level in domain.levels if domain.operators_at(level)]
 
 
@@ -106,18 +161,17 @@ def _formula_skeleton_level(domain) -> str:
 
 def plan_once(kernel, product: str, params: dict | None, optimize: bool, levels, seed: int,
               algorithm: str = "astar", execute: str | None = None, noise: float = 0.05,
-              record: str | None = None, progress=None, product_file: str | None = None,
-              heuristic: str = "goal-count", reduction: bool = True):
+              record: str | None = None, progress=None, heuristic: str = "goal-count",
+              reduction: bool = True, cell: str | None = None):
     """Compose, plan (and execute) once; return (domain, result, validation report).
 
-    `params` go to the product and cell factories (for the showcase: {"screws": N})."""
+    `params` are the product's and cell's parameters (checked by the kernel against what
+    they declare); the run's seed (and noise, when executing) go along."""
     from .planning import plan, validate_plan, validate_tree
     params = dict(params or {}, seed=seed)
-    if product_file:
-        params["product_file"] = product_file
     if execute:
         params["noise"] = noise
-    domain = kernel.compose(product, levels=levels, optimize=optimize, **params)
+    domain = kernel.compose(product, cell=cell, levels=levels, optimize=optimize, **params)
     _check_levels_have_operators(domain)
     executor = None
     if execute:
@@ -159,15 +213,15 @@ def cmd_plan(args) -> int:
         def progress(message: str) -> None:
             print(f"[{time.perf_counter() - t0:7.2f} s] {message}", file=sys.stderr, flush=True)
         product = default_product(kernel, args.product)
-        levels = _levels(args.levels) or (executor_levels(kernel, product, product_params(args), args.execute)
+        levels = _levels(args.levels) or (executor_levels(kernel, product, product_params(args), args.execute, args.cell)
                                           if args.execute else DEFAULT_LEVELS)
         domain, result, report = plan_once(kernel, product,
                                            product_params(args), args.optimize,
                                            levels, args.seed, args.algorithm,
                                            args.execute, args.noise, args.record,
                                            progress=progress if args.verbose else None,
-                                           product_file=args.product_file, heuristic=args.heuristic,
-                                           reduction=args.reduction)
+                                           heuristic=args.heuristic, reduction=args.reduction,
+                                           cell=args.cell)
     except Exception as exc:       # a bad product file, a broken plugin: say where
         _report_plugin_errors(kernel)
         print(f"setplan plan: error: {_message(exc)}", file=sys.stderr)
@@ -251,7 +305,7 @@ def cmd_export_pddl(args) -> int:
         known = kernel.levels()
         if args.level not in known:
             raise ValueError(f"unknown level {args.level!r}; levels: {known}")
-        domain = kernel.compose(default_product(kernel, args.product), optimize=args.optimize,
+        domain = kernel.compose(default_product(kernel, args.product), cell=args.cell, optimize=args.optimize,
                                 levels=known[:known.index(args.level) + 1], **product_params(args))
         paths = exporter(domain, args.level, Path(args.out))
     except Exception as exc:
@@ -264,8 +318,12 @@ def cmd_export_pddl(args) -> int:
 
 def cmd_optimize(args) -> int:
     kernel = _kernel(args)
-    domain = kernel.compose(default_product(kernel, args.product), levels=_levels(args.levels),
-                            optimize=True, **product_params(args))
+    try:
+        domain = kernel.compose(default_product(kernel, args.product), cell=args.cell,
+                                levels=_levels(args.levels), optimize=True, **product_params(args))
+    except Exception as exc:  # noqa: BLE001 - an unknown parameter or cell, a broken plugin: say so
+        print(f"setplan optimize: error: {exc}", file=sys.stderr)
+        return 2
     try:
         save = kernel.exporter("optimized-domain")
     except KeyError:
@@ -282,7 +340,27 @@ def cmd_bench(args) -> int:
     return run_bench(_kernel(args), args)
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _product_args(p, declared) -> None:
+    """--product, --cell, --param NAME=VALUE and one flag per declared parameter."""
+    p.add_argument("--product", default=None, help="default: the only installed product")
+    p.add_argument("--cell", default=None, help="default: the only installed cell")
+    p.add_argument("--param", action="append", metavar="NAME=VALUE", default=[],
+                   help="a product or cell parameter (repeatable; `setplan products` lists them)")
+    group = p.add_argument_group("parameters of the product and cell") if declared else None
+    for name, spec in (declared or {}).items():
+        flag = "--" + name.replace("_", "-")
+        try:
+            group.add_argument(flag, dest=PARAM_DEST + name, default=None, metavar=spec.type.__name__.upper(),
+                               help=f"{spec.help or name} [{spec.describe()}; {spec.owner}]"
+                               + (" (bench: a comma list sweeps it)" if p.prog.endswith("bench")
+                                  and spec.type is int else ""))
+        except argparse.ArgumentError:
+            pass                       # the flag is the command's own: --param NAME=VALUE still works
+
+
+def build_parser(declared: dict | None = None) -> argparse.ArgumentParser:
+    """The parser; `declared` (name -> Param) adds the chosen product's and cell's
+    parameters as flags of the commands that compose a domain."""
     parser = argparse.ArgumentParser(prog="setplan", description=__doc__)
     parser.add_argument("--version", action="version", version=f"setplan {__version__}")
     parser.add_argument("-p", dest="plugin_opts", action="append", metavar="no:NAME",
@@ -295,9 +373,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--strict", action="store_true", help="exit 1 when a plugin failed to load")
     p.set_defaults(func=cmd_plugins)
 
+    p = sub.add_parser("products", help="list products and cells with their parameters")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_products)
+
     def planning_args(p):
-        p.add_argument("--product", default=None, help="default: the only installed product")
-        p.add_argument("--screws", type=int, default=None)
         p.add_argument("--optimize", dest="optimize", action="store_true", default=True,
                        help="harmonize the domain before planning (default)")
         p.add_argument("--no-optimize", dest="optimize", action="store_false")
@@ -314,18 +394,17 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("plan", help="plan (and optionally execute) a product in the cell")
     planning_args(p)
     p.add_argument("--json", metavar="FILE", type=inputs.output_file, help="write the result as JSON")
-    p.add_argument("--product-file", metavar="YAML", help="the designer's product file (default: the embedded one)")
     p.add_argument("--execute", choices=["sim"], default=None, help="run the plan in the simulated cell")
     p.add_argument("--noise", type=inputs.noise_m, default=0.05,
                    help=f"initial object position noise [m], 0..{inputs.MAX_NOISE_M}")
     p.add_argument("--record", metavar="FILE", type=inputs.output_file,
                    help="with --execute: write a GIF of the execution")
     p.add_argument("-v", "--verbose", action="store_true", help="print the bottom-level plan")
+    _product_args(p, declared)
     p.set_defaults(func=cmd_plan)
 
     p = sub.add_parser("demo", help="the dual-arm demo on the embedded default scenario")
-    p.add_argument("--product", default=None, help="default: the only installed product")
-    p.add_argument("--screws", type=int, default=4)
+    _product_args(p, declared)
     p.add_argument("--levels", default=None, help="default: the deepest levels available")
     p.add_argument("--out", default="out/demo", type=inputs.output_dir)
     p.add_argument("--seed", type=inputs.seed, default=0)
@@ -345,24 +424,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_view)
 
     p = sub.add_parser("optimize", help="harmonize offline and write the optimized domain to a file")
-    p.add_argument("--product", default=None, help="default: the only installed product")
-    p.add_argument("--screws", type=int, default=4)
     p.add_argument("--levels", default="L0,L1")
     p.add_argument("--out", required=True, type=inputs.output_file)
+    _product_args(p, declared)
     p.set_defaults(func=cmd_optimize)
 
     p = sub.add_parser("export-pddl", help="export a discrete level as PDDL domain and problem")
-    p.add_argument("--product", default=None, help="default: the only installed product")
-    p.add_argument("--screws", type=int, default=4)
     p.add_argument("--level", default="L1")
     p.add_argument("--optimize", dest="optimize", action="store_true", default=True)
     p.add_argument("--no-optimize", dest="optimize", action="store_false")
     p.add_argument("--out", required=True, type=inputs.output_dir)
+    _product_args(p, declared)
     p.set_defaults(func=cmd_export_pddl)
 
     p = sub.add_parser("bench", help="sweep parts x domains, write runs.csv, summary.csv and plots")
-    p.add_argument("--product", default=None, help="default: the only installed product")
-    p.add_argument("--screws", default="1,2,4,8")
+    p.add_argument("--sweep", metavar="NAME=V1,V2,...", default=None,
+                   help="the integer parameter to sweep and its values (a declared parameter's own "
+                        "flag with a comma list does the same)")
     p.add_argument("--runs", type=inputs.count, default=3)
     p.add_argument("--noise", type=inputs.noise_m, default=0.05)
     p.add_argument("--domains", default="original,optimized")
@@ -373,6 +451,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=inputs.seed, default=0, help="base seed: run k uses seed + k")
     p.add_argument("--execute", choices=["sim"], default=None,
                    help="also execute every plan in the simulated cell (noise then matters)")
+    _product_args(p, declared)
     p.set_defaults(func=cmd_bench)
 
     from .scaffold import add_subcommand as add_new_plugin      # setplan new-plugin
@@ -380,8 +459,51 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _declared_for(argv: Sequence[str]) -> dict:
+    """The parameters of the product (and cell) a command line names - or of the only ones
+    installed - so that each becomes a flag of its own before the line is parsed."""
+    command, product, cell, block = None, None, None, []
+    it = iter(range(len(argv)))
+    for i in it:
+        tok = argv[i]
+        nxt = argv[i + 1] if i + 1 < len(argv) else None
+        for flag in ("--product", "--cell", "-p"):
+            if tok == flag and nxt is not None:
+                next(it, None)
+                value = nxt
+            elif tok.startswith(flag + "=") and flag != "-p":
+                value = tok.split("=", 1)[1]
+            else:
+                continue
+            if flag == "--product":
+                product = value
+            elif flag == "--cell":
+                cell = value
+            elif value.startswith("no:"):
+                block.append(value[3:])
+            break
+        else:
+            if command is None and not tok.startswith("-"):
+                command = tok
+    if command not in PARAM_COMMANDS:
+        return {}
+    try:
+        kernel = _discover(tuple(block))
+        product = default_product(kernel, product)
+        try:
+            cell = kernel.default_cell(cell)
+        except (KeyError, ValueError):
+            cell = None                # reported when the domain is composed
+        from .kernel import RUN_PARAMS
+        return {n: p for n, p in kernel.parameters(product, cell).items() if n not in RUN_PARAMS}
+    except Exception:  # noqa: BLE001 - no flags then; the command reports the problem itself
+        return {}
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    _KERNELS.clear()
+    args = build_parser(_declared_for(argv)).parse_args(argv)
     try:
         code = int(args.func(args) or 0)
         sys.stdout.flush()                          # a closed pipe shows here, not at exit

@@ -2,15 +2,16 @@
 from __future__ import annotations
 
 import json
+import sys
 import time
 from pathlib import Path
 
 
-def _scenario(kernel, product: str, params: dict) -> tuple[list[str], int]:
+def _scenario(kernel, product: str, params: dict, cell: str | None = None) -> tuple[list[str], int]:
     """The levels the composed domain has operators on (the demo grows with the cell;
     execution, if an executor is registered, is the last refinement below them) and the
     number of parts the product model counts."""
-    domain = kernel.compose(product, optimize=False, **params)
+    domain = kernel.compose(product, cell=cell, optimize=False, **params)
     return [level for level in domain.levels if domain.operators_at(level)], domain.notes["parts"]
 
 
@@ -41,9 +42,13 @@ def run_demo(kernel, args) -> int:
     from .cli import _levels, default_product, plan_once, product_params
     for err in kernel.errors:
         print(f"setplan: warning: {err}")
-    product = default_product(kernel, args.product)
-    params = product_params(args)
-    deepest, parts = _scenario(kernel, product, params)
+    try:
+        product = default_product(kernel, args.product)
+        params = product_params(args)
+        deepest, parts = _scenario(kernel, product, params, args.cell)
+    except Exception as exc:  # noqa: BLE001 - an unknown parameter or cell, a broken plugin: say so
+        print(f"setplan demo: error: {exc}", file=sys.stderr)
+        return 2
     levels = _levels(args.levels) or deepest
     executors = sorted(kernel.registered("executor"))
     execute = None if args.no_execute or not executors else executors[0]
@@ -56,7 +61,7 @@ def run_demo(kernel, args) -> int:
         t0 = time.perf_counter()
         record = str(out / f"execution_{label}.gif") if execute else None
         domain, result, report = plan_once(kernel, product, params, optimize, levels, args.seed,
-                                           execute=execute, record=record)
+                                           execute=execute, record=record, cell=args.cell)
         (out / f"plan_{label}.json").write_text(json.dumps(
             result.to_json(valid=None if report is None else report.valid,
                            validation="" if report is None else report.problem), indent=1, default=str))

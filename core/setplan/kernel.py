@@ -20,11 +20,16 @@ from . import hookspecs
 from .concepts import ConceptBase
 from .domain import BUILTIN_BASES, CellModel, Domain, DomainError, ProductModel
 from .operators import Operator
+from .params import Param, ParamError, ParamSet, accepted
 from .registry import Item, Origin, PluginError, Registrar, validate_items
 from .state import State
 
 ENTRY_POINT_GROUP = "setplan"
 ALLOW_ENV = "SETPLAN_PLUGINS"        # comma-separated allow-list; an empty value loads none
+# what every run has and any product or cell factory may accept by name
+RUN_PARAMS = {"seed": Param(int, 0, "the run's random seed", min=0, name="seed", owner="the run"),
+              "noise": Param(float, 0.05, "initial object position noise [m]", min=0.0, name="noise",
+                             owner="the run")}
 
 
 @dataclass
@@ -122,7 +127,7 @@ class Kernel:
                 origin = self._origins[name]
                 if name in staged and staged[name] is None:
                     continue
-                registrar = Registrar(origin)
+                registrar = Registrar(origin, role)
                 try:
                     returned = impl.function(register=registrar)
                 except PluginError as exc:
@@ -224,6 +229,50 @@ class Kernel:
     def cells(self) -> list[str]:
         return sorted(self.registered("cell"))
 
+    def product_params(self, product: str) -> ParamSet:
+        """The parameters a product declares (its factory's signature and explicit ones)."""
+        item = self.registered("product").get(product)
+        if item is None:
+            raise KeyError(f"no product {product!r}; registered products: {self.products()}"
+                           + self.not_allowed_hint())
+        return item.extra.get("params") or ParamSet()
+
+    def cell_params(self, cell: str | None) -> ParamSet:
+        item = self.registered("cell").get(cell) if cell else None
+        return ParamSet() if item is None else (item.extra.get("params") or ParamSet())
+
+    def default_cell(self, cell: str | None = None) -> str | None:
+        """The cell asked for, or the only one installed (None when none is); with several
+        and none asked for, an error that lists them."""
+        cells = self.cells()
+        if cell:
+            if cell not in cells:
+                raise KeyError(f"no cell {cell!r}; registered cells: {cells or 'none'}" + self.not_allowed_hint())
+            return cell
+        if len(cells) > 1:
+            raise ValueError(f"several cells are installed, choose one with --cell: {', '.join(cells)}")
+        return cells[0] if cells else None
+
+    def parameters(self, product: str, cell: str | None = None) -> dict[str, Param]:
+        """Every parameter a run of `product` in `cell` takes (product's first), plus the
+        run's own (seed, noise) that any factory may accept."""
+        out = dict(RUN_PARAMS)
+        out.update(self.cell_params(cell).params)
+        out.update(self.product_params(product).params)
+        return out
+
+    def check_params(self, product: str, cell: str | None, values: dict[str, Any]) -> dict[str, Any]:
+        """`values` parsed and checked against what the product and cell declare; an unknown
+        name is an error that lists the parameters there are."""
+        known = self.parameters(product, cell)
+        unknown = sorted(set(values) - set(known))
+        if unknown:
+            listing = ", ".join(f"{n} ({p.describe()})" for n, p in known.items() if n not in RUN_PARAMS)
+            where = f"product {product!r}" + (f" in cell {cell!r}" if cell else "")
+            raise ParamError(f"unknown parameter{'s' if len(unknown) > 1 else ''} {', '.join(unknown)} for "
+                             f"{where}; its parameters: {listing or 'none'}")
+        return {k: known[k].parse(v) for k, v in values.items()}
+
     def levels(self) -> list[str]:
         levels = self.registered("level")
         return [n for n, _ in sorted(((n, i.value) for n, i in levels.items()), key=lambda t: (t[1], t[0]))]
@@ -251,7 +300,10 @@ class Kernel:
         if product not in products:
             raise KeyError(f"no product {product!r}; registered products: {sorted(products)}"
                            + self.not_allowed_hint())
-        model: ProductModel = products[product].value(**params)
+        cell = self.default_cell(cell)
+        params = self.check_params(product, cell, dict(params))
+        factory = products[product].value
+        model: ProductModel = factory(**accepted(factory, params))
         if not isinstance(model, ProductModel):
             raise PluginError(products[product].origin,
                               f"product factory returned {type(model).__name__}, not ProductModel", product)
@@ -263,15 +315,13 @@ class Kernel:
                              f"registered levels: {all_levels}" + self.not_allowed_hint())
         instances = list(model.instances)
         cell_model = None
-        if cell is None and len(self.registered("cell")) == 1:
-            cell = next(iter(self.registered("cell")))
         if cell is not None:
             cells = self.registered("cell")
-            if cell not in cells:
-                raise KeyError(f"no cell {cell!r}; registered cells: {sorted(cells)}" + self.not_allowed_hint())
             components = {n: i.value for n, i in self.registered("component").items()}
+            build = cells[cell].value
             try:
-                cell_model = cells[cell].value(model, components=components, levels=tuple(chosen), **params)
+                cell_model = build(model, **accepted(build, dict(params, components=components,
+                                                                 levels=tuple(chosen))))
             except KeyError as exc:
                 raise PluginError(cells[cell].origin, f"cell needs component {exc}, which no loaded "
                                   f"supplier registered (have: {sorted(components)})"
@@ -283,7 +333,8 @@ class Kernel:
             by_id = {i.id: i for i in instances}
             by_id.update({i.id: i for i in cell_model.instances})
             instances = list(by_id.values())
-        operators: list[Operator] = [i.value for i in self.items if i.kind == "operator"]
+        operators: list[Operator] = [i.value for i in self.items
+                                     if i.kind == "operator" and self._serves(i, products[product], product)]
         operators += list(model.operators)
         operators = apply_rules(operators, [i for i in self.items if i.kind == "rule"])
         operators = [op for op in operators if op.level in chosen]
@@ -320,6 +371,19 @@ class Kernel:
                 domain.notes = dict(domain.notes, optimized=True,
                                     optimizers=list(domain.notes.get("optimizers", [])) + [name])
         return domain
+
+
+    def _serves(self, op_item: Item, product_item: Item, product: str) -> bool:
+        """A registered operator belongs to every domain, except one registered with
+        `product=` or by a designer that registers products: that one belongs to those
+        products only (another designer's steps do not enter this product's domain)."""
+        named = op_item.extra.get("product")
+        if named is not None:
+            return named == product
+        if op_item.extra.get("role") == "designer" and op_item.origin.plugin != product_item.origin.plugin:
+            designers = {i.origin.plugin for i in self.items if i.kind == "product"}
+            return op_item.origin.plugin not in designers
+        return True
 
 
 def apply_rules(operators: list[Operator], rules: list[Item]) -> list[Operator]:

@@ -6,8 +6,9 @@ is reported by name and distribution and the other plugins are unaffected.
 """
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 from .concepts import ArrayOf, Composite, Concept, ConceptBase, PoseRegion, Union
 from .operators import Operator
@@ -44,14 +45,15 @@ class PluginError(Exception):
 class Registrar:
     """The `register` object a plugin's hook receives."""
 
-    def __init__(self, origin: Origin) -> None:
+    def __init__(self, origin: Origin, role: str = "") -> None:
         self.origin = origin
+        self.role = role              # the hook's role: a designer's operators belong to its products
         self.items: list[Item] = []
 
     def _add(self, kind: str, name: str, value: Any, **extra: Any) -> None:
         if not isinstance(name, str) or not name:
             raise PluginError(self.origin, f"{kind} needs a non-empty string name, got {name!r}")
-        self.items.append(Item(kind, name, value, self.origin, extra))
+        self.items.append(Item(kind, name, value, self.origin, dict(extra, role=self.role)))
 
     def base(self, base: ConceptBase | str, description: str = "") -> None:
         if isinstance(base, str):
@@ -63,10 +65,12 @@ class Registrar:
     def concept(self, name: str, concept: Concept) -> None:
         self._add("concept", name, concept)
 
-    def operator(self, operator: Operator) -> None:
+    def operator(self, operator: Operator, product: str | None = None) -> None:
+        """An operator for every composed domain - or, registered by a designer (or with
+        `product=`), only for that plugin's products (or the named one)."""
         if not isinstance(operator, Operator):
             raise PluginError(self.origin, f"operator must be an Operator, got {type(operator).__name__}")
-        self._add("operator", operator.name, operator)
+        self._add("operator", operator.name, operator, product=product)
 
     def rule(self, operator: str, precondition=None, effect=None, description: str = "",
              level: str | None = None) -> None:
@@ -89,14 +93,43 @@ class Registrar:
             raise PluginError(self.origin, f"unknown level limits {sorted(unknown)}", name)
         self._add("level", name, int(order), description=description, limits=dict(limits))
 
-    def product(self, name: str, factory: Callable[..., Any], description: str = "") -> None:
-        self._add("product", name, factory, description=description)
+    def product(self, name: str, factory: Callable[..., Any], description: str = "",
+                params: Mapping[str, Any] | None = None) -> None:
+        """A product: `factory(**params) -> ProductModel`. Its parameters are the factory's
+        keyword parameters (type hints, defaults, docstring help) and `params`, explicit
+        declarations (`Param(type, default, help, min=, max=, choices=)` or a dict of those
+        fields) that win; the command line offers each as `--param NAME=VALUE` and `--NAME`."""
+        self._add("product", name, factory, description=description,
+                  params=self._params(factory, params, f"product {name!r}", name))
 
     def component(self, name: str, factory: Callable[..., Any], description: str = "") -> None:
         self._add("component", name, factory, description=description)
 
-    def cell(self, name: str, factory: Callable[..., Any], description: str = "") -> None:
-        self._add("cell", name, factory, description=description)
+    def cell(self, name: str, factory: Callable[..., Any], description: str = "",
+             params: Mapping[str, Any] | None = None) -> None:
+        """A cell: `factory(product_model, components=..., levels=..., **params) -> CellModel`
+        (the kernel passes only the keywords the factory accepts); parameters as for products,
+        without the first positional one and the keywords the kernel passes."""
+        self._add("cell", name, factory, description=description,
+                  params=self._params(factory, params, f"cell {name!r}", name, cell=True))
+
+    def _params(self, factory, explicit, owner: str, name: str, cell: bool = False):
+        from .params import declared
+        if not callable(factory):
+            return None                       # reported by validate_items
+        skip: list[str] = ["components", "levels"] if cell else []
+        if cell:
+            import inspect
+            try:
+                first = next(iter(inspect.signature(factory).parameters.values()), None)
+            except (TypeError, ValueError):
+                first = None
+            if first is not None and first.kind in (first.POSITIONAL_ONLY, first.POSITIONAL_OR_KEYWORD):
+                skip.append(first.name)
+        try:
+            return declared(factory, explicit, owner, skip)
+        except (TypeError, ValueError) as exc:
+            raise PluginError(self.origin, f"bad parameter declaration: {exc}", name) from exc
 
     def service(self, name: str, factory: Callable[..., Any]) -> None:
         self._add("service", name, factory)

@@ -22,7 +22,7 @@ ARGS = ["bench", "--product", PRODUCT, "--screws", ",".join(map(str, SCREWS)), "
 def read_rows(path: Path) -> list[dict]:
     with open(path, newline="") as fh:
         reader = csv.DictReader(fh)
-        assert reader.fieldnames == run_columns(LEVELS)
+        assert reader.fieldnames == run_columns(LEVELS, "screws")
         return list(reader)
 
 
@@ -90,7 +90,7 @@ def test_local_sweep_matches_direct_calls_and_resumes(tmp_path, expected, capsys
     before = {key(r): r for r in first}
     after = {key(r): r for r in second}
     for line in kept[1:]:
-        k = key(dict(zip(run_columns(LEVELS), next(csv.reader([line])))))
+        k = key(dict(zip(run_columns(LEVELS, "screws"), next(csv.reader([line])))))
         assert after[k] == before[k]
 
     # a complete sweep run again does no work and changes nothing
@@ -114,7 +114,7 @@ def test_dask_sweep_matches_direct_calls(tmp_path, expected):
 
 
 def test_columns_follow_levels():
-    cols = run_columns(["L0", "L1", "L2"])
+    cols = run_columns(["L0", "L1", "L2"], "screws")
     for lv in ("L0", "L1", "L2"):
         assert {f"steps_{lv}", f"backtracks_{lv}", f"time_{lv}_s"} <= set(cols)
     assert cols[:6] == ["parts", "screws", "domain", "seed", "success", "plan_length"]
@@ -123,5 +123,27 @@ def test_columns_follow_levels():
 def test_other_levels_in_the_same_out_is_an_error(tmp_path):
     out = tmp_path / "x"
     out.mkdir()
-    (out / "runs.csv").write_text(",".join(run_columns(["L0"])) + "\n")
+    (out / "runs.csv").write_text(",".join(run_columns(["L0"], "screws")) + "\n")
     assert main(ARGS + ["--out", str(out)]) == 2
+
+
+def test_sweep_any_integer_parameter_by_name(tmp_path):
+    out = tmp_path / "sweep"
+    args = ["bench", "--sweep", "screws=1", "--runs", "1", "--domains", "optimized", "--levels", "L0,L1",
+            "--workers", "1", "--out", str(out)]
+    assert main(args) == 0
+    with open(out / "runs.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [(r["screws"], r["domain"], r["success"]) for r in rows] == [("1", "optimized", "True")]
+
+
+@pytest.mark.parametrize("bad, message", [
+    (["--sweep", "nope=1,2"], "not an integer parameter"),
+    (["--sweep", "screws=a,b"], "values must be integers"),
+    (["--param", "nope=3"], "unknown parameter nope"),
+    (["--sweep", "screws"], "--sweep expects NAME="),
+])
+def test_bad_sweeps_are_errors_that_name_the_parameters(tmp_path, capsys, bad, message):
+    assert main(["bench", "--out", str(tmp_path / "x"), "--runs", "1"] + bad) == 2
+    err = capsys.readouterr().err
+    assert message in err and "screws" in err
