@@ -305,9 +305,9 @@
     scene3 = new THREE.Scene();
     camera = new THREE.PerspectiveCamera(45, stage.clientWidth / Math.max(1, stage.clientHeight), 0.02, 20);
     camera.up.set(0, 0, 1);
-    camera.position.set(1.75, -1.05, 1.05);
+    camera.position.set(1.45, -0.9, 0.95);
     controls = new THREE.OrbitControls(camera, renderer.domElement);
-    controls.target.set(0.35, 0.0, 0.3);
+    controls.target.set(0.4, 0.05, 0.33);
     controls.update();
     controls.addEventListener("change", () => { dirty = true; });
     scene3.add(new THREE.HemisphereLight(0xffffff, 0x8899aa, 0.75));
