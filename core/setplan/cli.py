@@ -186,10 +186,12 @@ def plan_once(kernel, product: str, params: dict | None, optimize: bool, levels,
         if finish is not None:
             result.extras["execution"] = finish()     # timings, localization errors, recordings
     report = None
+    translate = domain.notes.get("translate_plan")
+    if translate is not None and result.plan:
+        result.original_plan = translate(result.plan)     # the plan JSON's `plan`
     if result.success:
         original = domain.original or domain
-        translate = domain.notes.get("translate_plan")
-        steps = translate(result.plan) if translate else result.plan
+        steps = result.original_plan if translate else result.plan
         if executor is None:
             report = validate_plan(original, steps)
         else:
@@ -241,9 +243,21 @@ def cmd_plan(args) -> int:
         print(f"  {name}: {st.steps} steps, {st.searches} searches, {st.expansions} expansions, "
               f"{st.backtracks} backtracks, {st.time_s:.3f} s")
     if args.verbose:
-        for k, step in enumerate(result.plan):
-            print(f"  {k + 1:4d}. {step.label()}")
+        shown = result.original_plan if result.original_plan is not None else result.plan
+        if result.original_plan is not None:
+            print("  plan in the original domain's ids (harmonized ids after '<-' where they differ):")
+        for k, step in enumerate(shown):
+            label = _ref_label(step) if result.original_plan is not None else step.label()
+            harmonized = result.plan[k].label() if result.original_plan is not None else ""
+            print(f"  {k + 1:4d}. {label}" + (f"  <- {harmonized}" if harmonized and harmonized != label else ""))
     return 0 if result.success and valid is not False else 1
+
+
+def _ref_label(ref) -> str:
+    """A StepRef as Step.label() writes a step: op(role=id, ...; param=value)."""
+    args = ", ".join(f"{r}={i}" for r, i in ref.bindings.items())
+    extra = ", ".join(f"{k}={v}" for k, v in ref.params.items())
+    return f"{ref.operator}({args}{'; ' + extra if extra else ''})"
 
 
 def cmd_demo(args) -> int:

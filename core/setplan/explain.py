@@ -21,4 +21,27 @@ def explain_plan_json(data: dict) -> str:
                 walk(fail.get("partial", []), depth + 2)
             walk(node.get("children", []), depth + 1)
     walk(data.get("tree", []), 0)
+    lines += _flat_plans(data)
     return "\n".join(lines)
+
+
+def _step_label(step: dict) -> str:
+    args = ", ".join(f"{r}={i}" for r, i in (step.get("bindings") or {}).items())
+    extra = ", ".join(f"{k}={v}" for k, v in (step.get("params") or {}).items())
+    return f"{step.get('operator')}({args}{'; ' + extra if extra else ''})"
+
+
+def _flat_plans(data: dict) -> list[str]:
+    """The bottom-level plan in the original domain's ids (`plan`, what the validator
+    replays) and, for a harmonized run, the harmonized ids (`plan_optimized`) beside it."""
+    plan, optimized = data.get("plan") or [], data.get("plan_optimized") or []
+    if not plan:
+        return []
+    both = len(optimized) == len(plan)
+    head = "plan (original domain's ids" + ("; harmonized ids after '<-' where they differ)" if both else ")")
+    lines = [head + ":"]
+    for k, step in enumerate(plan):
+        label = _step_label(step)
+        other = _step_label(optimized[k]) if both else label
+        lines.append(f"  {k + 1:4d}. {label}" + (f"  <- {other}" if other != label else ""))
+    return lines

@@ -80,6 +80,9 @@ class PlanResult:
     domain_name: str = ""
     optimized: bool = False
     extras: dict[str, Any] = field(default_factory=dict)
+    # the flat plan read in the original domain (StepRefs), where the domain was harmonized:
+    # what the validator replays; set by whoever knows the translation (the CLI's plan_once)
+    original_plan: list[Any] | None = None
 
     @property
     def success(self) -> bool:
@@ -116,7 +119,18 @@ class PlanResult:
             out.append(data)
         return out
 
+    def _original_json(self) -> list[dict]:
+        """The flat plan in the original domain's ids (levels, params and trajectories as
+        the harmonized steps have them; only bindings differ)."""
+        harmonized = self._flat_json()
+        out = []
+        for ref, step in zip(self.original_plan or [], harmonized):
+            out.append(dict(step, operator=ref.operator, bindings=dict(ref.bindings)))
+        return out
+
     def to_json(self, valid: bool | None = None, validation: str = "") -> dict:
+        translated = self.optimized and self.original_plan is not None \
+            and len(self.original_plan) == len(self.plan)
         return {
             "success": self.success, "status": self.status, "reason": self.reason,
             "valid": valid, "validation": validation,
@@ -126,7 +140,10 @@ class PlanResult:
             "execution_time_s": round(self.execution_time_s, 6),
             "bottom_level": self.bottom_level,
             "levels": {k: v.to_json() for k, v in self.levels.items()},
-            "plan": self._flat_json(),
+            # `plan`: the original domain's ids (what the validator replays); `plan_optimized`:
+            # the same steps in the harmonized domain's ids (None for an original run)
+            "plan": self._original_json() if translated else self._flat_json(),
+            "plan_optimized": self._flat_json() if self.optimized else None,
             "tree": [n.to_json() for n in self.tree],
             **({"extras": self.extras} if self.extras else {}),
         }
