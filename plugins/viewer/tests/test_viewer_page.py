@@ -79,3 +79,12 @@ def test_plan_without_trajectories_gets_a_page_without_replay(tmp_path):
     html, scripts = build_page(plan, tmp_path)
     data = _data(html)
     assert data["view3d"] is None and not scripts and "a()" in html
+
+
+def test_harmonizer_report_of_an_optimized_plan(plan_json, tmp_path):
+    """Not stored in the plan JSON: recomposed from the installed plugins, and said so."""
+    from setplan.kernel import Kernel
+    html, _ = build_page(plan_json, tmp_path, kernel=Kernel.discover())
+    data = _data(html)
+    assert plan_json["optimized"] and data["harmonizer"]["changed"]
+    assert data["harmonizer"]["reformulations"] and "recomposed" in data["harmonizer_source"]

@@ -89,11 +89,27 @@
     const add = (text, cls) => list.appendChild(el("li", cls || "", text));
     add("goal concept bases: " + ((r.goal_bases || []).join(", ") || "-"));
     if (!r.changed) add("nothing changed: " + (r.reason || "no reformulation applies"));
-    for (const f of r.reformulations || []) add("reformulation: " + (f.description || f.name || JSON.stringify(f)));
-    for (const c of r.concepts || []) add(`concept ${c.where || ""}: ${c.before || ""} → ${c.after || ""}`, "mono");
-    for (const e of r.empty_extensions || []) add("empty extension: " + (typeof e === "string" ? e : JSON.stringify(e)));
-    for (const w of r.wrapped_operators || []) add(`wrapped operator ${w.level || ""} ${w.name}` + (w.cost !== undefined ? ` (cost ${w.cost})` : ""));
-    for (const v of r.state_view_operators || []) add(`state-view operator ${v.level || ""} ${v.name}`);
+    for (const f of r.reformulations || []) {
+      const target = f.target_base || f.element_base;
+      add(`reformulated: ${f.holder_base}.${f.role} (${f.array ? "array" : "direct role"}) → instances of ${f.element_base}` +
+          (target !== f.element_base ? ` (itself reformulated into ${target})` : "") +
+          (f.may_be_empty ? `; ${target} extended with ∅` : "") +
+          ((f.sources || []).length ? `; used by ${f.sources.join(", ")}` : ""));
+    }
+    for (const c of r.chains || []) add("holder chain: " + c);
+    for (const c of r.concepts || []) {
+      const li = el("li", "");
+      li.appendChild(el("div", "", `at ${c.where}: ${c.before_base || ""} → ${c.after_base || ""}`));
+      li.appendChild(el("div", "mono", "before: " + (c.before || "")));
+      li.appendChild(el("div", "mono", "after:  " + (c.after || "")));
+      list.appendChild(li);
+    }
+    for (const e of r.empty_extensions || []) add(typeof e === "string" ? "∅ extension: " + e :
+      `∅ extension: base ${e.base} ∪ {∅} for empty ${e.holder_base}.${e.role}`);
+    for (const w of r.wrapped_operators || []) add(`wrapped operator ${w.name} (level ${w.level}` + (w.cost !== undefined ? `, cost ${w.cost}` : "") + ")" +
+      (w.roles ? ": " + Object.entries(w.roles).map(([k, v]) => `${k}=${v}`).join(", ") : ""));
+    const views = (r.state_view_operators || []).map(v => v.name);
+    if (views.length) add("operators seeing the back-translated state only: " + views.join(", "));
     for (const s of r.skipped || []) add("skipped: " + (typeof s === "string" ? s : JSON.stringify(s)));
     sec.body.appendChild(list);
   }
