@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from setplan import CellModel, Instance, ProductModel
 
-from .layout import ARM_NAMES
+from .layout import ARM_NAMES, part_sizes
 
 FIXTURE = "Fixture"
 
@@ -30,6 +30,6 @@ def build_cell(product: ProductModel, components, levels=(), **params) -> CellMo
             instances.append(part.with_roles(location="magazine", slot=part["hole"]))
     if "L2" in levels:
         from .operators_l2 import world_instance
-        instances.append(world_instance(n))
+        instances.append(world_instance(n, part_sizes(product)))
     return CellModel("dualarm-cell", tuple(instances), ("franka-panda", "wrist-camera", "screwdriver"),
                      {"screws": n})

@@ -21,7 +21,7 @@ import numpy as np
 from setplan import OperatorFailure, State
 
 from . import layout as L
-from .operators_l2 import LEVEL as L2, GeoHandle
+from .operators_l2 import LEVEL as L2
 
 OBJECTS = ("box", "lid", "screwdriver", "magazine")
 GRASP_PHASE = {"pick": "grasp", "pick_tool": "grasp", "handover": "take"}
@@ -100,23 +100,18 @@ class SimExecutor:
     @staticmethod
     def _with_geo(state: State, geo) -> State:
         world = state["world"]
-        return state.replaced([], [world.with_roles(geo=GeoHandle(geo))])
-
-    def _engine(self):
-        from .operators_l2 import engine
-        return engine(self.n_screws)
+        return state.replaced([], [world.with_roles(geo=world["geo"].with_state(geo))])
 
     def _poses_with(self, geo, estimates: dict[str, np.ndarray]):
         """GeoState with new object poses; the screws standing in the magazine follow it."""
         from dataclasses import replace
-        from .geometry.skills import pose_from_T
+        from setplan_geometry.se3 import pose_from_T
         poses = dict(geo.object_pose)
         for n, T in estimates.items():
             poses[n] = pose_from_T(T)
         if "magazine" in estimates:
             T_mag = estimates["magazine"]
-            from .sim.placement import magazine_slots
-            slots = magazine_slots(len(self.cell.screw_names))
+            slots = L.screw_slots(len(self.cell.screw_names))
             for i in range(self.n_screws):
                 g = f"screw_{i}"
                 if g in geo.attached or geo.holder_of(g):
@@ -141,7 +136,7 @@ class SimExecutor:
     def _localize_static(self, geo, names, phase: str) -> dict[str, np.ndarray]:
         """Depth picture + open3d registration of `names`, the GeoState's poses as priors."""
         from setplan_vision.localizer import localize
-        from .geometry.skills import T_from_pose
+        from setplan_geometry.se3 import T_from_pose
         if not names:
             return {}
         c = self.cell
@@ -292,7 +287,7 @@ class SimExecutor:
             if self.wrist == "verify" and arm and simple and T is not None:
                 self._verify_with_wrist(arm, target, T)
             elif self.wrist and arm and target in OBJECTS and (self.wrist == "always" or (simple and T is None)):
-                from .geometry.skills import T_from_pose
+                from setplan_geometry.se3 import T_from_pose
                 T = self._refine_wrist(arm, target, T if T is not None else T_from_pose(geo0.object_pose[target]))
             return self._poses_with(geo_after, {target: T}) if T is not None else geo_after
         if name in ("pick", "pick_tool"):

@@ -5,7 +5,10 @@ x points from the arms' bases towards the table, z up. Lengths in metres.
 """
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+
+from setplan_geometry.layouts import centred_grid, face_grid
 
 ARM_NAMES = ("left", "right")
 # Two Franka Panda arms 0.6 m apart, both facing +x (recipes 09/10 verified this layout).
@@ -35,14 +38,36 @@ def _on_table(x: float, y: float, height: float, yaw: float = 0.0) -> NominalPla
     return NominalPlacement((x, y, TABLE_TOP + height / 2), yaw)
 
 
-NOMINAL = {
-    "box": _on_table(0.45, 0.20, BOX_SIZE[2]),
-    "lid": _on_table(0.50, -0.02, LID_SIZE[2]),
-    # screwdriver and magazine on the left arm's side (moved by L2 from (0.40, -0.25) and
-    # (0.62, -0.22)): the left arm drives the screws while the right one holds the box from below
-    "screwdriver": _on_table(0.40, 0.38, SCREWDRIVER_SIZE[2], 0.0),
-    "magazine": _on_table(0.62, 0.28, MAGAZINE_SIZE[2]),
-}
+DEFAULT_SIZES = {"box": BOX_SIZE, "lid": LID_SIZE, "screw": SCREW_SIZE, "screwdriver": SCREWDRIVER_SIZE,
+                 "magazine": MAGAZINE_SIZE}
+
+
+def part_sizes(product=None) -> dict[str, tuple[float, float, float]]:
+    """Full side lengths by part kind: the product model's part instances ("size" role), then
+    its "part_sizes" parameter, then this cell's defaults (tools and fixtures are the cell's)."""
+    sizes = dict(DEFAULT_SIZES)
+    if product is None:
+        return sizes
+    sizes.update({k: tuple(float(v) for v in size) for k, size in (product.params.get("part_sizes") or {}).items()})
+    for part in product.instances:
+        if part.get("size") is not None and part.get("kind") in ("box", "lid", "screw"):
+            sizes[part["kind"]] = tuple(float(v) for v in part["size"])
+    return sizes
+
+
+def nominal(sizes: Mapping[str, tuple] = DEFAULT_SIZES) -> dict[str, NominalPlacement]:
+    """Where the loose objects rest at the start (their heights from the sizes)."""
+    return {
+        "box": _on_table(0.45, 0.20, sizes["box"][2]),
+        "lid": _on_table(0.50, -0.02, sizes["lid"][2]),
+        # screwdriver and magazine on the left arm's side (moved by L2 from (0.40, -0.25) and
+        # (0.62, -0.22)): the left arm drives the screws while the right one holds the box from below
+        "screwdriver": _on_table(0.40, 0.38, sizes["screwdriver"][2], 0.0),
+        "magazine": _on_table(0.62, 0.28, sizes["magazine"][2]),
+    }
+
+
+NOMINAL = nominal()
 
 # Grasp modes of the box: "top" (tcp z down, from above: the box can be set down upright) and
 # "bottom" (tcp z up, from below, lid free for the screwdriver: setting the box down upright
@@ -54,7 +79,9 @@ NOMINAL = {
 HANDOVER_XYZ = (0.45, 0.0, 0.55)
 SCREWING_XYZ = (0.45, 0.0, 0.52)
 # The box sits upright after placement here (the "place" spot of the flow).
-PLACE_XYZ = (0.45, 0.18, TABLE_TOP + BOX_SIZE[2] / 2)
+PLACE_XY = (0.45, 0.18)
+PLACE_XYZ = (*PLACE_XY, TABLE_TOP + BOX_SIZE[2] / 2)
+SLOT_PITCH = 0.03       # [m] screws in the magazine: the padded 3 cm driver bar clears the next heads
 
 DEFAULT_NOISE_M = 0.05
 
@@ -67,16 +94,17 @@ class HoleLayout:
     positions: tuple[tuple[float, float, float], ...] = field(default=())
 
     @staticmethod
-    def grid(n: int) -> "HoleLayout":
+    def grid(n: int, box_size=BOX_SIZE, lid_size=LID_SIZE) -> HoleLayout:
         """Up to 60 holes in a 10 x 6 grid over the lid (the paper adds virtual holes)."""
         if not 1 <= n <= 60:
             raise ValueError(f"screw count must be 1..60, got {n}")
-        cols, rows = 10, 6
-        dx, dy = LID_SIZE[0] / (cols + 1), LID_SIZE[1] / (rows + 1)
-        top = BOX_SIZE[2] / 2 + LID_SIZE[2]
-        pts = []
-        order = sorted(((c, r) for c in range(cols) for r in range(rows)),
-                       key=lambda cr: (abs(cr[0] - 4.5) + abs(cr[1] - 2.5), cr))
-        for c, r in order[:n]:
-            pts.append((-LID_SIZE[0] / 2 + dx * (c + 1), -LID_SIZE[1] / 2 + dy * (r + 1), top))
-        return HoleLayout(n, tuple(pts))
+        return HoleLayout(n, tuple(face_grid(n, lid_size[:2], box_size[2] / 2 + lid_size[2], 10, 6)))
+
+
+def screw_slots(n: int, sizes: Mapping[str, tuple] = DEFAULT_SIZES) -> list[tuple[float, float, float]]:
+    """Screw centres in the magazine frame, each stuck 1 cm deep: THE layout, read by the
+    geometric level and the simulation alike. 2 columns along the magazine's long side for up
+    to 10 screws; more do not fit the 8 x 16 cm magazine at the 3 cm pitch, so the grid grows
+    to ceil(n/10) columns of up to 10 rows around its centre (a larger tray at the same height)."""
+    z = sizes["magazine"][2] / 2 + sizes["screw"][2] / 2 - 0.01
+    return [(x, y, z) for x, y in centred_grid(n, SLOT_PITCH, 2 if n <= 10 else -(-n // 10))]

@@ -75,7 +75,7 @@ def test_the_optimized_plan_puts_the_box_down_only_at_the_end(results):
 
 def test_the_overall_goal_stays_firm(kernel):
     """With the held box as an Object instance, the goal still needs the box set down."""
-    domain = kernel.compose("box-assembly", levels=["L0", "L1"], screws=1)
+    domain = kernel.compose("box-assembly", cell="dualarm-cell", levels=["L0", "L1"], screws=1)
     from setplan.planning import plan
     result = plan(domain)
     assert result.success
@@ -88,7 +88,7 @@ def test_the_overall_goal_stays_firm(kernel):
 def test_optimized_plan_is_as_short_as_the_shortest_flat_plan(kernel, results, n):
     """Uniform-cost search on L1 alone (no hierarchy) gives the optimal flat plan."""
     from setplan.planning import plan
-    flat = plan(kernel.compose("box-assembly", levels=["L1"], screws=n, optimize=False), heuristic="blind")
+    flat = plan(kernel.compose("box-assembly", cell="dualarm-cell", levels=["L1"], screws=n, optimize=False), heuristic="blind")
     assert flat.success
     assert results[n, True][1].plan_length == flat.plan_length
     assert results[n, False][1].plan_length > flat.plan_length

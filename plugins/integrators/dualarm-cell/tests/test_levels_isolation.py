@@ -6,10 +6,10 @@ SCRIPT = """
 import sys
 from setplan import Kernel
 from setplan.planning import plan
-result = plan(Kernel.discover().compose("box-assembly", levels=["L0", "L1"], screws=2))
+result = plan(Kernel.discover().compose("box-assembly", cell="dualarm-cell", levels=["L0", "L1"], screws=2))
 assert result.success
 loaded = [m for m in ("pinocchio", "placo", "fcl", "ompl", "sapien",
-                      "setplan_dualarm_cell.geometry.skills") if m in sys.modules]
+                      "setplan_geometry.engine", "setplan_dualarm_cell.geo_ops") if m in sys.modules]
 print(",".join(loaded))
 """
 
@@ -23,7 +23,7 @@ def test_discrete_planning_loads_no_geometry_or_simulation():
 def test_geometry_runs_only_in_level_l2_searches(monkeypatch):
     from setplan import Kernel
     from setplan.planning import hierarchical, plan
-    from setplan_dualarm_cell import operators_l2
+    from setplan_dualarm_cell.geo_ops import DualArmGeometry
 
     levels_searching: list[str] = []
     original_search = hierarchical.search
@@ -36,14 +36,14 @@ def test_geometry_runs_only_in_level_l2_searches(monkeypatch):
             levels_searching.pop()
 
     calls: list[str] = []
-    original_call = operators_l2._call
+    original_run = DualArmGeometry.run
 
-    def tracking_call(skill, *args, **kwargs):
+    def tracking_run(self, skill, *args, **kwargs):
         calls.append(levels_searching[-1] if levels_searching else "outside any search")
-        return original_call(skill, *args, **kwargs)
+        return original_run(self, skill, *args, **kwargs)
 
     monkeypatch.setattr(hierarchical, "search", tracking_search)
-    monkeypatch.setattr(operators_l2, "_call", tracking_call)
-    result = plan(Kernel.discover().compose("box-assembly", levels=["L0", "L1", "L2"], screws=1))
+    monkeypatch.setattr(DualArmGeometry, "run", tracking_run)
+    result = plan(Kernel.discover().compose("box-assembly", cell="dualarm-cell", levels=["L0", "L1", "L2"], screws=1))
     assert result.success
     assert calls and set(calls) == {"L2"}

@@ -133,3 +133,15 @@ def handover_pairs(size, giver_mode: str, xyz, yaws=(0.0, np.pi / 2, -np.pi / 2,
                 if np.sign(g.T_obj_tcp[0, 3]) != np.sign(t.T_obj_tcp[0, 3]):
                     out.append(HandoverPair(T, g, t))
     return out
+
+
+def grasps_for(kind: str, size, mode: str, obj: str | None = None, dxs=None) -> list[Grasp]:
+    """The grasp candidates of a part kind in a mode ([] when the gripper cannot hold it so)."""
+    obj = obj or kind
+    if kind == "box":
+        return box_grasps(size, mode, obj, **({"dxs": dxs} if dxs else {})) if mode in ("top", "bottom") else []
+    if kind == "screwdriver":
+        return screwdriver_grasps(size, obj) if mode in ("top", "") else []
+    if kind == "lid":
+        return lid_grasps(size, obj) if mode in ("top", "") else []
+    return []

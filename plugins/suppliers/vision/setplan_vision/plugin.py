@@ -14,3 +14,8 @@ def setplan_supplier_register(register) -> None:
     register.component("wrist-camera", camera_instance, description="RGB camera on an arm's hand")
     for op in l1_operators():
         register.operator(op)
+    try:
+        from setplan_geometry.twin import register_twins
+    except ImportError:         # no geometry engine installed: the discrete levels only
+        return
+    register_twins(register, l1_operators())

@@ -1,25 +1,61 @@
-"""L2 skills on the default layout, every trajectory re-checked by the independent checker."""
+"""The cell's geometric operators on the default layout, every trajectory re-checked by the
+geometry engine's independent checker."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from setplan_dualarm_cell import layout as L
-from setplan_dualarm_cell.geometry.checker import TrajectoryChecker
-from setplan_dualarm_cell.geometry.collision import CollisionWorld, WorldSnapshot
-from setplan_dualarm_cell.geometry.motion import plan
-from setplan_dualarm_cell.geometry.skills import GeoSkills, SkillResult, T_from_pose, initial_state
-from setplan_panda.kinematics import Q_READY, make_T
+from setplan_dualarm_cell.geo_ops import DualArmGeometry
+from setplan_geometry.checker import TrajectoryChecker
+from setplan_geometry.se3 import T_from_pose, make_T
+from setplan_geometry.state import SkillResult
+
+
+class Cell:
+    """The cell's operators called by name, as the skills' twins would call them."""
+
+    def __init__(self, n: int) -> None:
+        self.model = DualArmGeometry(n)
+        self.engine, self.holes = self.model.engine, self.model.holes
+
+    def pick(self, s, arm, obj, mode):
+        screws = [o for o in s.object_pose if o.startswith("screw_")]
+        return self.engine.pick(s, arm, obj, mode, self.model.grasps(obj, mode), support=screws)
+
+    def place(self, s, arm, obj, xyz_yaw):
+        x, y, z, yaw = xyz_yaw
+        return self.engine.place(s, arm, obj, [make_T(np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0],
+                                                                  [0, 0, 1.0]]), (x, y, z)) for a in (yaw, yaw + np.pi)])
+
+    def call(self, skill, s, **b):
+        return self.model.run(skill, {k: _Inst(v) for k, v in b.items()}, None, s)
+
+
+class _Inst(dict):
+    """A stand-in binding instance: its id and roles."""
+
+    def __init__(self, v) -> None:
+        ident, roles = (v, {}) if isinstance(v, str) else v
+        super().__init__(roles)
+        self.id = ident
 
 
 @pytest.fixture(scope="session")
-def sk() -> GeoSkills:
-    return GeoSkills(n_screws=4, seed=0)
+def sk() -> Cell:
+    return Cell(4)
+
+
+def initial_state(n: int = 4):
+    return DualArmGeometry(n).initial_state() if n != 4 else _S0[0]
 
 
 @pytest.fixture(scope="session")
-def checker() -> TrajectoryChecker:
-    return TrajectoryChecker()
+def checker(sk) -> TrajectoryChecker:
+    return TrajectoryChecker(list(sk.engine.mounts.values()), sk.engine.world.objects)
+
+
+_S0 = [DualArmGeometry(4).initial_state()]
+Q_READY = np.asarray(_S0[0].arm_q["left"])
 
 
 @pytest.fixture(scope="session")
@@ -29,17 +65,18 @@ def flow(sk):
     out: dict[str, SkillResult] = {}
     out["pick"] = sk.pick(s0, "left", "box", "top")
     assert out["pick"].ok, out["pick"].reason
-    out["handover"] = sk.handover(out["pick"].state, "left", "right", "box")
+    out["handover"] = sk.call("handover", out["pick"].state, giver=("left", {"holds": [_Inst("box")]}), taker="right")
     assert out["handover"].ok, out["handover"].reason
-    out["assemble"] = sk.assemble(out["handover"].state, "right", "box", "lid")
+    out["assemble"] = sk.call("assemble", out["handover"].state, arm=("right", {"holds": [_Inst("box")]}), lid="lid")
     assert out["assemble"].ok, out["assemble"].reason
     out["pick_sd"] = sk.pick(out["assemble"].state, "left", "screwdriver", "top")
     assert out["pick_sd"].ok, out["pick_sd"].reason
     s = out["pick_sd"].state
     for i in range(2):
-        out[f"pick_screw{i}"] = sk.pick_screw(s, "left", f"screw_{i}")
+        out[f"pick_screw{i}"] = sk.call("pick_screw", s, arm="left", screw=f"screw_{i + 1:02d}")
         assert out[f"pick_screw{i}"].ok, out[f"pick_screw{i}"].reason
-        out[f"screw{i}"] = sk.screw(out[f"pick_screw{i}"].state, "left", "right", f"screw_{i}", i)
+        out[f"screw{i}"] = sk.call("screw", out[f"pick_screw{i}"].state, driver="left", holder="right",
+                                   screw=(f"screw_{i + 1:02d}", {"hole": i + 1}))
         assert out[f"screw{i}"].ok, out[f"screw{i}"].reason
         s = out[f"screw{i}"].state
     return out
@@ -118,17 +155,17 @@ def test_pick_bottom_from_table_fails(sk):
 def test_infeasible_reports_not_raises(sk):
     s = initial_state(4)
     assert not sk.place(s, "left", "box", (0.4, 0.2, 0.225, 0.0)).ok          # not held
-    assert not sk.handover(s, "left", "right", "box").ok
-    assert not sk.screw(s, "left", "right", "screw_0", 0).ok
+    assert not sk.call("handover", s, giver=("left", {"holds": [_Inst("box")]}), taker="right").ok
+    assert not sk.call("screw", s, driver="left", holder="right", screw=("screw_01", {"hole": 1})).ok
     assert not sk.pick(s, "left", "box", "sideways").ok
 
 
 def test_cache_hits_on_repeated_query(sk):
     s = initial_state(4)
     r1 = sk.pick(s, "right", "lid", "top")
-    before = sk.cache.stats()
+    before = sk.engine.cache.stats()
     r2 = sk.pick(s, "right", "lid", "top")
-    after = sk.cache.stats()
+    after = sk.engine.cache.stats()
     assert r1.ok == r2.ok and r1.reason == r2.reason
     assert after["ik"]["hits"] > before["ik"]["hits"]
     assert after["ik"]["misses"] == before["ik"]["misses"]
@@ -136,39 +173,9 @@ def test_cache_hits_on_repeated_query(sk):
 
 
 def test_localize_view(sk, checker):
-    r = sk.localize_view(initial_state(4), "left", "box")
+    r = sk.call("localize", initial_state(4), camera=("cam", {"mounted_on": "left"}), target="box")
     assert r.ok, r.reason
-    T = sk.tcp(r.state, "left")
+    assert r.trajectories[0].events[0] == {"kind": "localize", "when": "before", "object": "box", "arm": "left"}
+    T = sk.engine.tcp(r.state, "left")
     assert T[2, 2] < -0.999 and T[2, 3] > 0.4
     _check_all(checker, {"view": r})
-
-
-def test_rrt_around_obstacle_is_verified(sk, checker):
-    """A blocked straight line: RRTConnect must go around the other arm; the checker agrees."""
-    s = initial_state(4)
-    snap = sk.snapshot(s)
-    q_goal = Q_READY + np.array([-1.3, 0.5, 0.0, 0.6, 0.0, -0.3, 0.0])
-    sc = sk.world.scene(snap, ["left"])
-    if not sc.valid(q_goal):
-        pytest.fail("goal should be valid")
-    r = plan(sc, Q_READY, q_goal, 5.0, seed=3)
-    assert r.ok, r.reason
-    assert checker.check(snap, ("left",), r.path, (), step=0.01).ok
-
-
-def test_checker_detects_collision(checker, sk):
-    s = initial_state(4)
-    snap = sk.snapshot(s)
-    q_bad = sk.ik["left"].solve(make_T(np.diag([1.0, -1.0, -1.0]), (0.45, 0.30, 0.15)))   # hand in the table
-    assert q_bad is not None
-    assert not sk.world.scene(snap, ["left"]).valid(q_bad)
-    assert not checker.check(snap, ("left",), np.stack([Q_READY, q_bad]), (), step=0.02).ok
-
-
-def test_dual_scene_14dof(sk):
-    snap = sk.snapshot(initial_state(4))
-    sc = sk.world.scene(snap, ["left", "right"])
-    q = np.concatenate([Q_READY, Q_READY])
-    assert sc.valid(q)
-    r = plan(sc, q, q + 0.2, 3.0)
-    assert r.ok and r.path.shape[1] == 14

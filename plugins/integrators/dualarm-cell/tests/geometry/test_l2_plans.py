@@ -9,14 +9,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from setplan.cli import plan_once
 from setplan.kernel import Kernel
 from setplan_dualarm_cell import layout as L
 from setplan_dualarm_cell import operators_l2
-from setplan_dualarm_cell.geometry.checker import TrajectoryChecker
-from setplan_dualarm_cell.geometry.collision import default_objects
-from setplan_panda.kinematics import ArmKinematics, base_transform
+from setplan_geometry.checker import TrajectoryChecker
+from setplan_geometry.se3 import make_T, rot_z
 
 CASES = [(n, opt) for opt in (True, False) for n in (1, 2, 3, 4)]
 IDS = [f"{'opt' if o else 'orig'}-N{n}" for n, o in CASES]
@@ -29,7 +27,8 @@ def kernel():
 
 @pytest.fixture(scope="module")
 def checker():
-    return TrajectoryChecker(default_objects(4))
+    eng = operators_l2.engine(4).engine
+    return TrajectoryChecker(list(eng.mounts.values()), eng.world.objects)
 
 
 @pytest.fixture(scope="module")
@@ -37,13 +36,14 @@ def plans(kernel):
     """Every (N, optimize) plan once; the engines (and their caches) are shared per N."""
     out = {}
     for n, opt in CASES:
-        out[(n, opt)] = plan_once(kernel, "box-assembly", {"screws": n}, opt, ["L0", "L1", "L2"], 0)
+        out[(n, opt)] = plan_once(kernel, "box-assembly", {"screws": n}, opt, ["L0", "L1", "L2"], 0,
+                                  cell="dualarm-cell")
     return out
 
 
 @pytest.fixture(scope="module")
 def limits():
-    kin = {a: ArmKinematics(a, base_transform(L.ARM_BASE_XYZ[a])) for a in L.ARM_NAMES}
+    kin = operators_l2.engine(1).engine.kin
     return {a: (k.lower, k.upper) for a, k in kin.items()}
 
 
@@ -105,16 +105,15 @@ def test_trajectories_continuous(plans, case):
 def test_one_arm_upright_placement_of_bottom_held_box_fails(plans):
     """Right arm holds the box "bottom" (hand under it): putting it down upright needs the hand
     below the box, i.e. in the table. Nothing at L2 says so; IK + collision find it."""
-    from setplan_dualarm_cell.geometry.skills import GeoSkills, initial_state
-    sk = operators_l2.engine(1)
-    assert isinstance(sk, GeoSkills)
-    s = initial_state(1)
-    r = sk.pick(s, "left", "box", "top")
+    from setplan_panda.grasps import handover_pairs
+    model = operators_l2.engine(1)
+    sk = model.engine
+    s = model.initial_state()
+    r = sk.pick(s, "left", "box", "top", model.grasps("box", "top"))
     assert r.ok, r.reason
-    r = sk.handover(r.state, "left", "right", "box")
+    r = sk.handover(r.state, "left", "right", "box", handover_pairs(L.BOX_SIZE, "top", L.HANDOVER_XYZ), "bottom")
     assert r.ok, r.reason
     assert r.state.held["right"] == ("box", "bottom")
-    x, y, z = L.PLACE_XYZ
-    p = sk.place(r.state, "right", "box", (x, y, z, 0.0))
+    p = sk.place(r.state, "right", "box", [make_T(None, L.PLACE_XYZ), make_T(rot_z(np.pi), L.PLACE_XYZ)])
     assert not p.ok
     assert "place" in p.reason and ("collision" in p.reason or "no IK" in p.reason), p.reason

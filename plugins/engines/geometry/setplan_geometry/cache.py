@@ -6,8 +6,9 @@ while it searches; IK with restarts and RRTConnect are the expensive parts. Keys
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 

@@ -1,22 +1,21 @@
 """Independent dense re-checker of planned trajectories: pinocchio + coal, pairwise, no margin.
 
 Why a second checker: the planner uses python-fcl, padded convex hulls and a broad phase. This
-one uses the Panda's BVH collision meshes through coal, loops over every collision pair that
-the SRDF and the trajectory's allowed contacts leave (no broad phase, no padding), and samples
+one uses the arms' BVH collision meshes through coal, loops over every collision pair that
+the SRDFs and the trajectory's allowed contacts leave (no broad phase, no padding), and samples
 each segment at <= `step` rad per joint. Tests run planner output through it.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import coal
 import numpy as np
 import pinocchio as pin
 
-from setplan_panda.kinematics import ARM_JOINTS, FINGER_JOINTS, FINGER_OPEN, TCP_FRAME, find_panda, prefixed_xml
-
-from .. import layout as L
-from .collision import ObjectSpec, WorldSnapshot, default_objects
+from .arms import ArmMount
+from .world import ObjectSpec, WorldSnapshot
 
 
 @dataclass(frozen=True)
@@ -27,32 +26,32 @@ class CheckReport:
 
 
 class TrajectoryChecker:
-    """Builds both arms once; per trajectory adds the objects and filters the pairs."""
+    """Builds the arms once; per trajectory adds the objects and filters the pairs."""
 
-    def __init__(self, objects: dict[str, ObjectSpec] | None = None) -> None:
-        share = find_panda().share
-        self.objects = objects or default_objects()
+    def __init__(self, arms: Sequence[ArmMount], objects: dict[str, ObjectSpec]) -> None:
+        self.objects = dict(objects)
+        self.mounts = {a.name: a for a in arms}
         model, geom = pin.Model(), pin.GeometryModel()
         self.srdf = []
-        for arm in L.ARM_NAMES:
-            u, s = prefixed_xml(f"{arm}_")
+        for a in arms:
+            u, s = a.spec.prefixed(a.prefix)
             m = pin.buildModelFromXML(u)
-            g = pin.buildGeomFromUrdfString(m, u, pin.GeometryType.COLLISION, package_dirs=[share])
-            model, geom = pin.appendModel(model, m, geom, g, 0, pin.SE3(np.eye(3), np.array(L.ARM_BASE_XYZ[arm])))
+            g = pin.buildGeomFromUrdfString(m, u, pin.GeometryType.COLLISION, package_dirs=[a.spec.package_dir])
+            model, geom = pin.appendModel(model, m, geom, g, 0, pin.SE3(a.T_base[:3, :3], a.T_base[:3, 3]))
             self.srdf.append(s)
         self.model, self.arm_geom = model, geom
         self.data = model.createData()
-        self.jid = {arm: [model.getJointId(f"{arm}_{n}") for n in ARM_JOINTS] for arm in L.ARM_NAMES}
-        self.fid = {arm: [model.getJointId(f"{arm}_{n}") for n in FINGER_JOINTS] for arm in L.ARM_NAMES}
-        self.tcp = {arm: model.getFrameId(f"{arm}_{TCP_FRAME}") for arm in L.ARM_NAMES}
+        self.jid = {a.name: [model.getJointId(a.prefix + n) for n in a.spec.arm_joints] for a in arms}
+        self.fid = {a.name: [model.getJointId(a.prefix + n) for n in a.spec.finger_joints] for a in arms}
+        self.tcp = {a.name: model.getFrameId(a.prefix + a.spec.tcp_frame) for a in arms}
 
     def _q(self, arm_q: dict, finger: dict) -> np.ndarray:
         q = pin.neutral(self.model)
-        for arm in L.ARM_NAMES:
+        for arm, a in self.mounts.items():
             for j, v in zip(self.jid[arm], arm_q[arm]):
                 q[self.model.joints[j].idx_q] = v
             for j in self.fid[arm]:
-                q[self.model.joints[j].idx_q] = finger.get(arm, FINGER_OPEN)
+                q[self.model.joints[j].idx_q] = finger.get(arm, a.spec.finger_open)
         return q
 
     def _build(self, snap: WorldSnapshot, moving: tuple[str, ...], allowed: set[frozenset[str]]):
@@ -66,8 +65,8 @@ class TrajectoryChecker:
                 M = fr.placement * pin.SE3(T_tcp[:3, :3], T_tcp[:3, 3])
                 geom.addGeometryObject(pin.GeometryObject(obj, fr.parentJoint, f, M,
                                                           coal.Box(*self.objects[obj].size)))
-                for link in ("hand", "leftfinger", "rightfinger"):
-                    allowed = allowed | {frozenset((obj, f"{arm}_panda_{link}"))}
+                for link in self.mounts[arm].spec.gripper_links:
+                    allowed = allowed | {frozenset((obj, self.mounts[arm].prefix + link))}
         for name, T in snap.object_T.items():
             if name not in held_names:
                 geom.addGeometryObject(pin.GeometryObject(name, 0, 0, pin.SE3(T[:3, :3], T[:3, 3]),
@@ -96,7 +95,7 @@ class TrajectoryChecker:
 
     def check(self, snap: WorldSnapshot, moving: tuple[str, ...], q_path: np.ndarray,
               allowed=(), step: float = 0.005) -> CheckReport:
-        """Dense re-check of a joint path (K x 7*len(moving)) in the world `snap`."""
+        """Dense re-check of a joint path (K x joints of the moving arms) in the world `snap`."""
         allowed = {frozenset(p) for p in allowed}
         geom, keys = self._build(snap, tuple(moving), allowed)
         gdata = pin.GeometryData(geom)
@@ -111,8 +110,11 @@ class TrajectoryChecker:
         n = 0
         for i, t, qm in samples:
             arm_q = {arm: np.asarray(v, float) for arm, v in snap.arm_q.items()}
-            for j, arm in enumerate(moving):
-                arm_q[arm] = qm[7 * j:7 * j + 7]
+            k = 0
+            for arm in moving:
+                d = len(self.jid[arm])
+                arm_q[arm] = qm[k:k + d]
+                k += d
             q = self._q(arm_q, snap.finger)
             n += 1
             for arm in moving:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 from functools import lru_cache
+from itertools import pairwise
 
 import numpy as np
 import pinocchio as pin
@@ -18,9 +19,8 @@ from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
 
-from setplan_panda.kinematics import make_T
-
-from .collision import Scene
+from .se3 import make_T
+from .world import Scene
 
 CHECK_STEP = 0.01       # rad per joint between checked states while planning
 MAX_JUMP = 0.35         # rad: a larger joint change between tcp-line waypoints = IK branch flip
@@ -75,7 +75,7 @@ def segment_valid(scene: Scene, a: np.ndarray, b: np.ndarray, step: float = CHEC
 
 
 def path_valid(scene: Scene, path: np.ndarray, step: float = CHECK_STEP) -> bool:
-    return all(segment_valid(scene, a, b, step) for a, b in zip(path[:-1], path[1:]))
+    return all(segment_valid(scene, a, b, step) for a, b in pairwise(path))
 
 
 def shortcut(scene: Scene, path: np.ndarray, step: float = CHECK_STEP) -> np.ndarray:
@@ -96,7 +96,7 @@ def _densify(path: np.ndarray, max_step: float) -> np.ndarray:
     """Insert states so that no joint moves more than max_step between consecutive states
     (keeps the shortcut's candidates fine enough on long RRT edges)."""
     out = [path[0]]
-    for a, b in zip(path[:-1], path[1:]):
+    for a, b in pairwise(path):
         k = max(1, int(np.ceil(np.abs(b - a).max() / max_step)))
         out += [a + (b - a) * t for t in np.arange(1, k + 1) / k]
     return np.stack(out)
@@ -104,7 +104,7 @@ def _densify(path: np.ndarray, max_step: float) -> np.ndarray:
 
 def plan(scene: Scene, q_start, q_goal, time_limit: float = 5.0, seed: int = 1, range_: float = 0.5,
          simplify_time: float = 0.0, n_out: int = 0, vias=(), try_time: float = 0.75) -> MotionResult:
-    """Joint path from q_start to q_goal in the scene's moving joints (7 or 14).
+    """Joint path from q_start to q_goal in the scene's moving joints (the moving arms' joints, concatenated).
 
     In order, cheapest first: the straight joint line; paths through given via points (`vias`:
     lists of interior waypoints, e.g. an earlier solution of the same phase, or a retracted

@@ -1,36 +1,25 @@
-"""python-fcl collision world of the cell: two Pandas link by link, table, magazine, objects.
+"""python-fcl collision world: any number of arms link by link, plus box-shaped objects.
 
 Why this shape: the planner calls `Scene.valid(q)` thousands of times per query, so the
 bodies are sorted once per query into fcl managers whose cross pairs need no filtering (SRDF
 pairs, grasp and support exceptions are known up front). Only mixed group pairs fall back to a
 short explicit pair loop. Every body is padded by margin/2 (arm meshes radially, boxes exactly),
 so any two bodies keep about `margin` apart while planning. Held objects are attached to their
-gripper's tcp and move with it.
+gripper's tcp and move with it. The arms come as `ArmMount`s (a supplier's `ArmSpec` at a
+base pose); nothing here knows an arm model or what the objects are.
 """
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
-from typing import Iterable
 
 import coal
 import fcl
 import numpy as np
 import pinocchio as pin
 
-from setplan_panda.kinematics import ARM_JOINTS, FINGER_JOINTS, FINGER_OPEN, TCP_FRAME, find_panda, prefixed_xml
-
-from .. import layout as L
-
-# link groups of one Panda; pairs inside a group are adjacent or SRDF-disabled
-LINK_GROUPS = {"prox": ("link1", "link2"), "mid": ("link3", "link4"), "dist": ("link5", "link6", "link7"),
-               "grip": ("hand", "leftfinger", "rightfinger")}
-GRIPPER_LINKS = LINK_GROUPS["grip"]
-
-
-def gripper(arm: str) -> tuple[str, ...]:
-    """Link keys of an arm's hand and fingers (used in allowed-contact pairs)."""
-    return tuple(f"{arm}_panda_{n}" for n in GRIPPER_LINKS)
+from .arms import ArmMount
 
 
 def _T_to_fcl(T: np.ndarray) -> fcl.Transform:
@@ -61,44 +50,46 @@ class ArmBody:
 
 @dataclass(frozen=True)
 class ObjectSpec:
-    """A box-shaped object of the cell (full side lengths)."""
+    """A box-shaped object or fixture of a world (full side lengths)."""
 
     name: str
     size: tuple[float, float, float]
 
 
-def default_objects(n_screws: int = 4) -> dict[str, ObjectSpec]:
-    """The cell's movable objects (box, lid, screwdriver, screws) and fixtures."""
-    objs = {"box": ObjectSpec("box", L.BOX_SIZE), "lid": ObjectSpec("lid", L.LID_SIZE),
-            "screwdriver": ObjectSpec("screwdriver", L.SCREWDRIVER_SIZE),
-            "magazine": ObjectSpec("magazine", L.MAGAZINE_SIZE), "table": ObjectSpec("table", L.TABLE_SIZE)}
-    for i in range(n_screws):
-        objs[f"screw_{i}"] = ObjectSpec(f"screw_{i}", L.SCREW_SIZE)
-    return objs
+class ArmsModel:
+    """All arms of a world in one pinocchio model (prefixed names, mounted at their bases) plus
+    their collision geometry. Shared by the fcl world (planning); the checker builds its own."""
 
-
-class DualArmModel:
-    """Both Pandas in one pinocchio model (prefixed names, mounted at their bases) plus their
-    collision geometry. Shared by the fcl world (planning) and, built separately, the checker."""
-
-    def __init__(self) -> None:
-        asset = find_panda()
+    def __init__(self, arms: Sequence[ArmMount]) -> None:
         model, geom = pin.Model(), pin.GeometryModel()
+        self.arms = {a.name: a for a in arms}
         self.srdf: dict[str, str] = {}
-        for arm in L.ARM_NAMES:
-            u, s = prefixed_xml(f"{arm}_")
+        for a in arms:
+            u, s = a.spec.prefixed(a.prefix)
             m = pin.buildModelFromXML(u)
-            g = pin.buildGeomFromUrdfString(m, u, pin.GeometryType.COLLISION, package_dirs=[asset.share])
-            model, geom = pin.appendModel(model, m, geom, g, 0, pin.SE3(np.eye(3), np.array(L.ARM_BASE_XYZ[arm])))
-            self.srdf[arm] = s
+            g = pin.buildGeomFromUrdfString(m, u, pin.GeometryType.COLLISION, package_dirs=[a.spec.package_dir])
+            model, geom = pin.appendModel(model, m, geom, g, 0, pin.SE3(a.T_base[:3, :3], a.T_base[:3, 3]))
+            self.srdf[a.name] = s
         self.model, self.geom = model, geom
         self.data = model.createData()
-        self.idx_q = {arm: np.array([model.joints[model.getJointId(f"{arm}_{n}")].idx_q for n in ARM_JOINTS])
-                      for arm in L.ARM_NAMES}
-        self.idx_f = {arm: np.array([model.joints[model.getJointId(f"{arm}_{n}")].idx_q for n in FINGER_JOINTS])
-                      for arm in L.ARM_NAMES}
-        self.tcp = {arm: model.getFrameId(f"{arm}_{TCP_FRAME}") for arm in L.ARM_NAMES}
+
+        def idx(a: ArmMount, names) -> np.ndarray:
+            return np.array([model.joints[model.getJointId(a.prefix + n)].idx_q for n in names], dtype=int)
+
+        self.idx_q = {a.name: idx(a, a.spec.arm_joints) for a in arms}
+        self.idx_f = {a.name: idx(a, a.spec.finger_joints) for a in arms}
+        self.finger_open = {a.name: a.spec.finger_open for a in arms}
+        self.tcp = {a.name: model.getFrameId(a.prefix + a.spec.tcp_frame) for a in arms}
         self.disabled = self._srdf_pairs()
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(self.arms)
+
+    def gripper(self, arm: str) -> tuple[str, ...]:
+        """Link keys of an arm's hand and fingers (used in allowed-contact pairs)."""
+        a = self.arms[arm]
+        return tuple(a.prefix + n for n in a.spec.gripper_links)
 
     def _srdf_pairs(self) -> set[frozenset[str]]:
         out: set[frozenset[str]] = set()
@@ -111,17 +102,17 @@ class DualArmModel:
         q = pin.neutral(self.model)
         for arm, v in arm_q.items():
             q[self.idx_q[arm]] = np.asarray(v, float)
-            q[self.idx_f[arm]] = (finger or {}).get(arm, FINGER_OPEN)
+            q[self.idx_f[arm]] = (finger or {}).get(arm, self.finger_open[arm])
         return q
 
-    def tcp_pose(self, arm: str, q7) -> np.ndarray:
-        q = self.full_q({arm: q7})
+    def tcp_pose(self, arm: str, q) -> np.ndarray:
+        q = self.full_q({arm: q})
         pin.framesForwardKinematics(self.model, self.data, q)
         return self.data.oMf[self.tcp[arm]].homogeneous.copy()
 
 
 def link_key(geom_name: str) -> str:
-    """'left_panda_leftfinger_3' -> 'left_panda_leftfinger'."""
+    """Geometry name -> link key: 'left_panda_leftfinger_3' -> 'left_panda_leftfinger'."""
     return geom_name.rsplit("_", 1)[0]
 
 
@@ -149,7 +140,7 @@ class WorldSnapshot:
 
 
 class CollisionWorld:
-    """fcl shapes of both arms and the objects; builds a `Scene` per planning query.
+    """fcl shapes of the arms and the objects; builds a `Scene` per planning query.
 
     Static bodies never move inside a scene, so their fcl objects (keyed by body and exact
     pose) and the broad-phase managers over sets of them are cached here and shared by all
@@ -158,18 +149,16 @@ class CollisionWorld:
     STATIC_CACHE = 20000     # static fcl objects kept (dropped all at once beyond this)
     MGR_CACHE = 512          # static managers kept
 
-    def __init__(self, objects: dict[str, ObjectSpec] | None = None, margin: float = 0.01,
-                 dual: DualArmModel | None = None) -> None:
+    def __init__(self, arms: ArmsModel, objects: dict[str, ObjectSpec], margin: float = 0.01) -> None:
         self.margin = margin
-        self.dual = dual or DualArmModel()
-        self.objects = objects or default_objects()
+        self.dual = self.arms = arms       # `dual`: the name the scenes and motion planner use
+        self.objects = dict(objects)
         pad = margin / 2
-        self.arm_bodies: dict[str, list[ArmBody]] = {a: [] for a in L.ARM_NAMES}
-        for i, go in enumerate(self.dual.geom.geometryObjects):
+        self.arm_bodies: dict[str, list[ArmBody]] = {a: [] for a in arms.names}
+        for i, go in enumerate(arms.geom.geometryObjects):
             key = link_key(go.name)
             arm = key.split("_", 1)[0]
-            short = key.split("panda_", 1)[1]
-            group = next((g for g, links in LINK_GROUPS.items() if short in links), "base")
+            group = arms.arms[arm].spec.group_of(key[len(arm) + 1:])
             g = go.geometry
             if isinstance(g, coal.BVHModelBase):
                 tris = np.array([[t[0], t[1], t[2]] for t in (g.tri_indices(k) for k in range(g.num_tris))])
@@ -213,7 +202,7 @@ class CollisionWorld:
             m = self._static_mgrs[keys] = _mgr_of(objs)
         return m
 
-    def scene(self, snap: WorldSnapshot, moving: Iterable[str], allowed: Iterable[Iterable[str]] = ()) -> "Scene":
+    def scene(self, snap: WorldSnapshot, moving: Iterable[str], allowed: Iterable[Iterable[str]] = ()) -> Scene:
         return Scene(self, snap, tuple(moving), {frozenset(p) for p in allowed})
 
 
@@ -244,7 +233,7 @@ class Scene:
         self.allowed = allowed | world.dual.disabled
         extra = set(allowed)
         for arm, lst in snap.held.items():          # grasp exceptions: held parts touch their gripper
-            extra |= {frozenset((o, k)) for o, _ in lst for k in gripper(arm)}
+            extra |= {frozenset((o, k)) for o, _ in lst for k in world.dual.gripper(arm)}
         self.allowed |= extra
         partners = {k: set(v) for k, v in world.partners.items()}
         for pr in extra:
@@ -358,7 +347,7 @@ class Scene:
 
     # ------------------------------------------------------------------ queries
     def set_q(self, q: np.ndarray) -> None:
-        """Move the moving arms: q is 7 (one arm) or 14 (two arms, order of self.moving)."""
+        """Move the moving arms: q holds their joints, concatenated in the order of self.moving."""
         full = self._q
         full[self._idx] = q
         model, data = self.dual.model, self.dual.data

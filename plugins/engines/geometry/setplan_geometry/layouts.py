@@ -1,0 +1,25 @@
+"""Point layouts a cell places things with: grids centred on a frame, ordered for filling."""
+from __future__ import annotations
+
+
+def centred_grid(n: int, pitch: float, cols: int) -> list[tuple[float, float]]:
+    """n points, row by row in `cols` columns `pitch` apart, the grid centred on the origin."""
+    rows = max(1, (n + cols - 1) // cols)
+    out = []
+    for i in range(n):
+        r, c = divmod(i, cols)
+        out.append(((c - (cols - 1) / 2) * pitch, (r - (rows - 1) / 2) * pitch))
+    return out
+
+
+def face_grid(n: int, face_xy, z: float, cols: int, rows: int) -> list[tuple[float, float, float]]:
+    """The first n of cols x rows points spread evenly over a face of size face_xy (centred on
+    the origin, at height z), the ones nearest the centre first."""
+    if n > cols * rows:
+        raise ValueError(f"{n} points do not fit a {cols} x {rows} grid")
+    sx, sy = face_xy
+    dx, dy = sx / (cols + 1), sy / (rows + 1)
+    mc, mr = (cols - 1) / 2, (rows - 1) / 2
+    order = sorted(((c, r) for c in range(cols) for r in range(rows)),
+                   key=lambda cr: (abs(cr[0] - mc) + abs(cr[1] - mr), cr))
+    return [(-sx / 2 + dx * (c + 1), -sy / 2 + dy * (r + 1), z) for c, r in order[:n]]

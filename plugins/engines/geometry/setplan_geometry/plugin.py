@@ -1,0 +1,26 @@
+"""Entry point of the geometry engine: the level ladder its twins refine, and its base.
+
+The kernel refuses a level registered by two plugins, so the levels every cell plans on are
+registered here, once, and not by each cell: L0 (product-centric, the designer's steps), L1
+(robot-centric skills of suppliers and cells) and L2 (this engine's geometric twins). The
+simulation engine adds L3.
+"""
+from __future__ import annotations
+
+import setplan
+
+from .twin import GEOMETRY
+
+LEVELS = (("L0", "product-centric steps (designer)", {}),
+          ("L1", "robot-centric skills: who holds what, grasps, localization", {}),
+          # a geometric refinement of one L1 skill is that skill's twin; a short search bounds
+          # how long the planner looks for alternatives before it backtracks on L1
+          ("L2", "geometry: joint configurations, grasps, collision-free motions",
+           {"max_expansions": 1, "max_depth": 1, "max_time_s": 60.0}))
+
+
+@setplan.hookimpl
+def setplan_integrator_register(register) -> None:
+    for order, (name, text, limits) in enumerate(LEVELS):
+        register.level(name, order, text, **limits)
+    register.base(GEOMETRY, "a cell's geometric world state (joint configurations, poses)")

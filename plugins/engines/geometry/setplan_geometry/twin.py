@@ -1,0 +1,101 @@
+"""The geometric level's operators: every discrete skill again, refined by a cell's geometry.
+
+The geometric world is one top-level instance ("world", base Geometry) whose `geo` role holds
+the immutable GeoState together with the cell's geometric model (any object with an `engine`
+(GeoEngine) and `run(skill, binding, outcome, state) -> SkillResult`). `geometric_twin(op)`
+turns a discrete operator into its geometric twin: same roles plus the world, same discrete
+effect (so its outputs meet the discrete step's pinned outputs), and the cell's model finds
+the IK solutions and collision-free motions. No solution raises OperatorFailure: a failed
+refinement the planner backtracks on. Suppliers register twins of their skills, cells of
+theirs; which cell refines them is decided by the world instance the cell put in the state.
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+
+from setplan import (
+    BLACK_BOX,
+    Composite,
+    InputRole,
+    Instance,
+    Operator,
+    OperatorFailure,
+    Outcome,
+    OutputRole,
+)
+
+GEOMETRY = "Geometry"
+WORLD = Composite(GEOMETRY, {}, ids=["world"], name="GeometricWorld")
+LEVEL = "L2"
+
+
+class GeoHandle:
+    """A hashable wrapper so the geometric state (and its cell's model) can live in a role."""
+
+    __slots__ = ("_key", "model", "state")
+
+    def __init__(self, state, model) -> None:
+        self.state, self.model = state, model
+        self._key = state.key()
+
+    def with_state(self, state) -> GeoHandle:
+        return GeoHandle(state, self.model)
+
+    def __hash__(self) -> int:
+        return hash(self._key)
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, GeoHandle) and self._key == other._key
+
+    def __repr__(self) -> str:
+        return "GeoState(...)"
+
+
+def world_instance(model, state, **roles) -> Instance:
+    """The world instance a cell puts into its initial state (roles: e.g. the cell's name)."""
+    return Instance(GEOMETRY, "world", {"geo": GeoHandle(state, model), **roles})
+
+
+def skill_result(world: Instance):
+    """The SkillResult (trajectories with the worlds they run in) that produced this world
+    instance's geometric state, or None (e.g. the initial world). Tests re-check them."""
+    h = world["geo"]
+    return h.model.engine.results.get(h._key)
+
+
+def describe(world: Instance) -> dict:
+    """The world instance's scene as JSON (see GeoEngine.describe): arms, objects, what is held."""
+    h = world["geo"]
+    fn = getattr(h.model, "describe", None)
+    return fn(h.state) if fn is not None else h.model.engine.describe(h.state)
+
+
+def geometric_twin(l1: Operator, level: str = LEVEL) -> Operator:
+    """The geometric black box of a discrete skill: same roles plus the geometric world."""
+    def implementation(binding, ctx, _l1=l1):
+        from .state import trajectory_json  # geometry loads only when L2 runs
+        world = binding["world"]
+        discrete = {k: v for k, v in binding.items() if k != "world"}
+        result = _l1.implementation(discrete, ctx)
+        outcome = result if isinstance(result, Outcome) else Outcome(dict(result))
+        handle = world["geo"]
+        geo = handle.model.run(_l1.name, discrete, outcome, handle.state)
+        if not geo.ok:
+            raise OperatorFailure(f"{_l1.name} ({level}): {geo.reason}")
+        outputs = dict(outcome.outputs)
+        new = handle.with_state(geo.state)
+        handle.model.engine.results[new._key] = geo     # for re-checks: skill_result()
+        outputs["world"] = world.with_roles(geo=new)
+        return Outcome(outputs, outcome.removed, {"trajectories": [trajectory_json(t) for t in geo.trajectories],
+                                                  "geometry": geo.reason})
+    return replace(l1, level=level, kind=BLACK_BOX, implementation=implementation,
+                   inputs=tuple(l1.inputs) + (InputRole("world", WORLD),),
+                   outputs=tuple(l1.outputs) + (OutputRole("world", WORLD),),
+                   description=f"{l1.description} (collision-free motions)", origin="")
+
+
+def register_twins(register, operators) -> None:
+    """Register the geometric twin of each discrete operator (and the Geometry base they use)."""
+    register.base(GEOMETRY, "a cell's geometric world state (joint configurations, poses)")
+    for op in operators:
+        register.operator(geometric_twin(op))

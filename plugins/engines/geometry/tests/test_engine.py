@@ -1,0 +1,105 @@
+"""The geometry engine on a world of its own: two arms of the first installed arm model, a
+table and a box. Every planned trajectory is re-checked by the independent checker."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from setplan_geometry.arms import ArmMount, arm_model, arm_models
+from setplan_geometry.checker import TrajectoryChecker
+from setplan_geometry.engine import GeoEngine
+from setplan_geometry.motion import plan
+from setplan_geometry.se3 import T_from_pose, make_T
+from setplan_geometry.world import ObjectSpec
+
+TABLE_TOP = 0.20
+BOX = (0.10, 0.06, 0.05)
+
+
+class Grasp:
+    """A top-down grasp across the box's y side (tool z down, fingers along y)."""
+
+    def __init__(self, yaw: float) -> None:
+        c, s = np.cos(yaw), np.sin(yaw)
+        R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ np.diag([-1.0, 1.0, -1.0])
+        self.T_obj_tcp, self.finger, self.label = make_T(R, (0.0, 0.0, 0.01)), BOX[1] / 2, f"top/{yaw:.1f}"
+
+
+@pytest.fixture(scope="module")
+def world():
+    if not arm_models():
+        pytest.skip("no arm model installed")
+    spec = arm_model(arm_models()[0])
+    mounts = [ArmMount("a", spec, make_T(None, (0.0, 0.3, 0.0))), ArmMount("b", spec, make_T(None, (0.0, -0.3, 0.0)))]
+    objects = {"table": ObjectSpec("table", (0.5, 0.9, 0.2)), "box": ObjectSpec("box", BOX)}
+    eng = GeoEngine(mounts, objects, supports=("table",))
+    s0 = eng.ready_state({"table": make_T(None, (0.55, 0.0, 0.10)),
+                          "box": make_T(None, (0.45, 0.20, TABLE_TOP + BOX[2] / 2))})
+    return eng, s0, TrajectoryChecker(mounts, objects)
+
+
+def _recheck(checker, result):
+    for t in result.trajectories:
+        rep = checker.check(t.snapshot, t.moving, t.q, t.allowed, step=0.01)
+        assert rep.ok, f"{t.phase}/{t.arm}: {rep.reason}"
+
+
+def test_pick_and_place_rechecked(world):
+    eng, s0, checker = world
+    grasps = [Grasp(0.0), Grasp(np.pi)]
+    r = eng.pick(s0, "a", "box", "top", grasps)
+    assert r.ok, r.reason
+    assert [t.phase for t in r.trajectories] == ["approach", "grasp", "lift"]
+    assert r.trajectories[1].events[0]["kind"] == "close"
+    _recheck(checker, r)
+    target = make_T(None, (0.45, 0.10, TABLE_TOP + BOX[2] / 2))
+    p = eng.place(r.state, "a", "box", [target])
+    assert p.ok, p.reason
+    assert np.allclose(T_from_pose(p.state.object_pose["box"])[:3, 3], target[:3, 3], atol=1e-4)
+    assert p.state.held["a"] is None
+    _recheck(checker, p)
+
+
+def test_failures_are_reported_not_raised(world):
+    eng, s0, _ = world
+    assert not eng.place(s0, "a", "box", [make_T(None, (0.4, 0.2, 0.3))]).ok      # not held
+    assert not eng.pick(s0, "a", "box", "top", []).ok
+    r = eng.pick(s0, "a", "box", "top", [Grasp(0.0)])
+    assert not eng.pick(r.state, "b", "box", "top", [Grasp(0.0)]).ok               # held by a
+
+
+def test_motion_around_the_other_arm_is_verified(world):
+    eng, s0, checker = world
+    snap = eng.snapshot(s0)
+    q0 = np.asarray(s0.arm_q["a"])
+    sc = eng.world.scene(snap, ["a"])
+    q_bad = eng.ik["a"].solve(make_T(np.diag([1.0, -1.0, -1.0]), (0.45, 0.30, 0.15)))   # hand in the table
+    assert q_bad is not None and not sc.valid(q_bad)
+    assert not checker.check(snap, ("a",), np.stack([q0, q_bad]), (), step=0.02).ok
+    r = plan(sc, q0, q0 + 0.3, 3.0)
+    assert r.ok and checker.check(snap, ("a",), r.path, (), step=0.01).ok
+    both = eng.world.scene(snap, ["a", "b"])
+    q = np.concatenate([q0, q0])
+    r2 = plan(both, q, q + 0.2, 3.0)
+    assert r2.ok and r2.path.shape[1] == 2 * len(q0)
+
+
+def test_cache_hits_on_repeated_query(world):
+    eng, s0, _ = world
+    r1 = eng.pick(s0, "b", "box", "top", [Grasp(0.0)])
+    before = eng.cache.stats()
+    r2 = eng.pick(s0, "b", "box", "top", [Grasp(0.0)])
+    after = eng.cache.stats()
+    assert r1.ok == r2.ok and r1.reason == r2.reason
+    assert after["ik"]["misses"] == before["ik"]["misses"] and after["ik"]["hits"] > before["ik"]["hits"]
+
+
+def test_describe_is_json(world):
+    eng, s0, _ = world
+    d = json.loads(json.dumps(eng.describe(s0)))
+    assert [a["name"] for a in d["arms"]] == ["a", "b"]
+    assert d["arms"][0]["urdf"].endswith(".urdf") and len(d["arms"][0]["joints"]) == len(d["arms"][0]["q"])
+    box = next(o for o in d["objects"] if o["name"] == "box")
+    assert box["shape"] == "box" and box["size"] == list(BOX) and not box["fixed"]
+    assert next(o for o in d["objects"] if o["name"] == "table")["fixed"]

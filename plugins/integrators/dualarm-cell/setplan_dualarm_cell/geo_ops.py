@@ -1,0 +1,200 @@
+"""The dual-arm cell's geometric operators: how each skill is done with the geometry engine.
+
+The engine (setplan_geometry) brings the collision world, IK, motion planning and generic
+skills; the arm supplier its ArmSpec and grasps; the screwdriver supplier its bit. What is
+this cell's: two Pandas facing the table, where things stand (layout.py), which contacts the
+fixtures allow, where the box is put down, handed over and presented for screwing (tilted
+towards the driver), and assemble (the box held from below turned onto the lid).
+"""
+from __future__ import annotations
+
+from collections import Counter
+from functools import lru_cache
+
+import numpy as np
+from setplan_geometry.arms import ArmMount, arm_model
+from setplan_geometry.engine import APPROACH, GeoEngine
+from setplan_geometry.se3 import T_from_pose, make_T, rot_x, rot_z
+from setplan_geometry.state import GeoState, SkillResult
+from setplan_geometry.world import ObjectSpec
+from setplan_panda.grasps import grasps_for, handover_pairs
+from setplan_screwdriver.geometry import drive_screw, pick_screw
+
+from . import layout as L
+
+ARM_MODEL = "franka-panda"
+FIXTURES = ("table", "magazine")
+SCREW_TILTS_DEG = (35.0, 20.0, 50.0)   # box tilt towards the driver while screwing
+
+
+def geo_name(ident: str) -> str:
+    """The geometric model's name of a planning instance (screws are numbered from 0 there)."""
+    if ident.startswith("screw_"):
+        return f"screw_{int(ident.split('_')[1]) - 1}"
+    return ident
+
+
+def _held_id(arm) -> str:
+    return arm["holds"][0].id if arm.get("holds") else arm["tool"][0].id
+
+
+def _arm(inst) -> str:
+    """The arm an arm-role binding stands for (harmonized domains bind the held object, whose
+    holder.id names the arm)."""
+    return inst.get("holder.id") or inst.id
+
+
+class DualArmGeometry:
+    """The cell's geometric model: its engine, initial state and one method per skill."""
+
+    def __init__(self, n_screws: int, sizes: tuple = ()) -> None:
+        self.sizes = dict(sizes) or L.part_sizes()
+        self.n_screws = n_screws
+        spec = arm_model(ARM_MODEL)
+        mounts = [ArmMount(a, spec, make_T(None, L.ARM_BASE_XYZ[a])) for a in L.ARM_NAMES]
+        objects = {n: ObjectSpec(n, self.sizes[n]) for n in ("box", "lid", "screwdriver", "magazine")}
+        objects["table"] = ObjectSpec("table", L.TABLE_SIZE)
+        objects.update({f"screw_{i}": ObjectSpec(f"screw_{i}", self.sizes["screw"]) for i in range(n_screws)})
+        self.engine = GeoEngine(mounts, objects, supports=FIXTURES)
+        self.holes = L.HoleLayout.grid(max(1, n_screws), self.sizes["box"], self.sizes["lid"])
+        self.nominal = L.nominal(self.sizes)
+
+    def initial_state(self) -> GeoState:
+        """Arms at ready, objects at their nominal poses, screws standing in the magazine."""
+        poses = {n: make_T(rot_z(p.yaw), p.xyz) for n, p in self.nominal.items()}
+        poses["table"] = make_T(None, L.TABLE_CENTER)
+        for i, p in enumerate(L.screw_slots(self.n_screws, self.sizes)):
+            poses[f"screw_{i}"] = poses["magazine"] @ make_T(None, p)
+        return self.engine.ready_state(poses)
+
+    def describe(self, s: GeoState) -> dict:
+        return self.engine.describe(s, fixed=FIXTURES)
+
+    def run(self, skill: str, b, outcome, s: GeoState) -> SkillResult:
+        fn = getattr(self, "localize" if skill.startswith("localize") else skill, None)
+        if fn is None:
+            raise KeyError(f"the dual-arm cell has no geometric operator for skill {skill!r}")
+        return fn(b, outcome, s)
+
+    # ------------------------------------------------------------ operators
+    def pick(self, b, outcome, s: GeoState) -> SkillResult:
+        arm, obj, mode = _arm(b["arm"]), geo_name(b["object"].id), outcome.outputs["arm"]["grasp"]
+        screws = [o for o in s.object_pose if o.startswith("screw_")]
+        return self.engine.pick(s, arm, obj, mode, self.grasps(obj, mode), support=screws)
+
+    def pick_tool(self, b, outcome, s: GeoState) -> SkillResult:
+        tool = b["tool"].id
+        return self.engine.pick(s, _arm(b["arm"]), tool, "top", self.grasps(tool, "top"))
+
+    def grasps(self, obj: str, mode: str):
+        dxs = {"box": (0.025, -0.025, 0.0)}.get(obj)
+        return grasps_for(obj, self.engine.world.objects[obj].size, mode, dxs=dxs)
+
+    def place(self, b, outcome, s: GeoState) -> SkillResult:
+        x, y = L.PLACE_XY
+        obj = _held_id(b["arm"])
+        z = L.TABLE_TOP + self.engine.world.objects[obj].size[2] / 2
+        # the box is symmetric under a half turn
+        return self.engine.place(s, _arm(b["arm"]), obj, [make_T(rot_z(yaw), (x, y, z)) for yaw in (0.0, np.pi)])
+
+    def place_tool(self, b, outcome, s: GeoState) -> SkillResult:
+        p = self.nominal["screwdriver"]
+        targets = [make_T(rot_z(yaw), p.xyz) for yaw in (p.yaw, p.yaw + np.pi)]
+        return self.engine.place(s, _arm(b["arm"]), _held_id(b["arm"]), targets, skill="place_tool")
+
+    def handover(self, b, outcome, s: GeoState) -> SkillResult:
+        giver, taker, obj = _arm(b["giver"]), _arm(b["taker"]), _held_id(b["giver"])
+        mode = s.held[giver][1] if s.held.get(giver) else "top"
+        pairs = handover_pairs(self.engine.world.objects[obj].size, mode, L.HANDOVER_XYZ, obj=obj)
+        return self.engine.handover(s, giver, taker, obj, pairs, "bottom" if mode == "top" else "top")
+
+    def localize(self, b, outcome, s: GeoState) -> SkillResult:
+        return self.engine.view(s, b["camera"].get("mounted_on"), geo_name(b["target"].id))
+
+    def pick_screw(self, b, outcome, s: GeoState) -> SkillResult:
+        return pick_screw(self.engine, s, _arm(b["arm"]), geo_name(b["screw"].id))
+
+    def assemble(self, b, outcome, s: GeoState) -> SkillResult:
+        """Put the held box, opening down, onto the lid lying on the table; lift both.
+
+        The box's +z face (the lid side) meets the lid, so the box is turned over: a box held
+        "bottom" (hand on its bottom face) has the hand above it and can do this; "top" cannot.
+        """
+        eng, arm, box, lid = self.engine, _arm(b["arm"]), _held_id(b["arm"]), b["lid"].id
+        h = s.held.get(arm)
+        if not h or h[0] != box:
+            return eng.fail("assemble", "precondition", arm, f"does not hold {box}", s)
+        T_lid = T_from_pose(s.object_pose[lid])
+        d = eng.world.objects[box].size[2] / 2 + eng.world.objects[lid].size[2] / 2
+        T_tcp_box = T_from_pose(s.grasp[arm])
+        why: Counter[str] = Counter()
+        for yaw in (0.0, np.pi):
+            T_box = T_lid @ make_T(rot_z(yaw)) @ make_T(rot_x(np.pi), (0, 0, 0)) @ make_T(None, (0, 0, -d))
+            T_tcp = T_box @ np.linalg.inv(T_tcp_box)
+            pairs = [(box, lid)] + [(lid, f) for f in FIXTURES]
+            sc, _, al = eng.scene(s, [arm], pairs)
+            q_t = eng.solve_ik(s, arm, T_tcp, sc, al)
+            if q_t is None:
+                why["no collision-free IK at the join pose"] += 1
+                continue
+            T_box_lid = np.linalg.inv(T_box) @ T_lid
+            seat = {"kind": "seat", "when": "after", "child": lid, "parent": box, "T_parent_child": T_box_lid}
+            lowered = eng.lower_onto(s, arm, q_t, T_tcp, "join", pairs, box, why, events=[seat])
+            if lowered is None:
+                continue
+            s_t, t_tr, t_join = lowered
+            s_j = eng.with_attached(s_t, lid, box, T_box_lid)
+            r_l, t_l = eng._line(s_j, arm, make_T(None, (0, 0, APPROACH)) @ T_tcp, "lift", pairs)
+            if not r_l.ok:
+                why[f"lift: {r_l.reason}"] += 1
+                continue
+            return SkillResult(True, f"assembled {lid} onto {box}", [t_tr, t_join, t_l],
+                               eng.with_arm(s_j, arm, r_l.path[-1]))
+        return eng.fail("assemble", "join", arm, f"{box} held {h[1]!r}: {dict(why)}", s)
+
+    def screw_poses(self, s: GeoState, driver: str, box: str) -> list[np.ndarray]:
+        """Candidate box poses for screwing: upright-ish at SCREWING_XYZ, tilted towards the
+        driver (the driver's tool reach ends about 0.7 m up), the current pose first."""
+        side = np.sign(L.ARM_BASE_XYZ[driver][1]) or 1.0
+        out = []
+        T_now = T_from_pose(s.object_pose[box])
+        if np.linalg.norm(T_now[:3, 3] - L.SCREWING_XYZ) < 0.01 and T_now[2, 2] > np.cos(np.radians(55)):
+            out.append(T_now)
+        for th in SCREW_TILTS_DEG:
+            for yaw in (0.0, np.pi / 2, np.pi, -np.pi / 2):
+                out.append(make_T(rot_x(-side * np.radians(th)) @ rot_z(yaw), L.SCREWING_XYZ))
+        return out
+
+    def screw(self, b, outcome, s: GeoState) -> SkillResult:
+        """present (the holder brings the box "bottom" to SCREWING_XYZ), then the screwdriver
+        supplier's drive (transfer, insert, retreat) into the hole."""
+        eng, driver, holder = self.engine, _arm(b["driver"]), _arm(b["holder"])
+        screw, hole = geo_name(b["screw"].id), b["screw"]["hole"] - 1
+        hh = s.held.get(holder)
+        if not hh or hh[1] != "bottom":
+            return eng.fail("screw", "precondition", holder, "must hold the box 'bottom'", s)
+        if not 0 <= hole < len(self.holes.positions):
+            return eng.fail("screw", "precondition", driver, f"hole {hole} not in the layout", s)
+        box = hh[0]
+        T_tcp_box = T_from_pose(s.grasp[holder])
+        why: Counter[str] = Counter()
+        for T_box in self.screw_poses(s, driver, box):
+            before, s1 = (), s
+            if not np.allclose(T_box, T_from_pose(s.object_pose[box]), atol=1e-6):
+                sc_h, _, al_h = eng.scene(s, [holder])
+                q_h = eng.solve_ik(s, holder, T_box @ np.linalg.inv(T_tcp_box), sc_h, al_h)
+                if q_h is None:
+                    why["holder: no collision-free IK at the screwing pose"] += 1
+                    continue
+                s1 = eng.with_arm(s, holder, q_h)
+                before = ((s, holder, q_h, "present"),)
+            r = drive_screw(eng, s1, driver, screw, box, self.holes.positions[hole], before, why)
+            if r is not None:
+                return r
+        return eng.fail("screw", "insert", f"{driver}/{holder}", f"{screw} hole {hole}: {dict(why)}", s)
+
+
+@lru_cache(maxsize=4)
+def geometry(n_screws: int, sizes: tuple = ()) -> DualArmGeometry:
+    """One geometric model per screw count and part sizes per process (IK, world, cache)."""
+    return DualArmGeometry(n_screws, sizes)

@@ -1,1 +1,0 @@
-"""Geometric level (L2) of the dual-arm cell: collision world, motion planning, skills."""
