@@ -53,6 +53,21 @@ def _script_json(data) -> str:
     return json.dumps(data, separators=(",", ":"), default=str).replace("</", "<\\/")
 
 
+def _view3d(scene: dict, replay, assets_dir: Path, scripts: list[str]) -> dict:
+    """The replay's data; writes each arm's model file (once per content hash) into assets/."""
+    timeline = build_timeline(replay, scene)
+    arms = []
+    for a in scene["arms"]:
+        key, text = asset_script(a["urdf"], tuple(a.get("package_dirs", ())))
+        path = assets_dir / f"{key}.js"
+        if not path.exists():
+            path.write_text(text, encoding="utf-8")
+        scripts.append(f"assets/{key}.js")
+        arms.append({"name": a["name"], "asset": key, "base": a.get("base"), "joints": a["joints"],
+                     "tcp": a["tcp"], "fixed": a.get("fixed") or {}})
+    return {"arms": arms, "objects": scene.get("objects", []), "timeline": timeline.to_json()}
+
+
 def build_page(plan: dict, out: Path, kernel=None) -> tuple[str, list[str]]:
     """(index.html text, asset files it needs); writes the model assets into out/assets."""
     tree, replay = page_tree(plan)
@@ -61,18 +76,12 @@ def build_page(plan: dict, out: Path, kernel=None) -> tuple[str, list[str]]:
     assets_dir.mkdir(parents=True, exist_ok=True)
     scripts, view3d = [], None
     if scene and replay:
-        timeline = build_timeline(replay, scene)
-        arms = []
-        for a in scene["arms"]:
-            key, text = asset_script(a["urdf"], tuple(a.get("package_dirs", ())))
-            path = assets_dir / f"{key}.js"
-            if not path.exists():
-                path.write_text(text, encoding="utf-8")
-            scripts.append(f"assets/{key}.js")
-            arms.append({"name": a["name"], "asset": key, "base": a.get("base"), "joints": a["joints"],
-                         "tcp": a["tcp"], "fixed": a.get("fixed") or {}})
-        view3d = {"arms": arms, "objects": scene.get("objects", []), "timeline": timeline.to_json(),
-                  "scene_source": scene_source}
+        try:
+            view3d = _view3d(scene, replay, assets_dir, scripts)
+            view3d["scene_source"] = scene_source
+        except (OSError, KeyError, ValueError) as exc:    # a URDF gone, a joint renamed: page without 3D
+            scripts.clear()
+            scene_source = f"3D replay unavailable ({type(exc).__name__}: {exc}); scene from {scene_source}"
     report, report_source = harmonizer_report(plan, kernel)
     data = {
         "summary": {k: plan.get(k) for k in ("domain", "status", "reason", "success", "valid", "validation",

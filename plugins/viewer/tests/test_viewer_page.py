@@ -88,3 +88,13 @@ def test_harmonizer_report_of_an_optimized_plan(plan_json, tmp_path):
     data = _data(html)
     assert plan_json["optimized"] and data["harmonizer"]["changed"]
     assert data["harmonizer"]["reformulations"] and "recomposed" in data["harmonizer_source"]
+
+
+def test_missing_urdf_gives_a_page_that_says_why(plan_json, tmp_path):
+    scene = json.loads(json.dumps(plan_json["extras"]["scene"]))
+    for arm in scene["arms"]:
+        arm["urdf"] = str(tmp_path / "gone.urdf")
+    html, scripts = build_page(dict(plan_json, extras={"scene": scene}), tmp_path)
+    data = _data(html)
+    assert data["view3d"] is None and not scripts
+    assert "gone.urdf" in data["scene_source"] and "localize" in html
