@@ -95,10 +95,13 @@ FINISH = Operator("finish", "L0", (InputRole("part", PART),), (OutputRole("part"
                   _finish, description="a part gets finished, whoever does it")
 
 
-def product(parts: int = 1, **context) -> ProductModel:
-    """`parts` raw parts to finish; `context` holds what the command line passes to every
-    product (a seed, say)."""
-    items = tuple(Instance("$camel", f"part{k}", {"state": "raw"}) for k in range(1, int(parts) + 1))
+def product(parts: int = 1) -> ProductModel:
+    """Raw parts to finish; the signature declares the product's parameters.
+
+    Args:
+        parts: how many parts to finish
+    """
+    items = tuple(Instance("$camel", f"part{k}", {"state": "raw"}) for k in range(1, parts + 1))
     goal = tuple(FINISHED.narrowed(ids={i.id}) for i in items)
     return ProductModel("$name", items, goal, operators=(FINISH,), params={"parts": parts})
 
@@ -107,7 +110,8 @@ def product(parts: int = 1, **context) -> ProductModel:
 def setplan_designer_register(register):
     register.base("$camel", "the parts of $name")
     register.concept("finished-part", FINISHED)
-    register.product("$name", product, description="$camel parts to finish")
+    register.product("$name", product, description="$camel parts to finish",
+                     params={"parts": {"min": 1}})
 ''',
     "supplier": '''\
 """Supplier plugin $name: a component, its concept base and its skills (robot-centric)."""
@@ -147,7 +151,7 @@ import setplan
 from setplan import CellModel, Instance
 
 
-def cell(product, components, levels=(), **params) -> CellModel:
+def cell(product, components, levels=()) -> CellModel:
     """Cell factory: the cell's own instances (and, by the same id, where product parts stand)."""
     return CellModel("$name", (Instance("$camel", "${module}-station", {"open": True}),))
 

@@ -46,22 +46,23 @@ DELIVER = Operator("deliver", "L0", (InputRole("parcel", SCANNED),),
                    description="the scanned parcel arrives at the shop")
 
 
-def shipment(parcels: int = 1, **context) -> ProductModel:
+def shipment(parcels: int = 1) -> ProductModel:
     """A shipment of parcels waiting at the dock, to be scanned and delivered.
 
     Args:
         parcels: how many parcels the shipment holds
-        context: what a run passes to every product (its seed, say); not needed here
     """
     items = tuple(Instance("Parcel", f"p{k}", {"at": "dock", "status": "new"})
-                  for k in range(1, int(parcels) + 1))
+                  for k in range(1, parcels + 1))
     goal = tuple(DELIVERED.narrowed(ids={p.id}) for p in items)
     return ProductModel("shipment", items, goal, operators=(SCAN, DELIVER),
-                        params={"parcels": int(parcels)})
+                        params={"parcels": parcels})
 
 
 @setplan.hookimpl
 def setplan_designer_register(register):
     register.base("Parcel", "parcels of a shipment")
     register.concept("delivered-parcel", DELIVERED)
-    register.product("shipment", shipment, description="parcels scanned and delivered to the shop")
+    # the factory's signature declares `parcels` (type, default, help); `params` adds a range
+    register.product("shipment", shipment, description="parcels scanned and delivered to the shop",
+                     params={"parcels": {"min": 1}})

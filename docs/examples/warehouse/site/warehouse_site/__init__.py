@@ -12,7 +12,7 @@ from setplan import CellModel, Instance
 PLACES = ("dock", "gate", "shop")
 
 
-def warehouse(product, components, levels=(), **params) -> CellModel:
+def warehouse(product, components, levels=()) -> CellModel:
     """Cell factory: the site's instances for `product` (a ProductModel)."""
     parcels = sum(1 for i in product.instances if i.base == "Parcel")
     instances = [Instance("Place", name) for name in PLACES]
