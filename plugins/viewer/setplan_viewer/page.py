@@ -71,7 +71,7 @@ def _view3d(scene: dict, replay, assets_dir: Path, scripts: list[str]) -> dict:
 def build_page(plan: dict, out: Path, kernel=None) -> tuple[str, list[str]]:
     """(index.html text, asset files it needs); writes the model assets into out/assets."""
     tree, replay = page_tree(plan)
-    scene, scene_source = resolve_scene(plan, kernel) if replay else (None, "the plan has no trajectories")
+    scene, scene_source = resolve_scene(plan) if replay else (None, "the plan has no trajectories")
     assets_dir = out / "assets"
     assets_dir.mkdir(parents=True, exist_ok=True)
     scripts, view3d = [], None
