@@ -139,6 +139,22 @@ def _contains_lines(source: str, excerpt: str) -> bool:
     return any(src[i:i + len(want)] == want for i in range(len(src)))
 
 
+def test_api_reference_lists_every_register_call_with_its_parameters():
+    """docs/api.md has a row per public `Registrar` method naming each of its parameters."""
+    import inspect
+
+    from setplan.registry import Registrar
+    text = (ROOT / "docs" / "api.md").read_text()
+    for name, method in inspect.getmembers(Registrar, inspect.isfunction):
+        if name.startswith("_"):
+            continue
+        row = next((line for line in text.splitlines() if line.startswith(f"| `{name}(")), None)
+        assert row is not None, f"docs/api.md has no row for register.{name}"
+        params = [p for p in inspect.signature(method).parameters if p != "self"]
+        missing = [p for p in params if p not in re.split(r"(?<!\\)\|", row)[1]]
+        assert not missing, f"docs/api.md: register.{name} lacks parameters {missing}"
+
+
 def test_the_tutorial_commands(site_dir, tmp_path):
     """`setplan plugins`, `setplan plan --product shipment --json`, `setplan explain`."""
     env = dict(os.environ, SETPLAN_PLUGINS=",".join(PLUGINS),
