@@ -73,6 +73,13 @@ def check_plan_data(data: Any, path: str | Path = "<plan>") -> dict:
         if not isinstance(stats, dict) or not all(_is(stats.get(k), (int, float)) for k in ("steps", "backtracks", "time_s")):
             raise PlanFileError(path, f"levels.{name} needs numbers steps, backtracks and time_s")
     _check_nodes(path, data["tree"], "tree", 0)
+    for key in ("plan", "plan_optimized"):          # flat bottom-level plans, when present
+        steps = data.get(key, [])
+        if not isinstance(steps, list):
+            raise PlanFileError(path, f"field {key!r} must be a list of steps")
+        for k, step in enumerate(steps):
+            if not isinstance(step, dict) or not all(isinstance(step.get(x, {}), dict) for x in ("bindings", "params")):
+                raise PlanFileError(path, f"{key}[{k}] must be a step object (bindings and params objects)")
     return data
 
 

@@ -146,9 +146,17 @@ _ProductLoader.add_implicit_resolver(
     list("-+0123456789."))
 
 
+_TAGS = {f"tag:yaml.org,2002:{t}" for t in ("str", "int", "float", "bool", "null", "seq", "map")}
+
+
 def _lines(node: yaml.Node, prefix: str, out: dict[str, int]) -> None:
-    """field path -> 1-based line; refuses duplicate and non-name keys. The loader refused
-    aliases, so this walk visits each node once (a tree, no shared subtrees)."""
+    """field path -> 1-based line; refuses duplicate and non-name keys and any type beyond
+    text, numbers, booleans, null, lists and mappings (dates, binary, sets, python/...). The
+    loader refused aliases, so this walk visits each node once (a tree, no shared subtrees)."""
+    if node.tag not in _TAGS:
+        kind = node.tag.rsplit(":", 1)[-1]
+        raise _Refused(problem=f"a {kind} value is not allowed in a product file (quote it to make it "
+                               "text)", problem_mark=node.start_mark, field=prefix or "<root>")
     if isinstance(node, yaml.MappingNode):
         for key, value in node.value:
             if not isinstance(key, yaml.ScalarNode) or key.tag != "tag:yaml.org,2002:str":
@@ -167,8 +175,9 @@ def _lines(node: yaml.Node, prefix: str, out: dict[str, int]) -> None:
 
 
 def _parse(path: Path, text: str) -> tuple[Any, dict[str, int]]:
-    loader = _ProductLoader(text)
+    loader = None
     try:
+        loader = _ProductLoader(text)          # the reader refuses control characters here
         node = loader.get_single_node()
         lines: dict[str, int] = {}
         if node is not None:
@@ -179,12 +188,17 @@ def _parse(path: Path, text: str) -> tuple[Any, dict[str, int]]:
         problem = " ".join(p for p in (exc.context, exc.problem) if p) or str(exc)
         field = getattr(exc, "field", "<syntax>")
         raise ProductFileError(str(path), mark.line + 1 if mark else None, field, problem) from None
+    except yaml.reader.ReaderError as exc:
+        line = text[:exc.position].count("\n") + 1
+        raise ProductFileError(str(path), line, "<syntax>", f"character {exc.character!r} is not "
+                               "allowed in YAML (control characters are not)") from None
     except yaml.YAMLError as exc:
         raise ProductFileError(str(path), None, "<syntax>", str(exc)) from None
-    except (ValueError, OverflowError, TypeError) as exc:   # e.g. an integer with 10^5 digits
-        raise ProductFileError(str(path), None, "<syntax>", f"unreadable value: {exc}") from None
+    except Exception as exc:    # noqa: BLE001 - a constructor's error on a value (an integer of 10^5 digits)
+        raise ProductFileError(str(path), None, "<syntax>", f"unreadable value: {type(exc).__name__}: {exc}") from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
     return data, lines
 
 

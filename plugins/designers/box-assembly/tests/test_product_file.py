@@ -77,7 +77,10 @@ def test_malformed_file_names_file_line_and_field(tmp_path, old, new, field, lin
     ("[" * 5000, "<syntax>", ["nested deeper"]),
     ("? [a, b]\n: 1\n", "<root>", ["plain names"]),
     ("x: 1" + "0" * 20000 + "\n", "<syntax>", ["unreadable value"]),
-    ("x: !!python/object/apply:os.system [echo hi]\n", "<syntax>", []),
+    ("x: !!python/object/apply:os.system [echo hi]\n", "x", ["not allowed"]),
+    (GOOD.replace("description: Mount", "description: 2001-12-14 #"), "description", ["timestamp", "quote"]),
+    ("a: !!binary aGVsbG8=\n", "a", ["binary value is not allowed"]),
+    ("a: \x10\n", "<syntax>", ["not allowed"]),
 ])
 def test_mistaken_and_hostile_files_are_one_error_with_file_line_field(tmp_path, text, field, words):
     err = _error(_file(tmp_path, text))
