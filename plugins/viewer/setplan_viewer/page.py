@@ -9,6 +9,8 @@ import webbrowser
 from importlib import resources
 from pathlib import Path
 
+import numpy as np
+
 from .robot import asset_script
 from .scene import resolve_scene
 from .timeline import build_timeline
@@ -65,7 +67,32 @@ def _view3d(scene: dict, replay, assets_dir: Path, scripts: list[str]) -> dict:
         scripts.append(f"assets/{key}.js")
         arms.append({"name": a["name"], "asset": key, "base": a.get("base"), "joints": a["joints"],
                      "tcp": a["tcp"], "fixed": a.get("fixed") or {}})
-    return {"arms": arms, "objects": scene.get("objects", []), "timeline": timeline.to_json()}
+    return {"arms": arms, "objects": _colored(scene.get("objects", [])), "timeline": timeline.to_json()}
+
+
+PALETTE = ("#1a73d9", "#e6731a", "#cc1a1a", "#8e44ad", "#16a085", "#d4ac0d")
+
+
+def _colored(objects: list[dict]) -> list[dict]:
+    """Objects without a colour get one: the largest fixed body wood, other fixtures green,
+    small parts (under 3 cm) steel, the rest from a palette in scene order."""
+    out, k = [], 0
+    largest = max((o for o in objects if o.get("fixed")), default=None,
+                  key=lambda o: float(np.prod(o.get("size") or [0])))
+    for o in objects:
+        if not o.get("color"):
+            size = max(o.get("size") or [0.0])
+            if o is largest:
+                color = "#8c7359"
+            elif o.get("fixed"):
+                color = "#33a640"
+            elif size < 0.03:
+                color = "#b8bcc4"
+            else:
+                color, k = PALETTE[k % len(PALETTE)], k + 1
+            o = dict(o, color=color)
+        out.append(o)
+    return out
 
 
 def build_page(plan: dict, out: Path, kernel=None) -> tuple[str, list[str]]:
