@@ -1,0 +1,146 @@
+"""Command-line inputs checked before any work: output paths, numeric ranges, plan files for
+`explain`, levels without operators, allow-listed plugins, bench settings, a closed pipe."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import setplan
+from setplan import (
+    Composite,
+    FiniteSet,
+    InputRole,
+    Instance,
+    Kernel,
+    Operator,
+    OutputRole,
+    ProductModel,
+)
+from setplan.bench import check_settings
+from setplan.cli import main, plan_once
+
+LAMP = Composite("Lamp", name="Lamp")
+LIT = Composite("Lamp", {"on": FiniteSet("Bool", [True])}, name="lit lamp")
+
+
+class LampPlugins:
+    """A product planned on L0 and a level L1 that nobody gives operators."""
+
+    @setplan.hookimpl
+    def setplan_designer_register(self, register):
+        register.base("Lamp", "lamps")
+        switch = Operator("switch_on", "L0", (InputRole("lamp", LAMP),), (OutputRole("lamp", LIT),),
+                          lambda b, ctx: {"lamp": b["lamp"].with_roles(on=True)})
+        register.product("lamp", lambda **_: ProductModel(
+            "lamp", (Instance("Lamp", "lamp_1", {"on": False}),), (LIT,), (switch,), {}))
+
+    @setplan.hookimpl
+    def setplan_integrator_register(self, register):
+        register.level("L0", 0, "lamp steps")
+        register.level("L1", 1, "a level without operators")
+
+
+def _exits_2(argv, capsys) -> str:
+    with pytest.raises(SystemExit) as stop:
+        main(argv)
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    return err
+
+
+@pytest.mark.parametrize("argv,words", [
+    (["plan", "--screws", "1", "--json", "{tmp}/nonexistent/x.json"], ["--json", "nonexistent", "does not exist"]),
+    (["plan", "--screws", "1", "--execute", "sim", "--record", "{tmp}/nonexistent/x.gif"], ["--record", "nonexistent"]),
+    (["plan", "--screws", "1", "--json", "{tmp}"], ["is a directory"]),
+    (["plan", "--screws", "1", "--execute", "sim", "--noise", "10"], ["--noise", "0..0.2 m", "got 10"]),
+    (["plan", "--screws", "1", "--noise", "nan"], ["--noise", "finite"]),
+    (["plan", "--screws", "1", "--noise", "-0.01"], ["--noise"]),
+    (["plan", "--screws", "1", "--noise", "lots"], ["--noise", "number"]),
+    (["plan", "--seed", "-1"], ["--seed", ">= 0"]),
+    (["bench", "--runs", "0", "--out", "{tmp}/b"], ["--runs", ">= 1"]),
+    (["bench", "--workers", "0", "--out", "{tmp}/b"], ["--workers"]),
+    (["bench", "--noise", "inf", "--out", "{tmp}/b"], ["--noise"]),
+    (["bench", "--out", "{tmp}/file.txt/b"], ["--out", "not a writable directory"]),
+    (["optimize", "--out", "{tmp}/nonexistent/domain.json"], ["--out", "nonexistent"]),
+    (["export-pddl", "--out", "{tmp}/file.txt"], ["it is a file"]),
+])
+def test_bad_options_end_at_once_naming_the_option(tmp_path, capsys, argv, words):
+    (tmp_path / "file.txt").write_text("x")
+    err = _exits_2([a.replace("{tmp}", str(tmp_path)) for a in argv], capsys)
+    for word in words:
+        assert word in err, err
+
+
+@pytest.fixture(scope="module")
+def good_plan(tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("plan") / "good.json"
+    assert main(["plan", "--screws", "1", "--json", str(path)]) == 0
+    return path
+
+
+@pytest.mark.parametrize("content,words", [
+    (None, "no such file"), ("", "is empty"), ("TRUNC", "looks truncated"), ("[1, 2]", "is not a plan"),
+    ('{"status": "success"}', "missing success"),
+])
+def test_explain_refuses_what_is_not_a_plan_naming_the_file(tmp_path, capsys, good_plan, content, words):
+    path = tmp_path / "case.json"
+    if content is not None:
+        path.write_text(good_plan.read_text()[:200] if content == "TRUNC" else content)
+    assert main(["explain", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert str(path) in err and words in err and "Traceback" not in err
+
+
+def test_explain_reads_a_good_plan_and_refuses_another_products(capsys, good_plan):
+    assert main(["explain", str(good_plan)]) == 0
+    assert "success" in capsys.readouterr().out
+    assert main(["explain", str(good_plan), "--product", "other"]) == 2
+    assert "is a plan of product" in capsys.readouterr().err
+
+
+def test_a_level_without_operators_is_named_as_such():
+    kernel = Kernel.discover(allow=[], extra=[("lamps", LampPlugins())])
+    domain, result, _ = plan_once(kernel, "lamp", {}, False, ["L0"], 0)
+    assert result.success
+    with pytest.raises(ValueError, match="level L1 has no operators"):
+        plan_once(kernel, "lamp", {}, False, ["L0", "L1"], 0)
+
+
+def test_plugins_left_out_by_the_allow_list_are_named_when_needed(monkeypatch):
+    monkeypatch.setenv("SETPLAN_PLUGINS", "box-assembly,dualarm-cell,box-asembly")
+    kernel = Kernel.discover()
+    assert any("'box-asembly'" in w and "did you mean 'box-assembly'" in w for w in kernel.warnings)
+    assert "panda-arm" in kernel.not_allowed
+    with pytest.raises(Exception, match="installed but not allowed by SETPLAN_PLUGINS: .*panda-arm"):
+        kernel.compose("box-assembly", levels=["L0", "L1"], screws=1)
+
+
+def test_a_missing_optimizer_is_a_warning_and_the_json_says_not_optimized(tmp_path, monkeypatch, capsys):
+    allowed = [n for n in Kernel.discover().infos if n != "harmonizer"]
+    monkeypatch.setenv("SETPLAN_PLUGINS", ",".join(allowed))
+    out = tmp_path / "plan.json"
+    assert main(["plan", "--screws", "1", "--json", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert "no optimizer plugin is loaded" in err and "harmonizer" in err
+    assert json.loads(out.read_text())["optimized"] is False
+
+
+def test_a_bench_out_with_other_settings_is_refused_with_the_difference(tmp_path):
+    settings = {"product": "p", "levels": ["L0"], "execute": None, "noise": None, "blocked": []}
+    check_settings(tmp_path / "settings.json", settings, has_rows=False)
+    check_settings(tmp_path / "settings.json", dict(settings), has_rows=True)       # same: continue
+    with pytest.raises(ValueError, match=r"execute: None there, 'sim' here; noise: None there, 0.1 here"):
+        check_settings(tmp_path / "settings.json", dict(settings, execute="sim", noise=0.1), has_rows=True)
+
+
+def test_a_closed_pipe_ends_quietly():
+    exe = Path(sys.executable).with_name("setplan")
+    proc = subprocess.Popen([str(exe), "plugins", "--json"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()                       # the reader is gone before anything is written
+    err = proc.stderr.read().decode()
+    proc.wait(timeout=60)
+    assert "Traceback" not in err and "BrokenPipeError" not in err
