@@ -1,0 +1,228 @@
+"""Benchmark: setplan against Fast Downward on the same model, level L1 (L0-L1 for setplan).
+
+For each number of screws, in one process: setplan plans the optimized (harmonized) and the
+original domain (time: the planner's in-process planning time, composition excluded), and
+Fast Downward, through unified-planning and up-fast-downward, solves `setplan export-pddl` with
+lama-first and with seq-opt-lmcut (optimal, with a timeout), on the export of the original
+domain and on that of the harmonized one (the same problem in two encodings). flat.csv's
+fd-* rows are the original export's, on which lama-first finds the shorter plans (the
+stronger baseline); flat_detail.csv has both. Fast Downward's time is what it reports itself:
+the translator's wall-clock time ("Done! [...]") plus the search component's "Total time";
+the wall time of the whole solve call (process start-up, unified-planning's PDDL round trip)
+is in flat_detail.csv. Every plan is checked by unified-planning's validator on the export of
+its domain and by setplan's validator.
+
+Run:  .venv/bin/python bench/bench_flat.py --screws 1,2,4,8,16,32,60 --out docs/results/flat
+Writes DIR/flat.csv (screws, planner, plan_length, time_s, valid), DIR/flat_detail.csv and
+DIR/flat.png. Not a test.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import platform
+import re
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from setplan import Kernel
+from setplan.planning import StepRef, plan, validate_plan
+from setplan_dualarm_cell.pddl import (
+    build,
+    export_pddl,
+    pddl_from_steps,
+    steps_from_pddl,
+)
+from unified_planning.io import PDDLReader
+from unified_planning.plans import ActionInstance, SequentialPlan
+from unified_planning.shortcuts import OneshotPlanner, PlanValidator, get_environment
+
+PLANNERS = ("setplan-opt", "setplan-orig", "fd-lama", "fd-lmcut")
+FD_ALIASES = {"fd-lama": "lama-first", "fd-lmcut": "seq-opt-lmcut"}
+COLUMNS = ["screws", "planner", "plan_length", "time_s", "valid"]
+DETAIL = COLUMNS + ["export", "status", "wall_s", "translate_s", "search_s", "expansions", "runs"]
+FLAT_EXPORT = "original"        # the export whose Fast Downward rows go into flat.csv
+
+
+def fd_times(log: str) -> tuple[float | None, float | None]:
+    """(translate wall-clock, search total) as Fast Downward prints them."""
+    done = re.findall(r"Done! \[[\d.]+s CPU, ([\d.]+)s wall-clock\]", log)
+    total = re.findall(r"\] Total time: ([\d.]+)s", log)
+    return (float(done[-1]) if done else None, float(total[-1]) if total else None)
+
+
+def fd_expansions(log: str) -> int | None:
+    found = re.findall(r"Expanded (\d+) state\(s\)", log)
+    return int(found[-1]) if found else None
+
+
+class Bench:
+    def __init__(self, runs: int, lmcut_runs: int, timeout: float, workdir: Path) -> None:
+        self.kernel = Kernel.discover()
+        self.runs, self.lmcut_runs, self.timeout, self.workdir = runs, lmcut_runs, timeout, workdir
+        get_environment().credits_stream = None
+        self.validators: dict = {}
+
+    def compose(self, n: int, optimize: bool):
+        return self.kernel.compose("box-assembly", levels=["L0", "L1"], screws=n, optimize=optimize)
+
+    def problem(self, domain, tag: str):
+        out = self.workdir / tag
+        export_pddl(domain, "L1", out)
+        return PDDLReader().parse_problem(str(out / "domain.pddl"), str(out / "problem.pddl"))
+
+    def up_valid(self, problem, actions) -> bool:
+        kind = problem.kind
+        if kind not in self.validators:
+            self.validators[kind] = PlanValidator(problem_kind=kind)
+        ups = SequentialPlan([ActionInstance(problem.action(a), [problem.object(x) for x in args])
+                              for a, args in actions])
+        return self.validators[kind].validate(problem, ups).status.name == "VALID"
+
+    def setplan(self, n: int, optimize: bool) -> dict:
+        times, walls, result, domain = [], [], None, None
+        for _ in range(self.runs):
+            domain = self.compose(n, optimize)      # a fresh domain: no cache carried over
+            t0 = time.perf_counter()
+            result = plan(domain)
+            walls.append(time.perf_counter() - t0)
+            times.append(result.planning_time_s)
+        row = {"status": result.status, "runs": self.runs, "wall_s": statistics.median(walls),
+               "time_s": statistics.median(times),
+               "expansions": sum(s.expansions for s in result.levels.values())}
+        if not result.success:
+            return dict(row, plan_length="", valid=False)
+        original = domain.original or domain
+        translate = domain.notes.get("translate_plan")
+        ours = validate_plan(original, translate(result.plan) if translate else result.plan).valid
+        refs = [StepRef.of(s) for s in result.plan]
+        theirs = self.up_valid(self.problem(domain, f"{n}-{optimize}"), pddl_from_steps(build(domain), refs))
+        return dict(row, plan_length=len(result.plan), valid=ours and theirs,
+                    export="optimized" if optimize else "original")
+
+    def fast_downward(self, n: int, alias: str, optimize: bool) -> dict:
+        domain = self.compose(n, optimize)
+        problem = self.problem(domain, f"{n}-{optimize}")
+        rows = []
+        for _ in range(self.lmcut_runs if alias == FD_ALIASES["fd-lmcut"] else self.runs):
+            t0 = time.perf_counter()
+            with OneshotPlanner(name="fast-downward", params={"fast_downward_alias": alias}) as planner:
+                res = planner.solve(problem, timeout=self.timeout)
+            wall = time.perf_counter() - t0
+            log = "\n".join(m.message for m in res.log_messages or ())
+            translate, search = fd_times(log)
+            rows.append((res, wall, translate, search, fd_expansions(log)))
+            if res.plan is None:
+                break                               # a timeout is not worth repeating
+        res, wall, translate, search, expansions = rows[-1]
+        row = {"status": res.status.name.lower(), "runs": len(rows),
+               "export": "harmonized" if optimize else "original",
+               "wall_s": statistics.median(r[1] for r in rows), "expansions": expansions}
+        if res.plan is None:
+            return dict(row, plan_length="", time_s="", valid="", translate_s=translate, search_s=search)
+        totals = [r[2] + r[3] for r in rows if r[2] is not None and r[3] is not None]
+        actions = [(a.action.name, tuple(str(p) for p in a.actual_parameters)) for a in res.plan.actions]
+        ours = validate_plan(domain, steps_from_pddl(actions, build(domain).names()), level="L1").valid
+        theirs = self.up_valid(problem, actions)
+        return dict(row, plan_length=len(actions), valid=ours and theirs,
+                    time_s=statistics.median(totals) if totals else "",
+                    translate_s=statistics.median(r[2] for r in rows if r[2] is not None),
+                    search_s=statistics.median(r[3] for r in rows if r[3] is not None))
+
+    def run(self, n: int, planner: str, exports: list[str]) -> list[dict]:
+        if planner == "setplan-opt":
+            rows = [self.setplan(n, True)]
+        elif planner == "setplan-orig":
+            rows = [self.setplan(n, False)]
+        else:
+            rows = [self.fast_downward(n, FD_ALIASES[planner], e == "harmonized") for e in exports]
+        return [dict(row, screws=n, planner=planner) for row in rows]
+
+
+def _fmt(v):
+    return f"{v:.4f}" if isinstance(v, float) else v
+
+
+def figure(rows: list[dict], out: Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, (ax_t, ax_l) = plt.subplots(1, 2, figsize=(11, 4.2))
+    styles = {"setplan-opt": "o-", "setplan-orig": "s--", "fd-lama": "^-", "fd-lmcut": "v:"}
+    for planner in PLANNERS:
+        mine = [r for r in rows if r["planner"] == planner and r["time_s"] not in ("", None)]
+        if not mine:
+            continue
+        ax_t.plot([r["screws"] for r in mine], [r["time_s"] for r in mine], styles[planner], label=planner)
+        ax_l.plot([r["screws"] for r in mine], [r["plan_length"] for r in mine], styles[planner], label=planner)
+    ax_t.set(xlabel="screws", ylabel="planning time [s] (FD: translate + search)", yscale="log",
+             title="time, level L1 (setplan: L0-L1)")
+    ax_l.set(xlabel="screws", ylabel="plan length [steps]", title="plan length")
+    for ax in (ax_t, ax_l):
+        ax.grid(True, alpha=0.3)
+        ax.legend()
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--screws", default="1,2,4,8,16,32,60")
+    ap.add_argument("--out", required=True, type=Path)
+    ap.add_argument("--runs", type=int, default=3, help="runs per point; the median time is reported")
+    ap.add_argument("--lmcut-runs", type=int, default=1, help="runs per point of seq-opt-lmcut")
+    ap.add_argument("--timeout", type=float, default=120.0, help="Fast Downward time limit per solve [s]")
+    ap.add_argument("--exports", default="original,harmonized",
+                    help="the exports Fast Downward solves (flat.csv takes the original's)")
+    ap.add_argument("--planners", default=",".join(PLANNERS))
+    args = ap.parse_args()
+    screws = [int(x) for x in args.screws.split(",") if x.strip()]
+    planners = [p for p in args.planners.split(",") if p]
+    exports = [e for e in args.exports.split(",") if e]
+    if not set(exports) <= {"original", "harmonized"} or FLAT_EXPORT not in exports:
+        ap.error("--exports: original (required for flat.csv) and optionally harmonized")
+    unknown = sorted(set(planners) - set(PLANNERS))
+    if unknown:
+        ap.error(f"unknown planners {unknown}; known: {list(PLANNERS)}")
+    print("command:", " ".join([Path(sys.executable).name] + sys.argv))
+    print(f"machine: {platform.machine()} {platform.processor() or ''} {os.cpu_count()} cpus, "
+          f"{platform.system()} {platform.release()}, Python {platform.python_version()}")
+    args.out.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="bench-flat-") as tmp:
+        bench = Bench(args.runs, args.lmcut_runs, args.timeout, Path(tmp))
+        for planner in planners:                    # warm-up, untimed: imports, first process
+            bench.run(1, planner, [FLAT_EXPORT])
+        detail = []
+        for n in screws:
+            for planner in planners:
+                for row in bench.run(n, planner, exports):
+                    detail.append(row)
+                    print(" ".join(f"{k}={_fmt(row.get(k, ''))}" for k in DETAIL), flush=True)
+    # flat.csv: both setplan domains, Fast Downward on the original export
+    rows = [r for r in detail if not r["planner"].startswith("fd") or r["export"] == FLAT_EXPORT]
+    with open(args.out / "flat.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, COLUMNS, extrasaction="ignore")
+        w.writeheader()
+        w.writerows({k: _fmt(r.get(k, "")) for k in COLUMNS} for r in rows)
+    with open(args.out / "flat_detail.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, DETAIL, extrasaction="ignore")
+        w.writeheader()
+        w.writerows({k: _fmt(r.get(k, "")) for k in DETAIL} for r in detail)
+    figure(rows, args.out / "flat.png")
+    print(f"wrote {args.out / 'flat.csv'}, {args.out / 'flat_detail.csv'}, {args.out / 'flat.png'}")
+    by = {(r["screws"], r["planner"]): r for r in rows}
+    for n in screws:
+        opt, lama = by.get((n, "setplan-opt")), by.get((n, "fd-lama"))
+        if opt and lama and opt["time_s"] not in ("", None) and lama["time_s"] not in ("", None):
+            print(f"{n} screws: setplan-opt / fd-lama time = {opt['time_s'] / max(lama['time_s'], 1e-6):.2f}, "
+                  f"lengths {opt['plan_length']} / {lama['plan_length']}")
+    return 0 if all(r["valid"] in (True, "") for r in detail) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
