@@ -98,3 +98,12 @@ def test_missing_urdf_gives_a_page_that_says_why(plan_json, tmp_path):
     data = _data(html)
     assert data["view3d"] is None and not scripts
     assert "gone.urdf" in data["scene_source"] and "localize" in html
+
+
+def test_step_labels_cannot_close_the_data_script(tmp_path):
+    evil = "a</script><script>alert(1)</script>"
+    plan = {"domain": "<b>x</b>@y", "status": "success", "plan": [],
+            "tree": [{"level": "L0", "step": evil, "children": [], "failed": []}], "levels": {}}
+    html, _ = build_page(plan, tmp_path)
+    assert "<script>alert(1)" not in html and "<b>x</b>" not in html
+    assert _data(html)["tree"][0]["step"] == evil
