@@ -51,8 +51,9 @@ def _execution(plan: dict) -> dict | None:
 
 
 def _script_json(data) -> str:
-    """JSON that is safe inside <script>: no '</' can close the tag."""
-    return json.dumps(data, separators=(",", ":"), default=str).replace("</", "<\\/")
+    """JSON that is safe inside <script>: no '<' at all, so no '</script>' or '<!--' in plan
+    strings can end the data block (JSON.parse reads the escape back)."""
+    return json.dumps(data, separators=(",", ":"), default=str).replace("<", "\\u003c")
 
 
 def _view3d(scene: dict, replay, assets_dir: Path, scripts: list[str]) -> dict:
