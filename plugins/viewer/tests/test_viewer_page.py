@@ -107,3 +107,13 @@ def test_step_labels_cannot_close_the_data_script(tmp_path):
     html, _ = build_page(plan, tmp_path)
     assert "<script>alert(1)" not in html and "<b>x</b>" not in html
     assert _data(html)["tree"][0]["step"] == evil
+
+
+def test_cli_view_writes_the_page(tmp_path, capsys):
+    from setplan.cli import main
+
+    from .conftest import DATA
+    assert main(["view", str(DATA / "plan_1screw.json"), "--out", str(tmp_path / "v")]) == 0
+    assert (tmp_path / "v" / "index.html").exists() and (tmp_path / "v" / "assets" / "three.min.js").exists()
+    assert main(["view", str(tmp_path / "missing.json"), "--out", str(tmp_path / "w")]) == 2
+    assert "missing.json" in capsys.readouterr().err
