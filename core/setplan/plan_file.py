@@ -24,6 +24,9 @@ class PlanFileError(ValueError):
         self.path, self.problem = str(path), message
         super().__init__(f"{path}: {message}")
 
+    def __reduce__(self):           # crosses process pools intact
+        return type(self), (self.path, self.problem)
+
 
 def _is(value: Any, kind: type | tuple) -> bool:
     if isinstance(value, bool) and kind is not bool:

@@ -41,6 +41,9 @@ class ProductFileError(ValueError):
         where = f"{path}:{line}" if line else path
         super().__init__(f"{where}: field {field!r}: {message}")
 
+    def __reduce__(self):           # crosses process pools (bench workers) intact
+        return type(self), (self.path, self.line, self.field, self.problem)
+
 
 # ---------------------------------------------------------------------------- the schema
 Length = Annotated[float, Field(ge=MIN_SIDE_M, le=MAX_SIDE_M, allow_inf_nan=False)]

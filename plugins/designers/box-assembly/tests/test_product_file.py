@@ -97,6 +97,25 @@ def test_an_alias_bomb_is_refused_at_the_first_anchor_before_any_expansion(tmp_p
     assert err.line == 1 and "anchors and aliases" in str(err)
 
 
+def test_a_bomb_of_any_size_costs_no_memory(tmp_path):
+    import tracemalloc
+    lines = ["a: &a [" + ",".join(['"x"'] * 50) + "]"]
+    lines += [f"b{k}: &b{k} [" + ",".join(["*a"] * 50) + "]" for k in range(200)]
+    path = _file(tmp_path, "\n".join(lines) + "\n")
+    tracemalloc.start()
+    _error(path)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak < 5 * 2**20
+
+
+def test_errors_survive_pickling_for_process_pools(tmp_path):
+    import pickle
+    err = _error(_file(tmp_path, GOOD.replace("max: 60", "max: sixty")))
+    back = pickle.loads(pickle.dumps(err))
+    assert (back.path, back.line, back.field, str(back)) == (err.path, err.line, err.field, str(err))
+
+
 def test_an_alias_without_anchor_syntax_is_refused_too(tmp_path):
     err = _error(_file(tmp_path, GOOD.replace("size: [0.10, 0.06, 0.012]", "size: *box_size")))
     assert "anchors and aliases" in str(err) and err.line == 8
