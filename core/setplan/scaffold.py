@@ -334,7 +334,7 @@ def cmd_new_plugin(args: argparse.Namespace) -> int:
         print(f"setplan new-plugin: error: {exc}", file=sys.stderr)
         return 2
     print(f"wrote {root}/ ({args.role} plugin {args.name!r})")
-    print(f"next: pip install -e {root} && setplan plugins && python -m pytest {root}/tests")
+    print(f"next: pip install -e '{root}[test]' && setplan plugins && python -m pytest {root}/tests")
     return 0
 
 

@@ -108,7 +108,7 @@ def test_the_shortest_flat_plan_is_known(site_dir, parcels):
     """Uniform-cost search over L1 alone, from the original domain's initial state."""
     domain = kernel().compose("shipment", optimize=False, parcels=parcels, levels=["L1"])
     found = search(domain.initial, domain.operators_at("L1"), domain.goal_holds,
-                   blind(None, None), "astar", Limits(max_expansions=20_000))
+                   blind(None, None), "ucs", Limits(max_expansions=20_000))
     assert found.found and len(found.steps) == SHORTEST[parcels]
     assert validate_plan(domain, [s.step for s in found.steps]).valid
 
