@@ -14,7 +14,7 @@ import numpy as np
 from .robot import asset_script
 from .scene import resolve_scene
 from .timeline import build_timeline
-from .tree import failure_count, page_tree
+from .tree import annotate_execution, failure_count, page_tree
 
 STATIC = ("three.min.js", "OrbitControls.js", "viewer.js", "viewer.css", "LICENSE-three.txt")
 
@@ -99,6 +99,7 @@ def _colored(objects: list[dict]) -> list[dict]:
 def build_page(plan: dict, out: Path, kernel=None) -> tuple[str, list[str]]:
     """(index.html text, asset files it needs); writes the model assets into out/assets."""
     tree, replay = page_tree(plan)
+    annotate_execution(tree, ((plan.get("extras") or {}).get("execution") or {}).get("steps") or [])
     scene, scene_source = resolve_scene(plan) if replay else (None, "the plan has no trajectories")
     assets_dir = out / "assets"
     assets_dir.mkdir(parents=True, exist_ok=True)

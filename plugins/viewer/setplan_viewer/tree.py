@@ -47,3 +47,22 @@ def failure_count(tree: list[dict]) -> int:
         return sum(len(n["failed"]) + walk(n["children"]) + sum(walk(f["partial"]) for f in n["failed"])
                    for n in ns)
     return walk(tree)
+
+
+def annotate_execution(tree: list[dict], steps: list[dict]) -> None:
+    """Give each executed node the executor's record of it (ok, simulated and wall seconds),
+    matched by label in execution order: a step that failed in the cell is shown as such."""
+    queues: dict[str, list[dict]] = {}
+    for s in steps or []:
+        if isinstance(s, dict):
+            queues.setdefault(str(s.get("step", "")), []).append(s)
+
+    def walk(nodes):
+        for n in nodes:
+            for f in n["failed"]:
+                walk(f["partial"])
+            if n["executed"] and queues.get(n["step"]):
+                rec = queues[n["step"]].pop(0)
+                n["exec"] = {k: rec.get(k) for k in ("ok", "sim_s", "wall_s", "reason", "error") if k in rec}
+            walk(n["children"])
+    walk(tree)

@@ -119,11 +119,12 @@ def test_browser_kinematics_match_pinocchio(planned, plan_json):
 def test_executed_run_shows_estimates_against_truth(browser, view_dir):
     page, errors = _open(browser, view_dir / "executed" / "index.html")
     try:
-        table = page.locator("#execution table")
+        table = page.locator("#execution table").first
         assert table.is_visible()
         text = table.inner_text()
         assert "error [mm]" in text and "box" in text
         assert page.locator("#tree .tag.executed").count() == 13
+        assert "wrist-camera checks" in page.locator("#execution").inner_text()
         assert errors == []
     finally:
         page.close()

@@ -117,3 +117,18 @@ def test_cli_view_writes_the_page(tmp_path, capsys):
     assert (tmp_path / "v" / "index.html").exists() and (tmp_path / "v" / "assets" / "three.min.js").exists()
     assert main(["view", str(tmp_path / "missing.json"), "--out", str(tmp_path / "w")]) == 2
     assert "missing.json" in capsys.readouterr().err
+
+
+def test_executed_steps_carry_the_cells_record(executed_json, tmp_path):
+    run = json.loads(json.dumps(executed_json))
+    run["extras"]["execution"]["steps"][1]["ok"] = False          # as if the pick had failed in the cell
+    data = _data(build_page(run, tmp_path)[0])
+    records = []
+
+    def walk(nodes):
+        for n in nodes:
+            if "exec" in n:
+                records.append((n["step"], n["exec"]["ok"]))
+            walk(n["children"])
+    walk(data["tree"])
+    assert len(records) == 13 and records[1] == (run["extras"]["execution"]["steps"][1]["step"], False)

@@ -133,6 +133,20 @@
       }
       sec.body.appendChild(t);
     }
+    const checks = ex.wrist_checks || [];
+    if (checks.length) {
+      sec.body.appendChild(el("div", "bars-title", "wrist-camera checks (absolute pose from the wrist image vs. the depth estimate)"));
+      const t = el("table", "levels");
+      const head = el("tr");
+      for (const h of ["object", "arm", "found", "gap [mm]", "gap [deg]", "error [mm]", "error [deg]"]) head.appendChild(el("th", "", h));
+      t.appendChild(head);
+      for (const r of checks) {
+        const tr = el("tr");
+        for (const v of [r.object, r.arm, r.ok ? "yes" : "no" + (r.reason ? ": " + r.reason : ""), fmt(r.gap_to_depth_mm, 2), fmt(r.gap_to_depth_deg, 2), fmt(r.error_mm, 2), fmt(r.error_deg, 2)]) tr.appendChild(el("td", "", v));
+        t.appendChild(tr);
+      }
+      sec.body.appendChild(t);
+    }
     for (const line of ex.summary || []) sec.body.appendChild(el("pre", "mono", line));
     if ((ex.events || []).length) {
       const ul = el("ul", "report");
@@ -158,7 +172,14 @@
     const label = el("span", "label");
     label.appendChild(el("span", "lvl lvl-" + n.level, n.level));
     label.appendChild(el("span", "step", n.step || "(meet the goal on this level)"));
-    if (n.executed) label.appendChild(el("span", "tag executed", "executed"));
+    if (n.executed) {
+      const ex = n.exec || {};
+      const failedInCell = ex.ok === false;
+      const tag = el("span", "tag " + (failedInCell ? "exec-failed" : "executed"),
+        failedInCell ? "failed in the cell" : "executed" + (ex.sim_s !== undefined ? ` · ${fmt(ex.sim_s, 1)} s simulated` : ""));
+      if (ex.reason || ex.error) tag.title = ex.reason || ex.error;
+      label.appendChild(tag);
+    }
     if (n.failed.length) label.appendChild(el("span", "tag backtrack", `${n.failed.length} backtrack${n.failed.length > 1 ? "s" : ""}`));
     if (n.has_traj) label.appendChild(el("span", "tag traj", n.phases.length + " motions"));
     if (!discarded) {
