@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 DATA = Path(__file__).with_name("data")
+# the executed fixture is older: its trajectories have no "held" (the viewer then guesses)
 RUNS = {"plan_1screw.json": [], "plan_1screw_executed.json": ["--execute", "sim"]}
 
 if __name__ == "__main__":

@@ -6,6 +6,7 @@ import json
 import re
 
 import numpy as np
+import pytest
 from setplan_viewer.page import build_page
 from setplan_viewer.robot import ArmFK, ArmSpec
 from setplan_viewer.scene import resolve_scene
@@ -48,12 +49,16 @@ def test_timeline_covers_every_trajectory(plan_json):
     assert [s["node"] for s in tl.steps] == [nid for nid, _ in replay]
 
 
-def test_carried_object_moves_with_the_hand(plan_json):
+@pytest.mark.parametrize("source", ["held", "guess"])
+def test_carried_object_moves_with_the_hand(plan_json, executed_json, source):
     """After the pick's grasp the box rides on the left tcp: its pose is FK(tcp) @ T at every
-    frame of the lift, and the lift moves it up."""
-    _, replay = page_tree(plan_json)
-    scene, _ = resolve_scene(plan_json)
+    frame of the lift, and the lift moves it up. `held`: the trajectories say what the hand
+    carries (the planned fixture); `guess`: they do not (the executed fixture, an older file)."""
+    plan = plan_json if source == "held" else executed_json
+    _, replay = page_tree(plan)
+    scene, _ = resolve_scene(plan)
     tl = build_timeline(replay, scene)
+    assert tl.held_source.startswith("plan JSON" if source == "held" else "guessed")
     lift = next(s for s in tl.segments if s["phase"] == "lift" and "left" in s["held"])
     names = [o for o, _ in lift["held"]["left"]]
     assert "box" in names
