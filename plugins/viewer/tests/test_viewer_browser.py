@@ -144,3 +144,27 @@ def test_play_pause_and_speed(planned):
     page.fill("#scrubber", "1000")
     page.dispatch_event("#scrubber", "input")
     assert page.evaluate("window.setplanView.currentStep()") == page.evaluate("window.setplanView.steps()") - 1
+
+
+def test_estimates_and_truth_drawn_when_the_run_has_poses(browser, executed_json, tmp_path):
+    """Localization entries with 'estimate' and 'truth' poses (4x4, world) become wire boxes
+    that a checkbox shows; here a 2 cm error of the box, on a synthetic copy of the run."""
+    import json
+
+    from setplan_viewer.page import write_view
+    run = json.loads(json.dumps(executed_json))
+    box = next(o for o in run["extras"]["scene"]["objects"] if o["name"] == "box")
+    truth = np.asarray(box["pose"], float)
+    estimate = truth.copy()
+    estimate[0, 3] += 0.02
+    entry = run["extras"]["execution"]["localization"][0]
+    entry.update(estimate=estimate.tolist(), truth=truth.tolist())
+    page, errors = _open(browser, write_view(run, tmp_path / "v"))
+    try:
+        before = _canvas(page)
+        page.check("#ghosts")
+        page.wait_for_timeout(200)
+        assert np.mean(np.abs(_canvas(page) - before) > 8) > 0.0005
+        assert errors == []
+    finally:
+        page.close()
