@@ -156,7 +156,7 @@
   }
 
   // ------------------------------------------------------------------ the plan tree
-  const nodeEls = {}, nodeFirstStep = {};
+  const nodeEls = {};
   let replayIndex = {};          // node id -> index into timeline.steps
 
   function firstReplayed(n) {
@@ -185,7 +185,6 @@
     if (!discarded) {
       const k = firstReplayed(n);
       if (k !== undefined) {
-        nodeFirstStep[n.id] = k;
         label.classList.add("seekable");
         label.title = "replay from here";
         label.addEventListener("click", ev => { ev.preventDefault(); ev.stopPropagation(); seekStep(k); });
