@@ -144,3 +144,17 @@ def test_a_closed_pipe_ends_quietly():
     err = proc.stderr.read().decode()
     proc.wait(timeout=60)
     assert "Traceback" not in err and "BrokenPipeError" not in err
+
+
+def test_allow_list_warnings_show_for_every_command(monkeypatch, capsys):
+    monkeypatch.setenv("SETPLAN_PLUGINS", "box-assembly,box-asembly")
+    assert main(["plugins"]) == 0
+    assert "did you mean 'box-assembly'" in capsys.readouterr().err
+
+
+def test_bench_refuses_an_optimized_sweep_without_an_optimizer(tmp_path, monkeypatch, capsys):
+    allowed = [n for n in Kernel.discover().infos if n != "harmonizer"]
+    monkeypatch.setenv("SETPLAN_PLUGINS", ",".join(allowed))
+    assert main(["bench", "--runs", "1", "--out", str(tmp_path / "b")]) == 2
+    err = capsys.readouterr().err
+    assert "needs an optimizer plugin" in err and "harmonizer" in err and not (tmp_path / "b" / "runs.csv").exists()

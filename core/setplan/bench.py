@@ -508,6 +508,12 @@ def run_bench(kernel, args) -> int:
         print(f"setplan bench: error: cannot compose {args.product} with levels {','.join(levels)}: {exc}",
               file=sys.stderr)
         return 2
+    if "optimized" in domains and not kernel.registered("optimizer"):
+        print("setplan bench: error: --domains optimized needs an optimizer plugin, and none is loaded"
+              + kernel.not_allowed_hint() + "; sweep --domains original only", file=sys.stderr)
+        return 2
+    for warning in getattr(kernel, "warnings", []):
+        print(f"setplan: warning: {warning}", file=sys.stderr)
     block = [p[3:] for p in (getattr(args, "plugin_opts", None) or []) if p.startswith("no:")]
     out = Path(args.out)
     try:

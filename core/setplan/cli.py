@@ -29,13 +29,15 @@ def _discover(block: tuple[str, ...]):
 
 def _kernel(args):
     block = tuple(p[3:] for p in (args.plugin_opts or []) if p.startswith("no:"))
-    return _discover(block)
+    kernel = _discover(block)
+    _report_plugin_errors(kernel, errors=False)      # the allow-list's warnings, for every command
+    return kernel
 
 
-def _report_plugin_errors(kernel) -> None:
+def _report_plugin_errors(kernel, errors: bool = True) -> None:
     """Plugin errors and kernel warnings on stderr, each once (call again after composing)."""
     shown = kernel.__dict__.setdefault("_shown", set())
-    for message in [str(e) for e in kernel.errors] + list(getattr(kernel, "warnings", [])):
+    for message in [str(e) for e in kernel.errors if errors] + list(getattr(kernel, "warnings", [])):
         if message not in shown:
             shown.add(message)
             print(f"setplan: warning: {message}", file=sys.stderr)
