@@ -104,7 +104,7 @@ def test_explain_reads_a_good_plan_and_refuses_another_products(capsys, good_pla
 
 def test_a_level_without_operators_is_named_as_such():
     kernel = Kernel.discover(allow=[], extra=[("lamps", LampPlugins())])
-    domain, result, _ = plan_once(kernel, "lamp", {}, False, ["L0"], 0)
+    _, result, _ = plan_once(kernel, "lamp", {}, False, ["L0"], 0)
     assert result.success
     with pytest.raises(ValueError, match="level L1 has no operators"):
         plan_once(kernel, "lamp", {}, False, ["L0", "L1"], 0)
