@@ -241,6 +241,18 @@ def _describe(error: dict) -> str:
     return f"{message}, got {type(value).__name__} {shown}" if kind != "value_error" else message
 
 
+def _explained(errors: list[dict]) -> list[dict]:
+    """Without the 'missing' errors that a misspelt key beside them explains (lid_atached
+    given, lid_attached missing: one mistake, one message)."""
+    meant = set()
+    for e in errors:
+        if e["type"] == "extra_forbidden":
+            loc = tuple(e["loc"])
+            meant |= {loc[:-1] + (m,) for m in difflib.get_close_matches(
+                str(loc[-1]), _allowed_keys(ProductFileSchema, loc[:-1]), n=1, cutoff=0.6)}
+    return [e for e in errors if not (e["type"] == "missing" and tuple(e["loc"]) in meant)] or errors
+
+
 def _first(errors: list[dict]) -> dict:
     """The most telling error first: a misspelt key explains the 'missing' one beside it."""
     rank = {"extra_forbidden": 0, "missing": 2}
@@ -283,7 +295,7 @@ def load_product_file(path: str | Path = DEFAULT_FILE, expected_name: str | None
     try:
         parsed = ProductFileSchema.model_validate(data)
     except ValidationError as exc:
-        errors = exc.errors(include_url=False)
+        errors = _explained(exc.errors(include_url=False))
         first = _first(errors)
         field = _field_name(tuple(first["loc"]))
         more = f" (and {len(errors) - 1} more problem{'s' * (len(errors) > 2)})" if len(errors) > 1 else ""
