@@ -168,3 +168,13 @@ def test_estimates_and_truth_drawn_when_the_run_has_poses(browser, executed_json
         assert errors == []
     finally:
         page.close()
+
+
+def test_tree_collapses_per_level(planned):
+    page, _ = planned
+    page.click("text=expand to L1")
+    open_levels = page.evaluate("[...document.querySelectorAll('#tree details.node')].filter(d => d.open).map(d => d.dataset.level)")
+    assert open_levels and set(open_levels) == {"L0"}
+    page.click("text=failures only")
+    assert page.locator("#tree .failed").first.is_visible()
+    page.click("text=expand to L2")
