@@ -341,10 +341,8 @@
     scene3 = new THREE.Scene();
     camera = new THREE.PerspectiveCamera(45, stage.clientWidth / Math.max(1, stage.clientHeight), 0.02, 20);
     camera.up.set(0, 0, 1);
-    camera.position.set(1.45, -0.9, 0.95);
     controls = new THREE.OrbitControls(camera, renderer.domElement);
-    controls.target.set(0.4, 0.05, 0.33);
-    controls.update();
+    frameScene();
     controls.addEventListener("change", () => { dirty = true; });
     scene3.add(new THREE.HemisphereLight(0xffffff, 0x8899aa, 0.75));
     const sun = new THREE.DirectionalLight(0xffffff, 0.75);
@@ -369,6 +367,19 @@
     });
     apply(0);
     requestAnimationFrame(loop);
+  }
+
+  function frameScene() {
+    // look at the middle of the arms' bases and the objects, from the front right, far enough
+    // to see all of them (the dual-arm cell: about 1.7 m away)
+    const pts = V.objects.map(o => { const p = o.pose; return [p[0][3], p[1][3], p[2][3]]; });
+    for (const a of V.arms) if (a.base) pts.push([a.base[0][3], a.base[1][3], a.base[2][3] + 0.4]);
+    const lo = [0, 1, 2].map(i => Math.min(...pts.map(p => p[i]))), hi = [0, 1, 2].map(i => Math.max(...pts.map(p => p[i])));
+    const c = lo.map((v, i) => (v + hi[i]) / 2), size = Math.max(0.5, ...hi.map((v, i) => v - lo[i]));
+    const d = 2.4 * size;
+    controls.target.set(c[0], c[1], c[2]);
+    camera.position.set(c[0] + 0.62 * d, c[1] - 0.55 * d, c[2] + 0.38 * d);
+    controls.update();
   }
 
   function ghostBoxes() {
