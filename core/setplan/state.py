@@ -13,9 +13,17 @@ from .concepts import Concept, Instance
 
 
 class State:
-    """An immutable, hashable set of top-level instances, indexed by id and by base."""
+    """An immutable, hashable set of top-level instances, indexed by id and by base.
 
-    __slots__ = ("_by_id", "_hash", "_by_base")
+    A search makes one state per generated node from its parent (`replaced`), so what a
+    state costs follows the step's change, not the state's size: the hash is the XOR of the
+    instances' (precomputed) hashes, updated by the instances that left and came; the order
+    by id and the index by base are the parent's, with only what the step touched rebuilt,
+    on first use; `cache()` holds what others derive from the state (pools of a grounding,
+    a translation), never part of its identity.
+    """
+
+    __slots__ = ("_by_id", "_hash", "_by_base", "_order", "_parent", "_changed", "_cache")
 
     def __init__(self, instances: Iterable[Instance] | Mapping[str, Instance]) -> None:
         if isinstance(instances, Mapping):
@@ -27,8 +35,15 @@ class State:
                     raise ValueError(f"two top-level instances share the id {inst.id!r}")
                 by_id[inst.id] = inst
         self._by_id = by_id
-        self._hash = hash(frozenset(by_id.values()))
-        self._by_base: dict[str, tuple[Instance, ...]] | None = None
+        h = 0
+        for inst in by_id.values():
+            h ^= hash(inst)
+        self._hash = h
+        self._by_base: dict[str, tuple[Instance, ...]] = {}
+        self._order: tuple[str, ...] | None = None
+        self._parent: State | None = None       # what the order and index derive from
+        self._changed: dict[str, Instance | None] = {}   # id -> new instance (None: removed)
+        self._cache: dict | None = None
 
     def __getitem__(self, ident: str) -> Instance:
         return self._by_id[ident]
@@ -39,32 +54,83 @@ class State:
     def __contains__(self, ident: object) -> bool:
         return ident in self._by_id
 
+    def _ids(self) -> tuple[str, ...]:
+        order = self._order
+        if order is None:
+            parent = self._parent
+            if parent is not None and parent._order is not None and \
+                    all(i in parent._by_id and v is not None for i, v in self._changed.items()):
+                order = parent._order             # the same identities: the same order
+            else:
+                order = tuple(sorted(self._by_id))
+            self._order = order
+        return order
+
     def __iter__(self) -> Iterator[Instance]:
-        return iter(sorted(self._by_id.values(), key=lambda i: i.id))
+        by_id = self._by_id
+        return iter([by_id[i] for i in self._ids()])
 
     def __len__(self) -> int:
         return len(self._by_id)
 
     def ids(self) -> list[str]:
-        return sorted(self._by_id)
+        return list(self._ids())
 
     def of_base(self, base: str) -> tuple[Instance, ...]:
-        index = self._by_base
-        if index is None:
-            index = {}
-            for inst in sorted(self._by_id.values(), key=lambda i: i.id):
-                index.setdefault(inst.base, []).append(inst)
-            index = {k: tuple(v) for k, v in index.items()}
-            self._by_base = index
-        return index.get(base, ())
+        """The top-level instances of `base`, ordered by id."""
+        found = self._by_base.get(base)
+        if found is None:
+            found = self._by_base[base] = self._base_tuple(base)
+        return found
+
+    def _base_tuple(self, base: str) -> tuple[Instance, ...]:
+        parent = self._parent
+        if parent is not None:
+            before = parent._by_base.get(base)
+            if before is not None:
+                mine = {i: v for i, v in self._changed.items()
+                        if v is not None and v.base == base or (p := parent._by_id.get(i)) is not None
+                        and p.base == base}
+                if not mine:
+                    return before                     # untouched: the parent's tuple itself
+                if all(v is not None and v.base == base and (p := parent._by_id.get(i)) is not None
+                       and p.base == base for i, v in mine.items()):
+                    return tuple(mine.get(i.id, i) for i in before)   # same ids, new versions
+        by_id = self._by_id
+        return tuple(by_id[i] for i in self._ids() if by_id[i].base == base)
+
+    def delta(self) -> tuple["State | None", Mapping[str, Instance | None]]:
+        """The state this one was made from by `replaced`, and what changed: id -> the new
+        instance, or None where it was removed ((None, {}) for a state built whole). What a
+        caller derives from a state can so be derived from the parent's by the change."""
+        return self._parent, self._changed
+
+    def cache(self) -> dict:
+        """A scratch dict for values derived from this (immutable) state."""
+        if self._cache is None:
+            self._cache = {}
+        return self._cache
 
     def replaced(self, removed: Iterable[str], added: Iterable[Instance]) -> "State":
         by_id = dict(self._by_id)
+        h = self._hash
+        changed: dict[str, Instance | None] = {}
         for ident in removed:
-            by_id.pop(ident, None)
+            old = by_id.pop(ident, None)
+            if old is not None:
+                h ^= hash(old)
+                changed[ident] = None
         for inst in added:
+            old = by_id.get(inst.id)
+            if old is not None:
+                h ^= hash(old)
             by_id[inst.id] = inst
-        return State(by_id)
+            h ^= hash(inst)
+            changed[inst.id] = inst
+        child = State.__new__(State)
+        child._by_id, child._hash, child._by_base, child._order = by_id, h, {}, None
+        child._parent, child._changed, child._cache = self, changed, None
+        return child
 
     def __hash__(self) -> int:
         return self._hash

@@ -46,16 +46,25 @@ class GoalCount:
                 n += 1
         return n
 
+    @property
+    def counts_exactly(self) -> bool:
+        """Whether the count alone decides the goal (every concept names one identity)."""
+        return self._by_id is not None
+
+    def unmet(self, state: State) -> int:
+        """How many goal concepts `state` misses (remembered per state)."""
+        n = self._unmet.get(state)
+        if n is None:
+            n = self._unmet[state] = self._count(state)
+        return n
+
     def _h(self, state: State, n: int) -> float:
         if n == 0 and not self.goal_holds(state):
             return 1.0
         return float(n)
 
     def __call__(self, state: State) -> float:
-        n = self._unmet.get(state)
-        if n is None:
-            n = self._unmet[state] = self._count(state)
-        return self._h(state, n)
+        return self._h(state, self.unmet(state))
 
     def update(self, parent: State, child: State, changed: Iterable[str]) -> float:
         n = self._unmet.get(parent) if self._by_id is not None else None

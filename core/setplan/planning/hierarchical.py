@@ -21,10 +21,10 @@ from ..goals import step_goal
 from ..operators import OperatorFailure, Outcome, Step
 from ..state import State, match_goal
 from .executor import Executor
-from .heuristics import resolve
+from .heuristics import GoalCount, resolve
 from .reduction import Reduction
 from .results import FailedRefinement, LevelStats, PlanNode, PlanResult
-from .search import ALGORITHMS, Limits, search
+from .search import ALGORITHMS, Grounder, Limits, search
 
 
 @dataclass
@@ -56,6 +56,7 @@ class HierarchicalPlanner:
         self.forbidden: dict[str, set] = {lvl: set() for lvl in domain.levels}
         self.services = {k: v for k, v in domain.services.items()}
         self.execution_time_s = 0.0
+        self._grounder = Grounder()         # membership remembered across sub-problems
         self._ops = {lvl: domain.operators_at(lvl) for lvl in domain.levels}
         from ..registry import concept_bases
         self._visible = {lvl: {b for op in self._ops[lvl] for r in list(op.inputs) + list(op.outputs)
@@ -103,7 +104,8 @@ class HierarchicalPlanner:
                 if self.reduction else None
             res = search(state, self._ops[level], is_goal, h, self.algorithm, self._limits[level],
                          self.forbidden[level], self.services, _twin_of(parent),
-                         situation=lambda st, _l=level: self._situation(_l, st), reduction=reduction)
+                         situation=lambda st, _l=level: self._situation(_l, st), reduction=reduction,
+                         grounder=self._grounder)
             st = self.stats[level]
             st.searches += 1
             st.expansions += res.expansions
@@ -225,7 +227,12 @@ class HierarchicalPlanner:
 
         def holds(s: State) -> bool:
             return match_goal(s, goal) is not None
-        return holds, self._heuristic(goal, holds)
+        h = self._heuristic(goal, holds)
+        if isinstance(h, GoalCount) and h.counts_exactly:
+            # each goal concept names its one instance: the goal holds where none is unmet,
+            # which the heuristic already counted for this state
+            return (lambda s: h.unmet(s) == 0), h
+        return holds, h
 
     def _rebind(self, step: Step, state: State) -> Step | None:
         """The same choice (operator, identities, params) on the current, refined state."""

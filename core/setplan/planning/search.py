@@ -76,7 +76,7 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
            forbidden: Iterable[tuple[int, tuple]] = (), services: Mapping[str, Any] | None = None,
            preferred: Callable[[Step], bool] | None = None,
            situation: Callable[[State], int] = hash,
-           reduction: Reduction | None = None) -> SearchResult:
+           reduction: Reduction | None = None, grounder: Grounder | None = None) -> SearchResult:
     """Find a step sequence from `start` to a state where `is_goal` holds.
 
     `forbidden` holds (state hash, step key) pairs that must not be taken again: the
@@ -88,11 +88,12 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
     """
     if algorithm not in ALGORITHMS:
         raise ValueError(f"unknown search algorithm {algorithm!r} ({', '.join(ALGORITHMS)})")
+    grounder = grounder or Grounder()
     if reduction is not None:
         t0 = time.perf_counter()
         try:
             res = _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden,
-                          services, preferred, situation, reduction)
+                          services, preferred, situation, reduction, grounder)
         except ReductionBroken as exc:
             res = SearchResult("broken", [], reason=str(exc))
         if res.status in ("found", "limit"):
@@ -101,17 +102,17 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
         rest = Limits(max(limits.max_expansions - res.expansions, 1), max(limits.max_time_s - spent, 0.0),
                       limits.max_depth)
         full = _search(start, operators, is_goal, heuristic, algorithm, rest, forbidden, services,
-                       preferred, situation, None)
+                       preferred, situation, None, grounder)
         full.expansions += res.expansions
         full.generated += res.generated
         full.time_s += spent
         return full
     return _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, services,
-                   preferred, situation, None)
+                   preferred, situation, None, grounder)
 
 
 def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, services,
-            preferred, situation, reduction: Reduction | None) -> SearchResult:
+            preferred, situation, reduction: Reduction | None, grounder: Grounder) -> SearchResult:
     t0 = time.perf_counter()
     banned = set(forbidden)
     tie = itertools.count()
@@ -121,11 +122,15 @@ def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, 
     h0 = heuristic(start)
     group0 = 0 if reduction is None else reduction.active(start, 0)
     root = _Node(start, 0.0, 0, None, None, h0, -1 if group0 is None else group0)
-    open_list: list = [(_priority(algorithm, 0.0, h0, 0), next(tie), root, None)]
+    open_list: list = [(_priority(algorithm, 0.0, h0, 0), next(tie), root, None, 0.0)]
     best_g: dict[State, float] = {start: 0.0}
     expansions = generated = 0
     pruned = False
     failures: list[tuple[str, str]] = []
+    # A* evaluates a successor only when it is taken from the queue, queued meanwhile under
+    # a lower bound of its priority (exact where h is consistent): of a node's many children
+    # only those the search reaches are applied (`_lower_bound`)
+    lazy = algorithm == "astar"
 
     def result(status: str, node: _Node | None = None, reason: str = "") -> SearchResult:
         if status != "found" and failures:
@@ -147,18 +152,26 @@ def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, 
         return _Node(after, g, node.depth + 1, node, SearchStep(step, outcome, after), None, group), changed
 
     while open_list:
-        _, _, node, pending = heapq.heappop(open_list)
-        if pending is not None:                       # a lazily evaluated black-box step
+        prio, _, node, pending, bonus = heapq.heappop(open_list)
+        if pending is not None:                       # a successor queued unevaluated
+            op = pending.operator
             try:
-                after, outcome = pending.operator.apply(pending, node.state, services)
+                after, outcome = op.apply(pending, node.state, services)
             except OperatorFailure as exc:
                 failures.append((pending.label(), exc.reason))
                 continue
-            g = node.g + pending.operator.cost
-            if after in best_g and best_g[after] <= g:
+            g = node.g + op.cost
+            if best_g.get(after, float("inf")) <= g:
                 continue
             best_g[after] = g
-            node, _ = child_of(node, pending, after, outcome, g)
+            parent = node
+            node, changed = child_of(parent, pending, after, outcome, g)
+            if op.kind != BLACK_BOX:
+                node.h = update(parent.state, after, changed) if update is not None else heuristic(after)
+                real = _priority(algorithm, g, node.h + bonus, node.depth)
+                if real > prio:                       # not the best any more: back in the queue
+                    heapq.heappush(open_list, (real, next(tie), node, None, bonus))
+                    continue
         elif node.g > best_g.get(node.state, float("inf")):
             continue
         if is_goal(node.state):
@@ -177,7 +190,7 @@ def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, 
         key = situation(node.state) if banned else 0
         group = node.group if reduction is not None else -1
         for op in operators:
-            for step in op.ground(node.state):
+            for step in grounder.ground(op, node.state):
                 if banned and (key, step.key()) in banned:
                     continue
                 if group >= 0 and not reduction.allows(step, group):
@@ -186,7 +199,11 @@ def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, 
                 bonus = -0.5 if preferred is not None and preferred(step) else 0.0
                 if op.kind == BLACK_BOX:
                     prio = _priority(algorithm, node.g + op.cost, h_parent + bonus, node.depth + 1)
-                    heapq.heappush(open_list, (prio, next(tie), node, step))
+                    heapq.heappush(open_list, (prio, next(tie), node, step, bonus))
+                    continue
+                if lazy:
+                    heapq.heappush(open_list, (_lower_bound(node.g, h_parent, op.cost, bonus),
+                                               next(tie), node, step, bonus))
                     continue
                 try:
                     after, outcome = op.apply(step, node.state, services)
@@ -200,10 +217,100 @@ def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, 
                 child, changed = child_of(node, step, after, outcome, g)
                 child.h = update(node.state, after, changed) if update is not None else heuristic(after)
                 prio = _priority(algorithm, g, child.h + bonus, child.depth)
-                heapq.heappush(open_list, (prio, next(tie), child, None))
+                heapq.heappush(open_list, (prio, next(tie), child, None, bonus))
     if pruned:
         return result("limit", reason=f"no plan within limits: depth {limits.max_depth}")
     return result("exhausted", reason="no plan: every reachable state was explored")
+
+
+def _lower_bound(g: float, h: float, cost: float, bonus: float) -> tuple:
+    """A* priority a child of (g, h) via a step of `cost` cannot beat where h is consistent
+    (h(child) >= h - cost and >= 0): f >= max(g + h, g + cost). Exact for the zero heuristic."""
+    hc = max(h - cost, 0.0)
+    return (max(g + h, g + cost), hc + bonus)
+
+
+class Grounder:
+    """`Operator.ground` with membership remembered: whether an instance is in a role's
+    concept is decided once per (concept, instance) - instances are immutable and hashed,
+    concepts fixed - instead of once per node for every instance of the base. One grounder
+    serves every search of a planner (its sub-problems share most instances)."""
+
+    def __init__(self) -> None:
+        self._member: dict[int, tuple[object, dict, dict]] = {}
+
+    def pool(self, concept, state: State) -> list:
+        """The instances of `state` in `concept`, by id. A state shares its parent's tuple
+        of an untouched base, and so the pool computed for that tuple."""
+        entry = self._member.get(id(concept))
+        if entry is None or entry[0] is not concept:
+            entry = self._member[id(concept)] = (concept, {}, {})
+        _, memo, pools = entry
+        tup = state.of_base(concept.base)
+        hit = pools.get(id(tup))
+        if hit is not None and hit[0] is tup:
+            return hit[1]
+        out = self._derived(concept, memo, pools, state, tup)
+        if out is None:
+            out = []
+            for inst in tup:
+                inside = memo.get(inst)
+                if inside is None:
+                    inside = memo[inst] = concept.contains(inst)
+                if inside:
+                    out.append(inst)
+        if len(pools) > 4096:
+            pools.clear()
+        pools[id(tup)] = (tup, out)                 # the tuple is kept alive: its id stays its own
+        return out
+
+    @staticmethod
+    def _derived(concept, memo: dict, pools: dict, state: State, tup: tuple) -> list | None:
+        """The pool from the parent state's pool and the instances that changed, or None."""
+        parent, changed = state.delta()
+        if parent is None:
+            return None
+        before = parent._by_base.get(concept.base)   # noqa: SLF001 - the index the tuple came from
+        hit = pools.get(id(before)) if before is not None else None
+        if hit is None or hit[0] is not before:
+            return None
+        out = [i for i in hit[1] if i.id not in changed]
+        added = False
+        for inst in changed.values():
+            if inst is None or inst.base != concept.base:
+                continue
+            inside = memo.get(inst)
+            if inside is None:
+                inside = memo[inst] = concept.contains(inst)
+            if inside:
+                out.append(inst)
+                added = True
+        if added:
+            out.sort(key=_by_id)
+        return out
+
+    def ground(self, op: Operator, state: State):
+        """The steps `op.ground(state)` yields, in the same order."""
+        pools = []
+        for role in op.inputs:
+            pool = self.pool(role.concept, state)
+            if not pool:
+                return
+            pools.append(pool)
+        names = [r.name for r in op.inputs]
+        pre, choose = op.precondition, op.parameters
+        for combo in itertools.product(*pools):
+            if len(combo) > 1 and len({i.id for i in combo}) != len(combo):
+                continue
+            binding = dict(zip(names, combo))
+            if pre is not None and not pre(binding, state):
+                continue
+            for params in (choose(binding, state) if choose else ({},)):
+                yield Step(op, binding, dict(params))
+
+
+def _by_id(inst) -> str:
+    return inst.id
 
 
 def _changed(step: Step, outcome: Outcome) -> list[str]:
