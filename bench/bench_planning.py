@@ -62,7 +62,7 @@ def main() -> None:
         walls[v] = wall
         per = ", ".join(f"{lv} {st.time_s:.3f}" for lv, st in result.levels.items())
         exp = sum(st.expansions for st in result.levels.values())
-        print(f"{v:>7} {result.plan_length:>5} {str(bool(report and report.valid)):>5} {exp:>10} "
+        print(f"{v:>7} {result.plan_length:>5} {bool(report and report.valid)!s:>5} {exp:>10} "
               f"{wall:>9.3f} {cpu:>8.3f}  {per}")
     if len(values) > 1:
         lo, hi = min(values), max(values)

@@ -7,7 +7,7 @@ and so cannot meet an Object goal: this is where modeling style matters.
 """
 from __future__ import annotations
 
-from typing import Iterable, Iterator, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 
 from .concepts import Concept, Instance
 
@@ -23,7 +23,7 @@ class State:
     a translation), never part of its identity.
     """
 
-    __slots__ = ("_by_id", "_hash", "_by_base", "_order", "_parent", "_changed", "_cache")
+    __slots__ = ("_by_base", "_by_id", "_cache", "_changed", "_hash", "_order", "_parent")
 
     def __init__(self, instances: Iterable[Instance] | Mapping[str, Instance]) -> None:
         if isinstance(instances, Mapping):
@@ -99,7 +99,7 @@ class State:
         by_id = self._by_id
         return tuple(by_id[i] for i in self._ids() if by_id[i].base == base)
 
-    def delta(self) -> tuple["State | None", Mapping[str, Instance | None]]:
+    def delta(self) -> tuple[State | None, Mapping[str, Instance | None]]:
         """The state this one was made from by `replaced`, and what changed: id -> the new
         instance, or None where it was removed ((None, {}) for a state built whole). What a
         caller derives from a state can so be derived from the parent's by the change."""
@@ -111,7 +111,7 @@ class State:
             self._cache = {}
         return self._cache
 
-    def replaced(self, removed: Iterable[str], added: Iterable[Instance]) -> "State":
+    def replaced(self, removed: Iterable[str], added: Iterable[Instance]) -> State:
         by_id = dict(self._by_id)
         h = self._hash
         changed: dict[str, Instance | None] = {}

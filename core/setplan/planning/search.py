@@ -270,7 +270,7 @@ class Grounder:
         parent, changed = state.delta()
         if parent is None:
             return None
-        before = parent._by_base.get(concept.base)   # noqa: SLF001 - the index the tuple came from
+        before = parent._by_base.get(concept.base)
         hit = pools.get(id(before)) if before is not None else None
         if hit is None or hit[0] is not before:
             return None
