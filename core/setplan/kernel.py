@@ -334,9 +334,12 @@ class Kernel:
             by_id.update({i.id: i for i in cell_model.instances})
             instances = list(by_id.values())
         operators: list[Operator] = [i.value for i in self.items
-                                     if i.kind == "operator" and self._serves(i, products[product], product)]
+                                     if i.kind == "operator" and self._serves(i, products[product], product)
+                                     and i.extra.get("cell") in (None, cell)]
         operators += list(model.operators)
-        operators = apply_rules(operators, [i for i in self.items if i.kind == "rule"])
+        # an operator or rule registered with `cell=` belongs to that cell's domains only
+        operators = apply_rules(operators, [i for i in self.items if i.kind == "rule"
+                                            and i.extra.get("cell") in (None, cell)])
         operators = [op for op in operators if op.level in chosen]
         services = {n: _LazyService(i.value) for n, i in self.registered("service").items()}
         domain = Domain(

@@ -65,25 +65,27 @@ class Registrar:
     def concept(self, name: str, concept: Concept) -> None:
         self._add("concept", name, concept)
 
-    def operator(self, operator: Operator, product: str | None = None) -> None:
+    def operator(self, operator: Operator, product: str | None = None, cell: str | None = None) -> None:
         """An operator for every composed domain - or, registered by a designer (or with
-        `product=`), only for that plugin's products (or the named one)."""
+        `product=`), only for that plugin's products (or the named one); with `cell=`, only
+        for domains composed in that cell (a cell's own skills)."""
         if not isinstance(operator, Operator):
             raise PluginError(self.origin, f"operator must be an Operator, got {type(operator).__name__}")
-        self._add("operator", operator.name, operator, product=product)
+        self._add("operator", operator.name, operator, product=product, cell=cell)
 
     def rule(self, operator: str, precondition=None, effect=None, description: str = "",
-             level: str | None = None) -> None:
+             level: str | None = None, cell: str | None = None) -> None:
         """An integrator's rule on another party's operator: an extra precondition
         `(binding, state) -> bool` and/or an effect `(binding, outcome) -> outcome`, on the
-        operators of that name on `level` (all levels when None)."""
+        operators of that name on `level` (all levels when None); with `cell=`, only in
+        domains composed in that cell."""
         if precondition is None and effect is None:
             raise PluginError(self.origin, "a rule needs a precondition or an effect", operator)
         same = sum(1 for i in self.items if i.kind == "rule" and i.extra.get("operator") == operator
                    and i.extra.get("description") == description)
         name = f"{operator}:{description or 'rule'}" + (f" ({same + 1})" if same else "")
         self._add("rule", name, (operator, precondition, effect), description=description, level=level,
-                  operator=operator)
+                  operator=operator, cell=cell)
 
     def level(self, name: str, order: int, description: str = "", **limits: float) -> None:
         """A planning level; `limits` (max_expansions, max_time_s, max_depth) bound every
