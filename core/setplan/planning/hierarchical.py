@@ -24,6 +24,7 @@ from .executor import Executor
 from .heuristics import GoalCount, resolve
 from .reduction import Reduction
 from .results import FailedRefinement, LevelStats, PlanNode, PlanResult
+from .retries import RetryBudget, RunBudgetSpent
 from .search import ALGORITHMS, Grounder, Limits, search
 
 
@@ -40,7 +41,8 @@ class HierarchicalPlanner:
     def __init__(self, domain: Domain, algorithm: str = "astar", heuristic: str | Callable = "goal-count",
                  limits: Limits = Limits(), executor: Executor | None = None,
                  max_backtracks: int = 200, max_replans_per_problem: int = 25,
-                 progress: Callable[[str], None] | None = None, reduction: bool = True) -> None:
+                 progress: Callable[[str], None] | None = None, reduction: bool = True,
+                 retry_budget: RetryBudget | None = None) -> None:
         if not domain.levels:
             raise ValueError(f"domain {domain.name!r} has no levels")
         if algorithm not in ALGORITHMS:
@@ -56,6 +58,7 @@ class HierarchicalPlanner:
         self.forbidden: dict[str, set] = {lvl: set() for lvl in domain.levels}
         self.services = {k: v for k, v in domain.services.items()}
         self.execution_time_s = 0.0
+        self.retry = retry_budget or RetryBudget()     # executed steps: retries and time
         self._grounder = Grounder()         # membership remembered across sub-problems
         self._ops = {lvl: domain.operators_at(lvl) for lvl in domain.levels}
         from ..registry import concept_bases
@@ -81,11 +84,22 @@ class HierarchicalPlanner:
             t_obs = time.perf_counter()
             start = observe(start)
             self.execution_time_s += time.perf_counter() - t_obs
-        solved = self._solve(0, start, None, None)
+        try:
+            solved = self._solve(0, start, None, None)
+        except RunBudgetSpent as exc:
+            solved = _Solved(False, start, [], str(exc), "limit")
         status = "success" if solved.ok else (solved.status or "no-plan")
         if solved.ok and not self.domain.goal_holds(solved.state):
             status, solved.reason = "failed", "planner ended in a state where the overall goal does not hold"
-        return self._result(status, solved.reason, solved.nodes, solved.state, t0)
+        # success is judged in the world where the executor can: its own check of the goal
+        judge = getattr(self.executor, "goal_holds", None)
+        if status == "success" and judge is not None and judge() is False:
+            status, solved.reason = "failed", ("the executor's own check of the world says the goal does not "
+                                               "hold (the planner's belief does)")
+        result = self._result(status, solved.reason, solved.nodes, solved.state, t0)
+        if self.executor is not None:
+            result.extras["retries"] = self.retry.report()
+        return result
 
     # ------------------------------------------------------------------ recursion
     def _solve(self, k: int, state: State, goal: list[Concept] | None, parent: Step | None) -> _Solved:
@@ -202,16 +216,26 @@ class HierarchicalPlanner:
                  node: PlanNode) -> tuple[bool, State, str]:
         if self.executor is None:
             return True, predicted, ""
+        self.retry.check_run()
+        key = step.key()
+        refused = self.retry.refusal(key, step.label())
+        if refused:                     # not again in the same way: choose differently, or above
+            return False, state, f"not retried: {refused}"
+        self.retry.started(key, step.label())
         t0 = time.perf_counter()
         try:
             observed = self.executor.execute(step, state, outcome)
         except OperatorFailure as exc:
             self.execution_time_s += time.perf_counter() - t0
+            self.retry.finished(key, time.perf_counter() - t0, exc.reason)
             return False, exc.observed if exc.observed is not None else state, f"execution failed: {exc.reason}"
         self.execution_time_s += time.perf_counter() - t0
+        self.retry.finished(key, time.perf_counter() - t0)
         node.executed = True
         if match_goal(observed, node.goal) is None:
-            return False, observed, "execution: the observed outcome is outside the step's output concepts"
+            why = "execution: the observed outcome is outside the step's output concepts"
+            self.retry.finished(key, 0.0, why)
+            return False, observed, why
         return True, observed, ""
 
     # ------------------------------------------------------------------ helpers
