@@ -48,6 +48,7 @@ class Export:
     init: set[Fact]
     goal: list[Fact]
     predicates: dict[str, int]
+    signatures: dict[str, tuple[str, ...]]     # predicate -> PDDL type of each argument
     rename: dict[str, str]         # predicate -> written name, where a role name is an object's
 
     @cached_property
@@ -66,7 +67,7 @@ class Export:
 
     def domain_text(self) -> str:
         return domain_text(self.name, self.schemas, sorted(set(self.types.values())),
-                           self.predicates, self.types, self.rename)
+                           self.signatures, self.types, self.rename)
 
     def problem_text(self) -> str:
         return problem_text(f"{self.name}-problem", self.name, self.objects, self.init, self.goal,
@@ -179,7 +180,23 @@ def build(domain, level: str = LEVEL) -> Export:
     rename = {p: p + "-role" for p in predicates if p in taken}
     name = pddl_name(domain.name.replace("@", "-at-")) + ("-harmonized" if ref is not None else "")
     return Export(representation, name, encoding, schemas, objects, model_ids, types, init, goal,
-                  predicates, rename)
+                  predicates, _signatures(predicates, schemas, types, objects, init | set(goal)), rename)
+
+
+def _signatures(predicates, schemas, types, objects, facts) -> dict[str, tuple[str, ...]]:
+    """Each argument typed by the one type every use gives it (else `object`): the facts an
+    action can make have its parameters' types, so this is exact, and it keeps tools that
+    enumerate ground atoms (unified-planning's writer) from enumerating impossible ones."""
+    seen: dict[str, list[set[str]]] = {p: [set() for _ in range(n)] for p, n in predicates.items()}
+    for s in schemas:
+        var_type = {v: types[b] for v, b in s.params}
+        for atom in s.pre + s.add + s.delete:
+            for i, t in enumerate(atom[1:]):
+                seen[atom[0]][i].add(var_type[t])
+    for f in facts:
+        for i, o in enumerate(f[1:]):
+            seen[f[0]][i].add(objects[o])
+    return {p: tuple(next(iter(ts)) if len(ts) == 1 else "object" for ts in args) for p, args in seen.items()}
 
 
 def export_pddl(domain, level: str, out: Path) -> list[Path]:

@@ -109,10 +109,11 @@ def action_text(s: Schema, types: Mapping[str, str], rename: Mapping[str, str]) 
             f"    :effect (and {eff}))")
 
 
-def domain_text(name: str, schemas: list[Schema], types: list[str], predicates: Mapping[str, int],
-                type_of: Mapping[str, str], rename: Mapping[str, str]) -> str:
-    preds = " ".join("(" + " ".join([rename.get(p, p)] + [f"?x{i}" for i in range(n)]) + ")"
-                     for p, n in sorted(predicates.items()))
+def domain_text(name: str, schemas: list[Schema], types: list[str],
+                signatures: Mapping[str, tuple[str, ...]], type_of: Mapping[str, str],
+                rename: Mapping[str, str]) -> str:
+    preds = " ".join("(" + " ".join([rename.get(p, p)] + [f"?x{i}" + ("" if t == "object" else f" - {t}") for i, t in enumerate(args)]) + ")"
+                     for p, args in sorted(signatures.items()))
     lines = [f"(define (domain {name})", "  (:requirements :strips :typing)",
              f"  (:types {' '.join(types)} - object)", f"  (:predicates {preds})"]
     lines += [action_text(s, type_of, rename) for s in schemas]
