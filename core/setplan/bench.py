@@ -30,14 +30,32 @@ SUMMARY_STATS = ("plan_length", "backtracks", "planning_time_s")
 
 # --------------------------------------------------------------------------- columns
 
-def run_columns(levels: Sequence[str], swept: str = POINT) -> list[str]:
-    """The runs.csv header for these levels and the swept parameter."""
+def run_columns(levels: Sequence[str], swept: str = POINT, execute: bool = False) -> list[str]:
+    """The runs.csv header for these levels and the swept parameter; executed sweeps add
+    what the executor judged in the world (injected fault, recovery, goal, retries)."""
     cols = ["parts", swept, "domain", "seed", "success", "plan_length"]
     cols += [f"steps_{lv}" for lv in levels]
     cols += ["backtracks"] + [f"backtracks_{lv}" for lv in levels]
     cols += ["planning_time_s"] + [f"time_{lv}_s" for lv in levels]
+    if execute:
+        cols += list(EXECUTION_COLUMNS)
     cols += ["execution_time_s", "valid", "status"]
     return cols
+
+
+EXECUTION_COLUMNS = ("fault", "injected_at", "recovered", "goal_in_sim", "max_step_retries")
+
+
+def _execution_fields(result) -> dict:
+    """The executed run's columns from the executor's report (empty where it says nothing)."""
+    ex = (result.extras or {}).get("execution") or {}
+    faults = ex.get("faults") or []
+    f = faults[0] if faults else {}
+    return {"fault": f.get("kind", ""), "injected_at": f.get("step") or "",
+            "recovered": "" if not f else bool(f.get("recovered")),
+            "goal_in_sim": "" if ex.get("goal_in_sim") is None else bool(ex["goal_in_sim"]),
+            "max_step_retries": ex.get("max_step_retries",
+                                       ((result.extras or {}).get("retries") or {}).get("max_step_retries", ""))}
 
 
 def summary_columns(swept: str = POINT) -> list[str]:
@@ -65,7 +83,7 @@ def _worker_kernel(block: tuple[str, ...]):
 
 def run_one(product: str, params: dict, domain: str, seed: int, levels: Sequence[str],
             noise: float = 0.05, block: Sequence[str] = (), execute: str | None = None,
-            cell: str | None = None, swept: str = POINT, value: int = 0) -> dict:
+            cell: str | None = None, swept: str = POINT, value: int = 0, fault: str = "") -> dict:
     """Plan once with plain parameters and return the runs.csv row (a dict of plain values).
 
     `params` are the product's and cell's parameters with the swept one (`swept` = `value`)
@@ -75,10 +93,12 @@ def run_one(product: str, params: dict, domain: str, seed: int, levels: Sequence
     from .cli import plan_once
     levels = list(levels)
     row: dict = {"parts": 0, swept: value, "domain": domain, "seed": seed}   # parts: from the model
+    if execute:
+        row.update(fault=fault, injected_at="", recovered="", goal_in_sim="", max_step_retries="")
     try:
         kernel = _worker_kernel(tuple(block))
         composed, result, report = plan_once(kernel, product, dict(params), domain == "optimized", levels,
-                                             seed, execute=execute, noise=noise, cell=cell)
+                                             seed, execute=execute, noise=noise, cell=cell, fault=fault or None)
         row["parts"] = composed.notes.get("parts", 0)     # as the product counts them
     except Exception as exc:                       # noqa: BLE001 - recorded in the row
         row.update(success=False, plan_length=0, backtracks=0, planning_time_s=0.0,
@@ -93,6 +113,8 @@ def run_one(product: str, params: dict, domain: str, seed: int, levels: Sequence
                execution_time_s=round(result.execution_time_s, 6),
                valid="" if report is None else bool(report.valid),
                status=result.status + (f": {result.reason}" if result.reason else ""))
+    if execute:
+        row.update(_execution_fields(result), fault=fault)
     for lv in levels:
         st = result.levels.get(lv)
         row[f"steps_{lv}"] = st.steps if st else 0
@@ -109,17 +131,19 @@ def _swept(row: dict) -> str:
     return list(row)[1]
 
 
-def _key(row: dict) -> tuple[int, str, int]:
-    return int(row[_swept(row)]), str(row["domain"]), int(row["seed"])
+def _key(row: dict) -> tuple[int, str, int, str]:
+    return int(row[_swept(row)]), str(row["domain"]), int(row["seed"]), str(row.get("fault") or "")
 
 
 def _parse(row: dict) -> dict:
     out = dict(row)
     for k, v in row.items():
-        if k in ("domain", "status"):
+        if k in ("domain", "status", "fault", "injected_at"):
             continue
-        if k in ("success", "valid"):
+        if k in ("success", "valid", "recovered", "goal_in_sim"):
             out[k] = None if v in ("", None) else v == "True"
+        elif k == "max_step_retries":
+            out[k] = None if v in ("", None) else int(v)
         elif k in ("parts", _swept(row), "seed", "plan_length", "backtracks") or \
                 k.startswith(("steps_", "backtracks_")):
             out[k] = int(v)
@@ -387,28 +411,31 @@ def sweep(kernel, *, product: str, values: Sequence[int], runs: int, domains: Se
           levels: Sequence[str], out: Path, noise: float = 0.05, workers: int = 2,
           scheduler: str | None = None, seed: int = 0, block: Sequence[str] = (),
           progress: bool = True, execute: str | None = None, swept: str = POINT,
-          params: dict | None = None, cell: str | None = None) -> tuple[list[dict], list[dict]]:
+          params: dict | None = None, cell: str | None = None,
+          faults: Sequence[str] = ()) -> tuple[list[dict], list[dict]]:
     """Run (or continue) the sweep of parameter `swept` over `values` (with the fixed
     `params`) into ``out``; return (rows of this sweep, summary rows)."""
     from tqdm import tqdm
     out.mkdir(parents=True, exist_ok=True)
-    columns = run_columns(levels, swept)
+    columns = run_columns(levels, swept, execute=bool(execute))
     runs_path = out / "runs.csv"
     done = {_key(r) for r in load_runs(runs_path, columns)}
     settings = {"product": product, "levels": list(levels), "execute": execute,
                 "noise": noise if execute else None, "blocked": sorted(block)}
     if cell is not None or params:            # recorded only where given: older sweeps continue
         settings.update(cell=cell, params={k: str(v) for k, v in sorted((params or {}).items())})
+    if faults:
+        settings["faults"] = list(faults)
     check_settings(out / "settings.json", settings, has_rows=bool(done))
-    wanted = [(s, d, seed + i) for s in values for d in domains for i in range(runs)]
+    wanted = [(s, d, seed + i, f) for s in values for d in domains for i in range(runs) for f in (faults or ("",))]
     todo = [t for t in wanted if t not in done]
     # big part counts first: the slowest runs do not end the sweep alone
-    todo.sort(key=lambda t: (-t[0], t[1], t[2]))
+    todo.sort(key=lambda t: (-t[0], t[1], t[2], t[3]))
 
     def submit_args(t):
-        s, d, sd = t
+        s, d, sd, f = t
         point = dict(params or {}) if swept == POINT else dict(params or {}, **{swept: s})
-        return (product, point, d, sd, list(levels), noise, tuple(block), execute, cell, swept, s)
+        return (product, point, d, sd, list(levels), noise, tuple(block), execute, cell, swept, s, f)
 
     where = f"Dask scheduler {scheduler}" if scheduler else f"{workers} local worker process(es)"
     print(f"setplan bench: {len(wanted)} runs ({len(wanted) - len(todo)} already in {runs_path}), "
@@ -430,7 +457,8 @@ def sweep(kernel, *, product: str, values: Sequence[int], runs: int, domains: Se
     rank = {d: i for i, d in enumerate(domains)}
     all_rows = load_runs(runs_path, columns)
     _rewrite_sorted(runs_path, columns, all_rows,
-                    order=lambda r: (int(r[swept]), rank.get(r["domain"], 99), r["domain"], int(r["seed"])))
+                    order=lambda r: (int(r[swept]), rank.get(r["domain"], 99), r["domain"], int(r["seed"]),
+                                     r.get("fault") or ""))
     wanted_set = set(wanted)
     rows = [r for r in all_rows if _key(r) in wanted_set]
     summary = summarize(rows, domains, swept)
@@ -515,6 +543,10 @@ def run_bench(kernel, args) -> int:
     for warning in getattr(kernel, "warnings", []):
         print(f"setplan: warning: {warning}", file=sys.stderr)
     block = [p[3:] for p in (getattr(args, "plugin_opts", None) or []) if p.startswith("no:")]
+    faults = _names(getattr(args, "faults", None) or "") if getattr(args, "faults", None) else []
+    if faults and not getattr(args, "execute", None):
+        print("setplan bench: error: --faults needs --execute", file=sys.stderr)
+        return 2
     out = Path(args.out)
     try:
         rows, summary = sweep(kernel, product=args.product, values=values, runs=args.runs,
@@ -523,7 +555,7 @@ def run_bench(kernel, args) -> int:
                               seed=getattr(args, "seed", 0) or 0, block=block,
                               progress=not getattr(args, "quiet", False),
                               execute=getattr(args, "execute", None), swept=swept, params=params,
-                              cell=cell)
+                              cell=cell, faults=faults)
     except KeyboardInterrupt:
         print(f"\nsetplan bench: interrupted; the finished runs are in {out / 'runs.csv'}, "
               f"run the same command again to continue", file=sys.stderr)

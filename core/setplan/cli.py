@@ -164,8 +164,10 @@ def _formula_skeleton_level(domain) -> str:
 def plan_once(kernel, product: str, params: dict | None, optimize: bool, levels, seed: int,
               algorithm: str = "astar", execute: str | None = None, noise: float = 0.05,
               record: str | None = None, progress=None, heuristic: str = "goal-count",
-              reduction: bool = True, cell: str | None = None):
+              reduction: bool = True, cell: str | None = None, fault: str | None = None):
     """Compose, plan (and execute) once; return (domain, result, validation report).
+
+    `fault` goes to the executor as an option (the executor knows its fault kinds).
 
     `params` are the product's and cell's parameters (checked by the kernel against what
     they declare); the run's seed (and noise, when executing) go along."""
@@ -177,7 +179,10 @@ def plan_once(kernel, product: str, params: dict | None, optimize: bool, levels,
     _check_levels_have_operators(domain)
     executor = None
     if execute:
-        executor = kernel.executor(execute, domain, seed=seed, noise=noise, record=record)
+        executor = kernel.executor(execute, domain, seed=seed, noise=noise, record=record,
+                                   **({"fault": fault} if fault else {}))
+    elif fault:
+        raise ValueError(f"--fault {fault}: faults are injected into an executed run (give --execute)")
     result = plan(domain, algorithm=algorithm, heuristic=heuristic, executor=executor, progress=progress,
                   reduction=reduction)
     describe = kernel.registered("exporter").get("scene")      # the 3D scene `setplan view` draws
@@ -225,7 +230,7 @@ def cmd_plan(args) -> int:
                                            args.execute, args.noise, args.record,
                                            progress=progress if args.verbose else None,
                                            heuristic=args.heuristic, reduction=args.reduction,
-                                           cell=args.cell)
+                                           cell=args.cell, fault=args.fault)
     except Exception as exc:       # a bad product file, a broken plugin: say where
         _report_plugin_errors(kernel)
         print(f"setplan plan: error: {_message(exc)}", file=sys.stderr)
@@ -415,6 +420,9 @@ def build_parser(declared: dict | None = None) -> argparse.ArgumentParser:
                    help=f"initial object position noise [m], 0..{inputs.MAX_NOISE_M}")
     p.add_argument("--record", metavar="FILE", type=inputs.output_file,
                    help="with --execute: write a GIF of the execution")
+    p.add_argument("--fault", metavar="KIND", default=None,
+                   help="with --execute: inject one fault of this kind at a step drawn from --seed "
+                        "(the executor names its kinds; docs/execution.md)")
     p.add_argument("-v", "--verbose", action="store_true", help="print the bottom-level plan")
     _product_args(p, declared)
     p.set_defaults(func=cmd_plan)
@@ -467,6 +475,9 @@ def build_parser(declared: dict | None = None) -> argparse.ArgumentParser:
     p.add_argument("--seed", type=inputs.seed, default=0, help="base seed: run k uses seed + k")
     p.add_argument("--execute", choices=["sim"], default=None,
                    help="also execute every plan in the simulated cell (noise then matters)")
+    p.add_argument("--faults", metavar="K1,K2,...", default=None,
+                   help="with --execute: every run once per fault kind, injected at a step drawn from "
+                        "its seed (docs/execution.md)")
     _product_args(p, declared)
     p.set_defaults(func=cmd_bench)
 
