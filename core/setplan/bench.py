@@ -522,7 +522,7 @@ def run_bench(kernel, args) -> int:
     from .cli import default_product
     try:
         args.product = default_product(kernel, args.product)
-        cell = kernel.default_cell(getattr(args, "cell", None))
+        cell = kernel.default_cell(getattr(args, "cell", None), args.product)
         swept, values, params = sweep_of(kernel, args.product, cell, args)
     except (KeyError, ValueError) as exc:
         print(f"setplan bench: error: {str(exc).strip(chr(34))}", file=sys.stderr)

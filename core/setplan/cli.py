@@ -78,9 +78,14 @@ def cmd_products(args) -> int:
     def entry(kind: str, name: str) -> dict:
         item = kernel.registered(kind)[name]
         pset = kernel.product_params(name) if kind == "product" else kernel.cell_params(name)
-        return {"name": name, "description": item.extra.get("description", ""),
-                "plugin": item.origin.plugin, "distribution": item.origin.distribution,
-                "params": [p.to_json() for p in pset.params.values()]}
+        out = {"name": name, "description": item.extra.get("description", ""),
+               "plugin": item.origin.plugin, "distribution": item.origin.distribution,
+               "params": [p.to_json() for p in pset.params.values()]}
+        if kind == "product":
+            out["cell"] = item.extra.get("cell")          # its cell where several are installed
+        else:
+            out["default"] = bool(item.extra.get("default"))
+        return out
     data = {"products": [entry("product", n) for n in kernel.products()],
             "cells": [entry("cell", n) for n in kernel.cells()]}
     if args.json:
@@ -89,7 +94,8 @@ def cmd_products(args) -> int:
     for kind in ("products", "cells"):
         print(f"{kind}:" if data[kind] else f"{kind}: none installed")
         for e in data[kind]:
-            print(f"  {e['name']:<20} {e['description']}  [{e['plugin']} ({e['distribution']})]")
+            mark = f" (default cell: {e['cell']})" if e.get("cell") else " (default)" if e.get("default") else ""
+            print(f"  {e['name']:<20} {e['description']}{mark}  [{e['plugin']} ({e['distribution']})]")
             for p in e["params"]:
                 rng = "" if p["min"] is None and p["max"] is None else \
                     f", {'' if p['min'] is None else p['min']}..{'' if p['max'] is None else p['max']}"
@@ -518,7 +524,7 @@ def _declared_for(argv: Sequence[str]) -> dict:
         kernel = _discover(tuple(block))
         product = default_product(kernel, product)
         try:
-            cell = kernel.default_cell(cell)
+            cell = kernel.default_cell(cell, product)
         except (KeyError, ValueError):
             cell = None                # reported when the domain is composed
         from .kernel import RUN_PARAMS

@@ -241,17 +241,25 @@ class Kernel:
         item = self.registered("cell").get(cell) if cell else None
         return ParamSet() if item is None else (item.extra.get("params") or ParamSet())
 
-    def default_cell(self, cell: str | None = None) -> str | None:
-        """The cell asked for, or the only one installed (None when none is); with several
-        and none asked for, an error that lists them."""
+    def default_cell(self, cell: str | None = None, product: str | None = None) -> str | None:
+        """The cell asked for; else the only one installed (None when none is); with several,
+        the one the product names (`register.product(..., cell=)`) if installed, else the one
+        an integrator registered with `default=True`; else an error that lists them."""
         cells = self.cells()
         if cell:
             if cell not in cells:
                 raise KeyError(f"no cell {cell!r}; registered cells: {cells or 'none'}" + self.not_allowed_hint())
             return cell
-        if len(cells) > 1:
-            raise ValueError(f"several cells are installed, choose one with --cell: {', '.join(cells)}")
-        return cells[0] if cells else None
+        if len(cells) <= 1:
+            return cells[0] if cells else None
+        item = self.registered("product").get(product) if product else None
+        preferred = item.extra.get("cell") if item is not None else None
+        if preferred in cells:
+            return preferred
+        defaults = [n for n, i in self.registered("cell").items() if i.extra.get("default")]
+        if len(defaults) == 1:
+            return defaults[0]
+        raise ValueError(f"several cells are installed, choose one with --cell: {', '.join(cells)}")
 
     def parameters(self, product: str, cell: str | None = None) -> dict[str, Param]:
         """Every parameter a run of `product` in `cell` takes (product's first), plus the
@@ -300,7 +308,7 @@ class Kernel:
         if product not in products:
             raise KeyError(f"no product {product!r}; registered products: {sorted(products)}"
                            + self.not_allowed_hint())
-        cell = self.default_cell(cell)
+        cell = self.default_cell(cell, product)
         params = self.check_params(product, cell, dict(params))
         factory = products[product].value
         model: ProductModel = factory(**accepted(factory, params))

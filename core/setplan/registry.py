@@ -96,23 +96,26 @@ class Registrar:
         self._add("level", name, int(order), description=description, limits=dict(limits))
 
     def product(self, name: str, factory: Callable[..., Any], description: str = "",
-                params: Mapping[str, Any] | None = None) -> None:
+                params: Mapping[str, Any] | None = None, cell: str | None = None) -> None:
         """A product: `factory(**params) -> ProductModel`. Its parameters are the factory's
         keyword parameters (type hints, defaults, docstring help) and `params`, explicit
         declarations (`Param(type, default, help, min=, max=, choices=)` or a dict of those
-        fields) that win; the command line offers each as `--param NAME=VALUE` and `--NAME`."""
-        self._add("product", name, factory, description=description,
+        fields) that win; the command line offers each as `--param NAME=VALUE` and `--NAME`.
+        `cell` names the cell the product is planned in when several are installed and none
+        is chosen (its showcase); any installed cell can still be chosen."""
+        self._add("product", name, factory, description=description, cell=cell,
                   params=self._params(factory, params, f"product {name!r}", name))
 
     def component(self, name: str, factory: Callable[..., Any], description: str = "") -> None:
         self._add("component", name, factory, description=description)
 
     def cell(self, name: str, factory: Callable[..., Any], description: str = "",
-             params: Mapping[str, Any] | None = None) -> None:
+             params: Mapping[str, Any] | None = None, default: bool = False) -> None:
         """A cell: `factory(product_model, components=..., levels=..., **params) -> CellModel`
         (the kernel passes only the keywords the factory accepts); parameters as for products,
-        without the first positional one and the keywords the kernel passes."""
-        self._add("cell", name, factory, description=description,
+        without the first positional one and the keywords the kernel passes. `default=True`:
+        the cell used when several are installed and neither the run nor the product names one."""
+        self._add("cell", name, factory, description=description, default=bool(default),
                   params=self._params(factory, params, f"cell {name!r}", name, cell=True))
 
     def _params(self, factory, explicit, owner: str, name: str, cell: bool = False):

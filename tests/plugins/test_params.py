@@ -141,6 +141,26 @@ def test_cells_by_name_with_only_the_keywords_their_factories_accept():
         k.compose("widgets", cell="old", speed=1)
 
 
+class Preferences:
+    @setplan.hookimpl
+    def setplan_integrator_register(self, register):
+        register.cell("third", old_cell, default=True)
+
+
+class Showcase:
+    @setplan.hookimpl
+    def setplan_designer_register(self, register):
+        register.product("shown", lambda: _model("s", 1), cell="old")
+
+
+def test_with_several_cells_the_products_cell_then_the_integrators_default():
+    k = kernel(("integrator", Integrator()), ("preferences", Preferences()), ("showcase", Showcase()))
+    assert k.default_cell(None, "shown") == "old"             # the product's own showcase cell
+    assert k.default_cell(None, "widgets") == "third"         # the one cell registered default=True
+    assert k.default_cell("new", "shown") == "new"            # a chosen cell always wins
+    assert k.compose("widgets").notes["cell"] == "third"
+
+
 def test_a_designers_operators_belong_to_its_own_products():
     k = kernel(("other", OtherDesigner()))
     assert [op.name for op in k.compose("widgets").operators] == ["finish"]

@@ -22,8 +22,10 @@ def setplan_designer_register(register) -> None:
         chosen = load_product_file(product_file, expected_name=spec.name) if product_file else spec
         return product_model(chosen.default_screws if screws is None else int(screws), chosen)
 
-    # the embedded file's range is checked by the model; a product file may allow more screws
-    register.product(spec.name, factory, description=spec.description, params={
+    # the embedded file's range is checked by the model; a product file may allow more screws.
+    # The showcase is shown in the dual-arm cell when several cells are installed and none
+    # is chosen (--cell picks any other)
+    register.product(spec.name, factory, description=spec.description, cell="dualarm-cell", params={
         "screws": {"type": int, "default": spec.default_screws, "min": 1,
                    "help": f"number of screws ({spec.min_screws}..{spec.max_screws} with the embedded "
                            f"product file, default {spec.default_screws})"}})
