@@ -59,7 +59,7 @@ README = """\
 
 A setplan $role plugin (written by `setplan new-plugin --role $role $name`).
 
-    pip install -e .          # registers the entry point `$name` in the group `setplan`
+    pip install -e '.[test]'  # registers the entry point `$name` in the group `setplan`
     setplan plugins           # lists it with what it registered
     python -m pytest tests    # its own test
 
@@ -153,7 +153,7 @@ from setplan import CellModel, Instance
 
 def cell(product, components, levels=()) -> CellModel:
     """Cell factory: the cell's own instances (and, by the same id, where product parts stand)."""
-    return CellModel("$name", (Instance("$camel", "${module}-station", {"open": True}),))
+    return CellModel("$name", (Instance("$camel", "station1", {"open": True}),))
 
 
 def _station_open(binding, state):
@@ -267,7 +267,7 @@ def test_discovered_with_levels_cell_and_rule():
     assert kernel.errors == [] and kernel.levels() == ["L0", "L1"] and kernel.cells() == ["$name"]
     assert kernel.plugins()[0].registered["rule"] == ["finish:only while the station is open"]
     cell = kernel.registered("cell")["$name"].value(ProductModel("none", (), ()), components={})
-    assert [i.id for i in cell.instances] == ["${module}-station"]
+    assert [i.id for i in cell.instances] == ["station1"]
 ''',
     "optimizer": '''\
 """Installed, discovered by its entry point; the transform returns a new domain."""
