@@ -16,6 +16,14 @@ Value = Any
 
 def freeze(value: Value) -> Value:
     """Turn lists and dicts into tuples so that a value can live in a hashable instance."""
+    if type(value) is tuple:
+        # already frozen (the common case: with_roles re-freezes unchanged roles): keep it,
+        # instead of copying a holder's array of instances on every change of the holder
+        for v in value:
+            if isinstance(v, (list, tuple, dict)):
+                break
+        else:
+            return value
     if isinstance(value, list):
         return tuple(freeze(v) for v in value)
     if isinstance(value, tuple):
