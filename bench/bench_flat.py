@@ -148,10 +148,11 @@ def _fmt(v):
 
 
 def figure(rows: list[dict], out: Path) -> None:
+    """Time (log scale), plan length, and setplan-opt's time over lama-first's."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, (ax_t, ax_l) = plt.subplots(1, 2, figsize=(11, 4.2))
+    fig, (ax_t, ax_l, ax_r) = plt.subplots(1, 3, figsize=(15, 4.2))
     styles = {"setplan-opt": "o-", "setplan-orig": "s--", "fd-lama": "^-", "fd-lmcut": "v:"}
     for planner in PLANNERS:
         mine = [r for r in rows if r["planner"] == planner and r["time_s"] not in ("", None)]
@@ -159,15 +160,30 @@ def figure(rows: list[dict], out: Path) -> None:
             continue
         ax_t.plot([r["screws"] for r in mine], [r["time_s"] for r in mine], styles[planner], label=planner)
         ax_l.plot([r["screws"] for r in mine], [r["plan_length"] for r in mine], styles[planner], label=planner)
+    by = {(r["screws"], r["planner"]): r["time_s"] for r in rows if r["time_s"] not in ("", None)}
+    ns = sorted({n for n, p in by if p == "setplan-opt" and (n, "fd-lama") in by})
+    ax_r.plot(ns, [by[(n, "setplan-opt")] / max(by[(n, "fd-lama")], 1e-6) for n in ns], "o-",
+              label="setplan-opt / fd-lama")
+    ax_r.axhline(1.0, color="gray", lw=0.8)
     ax_t.set(xlabel="screws", ylabel="planning time [s] (FD: translate + search)", yscale="log",
              title="time, level L1 (setplan: L0-L1)")
     ax_l.set(xlabel="screws", ylabel="plan length [steps]", title="plan length")
-    for ax in (ax_t, ax_l):
+    ax_r.set(xlabel="screws", ylabel="time ratio", title="setplan-opt time / fd-lama time")
+    for ax in (ax_t, ax_l, ax_r):
         ax.grid(True, alpha=0.3)
         ax.legend()
     fig.tight_layout()
     fig.savefig(out, dpi=120)
     plt.close(fig)
+
+
+def redraw(out: Path) -> None:
+    """The figure again from DIR/flat.csv (no planning)."""
+    with open(out / "flat.csv") as fh:
+        rows = [{**r, "screws": int(r["screws"]),
+                 "time_s": float(r["time_s"]) if r["time_s"] else "",
+                 "plan_length": int(r["plan_length"]) if r["plan_length"] else ""} for r in csv.DictReader(fh)]
+    figure(rows, out / "flat.png")
 
 
 def main() -> int:
@@ -180,7 +196,11 @@ def main() -> int:
     ap.add_argument("--exports", default="original,harmonized",
                     help="the exports Fast Downward solves (flat.csv takes the original's)")
     ap.add_argument("--planners", default=",".join(PLANNERS))
+    ap.add_argument("--redraw", action="store_true", help="only redraw DIR/flat.png from DIR/flat.csv")
     args = ap.parse_args()
+    if args.redraw:
+        redraw(args.out)
+        return 0
     screws = [int(x) for x in args.screws.split(",") if x.strip()]
     planners = [p for p in args.planners.split(",") if p]
     exports = [e for e in args.exports.split(",") if e]
