@@ -6,7 +6,7 @@ from dataclasses import replace
 
 import pytest
 from domains import courier, workshop
-from setplan import Composite, FiniteSet, OutputRole
+from setplan import Composite, FiniteSet, OutputRole, State
 from setplan.operators import Outcome
 from setplan.planning import Limits, search
 from setplan.planning.heuristics import blind, goal_count
@@ -136,3 +136,24 @@ def test_goal_count_updates_match_full_evaluation():
     for s in res.steps:
         assert h(s.state) == fresh(s.state)
     assert fresh(res.steps[-1].state) == 0
+
+
+def test_astar_applies_only_the_successors_it_reaches():
+    # five items, one step each: every node has a child per item left, and A* goes straight
+    # down the first one it reaches: 5 applied of 15 queued (eagerly, all 15 would run)
+    domain = workshop(5)
+    start = State([i.with_roles(stage="painted") for i in domain.initial])
+    applied = []
+    ops = []
+    for op in domain.operators_at("L0"):
+        def counted(b, ctx, _impl=op.implementation):
+            applied.append(b["item"].id)
+            return _impl(b, ctx)
+        ops.append(replace(op, implementation=counted))
+    h = goal_count(domain.goal, domain.goal_holds)
+    res = search(start, ops, domain.goal_holds, h, "astar")
+    assert res.found and len(res.steps) == 5 and res.generated == 15
+    assert len(applied) == 5
+    applied.clear()
+    res = search(start, ops, domain.goal_holds, h, "gbfs")
+    assert res.found and len(applied) == res.generated == 15    # greedy search evaluates every child
