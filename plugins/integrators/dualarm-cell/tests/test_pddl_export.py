@@ -49,6 +49,29 @@ def test_export_parses_is_strips_and_names_the_model(kernel, tmp_path, n, optimi
     assert len(pddl_problem.goal.operands) >= n + 2
 
 
+@pytest.mark.parametrize("optimize", [False, True])
+def test_written_domain_is_the_schemas(kernel, tmp_path, optimize):
+    """What planners read (the text, parsed by an independent parser) is what the exactness
+    test below checks (the schemas)."""
+    domain = compose(kernel, 2, optimize)
+    export = build(domain)
+    path = kernel.exporter("pddl")(domain, "L1", tmp_path)[0]
+    back = {v: k for k, v in export.rename.items()}
+
+    def atom(p):
+        return (back.get(p.name, p.name),) + tuple(str(t) for t in p.terms)
+
+    parsed = {a.name: a for a in parse_domain(path).actions}
+    assert set(parsed) == {s.name for s in export.schemas}
+    for s in export.schemas:
+        a = parsed[s.name]
+        assert [(str(v), sorted(v.type_tags)) for v in a.parameters] == \
+            [(v, [export.types[b]]) for v, b in s.params]
+        assert {atom(p) for p in a.precondition.operands} == set(s.pre)
+        assert {atom(e.argument) for e in a.effect.operands if type(e).__name__ == "Not"} == set(s.delete)
+        assert {atom(e) for e in a.effect.operands if type(e).__name__ != "Not"} == set(s.add)
+
+
 def test_optimized_export_is_the_harmonized_domain(kernel, tmp_path):
     paths = {}
     for optimize in (False, True):
@@ -117,3 +140,9 @@ def test_exporter_refuses_what_it_cannot_translate(kernel, tmp_path):
         ruled.append(op)
     with pytest.raises(ExportError, match="never on Sundays"):
         build(dataclasses.replace(domain, operators=ruled))
+    harmonized = compose(kernel, 1, True)
+    report = dict(harmonized.notes["harmonizer"], reformulations=[
+        {"holder_base": "Tool", "role": "bit", "element_base": "Object"}])
+    other = dataclasses.replace(harmonized, notes=dict(harmonized.notes, harmonizer=report))
+    with pytest.raises(ExportError, match="written for .* export with --no-optimize"):
+        build(other)
