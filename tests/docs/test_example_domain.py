@@ -155,6 +155,29 @@ def test_api_reference_lists_every_register_call_with_its_parameters():
         assert not missing, f"docs/api.md: register.{name} lacks parameters {missing}"
 
 
+def test_api_reference_signatures_match_the_kernel():
+    """The fields of Operator, its roles and the models, and the parameters of the kernel's
+    and planner's main calls, as docs/api.md spells them."""
+    import dataclasses
+    import inspect
+
+    from setplan import CellModel, InputRole, Kernel, Operator, OutputRole, ProductModel
+    from setplan.planning import validate_plan
+    text = (ROOT / "docs" / "api.md").read_text()
+
+    for cls in (Operator, InputRole, OutputRole, ProductModel, CellModel):
+        doc = text[text.index(f"{cls.__name__}("):]
+        doc = doc[:doc.index("\n```") if "```" in doc else len(doc)]
+        missing = [f.name for f in dataclasses.fields(cls) if f"{f.name}" not in doc]
+        assert not missing, f"docs/api.md: {cls.__name__} lacks {missing}"
+    for name, fn in (("Kernel.discover", Kernel.discover), ("kernel.compose", Kernel.compose),
+                     ("plan", plan), ("validate_plan", validate_plan)):
+        row = next(line for line in text.splitlines() if line.startswith(f"| `{name}("))
+        params = [p for p in inspect.signature(fn).parameters if p not in ("self", "cls", "options", "params")]
+        missing = [p for p in params if p not in row]
+        assert not missing, f"docs/api.md: {name} lacks parameters {missing}"
+
+
 def test_the_tutorial_commands(site_dir, tmp_path):
     """`setplan plugins`, `setplan plan --product shipment --json`, `setplan explain`."""
     env = dict(os.environ, SETPLAN_PLUGINS=",".join(PLUGINS),
