@@ -232,11 +232,12 @@ class GeoEngine:
         return [obj, *s.children(obj)]
 
     # ------------------------------------------------------------ skills
-    def pick(self, s: GeoState, arm: str, obj: str, mode: str, grasps: Sequence, support: Iterable[str] = ()) \
-            -> SkillResult:
+    def pick(self, s: GeoState, arm: str, obj: str, mode: str, grasps: Sequence, support: Iterable[str] = (),
+             allow: Iterable = ()) -> SkillResult:
         """approach (motion to APPROACH before the grasp), grasp (tool line in, the gripper
         closes), lift (APPROACH up). `grasps`: candidates with T_obj_tcp, finger and label;
-        `support`: bodies the object may touch while it is lifted off them."""
+        `support`: bodies the object may touch while it is lifted off them; `allow`: more
+        contact pairs for the grasp (e.g. finger tips just above the table at a thin part)."""
         if s.held.get(arm):
             return self.fail("pick", "precondition", arm, f"already holds {s.held[arm][0]}", s)
         if s.holder_of(obj):
@@ -244,8 +245,8 @@ class GeoEngine:
         if not grasps:
             return self.fail("pick", "grasp", arm, f"no grasp for {obj} mode {mode!r}", s)
         T_obj = T_from_pose(s.object_pose[obj])
-        grip = [(o, k) for o in self.carried(s, obj) for k in self.gripper(arm)]   # what is attached moves with it
-        lift_ok = [(obj, f) for f in (*self.supports, *support)]
+        grip = [(o, k) for o in self.carried(s, obj) for k in self.gripper(arm)] + list(allow)   # what is attached moves with it
+        lift_ok = [(obj, f) for f in (*self.supports, *support)] + list(allow)
         why: Counter[str] = Counter()
         for g in grasps:
             T_g = T_obj @ g.T_obj_tcp
@@ -280,15 +281,16 @@ class GeoEngine:
         return self.fail("pick", "grasp", arm, f"{obj} mode {mode!r}: all {len(grasps)} grasps failed: {dict(why)}", s)
 
     def place(self, s: GeoState, arm: str, obj: str, targets: Sequence[np.ndarray], support: Iterable[str] = (),
-              skill: str = "place") -> SkillResult:
+              skill: str = "place", allow: Iterable = ()) -> SkillResult:
         """transfer (motion to APPROACH above), release (down onto the support, the gripper
         opens), retreat (tool line out). `targets`: candidate world poses of the object, tried
-        in order; `support`: bodies it may touch besides the engine's supports."""
+        in order; `support`: bodies it may touch besides the engine's supports; `allow`: more
+        contact pairs while it is lowered and released."""
         h = s.held.get(arm)
         if not h or h[0] != obj:
             return self.fail(skill, "precondition", arm, f"does not hold {obj}", s)
         T_tcp_obj = T_from_pose(s.grasp[arm])
-        rest = [(o, f) for o in self.carried(s, obj) for f in (*self.supports, *support)]
+        rest = [(o, f) for o in self.carried(s, obj) for f in (*self.supports, *support)] + list(allow)
         why: Counter[str] = Counter()
         for T_obj in targets:
             T_tcp = T_obj @ np.linalg.inv(T_tcp_obj)
@@ -310,7 +312,8 @@ class GeoEngine:
             s_free = self.with_held(s_t, arm, None)
             T_obj_tcp = np.linalg.inv(T_tcp_obj)
             r_ret, t_ret = self._line(s_free, arm, backed_off(T_obj, T_obj_tcp, self.retreat_dir(arm, T_obj_tcp)),
-                                      "retreat", [(o, k) for o in self.carried(s, obj) for k in self.gripper(arm)])
+                                      "retreat", [(o, k) for o in self.carried(s, obj) for k in self.gripper(arm)]
+                                      + list(allow))
             if not r_ret.ok:
                 why[f"retreat: {r_ret.reason}"] += 1
                 continue

@@ -23,3 +23,16 @@ def face_grid(n: int, face_xy, z: float, cols: int, rows: int) -> list[tuple[flo
     order = sorted(((c, r) for c in range(cols) for r in range(rows)),
                    key=lambda cr: (abs(cr[0] - mc) + abs(cr[1] - mr), cr))
     return [(-sx / 2 + dx * (c + 1), -sy / 2 + dy * (r + 1), z) for c, r in order[:n]]
+
+
+def part_sizes(product, defaults: dict) -> dict[str, tuple[float, float, float]]:
+    """Full side lengths by part kind: `defaults`, then the product model's "part_sizes"
+    parameter, then the "size" role of its part instances (what the designer declared wins)."""
+    sizes = {k: tuple(v) for k, v in defaults.items()}
+    if product is None:
+        return sizes
+    sizes.update({k: tuple(float(v) for v in size) for k, size in (product.params.get("part_sizes") or {}).items()})
+    for part in product.instances:
+        if part.get("size") is not None and part.get("kind") is not None:
+            sizes[part["kind"]] = tuple(float(v) for v in part["size"])
+    return sizes

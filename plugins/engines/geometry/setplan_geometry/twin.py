@@ -94,8 +94,9 @@ def geometric_twin(l1: Operator, level: str = LEVEL) -> Operator:
                    description=f"{l1.description} (collision-free motions)", origin="")
 
 
-def register_twins(register, operators) -> None:
-    """Register the geometric twin of each discrete operator (and the Geometry base they use)."""
+def register_twins(register, operators, **scope) -> None:
+    """Register the geometric twin of each discrete operator (and the Geometry base they use);
+    `scope` (e.g. cell=NAME) is passed on to register.operator."""
     register.base(GEOMETRY, "a cell's geometric world state (joint configurations, poses)")
     for op in operators:
-        register.operator(geometric_twin(op))
+        register.operator(geometric_twin(op), **scope)

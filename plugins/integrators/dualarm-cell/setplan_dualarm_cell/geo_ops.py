@@ -70,6 +70,11 @@ class DualArmGeometry:
     def describe(self, s: GeoState) -> dict:
         return self.engine.describe(s, fixed=FIXTURES)
 
+    def simulation(self):
+        """How the simulation engine runs this cell (setplan_sim.executor.SimSetup)."""
+        from .sim import simulation_setup
+        return simulation_setup(self.n_screws, self.sizes)
+
     def run(self, skill: str, b, outcome, s: GeoState) -> SkillResult:
         fn = getattr(self, "localize" if skill.startswith("localize") else skill, None)
         if fn is None:

@@ -9,6 +9,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from setplan_geometry.layouts import centred_grid, face_grid
+from setplan_geometry.layouts import part_sizes as sizes_from
 
 ARM_NAMES = ("left", "right")
 # Two Franka Panda arms 0.6 m apart, both facing +x (recipes 09/10 verified this layout).
@@ -43,16 +44,9 @@ DEFAULT_SIZES = {"box": BOX_SIZE, "lid": LID_SIZE, "screw": SCREW_SIZE, "screwdr
 
 
 def part_sizes(product=None) -> dict[str, tuple[float, float, float]]:
-    """Full side lengths by part kind: the product model's part instances ("size" role), then
-    its "part_sizes" parameter, then this cell's defaults (tools and fixtures are the cell's)."""
-    sizes = dict(DEFAULT_SIZES)
-    if product is None:
-        return sizes
-    sizes.update({k: tuple(float(v) for v in size) for k, size in (product.params.get("part_sizes") or {}).items()})
-    for part in product.instances:
-        if part.get("size") is not None and part.get("kind") in ("box", "lid", "screw"):
-            sizes[part["kind"]] = tuple(float(v) for v in part["size"])
-    return sizes
+    """Full side lengths by part kind: the product model's where it declares them, else
+    this cell's defaults (tools and fixtures are the cell's)."""
+    return sizes_from(product, DEFAULT_SIZES)
 
 
 def nominal(sizes: Mapping[str, tuple] = DEFAULT_SIZES) -> dict[str, NominalPlacement]:

@@ -4,6 +4,7 @@ from __future__ import annotations
 import setplan
 
 from .cell import FIXTURE, build_cell
+from .operators_l2 import CELL
 from .rules_l1 import l1_operators, register_rules
 
 
@@ -13,14 +14,13 @@ def setplan_integrator_register(register) -> None:
     # simulation engine: the kernel takes each name from one plugin only
     for base in ("Object", "Manipulator", "Tool", "Sensor", FIXTURE):
         register.base(base)
-    register.level("L3", 3, "execution in the simulated cell")     # moves to the simulation engine
-    register.cell("dualarm-cell", build_cell, description="two Pandas, screwdriver, screw magazine, cameras")
-    register_rules(register)
-    register.executor("sim", lambda domain, **kw: __import__("setplan_dualarm_cell.executor_sim", fromlist=["SimExecutor"]).SimExecutor(domain, **kw))
+    register.cell(CELL, build_cell, description="two Pandas, screwdriver, screw magazine, cameras")
+    # the cell's own skill (assemble) and rules enter only the domains composed in this cell
+    register_rules(register, CELL)
     for op in l1_operators():
-        register.operator(op)
+        register.operator(op, cell=CELL)
     from setplan_geometry.twin import register_twins
-    register_twins(register, l1_operators())
+    register_twins(register, l1_operators(), cell=CELL)
     try:
         from .pddl import export_pddl
     except ImportError:

@@ -6,30 +6,8 @@ screwdriver in the other; a box grasped from below cannot be set down upright by
 """
 from __future__ import annotations
 
-from setplan import Composite, FiniteSet, InputRole, Operator, OutputRole, Outcome
-
-from .cell import FIXTURE
-
-
-def _localized(role: str):
-    return lambda b, s: bool(b[role].get("localized"))
-
-
-def _spend(role: str, output: str):
-    """After the interaction the pose estimate is stale: mark the output not localized."""
-    def effect(binding, outcome: Outcome) -> Outcome:
-        outputs = dict(outcome.outputs)
-        if output == role:
-            outputs[output] = outputs[output].with_roles(localized=False)
-        else:                                   # the object now sits inside an arm
-            arm = outputs[output]
-            if arm.get("holds"):
-                arm = arm.with_roles(holds=tuple(o.with_roles(localized=False) for o in arm["holds"]))
-            if arm.get("tool"):
-                arm = arm.with_roles(tool=tuple(t.with_roles(localized=False) for t in arm["tool"]))
-            outputs[output] = arm
-        return Outcome(outputs, outcome.removed, outcome.info)
-    return effect
+from setplan import Composite, FiniteSet, InputRole, Operator, OutputRole
+from setplan_vision.rules import localize_first
 
 
 def _holder_grasps_from_below(b, s) -> bool:
@@ -40,15 +18,12 @@ def _grasp_allows_upright_placement(b, s) -> bool:
     return b["arm"].get("grasp") == "top"
 
 
-def register_rules(register) -> None:
-    register.rule("pick", _localized("object"), _spend("object", "arm"), "localize the object before a pick")
-    register.rule("pick_tool", _localized("tool"), _spend("tool", "arm"), "localize the tool before a pick")
-    register.rule("pick_screw", _localized("feeder"), _spend("feeder", "feeder"),
-                  "localize the magazine before every screw pickup")
+def register_rules(register, cell: str) -> None:
+    localize_first(register, cell)
     register.rule("screw", _holder_grasps_from_below, None,
-                  "screwing needs the lidded box held from below by the other arm")
+                  "screwing needs the lidded box held from below by the other arm", cell=cell)
     register.rule("place", _grasp_allows_upright_placement, None,
-                  "a box held from below cannot be set down upright by that arm", level="L1")
+                  "a box held from below cannot be set down upright by that arm", level="L1", cell=cell)
 
 
 def _assemble(b, ctx):

@@ -23,15 +23,14 @@ def iks():
 
 def nominal_priors():
     """What the planner knows before looking: the layout's nominal poses."""
-    from setplan_dualarm_cell.sim.se3 import make_T, rot_z
+    from setplan_sim.se3 import make_T, rot_z
     return {n: make_T(rot_z(p.yaw), p.xyz) for n, p in L.NOMINAL.items()}
 
 
 def object_specs():
     from setplan_vision.localizer import ObjectSpec
-    from setplan_dualarm_cell.sim.placement import OBJECT_SIZES
-    from setplan_dualarm_cell.sim.scene import OBJECT_COLOR
-    return [ObjectSpec(n, OBJECT_SIZES[n], OBJECT_COLOR[n]) for n in OBJECT_SIZES]
+    from setplan_dualarm_cell.sim import LOOSE, OBJECT_COLOR
+    return [ObjectSpec(n, L.DEFAULT_SIZES[n], OBJECT_COLOR[n]) for n in LOOSE]
 
 
 @pytest.fixture(scope="session")

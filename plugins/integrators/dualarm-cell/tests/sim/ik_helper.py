@@ -5,7 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from setplan_dualarm_cell.sim.panda import ARM_JOINTS, FINGER_JOINTS, Q_READY, TCP_LINK, find_panda_asset
+from setplan_panda.kinematics import ARM_JOINTS, FINGER_JOINTS, Q_READY, TCP_FRAME as TCP_LINK, find_panda
+
+find_panda_asset = find_panda
 
 R_DOWN = np.diag([1.0, -1.0, -1.0])     # tool z down
 

@@ -9,9 +9,9 @@ import pytest
 from setplan import Kernel
 from setplan.planning import plan
 from setplan_dualarm_cell import layout as L
-from setplan_dualarm_cell.executor_sim import SimExecutor
-from setplan_dualarm_cell.sim.assembly import LID_IN_BOX
-from setplan_dualarm_cell.sim.placement import OBJECT_SIZES
+from setplan_sim.executor import SimExecutor
+LID_IN_BOX = np.array([0.0, 0.0, L.BOX_SIZE[2] / 2 + L.LID_SIZE[2] / 2])
+OBJECT_SIZES = {n: L.DEFAULT_SIZES[n] for n in ("box", "lid", "screwdriver", "magazine")}
 
 
 @pytest.fixture(scope="session")
@@ -20,15 +20,15 @@ def kernel():
 
 
 def _domain(kernel):
-    return kernel.compose("box-assembly", levels=["L0", "L1", "L2"], screws=1, noise=0.05, seed=0)
+    return kernel.compose("box-assembly", cell="dualarm-cell", levels=["L0", "L1", "L2"], screws=1, noise=0.05, seed=0)
 
 
 def _assert_goal_in_sim(cell):
     T_box, T_lid = cell.ground_truth_pose("box"), cell.ground_truth_pose("lid")
     T_rel = np.linalg.inv(T_box) @ T_lid
     assert cell.assembled and np.linalg.norm(T_rel[:3, 3] - LID_IN_BOX) < 0.004
-    assert cell.screw_parent["screw_00"][0] == "box" and cell.filled == {0: "screw_00"}
-    tip = (cell.screw_T("screw_00") @ [0, 0, -L.SCREW_SIZE[2] / 2, 1])[:3]
+    assert cell.screw_parent["screw_0"][0] == "box" and cell.filled == {0: "screw_0"}
+    tip = (cell.screw_T("screw_0") @ [0, 0, -L.SCREW_SIZE[2] / 2, 1])[:3]
     hole = cell.hole_T(0)[:3, 3]
     assert np.linalg.norm(tip - (hole - cell.hole_T(0)[:3, 2] * (L.SCREW_SIZE[2] - 0.002))) < 1e-3
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from setplan_dualarm_cell.sim.se3 import pose_error
+from setplan_sim.se3 import pose_error
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])

@@ -2,7 +2,7 @@
 import numpy as np
 
 from setplan_dualarm_cell import layout as L
-from setplan_dualarm_cell.sim import StaticCloud, WristImage
+from setplan_sim.camera import StaticCloud, WristImage
 
 
 def test_placement_is_seeded_and_on_the_table(cell):
@@ -36,7 +36,7 @@ def test_wrist_camera_pose_and_projection(cell, iks):
     """K and the OpenCV pose from render_wrist project the world where the renderer drew it:
     the box centre lands inside the box's pixels (segmentation: evaluation only)."""
     from ik_helper import move_to
-    from setplan_dualarm_cell.sim.se3 import make_T
+    from setplan_sim.se3 import make_T
     cell.reset(0)
     T_box = cell.ground_truth_pose("box")
     T_tcp = make_T(np.diag([1.0, -1.0, -1.0]), T_box[:3, 3] + [-0.06, 0.0, 0.12])

@@ -8,8 +8,8 @@ import pytest
 
 from ik_helper import grasp_pose, move_line, move_to
 from setplan_dualarm_cell import layout as L
-from setplan_dualarm_cell.sim.assembly import LID_IN_BOX
-from setplan_dualarm_cell.sim.se3 import make_T
+LID_IN_BOX = np.array([0.0, 0.0, L.BOX_SIZE[2] / 2 + L.LID_SIZE[2] / 2])
+from setplan_sim.se3 import make_T
 
 ARM = "left"           # layout: the left arm drives the screws
 
@@ -52,31 +52,31 @@ def _head(cell, screw):
 
 def test_attach_requires_held_screwdriver(cell):
     cell.reset(0)
-    r = cell.attach_screw_to_bit("screw_00")
+    r = cell.attach_screw_to_bit("screw_0")
     assert not r.ok and "not held" in r.reason
 
 
 def test_screw_attach_and_insert_tolerances(held_screwdriver, iks):
     cell, ik = held_screwdriver, iks[ARM]
     # --- attach: 10 mm beside the head fails, 3 mm succeeds
-    _bit_to(cell, ik, _head(cell, "screw_01") + [0.010, 0.0, 0.0])
-    r = cell.attach_screw_to_bit("screw_01")
+    _bit_to(cell, ik, _head(cell, "screw_1") + [0.010, 0.0, 0.0])
+    r = cell.attach_screw_to_bit("screw_1")
     assert not r.ok and 0.008 < r.error < 0.012, r
-    _bit_to(cell, ik, _head(cell, "screw_01") + [0.0, 0.003, 0.0])
-    r = cell.attach_screw_to_bit("screw_01")
+    _bit_to(cell, ik, _head(cell, "screw_1") + [0.0, 0.003, 0.0])
+    r = cell.attach_screw_to_bit("screw_1")
     assert r.ok and r.error < 0.005, r
-    assert cell.screw_parent["screw_01"][0] == "bit"
+    assert cell.screw_parent["screw_1"][0] == "bit"
     T_lift = cell.arms[ARM].tcp_T()
     T_lift[2, 3] += 0.10
     assert move_line(cell, ARM, ik, T_lift, 0.8).ok
-    tip = (cell.ground_truth_pose("screw_01") @ [0, 0, -L.SCREW_SIZE[2] / 2, 1])[:3]
+    tip = (cell.ground_truth_pose("screw_1") @ [0, 0, -L.SCREW_SIZE[2] / 2, 1])[:3]
     assert np.linalg.norm(tip - (cell.bit_tip_T()[:3, 3] - [0, 0, L.SCREW_SIZE[2]])) < 2e-3   # it came along
 
     # --- assembly: a lid 1 cm off does not fix, the lid in place does
     T_box = make_T(None, (0.40, 0.10, L.TABLE_TOP + L.BOX_SIZE[2] / 2))
     cell.place_object("box", T_box)
     T_box = cell.ground_truth_pose("box")
-    r = cell.insert_screw("screw_01", 0)
+    r = cell.insert_screw("screw_1", 0)
     assert not r.ok and "assembled" in r.reason
     cell.place_object("lid", T_box @ make_T(None, LID_IN_BOX + [0.01, 0, 0.001]))
     assert not cell.assembled
@@ -86,14 +86,14 @@ def test_screw_attach_and_insert_tolerances(held_screwdriver, iks):
     # --- insert: 6 mm from the hole fails, 2 mm succeeds; then the screw rides with the box
     hole = cell.hole_T(0)[:3, 3]
     _bit_to(cell, ik, hole + [0.006, 0, L.SCREW_SIZE[2]])
-    r = cell.insert_screw("screw_01", 0)
+    r = cell.insert_screw("screw_1", 0)
     assert not r.ok and 0.004 < r.error < 0.008, r
     _bit_to(cell, ik, hole + [0.0, 0.002, L.SCREW_SIZE[2]])
-    r = cell.insert_screw("screw_01", 0)
+    r = cell.insert_screw("screw_1", 0)
     assert r.ok and r.error < 0.003, r
-    assert cell.screw_parent["screw_01"][0] == "box" and cell.filled == {0: "screw_01"}
-    assert not cell.insert_screw("screw_01", 1).ok          # no longer on the bit
-    T_rel = np.linalg.inv(cell.ground_truth_pose("box")) @ cell.ground_truth_pose("screw_01")
+    assert cell.screw_parent["screw_1"][0] == "box" and cell.filled == {0: "screw_1"}
+    assert not cell.insert_screw("screw_1", 1).ok          # no longer on the bit
+    T_rel = np.linalg.inv(cell.ground_truth_pose("box")) @ cell.ground_truth_pose("screw_1")
     cell.move_object("box", (0.0, 0.02, 0.0))
-    assert np.allclose(np.linalg.inv(cell.ground_truth_pose("box")) @ cell.ground_truth_pose("screw_01"), T_rel,
+    assert np.allclose(np.linalg.inv(cell.ground_truth_pose("box")) @ cell.ground_truth_pose("screw_1"), T_rel,
                        atol=1e-6)

@@ -4,7 +4,7 @@ import numpy as np
 
 from conftest import object_specs
 from ik_helper import move_to
-from setplan_dualarm_cell.sim.se3 import make_T, pose_error, rot_z
+from setplan_sim.se3 import make_T, pose_error, rot_z
 from setplan_vision.localizer import Estimate, refine_with_wrist
 
 

@@ -1,6 +1,6 @@
-"""Execution of L2's joint trajectories and of gripper commands on the simulated Pandas.
+"""Execution of joint trajectories and of gripper commands on the simulated arms.
 
-Trajectories (K x 7, panda_joint1..7) are time-parametrised here: either one minimum-jerk
+Trajectories (K x dof, the arm's joints in its spec's order) are time-parametrised here: either one minimum-jerk
 profile along the joint-space path (rest to rest, like recipe 09) or, when the planner gives
 a sample period dt, linear interpolation of its samples. Drives get position and velocity
 targets every physics step. Grasp outcomes are classified from the finger joints alone.
@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .panda import FINGER_MAX, PandaArm
+from .arm import SimArm
 from .se3 import from_pose, to_pose
 
 V_MAX = 1.0              # [rad/s] peak joint speed used when no duration is given
@@ -59,17 +59,17 @@ class _Profile:
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         w = self.way
         if len(w) == 1 or self.T <= 0:
-            return w[-1], np.zeros(7)
+            return w[-1], np.zeros(w.shape[1])
         t = min(max(t, 0.0), self.T)
         if self.mode == "sampled":
             i = int(np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, len(w) - 2))
             h = self.times[i + 1] - self.times[i]
             v = (w[i + 1] - w[i]) / h
-            return w[i] + v * (t - self.times[i]), (v if t < self.T else np.zeros(7))
+            return w[i] + v * (t - self.times[i]), (v if t < self.T else np.zeros(w.shape[1]))
         s, ds = min_jerk(t / self.T)
         L = self.arc[-1]
         if L <= 0:
-            return w[-1], np.zeros(7)
+            return w[-1], np.zeros(w.shape[1])
         x = s * L
         i = int(np.clip(np.searchsorted(self.arc, x, side="right") - 1, 0, len(w) - 2))
         h = max(self.arc[i + 1] - self.arc[i], 1e-12)
@@ -78,9 +78,9 @@ class _Profile:
 
 
 class ExecutionMixin:
-    """Trajectory execution, grippers and firm grasps of SimCell."""
+    """Trajectory execution, grippers and firm grasps of a SimScene."""
 
-    arms: dict[str, PandaArm]
+    arms: dict[str, SimArm]
 
     def _init_execution(self) -> None:
         self.n_steps, self.physics_time = 0, 0.0
@@ -95,7 +95,7 @@ class ExecutionMixin:
     # ------------------------------------------------------------------ trajectories
     def execute(self, arm: str, q_traj, duration: float | None = None, dt: float | None = None,
                 settle: float = 0.2, tol: float = 0.01) -> ExecOutcome:
-        """Drive `arm` along q_traj (K x 7, panda_joint1..7). Give `duration` [s] (one min-jerk
+        """Drive `arm` along q_traj (K x dof). Give `duration` [s] (one min-jerk
         profile along the whole path) or the planner's sample period `dt`; neither: timed from
         the path length at V_MAX. The other arm holds its pose."""
         return self.execute_many({arm: q_traj}, duration=duration, dt=dt, settle=settle, tol=tol)
@@ -107,8 +107,8 @@ class ExecutionMixin:
         profiles = {}
         for a, q in trajs.items():
             q = np.atleast_2d(np.asarray(q, float))
-            if q.shape[1] != 7:
-                raise ValueError(f"trajectory for {a} must be K x 7, got {q.shape}")
+            if q.shape[1] != self.arms[a].dof:
+                raise ValueError(f"trajectory for {a} must be K x {self.arms[a].dof}, got {q.shape}")
             start = self.arms[a].q_cmd
             if np.abs(q[0] - start).max() > 1e-4:       # start from where the arm is commanded
                 q = np.vstack([start, q])
@@ -127,10 +127,10 @@ class ExecutionMixin:
                     track = max(track, float(np.abs(self.arms[a].q() - p(t)[0]).max()))
         for a, p in profiles.items():
             self.arms[a].q_cmd = p.way[-1].copy()
-            self.arms[a].set_targets(self.arms[a].q_cmd, np.zeros(7))
+            self.arms[a].set_targets(self.arms[a].q_cmd, np.zeros(self.arms[a].dof))
         n_settle = int(round(settle / self.timestep))
         self.step(n_settle)
-        self.check_assembly()
+        self.check_seats()
         errs = {a: float(np.abs(self.arms[a].q() - p.way[-1]).max()) for a, p in profiles.items()}
         err = max(errs.values())
         return ExecOutcome(err < tol, err, track, (n + n_settle) * self.timestep, n + n_settle,
@@ -140,7 +140,7 @@ class ExecutionMixin:
     def _set_fingers(self, arm: str, f: float, seconds: float) -> None:
         a = self.arms[arm]
         a.f_cmd = f
-        a.set_targets(a.q_cmd, np.zeros(7))
+        a.set_targets(a.q_cmd, np.zeros(a.dof))
         self.step(int(round(seconds / self.timestep)))
 
     def finger_contacts(self, arm: str) -> dict[str, set[int]]:
@@ -180,8 +180,8 @@ class ExecutionMixin:
         """Release any firm grasp and open the fingers fully."""
         self._detach_firm(arm)
         self.held[arm] = None
-        self._set_fingers(arm, FINGER_MAX, OPEN_S)
-        self.check_assembly()
+        self._set_fingers(arm, self.arms[arm].finger_max, OPEN_S)
+        self.check_seats()
 
     def gripper_opening(self, arm: str) -> float:
         return float(self.arms[arm].finger_q().sum())
@@ -214,4 +214,4 @@ class ExecutionMixin:
             self._detach_firm(a)
         for a in self.held:
             self.held[a] = None
-        self._detach_assembly()
+        self._detach_seats()

@@ -1,41 +1,59 @@
-"""The "sim" executor: L2 steps run in the SAPIEN cell (L3), perception closes the loop.
+"""The "sim" executor: geometric (L2) steps run in a SAPIEN scene (L3), perception closes the loop.
 
-`observe` renders the stationary depth camera, localizes every object (setplan_vision, open3d)
-and writes the ESTIMATED poses into the world's GeoState; the planner never sees SAPIEN's
-ground truth (`ground_truth_pose` is read here only to log localization errors for the report).
-`execute` runs an L2 step's joint trajectories on the simulated arms, with gripper actions,
-screw attachment/insertion and assembly checks at the phases the geometric skills define.
-A failed grasp, attach or insertion backs the arm(s) off along the executed trajectories,
-re-localizes what lies on the table and raises OperatorFailure with the observed state, so
-the planner re-plans from there.
+Any cell whose geometric model offers `simulation()` (a SimSetup: how to build its SimScene,
+which bodies the depth camera localizes, which parts follow which body) can run here. The
+executor is driven by the trajectories' events (setplan_geometry.state): it closes and opens
+grippers, attaches parts to tool tips, inserts parts into targets and waits for seats where
+the geometric skills say so, and judges each on the simulator's own poses.
+
+`observe` renders the stationary depth camera, localizes every loose body and writes the
+ESTIMATED poses into the world's GeoState; the planner never sees SAPIEN's ground truth
+(`ground_truth_pose` is read here only to log localization errors for the report). A failed
+grasp, attach or insertion backs the arm(s) off along the executed trajectories, re-localizes
+what lies on the table and raises OperatorFailure with the observed state, so the planner
+re-plans from there.
 """
 from __future__ import annotations
 
 import atexit
 import json
 import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-
 from setplan import OperatorFailure, State
 
-from . import layout as L
-from .operators_l2 import LEVEL as L2
-
-OBJECTS = ("box", "lid", "screwdriver", "magazine")
-GRASP_PHASE = {"pick": "grasp", "pick_tool": "grasp", "handover": "take"}
+L2 = "L2"
+SEAT_WAIT_S = 0.6        # [s] a joined part may take this long to come to rest in its seat
 
 
-def _sim_screw(ident: str) -> str:
-    """Planning "screw_01" / geometry "screw_0" -> simulator "screw_00"."""
-    return f"screw_{int(ident.split('_')[1]) - 1:02d}"
+@dataclass
+class SimSetup:
+    """What a cell tells the executor. build(noise, seed) -> SimScene; localizable: the loose
+    bodies the depth camera finds (name -> (size, colour)); followers: parts that stand in a
+    body at fixed poses and follow its estimate (body -> {part: T_body_part}); goal(scene) ->
+    dict, the cell's own check of the goal on the simulator's truth (evaluation only)."""
 
+    build: Callable
+    localizable: Mapping[str, tuple]
+    followers: Mapping[str, Mapping[str, np.ndarray]] = field(default_factory=dict)
+    goal: Callable | None = None
+    perception: object = None
 
-def _arm(inst) -> str:
-    """The arm an arm-role binding stands for: the arm itself, or (optimized domains) the
-    arm's free "holds" slot or the object it holds, whose holder.id names the arm."""
-    return inst.get("holder.id") or inst.id
+    def vision(self):
+        """The perception functions (localize, refine_with_wrist, Estimate, ObjectSpec,
+        symmetric_pose_error); default: the vision supplier's."""
+        if self.perception is None:
+            from types import SimpleNamespace
+
+            from setplan_vision import localizer
+            from setplan_vision import pointcloud_localization as pc
+            self.perception = SimpleNamespace(localize=localizer.localize, refine_with_wrist=localizer.refine_with_wrist,
+                                              Estimate=pc.Estimate, ObjectSpec=pc.ObjectSpec,
+                                              symmetric_pose_error=pc.symmetric_pose_error)
+        return self.perception
 
 
 class SimExecutor:
@@ -57,22 +75,29 @@ class SimExecutor:
         fps: GIF frames per simulated second.
     """
 
-    def __init__(self, domain, seed: int = 0, noise: float = L.DEFAULT_NOISE_M, record: str | None = None,
+    def __init__(self, domain, seed: int = 0, noise: float = 0.05, record: str | None = None,
                  cell=None, wrist: str | bool = "verify", fps: float = 5.0) -> None:
-        from .sim import SimCell
         world = domain.initial.get("world")
         if world is None:
             raise ValueError("the sim executor needs the geometric level L2 (no 'world' instance)")
+        model = world["geo"].model
+        if not hasattr(model, "simulation"):
+            raise ValueError(f"cell {world.get('cell')!r} has no simulation (its geometric model offers no "
+                             f"simulation())")
         self.domain = domain
-        self.n_screws = int(world["screws"])
+        self.setup: SimSetup = model.simulation()
+        self.n_screws = int(world.get("screws") or 0)
         t0 = time.perf_counter()
         if cell is None:
-            cell = SimCell(n_screws=max(1, self.n_screws), noise=noise, seed=seed)
+            cell = self.setup.build(noise, seed)
         else:
-            if len(cell.screw_names) < self.n_screws:
-                raise ValueError(f"cell has {len(cell.screw_names)} screws, domain needs {self.n_screws}")
             cell.reset(seed)
         self.cell = cell
+        # parts standing in a body follow its estimate: where the scene put them (a reused
+        # scene may hold more parts than this domain, laid out for its own count)
+        self.followers = dict(self.setup.followers)
+        for p in getattr(cell, "part_specs", {}).values():
+            self.followers.setdefault(p.parent, {})[p.name] = p.T_parent
         self.build_s = time.perf_counter() - t0
         self.seed, self.noise, self.record, self.wrist = seed, noise, record, wrist
         self.steps: list[dict] = []
@@ -87,10 +112,9 @@ class SimExecutor:
         if record:
             cell.start_recording(fps)
             atexit.register(self.finish)
-        from .sim.placement import OBJECT_SIZES
-        from .sim.scene import OBJECT_COLOR
-        from setplan_vision.localizer import ObjectSpec
-        self.specs = {n: ObjectSpec(n, OBJECT_SIZES[n], OBJECT_COLOR[n]) for n in OBJECTS}
+        self.vision = self.setup.vision()
+        self.objects = tuple(self.setup.localizable)
+        self.specs = {n: self.vision.ObjectSpec(n, size, color) for n, (size, color) in self.setup.localizable.items()}
 
     # ------------------------------------------------------------------ geometry helpers
     @staticmethod
@@ -103,22 +127,19 @@ class SimExecutor:
         return state.replaced([], [world.with_roles(geo=world["geo"].with_state(geo))])
 
     def _poses_with(self, geo, estimates: dict[str, np.ndarray]):
-        """GeoState with new object poses; the screws standing in the magazine follow it."""
+        """GeoState with new object poses; the parts standing in a body follow its estimate."""
         from dataclasses import replace
+
         from setplan_geometry.se3 import pose_from_T
         poses = dict(geo.object_pose)
         for n, T in estimates.items():
             poses[n] = pose_from_T(T)
-        if "magazine" in estimates:
-            T_mag = estimates["magazine"]
-            slots = L.screw_slots(len(self.cell.screw_names))
-            for i in range(self.n_screws):
-                g = f"screw_{i}"
-                if g in geo.attached or geo.holder_of(g):
-                    continue
-                T = np.eye(4)
-                T[:3, 3] = slots[i]
-                poses[g] = pose_from_T(T_mag @ T)
+        for body, parts in self.followers.items():
+            if body not in estimates:
+                continue
+            for g, T in parts.items():
+                if g in poses and g not in geo.attached and not geo.holder_of(g):
+                    poses[g] = pose_from_T(estimates[body] @ T)
         return replace(geo, object_pose=poses)
 
     def _free_objects(self, geo) -> list[str]:
@@ -130,12 +151,11 @@ class SimExecutor:
                 carried.update(geo.children(h[0]))
         carried.update(geo.attached)
         carried.update(p for p, _ in geo.attached.values())
-        return [n for n in OBJECTS if n not in carried]
+        return [n for n in self.objects if n not in carried]
 
     # ------------------------------------------------------------------ perception
     def _localize_static(self, geo, names, phase: str) -> dict[str, np.ndarray]:
         """Depth picture + open3d registration of `names`, the GeoState's poses as priors."""
-        from setplan_vision.localizer import localize
         from setplan_geometry.se3 import T_from_pose
         if not names:
             return {}
@@ -146,7 +166,7 @@ class SimExecutor:
         self._static_render_s.append(t_render)
         priors = {n: T_from_pose(geo.object_pose[n]) for n in names}
         t1 = time.perf_counter()
-        est = localize(cloud.points, [self.specs[n] for n in names], priors, c.workspace_bounds,
+        est = self.vision.localize(cloud.points, [self.specs[n] for n in names], priors, c.workspace_bounds,
                        cloud.camera_position)
         t_loc = time.perf_counter() - t1
         out = {}
@@ -160,16 +180,15 @@ class SimExecutor:
         return out
 
     def _log_error(self, phase, name, T_est, source, t_loc, t_render, fitness=None):
-        from setplan_vision.pointcloud_localization import symmetric_pose_error
         T_true = self.cell.ground_truth_pose(name)          # EVALUATION ONLY: logged, never planned with
-        et, er = symmetric_pose_error(T_est, T_true, self.specs[name].size)
+        et, er = self.vision.symmetric_pose_error(T_est, T_true, self.specs[name].size)
         self.localization.append({"phase": phase, "object": name, "source": source,
                                   "error_mm": round(1000 * et, 2), "error_deg": round(float(np.degrees(er)), 2),
                                   "time_s": round(t_loc, 3), "render_s": round(t_render, 3),
                                   **({"fitness": round(float(fitness), 3)} if fitness is not None else {})})
 
     def _refine_wrist(self, arm: str, name: str, T_prior: np.ndarray) -> np.ndarray:
-        from setplan_vision.localizer import Estimate, refine_with_wrist
+        Estimate, refine_with_wrist = self.vision.Estimate, self.vision.refine_with_wrist
         t0 = time.perf_counter()
         img = self.cell.render_wrist(arm)
         t_render = time.perf_counter() - t0
@@ -189,8 +208,8 @@ class SimExecutor:
         (pycolmap absolute pose from the object's corners in the wrist image). The depth
         estimate stays the one planned with (it is the more accurate one from the view
         pose); a disagreement beyond 2 cm is reported as a sign the object was disturbed."""
-        from setplan_vision.localizer import Estimate, refine_with_wrist
-        from setplan_vision.pointcloud_localization import symmetric_pose_error
+        Estimate, refine_with_wrist = self.vision.Estimate, self.vision.refine_with_wrist
+        symmetric_pose_error = self.vision.symmetric_pose_error
         t0 = time.perf_counter()
         img = self.cell.render_wrist(arm)
         self.wrist_render_s.append(time.perf_counter() - t0)
@@ -210,8 +229,8 @@ class SimExecutor:
     def observe(self, state: State) -> State:
         """The world as sensed before planning: every object localized in the depth picture."""
         geo = self._geo(state)
-        est = self._localize_static(geo, list(OBJECTS), "observe")
-        missing = [n for n in OBJECTS if n not in est]
+        est = self._localize_static(geo, list(self.objects), "observe")
+        missing = [n for n in self.objects if n not in est]
         if missing:
             self.events.append(f"observe: kept the nominal pose of {missing}")
         return self._with_geo(state, self._poses_with(geo, est))
@@ -272,106 +291,95 @@ class SimExecutor:
         return observed
 
     def _execute(self, name, b, state, geo_after, trajs, done):
-        c = self.cell
-        if name.startswith("localize"):
-            target = b["target"].id
-            arm = b["camera"].get("mounted_on")
-            geo0 = self._geo(state)
-            # an object with something on it (the box with its lid) is not the model the depth
-            # registration knows: keep its estimate
-            simple = target in OBJECTS and not geo0.children(target) and target not in geo0.attached
-            est = self._localize_static(geo0, [target], f"localize {target}") if simple else {}
-            for t in trajs:
+        """Run the step's trajectories, doing what their events say before, during, after."""
+        geo0 = self._geo(state)
+        estimate: dict[str, np.ndarray] = {}
+        for t in trajs:
+            events = t.get("events", ())
+            for e in events:
+                if e["when"] == "before":
+                    self._before(e, geo0, estimate)
+            inserts = [e for e in events if e["kind"] == "insert"]
+            if inserts:
+                r = self._insert(t, inserts[0], done)
+                if not r.ok:
+                    self._fail(state, done, f"{name} {inserts[0]['part']}: {r.reason} ({1000 * r.error:.1f} mm)")
+            else:
                 self._run(t, done)
-            T = est.get(target)
-            if self.wrist == "verify" and arm and simple and T is not None:
-                self._verify_with_wrist(arm, target, T)
-            elif self.wrist and arm and target in OBJECTS and (self.wrist == "always" or (simple and T is None)):
-                from setplan_geometry.se3 import T_from_pose
-                T = self._refine_wrist(arm, target, T if T is not None else T_from_pose(geo0.object_pose[target]))
-            return self._poses_with(geo_after, {target: T}) if T is not None else geo_after
-        if name in ("pick", "pick_tool"):
-            arm = _arm(b["arm"])
-            obj = b["object"].id if name == "pick" else b["tool"].id
-            for t in trajs:
-                self._run(t, done)
-                if t["phase"] == "grasp":
-                    got = c.close_gripper(arm, self.specs[obj].size[1])
-                    if got != "holding":
-                        self._fail(state, done, f"{name} {obj}: grasp {got} (the object is not where it was "
-                                                f"estimated)", open_arm=arm)
+            for e in events:
+                if e["when"] == "after":
+                    self._after(name, e, state, done)
+        target = next((e["object"] for t in trajs for e in t.get("events", ()) if e["kind"] == "localize"), None)
+        if target is None:
             return geo_after
-        if name == "handover":
-            giver, taker = _arm(b["giver"]), _arm(b["taker"])
-            obj = self._geo(state).held[giver][0]
-            for t in trajs:
-                if t["phase"] == "release":
-                    c.open_gripper(giver)
-                self._run(t, done)
-                if t["phase"] == "take":
-                    got = c.close_gripper(taker, self.specs[obj].size[1])
-                    if got != "holding":
-                        self._fail(state, done, f"handover {obj}: taker grasp {got}", open_arm=taker)
-            return geo_after
-        if name in ("place", "place_tool"):
-            arm = _arm(b["arm"])
-            for t in trajs:
-                self._run(t, done)
-                if t["phase"] == "release":
-                    c.open_gripper(arm)
-            return geo_after
-        if name == "assemble":
-            for t in trajs:
-                self._run(t, done)
-                if t["phase"] == "join":
-                    for _ in range(30):             # up to 0.6 s for the lid to come to rest
-                        if c.check_assembly():
-                            break
-                        c.step(5)
-                    if not c.assembled:
-                        self.events.append(f"assemble (evaluation): {self._lid_offset()}")
-                        self._fail(state, done, "assemble: the lid did not seat on the box")
-            return geo_after
-        if name == "pick_screw":
-            screw = _sim_screw(b["screw"].id)
-            for t in trajs:
-                self._run(t, done)
-                if t["phase"] == "engage":
-                    r = c.attach_screw_to_bit(screw)
-                    if not r.ok:
-                        self._fail(state, done, f"pick_screw {screw}: {r.reason} ({1000 * r.error:.1f} mm)")
-            return geo_after
-        if name == "screw":
-            screw, hole = _sim_screw(b["screw"].id), int(b["screw"]["hole"]) - 1
-            for t in trajs:
-                if t["phase"] == "insert":
-                    r = self._insert(t, screw, hole, done)
-                    if not r.ok:
-                        self._fail(state, done, f"screw {screw}: {r.reason} ({1000 * r.error:.1f} mm)")
-                else:
-                    self._run(t, done)
-            return geo_after
-        for t in trajs:                     # an unknown skill: just run its motions
-            self._run(t, done)
-        return geo_after
+        T = estimate.get(target)
+        arm = next(e["arm"] for t in trajs for e in t.get("events", ()) if e["kind"] == "localize")
+        simple = self._simple(geo0, target)
+        if self.wrist == "verify" and arm and simple and T is not None:
+            self._verify_with_wrist(arm, target, T)
+        elif self.wrist and arm and target in self.objects and (self.wrist == "always" or (simple and T is None)):
+            from setplan_geometry.se3 import T_from_pose
+            T = self._refine_wrist(arm, target, T if T is not None else T_from_pose(geo0.object_pose[target]))
+        return self._poses_with(geo_after, {target: T}) if T is not None else geo_after
 
-    def _insert(self, traj, screw, hole, done):
-        """Drive the insert motion; the screw goes in when its tip passes the hole entrance
-        within tolerance (the simulator judges, on its own poses)."""
-        from .sim.assembly import INSERT_TOL, SCREW_HALF_LEN, ScrewOutcome
+    def _simple(self, geo, target: str) -> bool:
+        """A loose body as the depth registration knows it (a box with its lid on is not)."""
+        return target in self.objects and not geo.children(target) and target not in geo.attached
+
+    def _before(self, e: dict, geo0, estimate: dict) -> None:
+        if e["kind"] == "open":
+            self.cell.open_gripper(e["arm"])
+        elif e["kind"] == "localize":
+            target = e["object"]
+            if self._simple(geo0, target):
+                estimate.update(self._localize_static(geo0, [target], f"localize {target}"))
+
+    def _after(self, name: str, e: dict, state, done) -> None:
         c = self.cell
+        kind = e["kind"]
+        if kind == "close":
+            got = c.close_gripper(e["arm"], self.specs[e["object"]].size[1] if e["object"] in self.specs
+                                  else e["width"])
+            if got != "holding":
+                self._fail(state, done, f"{name} {e['object']}: grasp {got} (the object is not where it was "
+                                        f"estimated)", open_arm=e["arm"])
+        elif kind == "open":
+            c.open_gripper(e["arm"])
+        elif kind == "attach":
+            r = c.attach_part(e["part"], e["tool"], np.asarray(e["T_tool_tip"], float))
+            if not r.ok:
+                self._fail(state, done, f"{name} {e['part']}: {r.reason} ({1000 * r.error:.1f} mm)")
+        elif kind == "seat":
+            for _ in range(int(SEAT_WAIT_S / (5 * c.timestep))):
+                c.check_seats()
+                if c.seated(e["child"], e["parent"]):
+                    break
+                c.step(5)
+            if not c.seated(e["child"], e["parent"]):
+                d, ang, v = c.seat_offset(e["child"], e["parent"])      # EVALUATION ONLY: the event log
+                self.events.append(f"{name} (evaluation): {e['child']} {1000 * np.linalg.norm(d):.1f} mm "
+                                   f"{np.round(1000 * d, 1).tolist()}, {np.degrees(ang):.1f} deg off its seat, "
+                                   f"relative speed {v:.3f} m/s")
+                self._fail(state, done, f"{name}: the {e['child']} did not seat on the {e['parent']}")
+
+    def _insert(self, traj, e: dict, done):
+        """Drive the insert motion; the part goes in when its tip passes the target within
+        tolerance (the simulator judges, on its own poses)."""
+        from .parts import INSERT_TOL, PartOutcome
+        c = self.cell
+        part, into, T = e["part"], e["into"], np.asarray(e["T_into_target"], float)
+        needs = tuple(k for k in c.seats if k[1] == into)
         best = {"err": np.inf, "r": None}
 
         def hook():
             if best["r"] is not None and best["r"].ok:
                 return
-            if c.screw_parent[screw][0] != "bit" or not c.assembled:
+            if not isinstance(c.part_parent[part][0], tuple) or not all(c.seated(*k) for k in needs):
                 return
-            tip = (c.screw_T(screw) @ [0, 0, -SCREW_HALF_LEN, 1])[:3]
-            err = float(np.linalg.norm(tip - c.hole_T(hole)[:3, 3]))
+            err = c.target_error(part, into, T)
             best["err"] = min(best["err"], err)
             if err <= INSERT_TOL:
-                best["r"] = c.insert_screw(screw, hole)
+                best["r"] = c.insert_part(part, into, T, needs_seated=needs)
 
         c._step_hooks.append(hook)
         try:
@@ -380,23 +388,12 @@ class SimExecutor:
             c._step_hooks.remove(hook)
         if best["r"] is not None and best["r"].ok:
             return best["r"]
-        if not c.assembled:
-            return ScrewOutcome(False, float("nan"), "lid not assembled on the box")
-        if c.screw_parent[screw][0] != "bit":
-            return ScrewOutcome(False, float("nan"), "screw not on the bit")
-        return ScrewOutcome(False, best["err"], "screw tip passed too far from the hole")
-
-    def _lid_offset(self) -> str:
-        """EVALUATION ONLY (event log): where the lid is relative to its seat on the box."""
-        from .sim.assembly import LID_IN_BOX, LID_SYMMETRIES
-        from .sim.se3 import rot_angle
-        c = self.cell
-        T_rel = np.linalg.inv(c.ground_truth_pose("box")) @ c.ground_truth_pose("lid")
-        ang = min(rot_angle(T_rel[:3, :3], S) for S in LID_SYMMETRIES)
-        v = np.linalg.norm(np.asarray(c._bodies["lid"].linear_velocity) - np.asarray(c._bodies["box"].linear_velocity))
-        return (f"lid offset {1000 * np.linalg.norm(T_rel[:3, 3] - LID_IN_BOX):.1f} mm "
-                f"{np.round(1000 * (T_rel[:3, 3] - LID_IN_BOX), 1).tolist()}, {np.degrees(ang):.1f} deg, "
-                f"relative speed {v:.3f} m/s")
+        missing = [k for k in needs if not c.seated(*k)]
+        if missing:
+            return PartOutcome(False, float("nan"), f"{missing[0][0]} not seated on the {missing[0][1]}")
+        if not isinstance(c.part_parent[part][0], tuple):
+            return PartOutcome(False, float("nan"), f"{part} not on a tool")
+        return PartOutcome(False, best["err"], f"{part} tip passed too far from the target")
 
     # ------------------------------------------------------------------ report
     def report(self) -> dict:
@@ -448,14 +445,14 @@ class SimExecutor:
         return lines
 
     def check_goal(self) -> dict:
-        """EVALUATION ONLY: the goal checked on the simulator's ground truth."""
-        from .sim.assembly import LID_IN_BOX
+        """EVALUATION ONLY: the goal checked on the simulator's ground truth: every seat, what
+        each part is on, and the cell's own check."""
         c = self.cell
-        T_rel = np.linalg.inv(c.ground_truth_pose("box")) @ c.ground_truth_pose("lid")
-        screws = {s: c.screw_parent[s][0] for s in c.screw_names[:self.n_screws]}
-        return {"lid_on_box": bool(c.assembled), "lid_offset_mm": round(1000 * float(np.linalg.norm(
-            T_rel[:3, 3] - LID_IN_BOX)), 2), "screws_in_box": sum(p == "box" for p in screws.values()),
-            "holes_filled": sorted(c.filled)}
+        out = {"seated": {f"{k[0]}@{k[1]}": c.seated(*k) for k in c.seats},
+               "parts_on": {p: c.part_on(p) for p in c.part_names}}
+        if self.setup.goal is not None:
+            out.update(self.setup.goal(c))
+        return out
 
     def report_path(self) -> Path | None:
         """Where the report goes: next to the GIF, same stem, ".json" (None without `record`)."""

@@ -1,21 +1,9 @@
-"""Small numpy SE(3) helpers for the simulation (no SAPIEN import, so they are testable alone)."""
+"""SE(3) helpers of the simulation: SAPIEN poses and camera orientations (SAPIEN imported
+lazily, so the rest is testable alone); 4x4 helpers are the geometry engine's."""
 from __future__ import annotations
 
 import numpy as np
-from setplan_panda.kinematics import make_T, rot_z  # noqa: F401  (one set of SE(3) helpers)
-
-
-def rot_angle(Ra: np.ndarray, Rb: np.ndarray) -> float:
-    """Geodesic angle between two rotations (atan2 form: precise on float32 input)."""
-    R = np.asarray(Ra, float).T @ np.asarray(Rb, float)
-    s = 0.5 * np.linalg.norm([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    c = 0.5 * (np.trace(R) - 1.0)
-    return float(np.arctan2(s, c))
-
-
-def pose_error(Ta: np.ndarray, Tb: np.ndarray) -> tuple[float, float]:
-    """(translation error [m], rotation error [rad])."""
-    return float(np.linalg.norm(Ta[:3, 3] - Tb[:3, 3])), rot_angle(Ta[:3, :3], Tb[:3, :3])
+from setplan_geometry.se3 import make_T, pose_error, rot_angle, rot_z  # noqa: F401  (one set of SE(3) helpers)
 
 
 def quat_wxyz(R: np.ndarray) -> np.ndarray:

@@ -1,26 +1,33 @@
-"""Cameras of the cell: a stationary depth camera over the table, an RGB camera on each
-Panda hand, and a small overview camera whose frames make a GIF of the execution.
+"""Cameras of a scene: a stationary depth camera, an RGB camera on each arm's hand, and a
+small overview camera whose frames make a GIF of the execution. Where they stand is the
+cell's (`CameraSetup`).
 
 Images stay small (lavapipe renders on the CPU). Poses returned to callers use the OpenCV /
 COLMAP convention (x right, y down, z forward) so that vision code needs no SAPIEN.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import layout as L
 from .se3 import look_at_R, make_T, quat_wxyz
 
-STATIC_EYE = (0.90, 0.0, 1.05)
-STATIC_TARGET = (0.53, 0.0, L.TABLE_TOP)
-STATIC_FOVY = np.radians(45.0)
-OVERVIEW_EYE, OVERVIEW_TARGET = (1.35, -0.55, 0.95), (0.40, 0.0, 0.30)
-# wrist camera on panda_hand: 6 cm off the palm along hand x, looking along the tool axis (+z).
-# SAPIEN camera axes (forward, left, up) as columns in the hand frame.
-WRIST_IN_HAND = make_T(np.array([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]]), (0.06, 0.0, 0.02))
-WRIST_FOVY = np.radians(60.0)
+
+@dataclass(frozen=True)
+class CameraSetup:
+    """Where a cell's cameras stand. wrist_in_hand: SAPIEN camera axes (forward, left, up) as
+    columns, and its position, in the hand frame (default: 6 cm off the palm along hand x,
+    looking along the tool axis +z)."""
+
+    static_eye: tuple
+    static_target: tuple
+    overview_eye: tuple = (1.35, -0.55, 0.95)
+    overview_target: tuple = (0.40, 0.0, 0.30)
+    static_fovy: float = np.radians(45.0)
+    wrist_fovy: float = np.radians(60.0)
+    wrist_in_hand: np.ndarray = field(default_factory=lambda: make_T(
+        np.array([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]]), (0.06, 0.0, 0.02)))
 
 
 @dataclass
@@ -49,32 +56,33 @@ def _cam_pose(eye, target, up=(0.0, 0.0, 1.0)):
 
 
 class RenderMixin:
-    """Rendering of SimCell."""
+    """Rendering of a SimScene."""
 
-    def _init_render(self, image_size: tuple[int, int], static_size: tuple[int, int],
+    def _init_render(self, cams: CameraSetup, image_size: tuple[int, int], static_size: tuple[int, int],
                      wrist_size: tuple[int, int], depth_noise: float) -> None:
         import sapien
+        self.cameras = cams
         w, h = image_size
         ww, wh = wrist_size
         sw, sh = static_size
         self.depth_noise = depth_noise
-        self.static_cam = self.scene.add_camera("static_depth", sw, sh, STATIC_FOVY, 0.05, 3.0)
-        self.static_cam.entity.set_pose(_cam_pose(STATIC_EYE, STATIC_TARGET))
+        self.static_cam = self.scene.add_camera("static_depth", sw, sh, cams.static_fovy, 0.05, 3.0)
+        self.static_cam.entity.set_pose(_cam_pose(cams.static_eye, cams.static_target))
         self.wrist_cams = {}
         for a, arm in self.arms.items():
-            R = WRIST_IN_HAND[:3, :3]
-            pose = sapien.Pose(WRIST_IN_HAND[:3, 3], quat_wxyz(R))
+            W = cams.wrist_in_hand
+            pose = sapien.Pose(W[:3, 3], quat_wxyz(W[:3, :3]))
             self.wrist_cams[a] = self.scene.add_mounted_camera(f"wrist_{a}", arm.hand.entity, pose, ww, wh,
-                                                               WRIST_FOVY, 0.01, 2.0)
+                                                               cams.wrist_fovy, 0.01, 2.0)
         self.overview_cam = self.scene.add_camera("overview", w, h, np.radians(50.0), 0.05, 4.0)
-        self.overview_cam.entity.set_pose(_cam_pose(OVERVIEW_EYE, OVERVIEW_TARGET))
+        self.overview_cam.entity.set_pose(_cam_pose(cams.overview_eye, cams.overview_target))
         self.frames: list[np.ndarray] = []
         self._record_every = 0
         self.render_time, self.n_renders = 0.0, 0
         self._step_hooks.append(self._record_hook)
 
     def _update_render(self) -> None:
-        self._sync_screws()
+        self._sync_parts()
         self.scene.update_render()
 
     # ------------------------------------------------------------------ static depth
@@ -97,8 +105,8 @@ class RenderMixin:
         self.render_time += time.perf_counter() - t0
         self.n_renders += 1
         names = {e.per_scene_id: n for n, e in self.objects.items()}
-        names[self.table.per_scene_id] = "table"
-        names.update({e.per_scene_id: n for n, e in self._screw_entities.items()})
+        names.update({e.per_scene_id: n for n, e in self.statics.items()})
+        names.update({e.per_scene_id: n for n, e in self._part_entities.items()})
         for a, arm in self.arms.items():
             names.update({i: f"{a}_arm" for i in arm.link_ids})
         return StaticCloud(pts, seg[valid].astype(np.int64), np.asarray(M[:3, 3], float), names)

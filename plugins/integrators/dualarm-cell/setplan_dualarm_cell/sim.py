@@ -1,0 +1,117 @@
+"""The dual-arm cell in SAPIEN (L3): its world description for the simulation engine.
+
+Built from layout.py and the part sizes the geometric level uses, so that the simulated cell
+is the one L2 plans against: two Pandas, the table, box, lid, screwdriver and magazine as
+rigid boxes, the screws as parts standing in the magazine (the one slot layout of
+layout.screw_slots), the lid's seat on the box, the cameras. SimCell adds the cell's words
+(screws, holes, the bit) to the engine's generic scene.
+"""
+from __future__ import annotations
+
+import numpy as np
+from setplan_geometry.arms import ArmMount, arm_model
+from setplan_sim.camera import CameraSetup
+from setplan_sim.executor import SimSetup
+from setplan_sim.parts import PartSpec, Seat
+from setplan_sim.scene import BodySpec, SimScene, SimWorld
+from setplan_sim.se3 import make_T, rot_z
+
+from . import layout as L
+
+OBJECT_MASS = {"box": 0.20, "lid": 0.05, "screwdriver": 0.10, "magazine": 0.30}
+OBJECT_COLOR = {"box": (0.10, 0.45, 0.85), "lid": (0.90, 0.45, 0.10), "screwdriver": (0.80, 0.10, 0.10),
+                "magazine": (0.20, 0.65, 0.25)}
+TABLE_COLOR = (0.55, 0.45, 0.35)
+SCREW_COLOR = (0.75, 0.75, 0.78)
+LOOSE = ("box", "lid", "screwdriver", "magazine")
+# the lid is a plain slab: any of its half turns about its axes seats it
+LID_SYMMETRIES = (np.eye(3), rot_z(np.pi), np.diag([1.0, -1.0, -1.0]), np.diag([-1.0, 1.0, -1.0]))
+CAMERAS = CameraSetup(static_eye=(0.90, 0.0, 1.05), static_target=(0.53, 0.0, L.TABLE_TOP))
+
+
+def lid_in_box(sizes) -> np.ndarray:
+    """The lid's seat in the box frame: on the box's +z face."""
+    return make_T(None, (0.0, 0.0, sizes["box"][2] / 2 + sizes["lid"][2] / 2))
+
+
+def sim_world(n_screws: int, sizes=None) -> SimWorld:
+    sizes = sizes or L.part_sizes()
+    nominal = L.nominal(sizes)
+    spec = arm_model("franka-panda")
+    bodies = [BodySpec("table", L.TABLE_SIZE, TABLE_COLOR, None, make_T(None, L.TABLE_CENTER))]
+    bodies += [BodySpec(n, sizes[n], OBJECT_COLOR[n], OBJECT_MASS[n], nominal=(nominal[n].xyz, nominal[n].yaw))
+               for n in LOOSE]
+    parts = [PartSpec(f"screw_{i}", sizes["screw"], SCREW_COLOR, "magazine", make_T(None, p))
+             for i, p in enumerate(L.screw_slots(n_screws, sizes))]
+    return SimWorld([ArmMount(a, spec, make_T(None, L.ARM_BASE_XYZ[a])) for a in L.ARM_NAMES], bodies, CAMERAS,
+                    parts=parts, seats=[Seat("lid", "box", lid_in_box(sizes), LID_SYMMETRIES)])
+
+
+class SimCell(SimScene):
+    """The simulated dual-arm cell; holes are HoleLayout.grid(n_screws). See SimScene for the
+    other arguments (noise, seed, image sizes, timestep, noise on yaw and depth)."""
+
+    def __init__(self, n_screws: int, noise: float = L.DEFAULT_NOISE_M, seed: int = 0, sizes=None, **kw) -> None:
+        self.sizes = sizes or L.part_sizes()
+        self.n_screws = n_screws
+        self.holes = L.HoleLayout.grid(n_screws, self.sizes["box"], self.sizes["lid"])
+        super().__init__(sim_world(n_screws, self.sizes), noise, seed, **kw)
+
+    @property
+    def screw_names(self) -> list[str]:
+        return self.part_names
+
+    @property
+    def screw_parent(self) -> dict:
+        """screw -> ("magazine" | "bit" | "box", pose in that frame)."""
+        return {n: ("bit" if isinstance(p, tuple) else p, T) for n, (p, T) in self.part_parent.items()}
+
+    @property
+    def filled(self) -> dict[int, str]:
+        holes = [np.asarray(p) for p in self.holes.positions]
+        return {next(i for i, h in enumerate(holes) if np.allclose(T[:3, 3], h, atol=1e-4)): s
+                for s, (_, T) in self.inserted.items()}
+
+    @property
+    def assembled(self) -> bool:
+        return self.seated("lid", "box")
+
+    def check_assembly(self) -> bool:
+        self.check_seats()
+        return self.assembled
+
+    def screw_T(self, name: str) -> np.ndarray:
+        return self.part_T(name)
+
+    def bit_T(self) -> np.ndarray:
+        """The bit tip in the screwdriver's frame (its bottom end)."""
+        return make_T(None, (0.0, 0.0, -self.sizes["screwdriver"][2] / 2))
+
+    def bit_tip_T(self) -> np.ndarray:
+        return self._object_T("screwdriver") @ self.bit_T()
+
+    def hole_T(self, hole: int) -> np.ndarray:
+        """World pose of a hole on the lid top (box frame + HoleLayout position)."""
+        return self._object_T("box") @ make_T(None, self.holes.positions[hole])
+
+    def attach_screw_to_bit(self, screw: str):
+        return self.attach_part(screw, "screwdriver", self.bit_T())
+
+    def insert_screw(self, screw: str, hole: int):
+        if not 0 <= hole < len(self.holes.positions):
+            return self.insert_part(screw, "box", make_T(None, (np.nan,) * 3), needs_seated=(("lid", "box"),))
+        return self.insert_part(screw, "box", make_T(None, self.holes.positions[hole]), needs_seated=(("lid", "box"),))
+
+
+def simulation_setup(n_screws: int, sizes=None) -> SimSetup:
+    """How the engine's executor runs this cell."""
+    sizes = sizes or L.part_sizes()
+
+    def goal(c: SimCell) -> dict:
+        d, _, _ = c.seat_offset("lid", "box")
+        return {"lid_on_box": c.assembled, "lid_offset_mm": round(1000 * float(np.linalg.norm(d)), 2),
+                "screws_in_box": sum(c.part_on(s) == "box" for s in c.part_names[:n_screws]),
+                "holes_filled": sorted(c.filled)}
+
+    return SimSetup(lambda noise, seed: SimCell(max(1, n_screws), noise, seed, sizes),
+                    {n: (sizes[n], OBJECT_COLOR[n]) for n in LOOSE}, goal=goal)

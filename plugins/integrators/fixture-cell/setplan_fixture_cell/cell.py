@@ -1,0 +1,30 @@
+"""The fixture cell's composition: one arm with its wrist camera, the fixture, the
+screwdriver, a screw feeder loaded in the product's screw order, the product's parts."""
+from __future__ import annotations
+
+from setplan import CellModel, Instance, ProductModel
+
+from .layout import ARM, ARM_MODEL
+
+NAME = "fixture-cell"
+
+
+def build_cell(product: ProductModel, components, levels=(), **params) -> CellModel:
+    arm, camera, driver = components[ARM_MODEL], components["wrist-camera"], components["screwdriver"]
+    n = int(product.params.get("screws", 0))
+    instances = [arm(ARM), camera(f"{ARM}_wrist_camera", "wrist-rgb", ARM), driver("screwdriver").with_roles(localized=False),
+                 Instance("Manipulator", "fixture", {"model": "box-fixture", "holds": (), "grasp": None, "fixed": True}),
+                 Instance("Fixture", "magazine", {"kind": "screw-feeder", "location": "table", "localized": False,
+                                                  "next_slot": 1, "capacity": max(60, n)})]
+    for part in product.instances:
+        if part.get("kind") == "screw":
+            instances.append(part.with_roles(location="magazine", slot=part["hole"]))
+        else:
+            instances.append(part.with_roles(location="table", localized=False))
+    if "L2" in levels:
+        from setplan_geometry.twin import world_instance
+
+        from .geometry import geometry, part_sizes
+        model = geometry(n, tuple(sorted(part_sizes(product).items())))
+        instances.append(world_instance(model, model.initial_state(), screws=n, cell=NAME))
+    return CellModel(NAME, tuple(instances), (ARM_MODEL, "wrist-camera", "screwdriver"), {"screws": n})
