@@ -30,7 +30,7 @@ import time
 from pathlib import Path
 
 from setplan import Kernel
-from setplan.planning import StepRef, plan, validate_plan
+from setplan.planning import StepRef, plan, validate_plan, validate_tree
 from setplan_dualarm_cell.pddl import (
     build,
     export_pddl,
@@ -98,7 +98,8 @@ class Bench:
             return dict(row, plan_length="", valid=False)
         original = domain.original or domain
         translate = domain.notes.get("translate_plan")
-        ours = validate_plan(original, translate(result.plan) if translate else result.plan).valid
+        ours = (validate_plan(original, translate(result.plan) if translate else result.plan).valid
+                and validate_tree(result).valid)      # and every refinement, as `setplan plan` checks
         refs = [StepRef.of(s) for s in result.plan]
         theirs = self.up_valid(self.problem(domain, f"{n}-{optimize}"), pddl_from_steps(build(domain), refs))
         return dict(row, plan_length=len(result.plan), valid=ours and theirs,
