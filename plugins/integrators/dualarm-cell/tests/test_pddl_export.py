@@ -33,7 +33,8 @@ def test_export_parses_is_strips_and_names_the_model(kernel, tmp_path, n, optimi
     paths = kernel.exporter("pddl")(domain, "L1", tmp_path)
     text = paths[0].read_text()
     assert "(:requirements :strips :typing)" in text
-    assert not re.search(r"\((when|forall|exists|or|not \(and|=)\b", text)
+    assert not any(k in text for k in ("(when", "(forall", "(exists", "(or ", "(= ", "(imply"))
+    assert not any("(not" in line for line in text.splitlines() if ":precondition" in line)
     pddl_domain, pddl_problem = parse_domain(paths[0]), parse_problem(paths[1])
     ops = {op.name for op in domain.operators_at("L1")}
     assert {a.name for a in pddl_domain.actions} >= ops - {"handover"}
