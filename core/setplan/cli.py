@@ -170,7 +170,8 @@ def _formula_skeleton_level(domain) -> str:
 def plan_once(kernel, product: str, params: dict | None, optimize: bool, levels, seed: int,
               algorithm: str = "astar", execute: str | None = None, noise: float = 0.05,
               record: str | None = None, progress=None, heuristic: str = "goal-count",
-              reduction: bool = True, cell: str | None = None, fault: str | None = None):
+              reduction: bool = True, cell: str | None = None, fault: str | None = None,
+              reuse: bool = True):
     """Compose, plan (and execute) once; return (domain, result, validation report).
 
     `fault` goes to the executor as an option (the executor knows its fault kinds).
@@ -190,7 +191,7 @@ def plan_once(kernel, product: str, params: dict | None, optimize: bool, levels,
     elif fault:
         raise ValueError(f"--fault {fault}: faults are injected into an executed run (give --execute)")
     result = plan(domain, algorithm=algorithm, heuristic=heuristic, executor=executor, progress=progress,
-                  reduction=reduction)
+                  reduction=reduction, reuse=reuse)
     describe = kernel.registered("exporter").get("scene")      # the 3D scene `setplan view` draws
     if describe is not None and "scene" not in result.extras:
         result.extras["scene"] = describe.value(domain)
@@ -236,7 +237,7 @@ def cmd_plan(args) -> int:
                                            args.execute, args.noise, args.record,
                                            progress=progress if args.verbose else None,
                                            heuristic=args.heuristic, reduction=args.reduction,
-                                           cell=args.cell, fault=args.fault)
+                                           reuse=args.reuse, cell=args.cell, fault=args.fault)
     except Exception as exc:       # a bad product file, a broken plugin: say where
         _report_plugin_errors(kernel)
         print(f"setplan plan: error: {_message(exc)}", file=sys.stderr)
@@ -417,6 +418,8 @@ def build_parser(declared: dict | None = None) -> argparse.ArgumentParser:
                        help="goal-count (default; not admissible), zero, or a registered heuristic")
         p.add_argument("--no-reduction", dest="reduction", action="store_false", default=True,
                        help="search without the partial-order reduction of independent items")
+        p.add_argument("--no-reuse", dest="reuse", action="store_false", default=True,
+                       help="search every sub-problem (do not replay an operator's last refinement first)")
 
     p = sub.add_parser("plan", help="plan (and optionally execute) a product in the cell")
     planning_args(p)

@@ -24,7 +24,7 @@ def test_courier(algorithm):
     assert result.levels["L1"].searches >= 2 and result.levels["L1"].expansions > 0
     data = json.loads(json.dumps(result.to_json(valid=True)))
     assert data["plan_length"] == result.plan_length and data["plan"][0]["level"] == "L1"
-    assert set(data["levels"]["L1"]) == {"steps", "searches", "expansions", "generated", "backtracks", "time_s"}
+    assert set(data["levels"]["L1"]) == {"steps", "searches", "expansions", "generated", "backtracks", "time_s", "reused"}
     assert [n["operator"] for n in data["tree"] if "operator" in n] == ["deliver", "deliver"]
 
 
@@ -97,7 +97,7 @@ def test_independent_items_plan_linearly_on_both_levels(items, algorithm):
 def test_a_failed_refinement_is_never_retried_in_the_same_situation():
     # without the reduction, greedy sub-plans wander over other items and break the next
     # abstract step: every failure must be a new (situation, step) pair
-    result = plan(workshop(3), algorithm="gbfs", reduction=False)
+    result = plan(workshop(3), algorithm="gbfs", reduction=False, reuse=False)
     failed = [f for n in result.tree for f in n.failed]
     pairs = [(f.situation, f.step) for f in failed]
     assert failed and len(pairs) == len(set(pairs))
@@ -117,3 +117,25 @@ def test_registered_heuristics_are_used_by_name():
         plan(domain, heuristic="nope")
     with pytest.raises(ValueError, match="unknown search algorithm"):
         plan(domain, algorithm="dfs")
+
+
+def test_refinements_are_reused_where_they_fit_and_plans_stay_the_same():
+    reused = plan(workshop(3), algorithm="astar", reduction=False)
+    searched = plan(workshop(3), algorithm="astar", reduction=False, reuse=False)
+    assert reused.success and searched.success
+    assert reused.plan_length == searched.plan_length == 18
+    assert reused.levels["L1"].reused > 0 and searched.levels["L1"].reused == 0
+    assert reused.levels["L1"].generated < searched.levels["L1"].generated
+    assert validate_plan(workshop(3), reused.plan) and validate_tree(reused)
+
+
+def test_a_remembered_refinement_that_does_not_fit_is_searched_again():
+    # after p1, the robot stands in B: the remembered pick in A does not apply to p2
+    result = plan(courier(), heuristic=courier_heuristic)
+    assert result.success and result.levels["L1"].reused == 0 and result.plan_length == 7
+    assert validate_plan(courier(), result.plan) and validate_tree(result)
+
+
+def test_uniform_cost_never_reuses():
+    result = plan(workshop(3), algorithm="ucs", reduction=False)
+    assert result.success and result.levels["L1"].reused == 0

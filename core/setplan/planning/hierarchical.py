@@ -18,14 +18,19 @@ from typing import Any
 from ..concepts import Concept
 from ..domain import Domain
 from ..goals import step_goal
-from ..operators import OperatorFailure, Outcome, Step
+from ..operators import FORMULA, OperatorFailure, Outcome, Step
 from ..state import State, match_goal
 from .executor import Executor
 from .heuristics import GoalCount, resolve
 from .reduction import Reduction
+from .reuse import Experience
 from .results import FailedRefinement, LevelStats, PlanNode, PlanResult
 from .retries import RetryBudget, RunBudgetSpent
 from .search import ALGORITHMS, Grounder, Limits, search
+
+
+REPLAN_EXPANSIONS = 20_000     # an executed run's re-plan after a failure: a repair, not a new search
+REPLAN_TIME_S = 30.0
 
 
 @dataclass
@@ -42,6 +47,7 @@ class HierarchicalPlanner:
                  limits: Limits = Limits(), executor: Executor | None = None,
                  max_backtracks: int = 200, max_replans_per_problem: int = 25,
                  progress: Callable[[str], None] | None = None, reduction: bool = True,
+                 reuse: bool = True,
                  retry_budget: RetryBudget | None = None) -> None:
         if not domain.levels:
             raise ValueError(f"domain {domain.name!r} has no levels")
@@ -49,6 +55,8 @@ class HierarchicalPlanner:
             raise ValueError(f"unknown search algorithm {algorithm!r} ({', '.join(ALGORITHMS)})")
         self.domain, self.algorithm = domain, algorithm
         self.reduction = reduction
+        self.reuse = reuse                  # replay the last refinement of an operator first
+        self._experience = Experience()
         self.executor = executor
         self.max_backtracks = max_backtracks
         self.max_replans = max_replans_per_problem
@@ -61,9 +69,8 @@ class HierarchicalPlanner:
         self.retry = retry_budget or RetryBudget()     # executed steps: retries and time
         self._grounder = Grounder()         # membership remembered across sub-problems
         self._ops = {lvl: domain.operators_at(lvl) for lvl in domain.levels}
-        from ..registry import concept_bases
-        self._visible = {lvl: {b for op in self._ops[lvl] for r in list(op.inputs) + list(op.outputs)
-                               for b in concept_bases(r.concept)} for lvl in domain.levels}
+        self._formula = {lvl: all(op.kind == FORMULA for op in ops) for lvl, ops in self._ops.items()}
+        self._networks: dict[tuple, list] = {}
         self._limits = {}
         for lvl in domain.levels:
             own = (domain.notes.get("level_limits") or {}).get(lvl) or {}
@@ -114,12 +121,22 @@ class HierarchicalPlanner:
             if self.stats[level].backtracks > self.max_backtracks:
                 return _Solved(False, state, nodes, f"more than {self.max_backtracks} backtracks on {level}", "limit")
             t_search = time.perf_counter()
-            reduction = Reduction.build(state, self._ops[level], self.domain.goal if goal is None else goal) \
-                if self.reduction else None
-            res = search(state, self._ops[level], is_goal, h, self.algorithm, self._limits[level],
-                         self.forbidden[level], self.services, _twin_of(parent),
-                         situation=lambda st, _l=level: self._situation(_l, st), reduction=reduction,
-                         grounder=self._grounder)
+            ops, algorithm = self._network(level, parent)
+            situation = lambda st, _l=level: self._situation(_l, st)  # noqa: E731
+            reusable = (self.reuse and parent is not None and ops is self._ops[level]
+                        and self._formula[level] and algorithm != "ucs")
+            res = self._experience.replay(level, parent, state, ops, is_goal, self.forbidden[level],
+                                          situation, self.services) if reusable else None
+            if res is not None:
+                self.stats[level].reused += 1
+            else:
+                reduction = Reduction.build(state, ops, self.domain.goal if goal is None else goal) \
+                    if self.reduction and ops is self._ops[level] else None
+                res = search(state, ops, is_goal, h, algorithm, self._replan_limits(level, failures),
+                             self.forbidden[level], self.services, _twin_of(parent), situation=situation,
+                             reduction=reduction, grounder=self._grounder)
+                if res.found and reusable:
+                    self._experience.remember(level, parent, res.steps)
             st = self.stats[level]
             st.searches += 1
             st.expansions += res.expansions
@@ -239,11 +256,39 @@ class HierarchicalPlanner:
         return True, observed, ""
 
     # ------------------------------------------------------------------ helpers
+    def _replan_limits(self, level: str, failures: list) -> Limits:
+        """A re-plan after a failed refinement of an executed run is a repair from the observed
+        state: bounded, so a step without an alternative does not become a search over the
+        whole product (the failure goes up instead)."""
+        lim = self._limits[level]
+        if self.executor is None or not failures:
+            return lim
+        return Limits(max_expansions=min(lim.max_expansions, REPLAN_EXPANSIONS),
+                      max_time_s=min(lim.max_time_s, REPLAN_TIME_S), max_depth=lim.max_depth)
+
     def _situation(self, level: str, state: State) -> int:
-        """The state as the level sees it: instances of bases its operators never mention
-        (a geometric world, for a discrete level) do not make a new situation."""
-        visible = self._visible[level]
-        return hash(frozenset(i for i in state if i.base in visible))
+        """The whole state, also what this level's operators never mention: a step that
+        failed in one geometric world is not banned in another that merely looks the same
+        to a discrete level (its refinement may succeed there)."""
+        return hash(state)
+
+    def _network(self, level: str, parent: Step | None) -> tuple[list, str]:
+        """The operators that refine `parent` on `level` and how to search them. Where the
+        level has a network for the parent's operator (operators named after it, and
+        '<name>.<phase>'), only those, on the parent's identities, searched depth-first (its
+        own operator first): another choice of a phase before the failure goes up."""
+        if parent is None:
+            return self._ops[level], self.algorithm
+        name = parent.operator.name
+        net = [op for op in self._ops[level] if op.name == name or op.name.startswith(name + ".")]
+        if not any(op.name != name for op in net):
+            return self._ops[level], self.algorithm
+        ids = frozenset(i.id for i in parent.binding.values())
+        key = (level, name, ids)
+        ops = self._networks.get(key)
+        if ops is None:
+            ops = self._networks[key] = [_on_ids(op, ids) for op in net]
+        return ops, "gbfs"
 
     def _goal_functions(self, goal: list[Concept] | None):
         if goal is None:
@@ -315,6 +360,16 @@ class HierarchicalPlanner:
         return PlanResult(status, reason, nodes, flat, bottom, self.stats,
                           total - self.execution_time_s, self.execution_time_s, state,
                           self.domain.name, bool(self.domain.notes.get("optimized")))
+
+
+def _on_ids(op, ids: frozenset):
+    """`op` restricted to bindings that include every identity in `ids`."""
+    from dataclasses import replace
+    base = op.precondition
+
+    def precondition(binding, state, _base=base, _ids=ids):
+        return _ids <= {i.id for i in binding.values()} and (_base is None or _base(binding, state))
+    return replace(op, precondition=precondition)
 
 
 def _twin_of(parent: Step | None):

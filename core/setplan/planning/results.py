@@ -16,11 +16,12 @@ class LevelStats:
     generated: int = 0
     backtracks: int = 0
     time_s: float = 0.0
+    reused: int = 0              # sub-problems solved by replaying an earlier refinement
 
     def to_json(self) -> dict:
         return {"steps": self.steps, "searches": self.searches, "expansions": self.expansions,
                 "generated": self.generated, "backtracks": self.backtracks,
-                "time_s": round(self.time_s, 6)}
+                "time_s": round(self.time_s, 6), "reused": self.reused}
 
 
 @dataclass
