@@ -264,9 +264,11 @@ class Kernel:
     def parameters(self, product: str, cell: str | None = None) -> dict[str, Param]:
         """Every parameter a run of `product` in `cell` takes (product's first), plus the
         run's own (seed, noise) that any factory may accept."""
-        out = dict(RUN_PARAMS)
-        out.update(self.cell_params(cell).params)
-        out.update(self.product_params(product).params)
+        out = dict(self.product_params(product).params)
+        for name, p in self.cell_params(cell).params.items():
+            out.setdefault(name, p)
+        for name, p in RUN_PARAMS.items():
+            out.setdefault(name, p)
         return out
 
     def check_params(self, product: str, cell: str | None, values: dict[str, Any]) -> dict[str, Any]:
