@@ -1,9 +1,9 @@
 """Benchmark of the geometric level L2 (not a test): IK time, motion planning time per query,
 and L0 -> L2 planning time, plan length, backtracks for growing screw counts, both domains.
 
-Run: .venv/bin/python bench/bench_l2.py [--ns 1,2,4,8,16,32,60] [--limit 300] [--ik 40]
+Run: .venv/bin/python bench/bench_l2.py [--cell dualarm-cell] [--ns 1,2,4,8,16,32,60] [--limit 300] [--ik 40]
 A domain's sweep stops after the first N whose planning took longer than --limit seconds.
-Every plan run gets a fresh geometric engine (no cache carried over between runs).
+Every plan run starts with the engine's memory cleared (GeoEngine.forget: no cache carried over).
 """
 from __future__ import annotations
 
@@ -22,13 +22,11 @@ def stats(xs) -> str:
     return f"median {np.median(a):8.2f} ms | p95 {np.percentile(a, 95):8.2f} ms | n {len(a)}"
 
 
-def bench_ik(n: int, sk=None) -> tuple[list[float], int]:
-    """IK on n random reachable targets of the left arm: (times [s], how many solved)."""
-    if sk is None:
-        from setplan_dualarm_cell.geometry.skills import GeoSkills
-        sk = GeoSkills(seed=0)
+def bench_ik(n: int, sk) -> tuple[list[float], int]:
+    """IK on n random reachable targets of the engine's first arm: (times [s], how many solved)."""
     rng = np.random.default_rng(0)
-    kin, ik = sk.kin["left"], sk.ik["left"]
+    arm = next(iter(sk.kin))
+    kin, ik = sk.kin[arm], sk.ik[arm]
     ts, ok = [], 0
     for _ in range(n):
         q_goal = kin.q_ready + 0.35 * rng.uniform(kin.lower - kin.q_ready, kin.upper - kin.q_ready)
@@ -39,35 +37,41 @@ def bench_ik(n: int, sk=None) -> tuple[list[float], int]:
     return ts, ok
 
 
+def _model(kernel, cell: str, n: int):
+    """The cell's geometric model for n screws, from a composed domain's world instance."""
+    d = kernel.compose("box-assembly", cell=cell, levels=["L0", "L1", "L2"], optimize=False, screws=n)
+    return d.initial["world"]["geo"].model
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--ns", default="1,2,4,8,16,32,60")
     ap.add_argument("--limit", type=float, default=300.0)
     ap.add_argument("--ik", type=int, default=40)
     ap.add_argument("--domains", default="optimized,original")
+    ap.add_argument("--cell", default="dualarm-cell")
     args = ap.parse_args()
     ns = [int(x) for x in args.ns.split(",")]
 
     from setplan.cli import plan_once
     from setplan.kernel import Kernel
-    from setplan_dualarm_cell import operators_l2
-
     print(f"machine: {platform.platform()} | {platform.processor() or platform.machine()} | "
-          f"os.cpu_count()={os.cpu_count()} | python {platform.python_version()}", flush=True)
-    ik_t, ik_ok = bench_ik(args.ik)
-    print(f"IK (placo, random reachable targets, left arm): {stats(ik_t)} | solved {ik_ok}/{args.ik}", flush=True)
-
+          f"os.cpu_count()={os.cpu_count()} | python {platform.python_version()} | cell {args.cell}", flush=True)
     kernel = Kernel.discover()
+    ik_t, ik_ok = bench_ik(args.ik, _model(kernel, args.cell, 1).engine)
+    print(f"IK (placo, random reachable targets, first arm): {stats(ik_t)} | solved {ik_ok}/{args.ik}", flush=True)
+
     rows, motions = [], {}
     for dom in args.domains.split(","):
         optimize = dom == "optimized"
         motions[dom] = []
         for n in ns:
-            operators_l2.engine.cache_clear()          # fresh engine: no cache from earlier runs
+            _model(kernel, args.cell, n).engine.forget()     # no cache carried over from earlier runs
             t = time.perf_counter()
-            _, res, rep = plan_once(kernel, "box-assembly", {"screws": n}, optimize, ["L0", "L1", "L2"], 0)
+            dom_, res, rep = plan_once(kernel, "box-assembly", {"screws": n}, optimize, ["L0", "L1", "L2"], 0,
+                                       cell=args.cell)
             wall = time.perf_counter() - t
-            eng = operators_l2.engine(n)
+            eng = (dom_.original or dom_).initial["world"]["geo"].model.engine
             log = eng.motion_log
             motions[dom] += log
             how: dict[str, int] = {}
@@ -94,7 +98,7 @@ def main() -> None:
           f"{'L0->L2 s':>8s} | motion planning per computed query")
     print("-" * 120)
     for dom, n, st, valid, ln, bt, wall, ms, how, _ in rows:
-        print(f"{dom:9s} | {n:2d} | {st:8s} | {str(valid):5s} | {ln:4d} | {bt:6d} | {wall:8.2f} | {ms}")
+        print(f"{dom:9s} | {n:2d} | {st:8s} | {valid!s:5s} | {ln:4d} | {bt:6d} | {wall:8.2f} | {ms}")
 
 
 if __name__ == "__main__":

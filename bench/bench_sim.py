@@ -3,7 +3,7 @@
 Prints: scene build, physics step, render per frame (static depth cloud, wrist RGB, GIF
 frame), and localization time and error per object over seeds (error vs ground truth).
 Run:  .venv/bin/python bench/bench_sim.py [n_seeds]
-      .venv/bin/python bench/bench_sim.py --run 1,4 [--record DIR]
+      .venv/bin/python bench/bench_sim.py --run 1,4 [--cell dualarm-cell] [--record DIR]
         closed-loop runs (plan + execute in the cell with the "sim" executor): whole-run time,
         execution time per step (by skill), render times, localization time and error.
 """
@@ -15,13 +15,12 @@ import sys
 import time
 
 import numpy as np
-
 from setplan_dualarm_cell import layout as L
-from setplan_dualarm_cell.sim import SimCell
-from setplan_dualarm_cell.sim.placement import OBJECT_SIZES
-from setplan_dualarm_cell.sim.scene import OBJECT_COLOR
-from setplan_dualarm_cell.sim.se3 import make_T, pose_error, rot_z
+from setplan_dualarm_cell.sim import LOOSE, OBJECT_COLOR, SimCell
+from setplan_sim.se3 import make_T, pose_error, rot_z
 from setplan_vision.localizer import ObjectSpec, localize
+
+OBJECT_SIZES = {n: L.DEFAULT_SIZES[n] for n in LOOSE}
 
 
 def _median_ms(fn, n=10):
@@ -81,16 +80,16 @@ def main(n_seeds: int = 5) -> None:
               f"{r[:, 1].max():11.2f} {r[:, 2].mean() * 1e3:11.1f} {r[:, 3].min():7.2f}")
 
 
-def run(ns: list[int], record_dir: str | None = None, seed: int = 0) -> None:
+def run(ns: list[int], record_dir: str | None = None, seed: int = 0, cell: str = "dualarm-cell") -> None:
     """Closed-loop runs: L0..L2 planning with every L2 step executed in the cell."""
     from setplan import Kernel
     from setplan.planning import plan
-    from setplan_dualarm_cell.executor_sim import SimExecutor
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores")
+    from setplan_sim.executor import SimExecutor
+    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, cell {cell}")
     kernel = Kernel.discover()
     for n in ns:
         t0 = time.perf_counter()
-        domain = kernel.compose("box-assembly", levels=["L0", "L1", "L2"], screws=n, noise=0.05, seed=seed)
+        domain = kernel.compose("box-assembly", cell=cell, levels=["L0", "L1", "L2"], screws=n, noise=0.05, seed=seed)
         record = os.path.join(record_dir, f"run_{n}.gif") if record_dir else None
         ex = SimExecutor(domain, seed=seed, record=record)
         result = plan(domain, executor=ex)
@@ -124,6 +123,6 @@ if __name__ == "__main__":
         args = sys.argv[1:]
         ns = [int(x) for x in args[args.index("--run") + 1].split(",")]
         rec = args[args.index("--record") + 1] if "--record" in args else None
-        run(ns, rec)
+        run(ns, rec, cell=args[args.index("--cell") + 1] if "--cell" in args else "dualarm-cell")
     else:
         main(int(sys.argv[1]) if len(sys.argv) > 1 else 5)

@@ -81,6 +81,16 @@ class GeoEngine:
     def gripper(self, arm: str) -> tuple[str, ...]:
         return self.arms.gripper(arm)
 
+    def forget(self) -> None:
+        """Drop what earlier queries taught (cache, experience, recent IK solutions, results):
+        a benchmark's next run starts as a fresh engine would, without rebuilding it."""
+        self.cache.clear()
+        self.experience.clear()
+        self.results.clear()
+        self.motion_log.clear()
+        for mem in self.ik_memory.values():
+            mem.clear()
+
     def retreat_dir(self, arm: str, T_obj_tcp: np.ndarray) -> np.ndarray:
         """Where the open hand backs off a grasp (object frame): the supplier's rule, else -z."""
         fn = self.spec[arm].retreat

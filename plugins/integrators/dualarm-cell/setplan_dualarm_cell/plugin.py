@@ -14,7 +14,7 @@ def setplan_integrator_register(register) -> None:
     # simulation engine: the kernel takes each name from one plugin only
     for base in ("Object", "Manipulator", "Tool", "Sensor", FIXTURE):
         register.base(base)
-    register.cell(CELL, build_cell, description="two Pandas, screwdriver, screw magazine, cameras")
+    register.cell(CELL, build_cell, description="two Pandas, screwdriver, screw magazine, cameras", default=True)
     # the cell's own skill (assemble) and rules enter only the domains composed in this cell
     register_rules(register, CELL)
     for op in l1_operators():

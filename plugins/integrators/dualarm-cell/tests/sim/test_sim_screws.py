@@ -77,7 +77,7 @@ def test_screw_attach_and_insert_tolerances(held_screwdriver, iks):
     cell.place_object("box", T_box)
     T_box = cell.ground_truth_pose("box")
     r = cell.insert_screw("screw_1", 0)
-    assert not r.ok and "assembled" in r.reason
+    assert not r.ok and "seated" in r.reason
     cell.place_object("lid", T_box @ make_T(None, LID_IN_BOX + [0.01, 0, 0.001]))
     assert not cell.assembled
     cell.place_object("lid", T_box @ make_T(None, LID_IN_BOX + [0, 0, 0.001]))
