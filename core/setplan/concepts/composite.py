@@ -45,6 +45,8 @@ class Composite(Concept):
     def _included_in(self, other: Concept) -> bool | None:
         if not isinstance(other, Composite):
             return None
+        if type(other).contains is not Composite.contains:
+            return None           # a narrower kind of composite decides from its own side
         if self.empty != other.empty:
             return False
         if other.ids is not None and (self.ids is None or not self.ids <= other.ids):

@@ -19,7 +19,9 @@ from setplan.concepts import (
     EmptyElement,
     Everything,
     FiniteSet,
+    Instance,
     Union,
+    more_detailed,
 )
 
 from .analysis import Reformulation
@@ -133,3 +135,46 @@ def translate_concept(concept: Concept, translator: Translator) -> Concept:
 
 def union_members(concept: Concept) -> list[Concept]:
     return list(concept.members) if isinstance(concept, Union) else [concept]
+
+
+class Unheld(Composite):
+    """The members of a goal concept that no holder holds: the overall goal as it reads in
+    the harmonized domain. The original goal is met by top-level instances only; a held
+    element of the harmonized domain stands for an instance nested in its holder, so it
+    meets no goal concept, however its (inherited) roles read. Goal counting then stays
+    informative where inherited roles already agree with the goal."""
+
+    def __init__(self, concept: Composite) -> None:
+        super().__init__(concept.base, concept.roles, concept.ids, concept.empty, concept.name)
+        self.concept = concept
+
+    def contains(self, value) -> bool:
+        return not (isinstance(value, Instance) and H_ID in value.roles) and super().contains(value)
+
+    def _included_in(self, other: Concept) -> bool | None:
+        if more_detailed(self.concept, other):
+            return True               # a subset of the goal concept, so of anything above it
+        return None
+
+    def _includes(self, other: Concept) -> bool | None:
+        if other.is_empty_set():
+            return True
+        if isinstance(other, Unheld) and more_detailed(other.concept, self.concept):
+            return True
+        return None
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Unheld) and self.concept == other.concept
+
+    def __hash__(self) -> int:
+        return hash(("Unheld", self.concept))
+
+    def __repr__(self) -> str:
+        return f"unheld {self.concept!r}"
+
+
+def translate_goal(concept: Concept, translator: Translator) -> Concept:
+    """A goal concept over a base that holders hold, restricted to unheld elements."""
+    if isinstance(concept, Composite) and concept.base in translator.element_bases:
+        return Unheld(concept)
+    return concept

@@ -12,7 +12,7 @@ from setplan.domain import Domain
 from setplan.state import State
 
 from .analysis import HOLDER_PREFIX, Reformulation, analyze
-from .concepts import translate_concept, union_members
+from .concepts import translate_concept, translate_goal, union_members
 from .translation import Translator
 from .wrapping import holder_aware_levels, is_affected, role_kind, wrap
 
@@ -117,7 +117,7 @@ def harmonize(domain: Domain) -> Domain:
 
     concepts = {n: translate_concept(c, tr) for n, c in domain.concepts.items()}
     result = replace(domain, bases=bases, operators=operators, initial=initial,
-                     goal=list(domain.goal), concepts=concepts, goal_test=goal_test,
+                     goal=[translate_goal(c, tr) for c in domain.goal], concepts=concepts, goal_test=goal_test,
                      to_original=tr.back_state, original=domain,
                      notes=dict(domain.notes, **{REPORT_KEY: report}, translate_plan=translate_plan))
     return result

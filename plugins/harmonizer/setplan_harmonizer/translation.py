@@ -30,23 +30,30 @@ class NotTranslatable(ValueError):
     """A holder-base instance that the chosen reformulations cannot re-express."""
 
 
+_CHAINS: dict[Instance, tuple] = {}
+
+
+def chain(inst: Instance) -> tuple[tuple[str, str, str, int], ...]:
+    """(holder id, base, role, index) from the innermost holder outwards (memoized: search
+    asks for the same instances' chains over and over)."""
+    hit = _CHAINS.get(inst)
+    if hit is not None:
+        return hit
+    roles = inst.roles
+    out, prefix = [], HOLDER
+    while prefix + "id" in roles:
+        out.append((roles[prefix + "id"], roles[prefix + "base"], roles[prefix + "role"],
+                    roles[prefix + "index"]))
+        prefix = HOLDER + prefix
+    if len(_CHAINS) > 200_000:
+        _CHAINS.clear()
+    result = _CHAINS[inst] = tuple(out)
+    return result
+
+
 def depth(inst: Instance) -> int:
     """How many holders an element of the harmonized domain is nested in."""
-    k, key = 0, H_ID
-    while inst.has(key):
-        k += 1
-        key = HOLDER + key
-    return k
-
-
-def chain(inst: Instance) -> list[tuple[str, str, str, int]]:
-    """(holder id, base, role, index) from the innermost holder outwards."""
-    out, prefix = [], HOLDER
-    while inst.has(prefix + "id"):
-        out.append((inst[prefix + "id"], inst[prefix + "base"], inst[prefix + "role"],
-                    inst[prefix + "index"]))
-        prefix = HOLDER + prefix
-    return out
+    return len(chain(inst)) if H_ID in inst.roles else 0
 
 
 class Translator:
@@ -61,6 +68,9 @@ class Translator:
         self.holder_bases = set(self.roles_of)
         self.element_bases = {r.target for r in self.reformulations}
         self._cache: OrderedDict[int, tuple[State, State]] = OrderedDict()
+        self._groups: OrderedDict[int, tuple[State, dict]] = OrderedDict()
+        self._fwd: dict[Instance, tuple[Instance, ...]] = {}      # holder -> its images
+        self._back: dict[tuple[Instance, ...], Instance] = {}     # a group -> its holder
         self._cache_size = cache_size
 
     def first_role(self, holder_base: str) -> str:
@@ -71,8 +81,13 @@ class Translator:
         """One original top-level instance as its harmonized instances."""
         if inst.base not in self.holder_bases:
             return (inst,)
-        self._check_original(inst)
-        return self._forward(inst)
+        hit = self._fwd.get(inst)
+        if hit is None:
+            self._check_original(inst)
+            hit = self._fwd[inst] = self._forward(inst)
+            if len(self._fwd) > 50_000:
+                self._fwd.clear()
+        return hit
 
     def _check_original(self, inst: Instance) -> None:
         if any(r.startswith(HOLDER) for r in inst.roles):
@@ -170,7 +185,16 @@ class Translator:
     # ------------------------------------------------------------------ back
     def back_group(self, group: Iterable[Instance]) -> Instance:
         """The holder that a group of harmonized instances (one holder.id) stands for."""
-        members = list(group)
+        members = tuple(group)
+        hit = self._back.get(members)
+        if hit is None:
+            hit = self._back_group(members)
+            if len(self._back) > 50_000:
+                self._back.clear()
+            self._back[members] = hit
+        return hit
+
+    def _back_group(self, members: tuple[Instance, ...]) -> Instance:
         first = members[0]
         hid, hbase = first[H_ID], first[H_BASE]
         common = {k: v for k, v in first.role_items() if k.startswith(HOLDER) and k not in _META}
@@ -233,8 +257,15 @@ class Translator:
 
     def group(self, state: State, holder_id: str) -> list[Instance]:
         """Every harmonized instance in `state` nested (at any depth) in `holder_id`."""
-        out = []
-        for base in self.element_bases:
-            out.extend(i for i in state.of_base(base)
-                       if i.has(H_ID) and any(c[0] == holder_id for c in chain(i)))
-        return out
+        hit = self._groups.get(id(state))
+        if hit is None or hit[0] is not state:
+            index: dict[str, list[Instance]] = {}
+            for base in sorted(self.element_bases):
+                for inst in state.of_base(base):
+                    if H_ID in inst.roles:
+                        for link in chain(inst):
+                            index.setdefault(link[0], []).append(inst)
+            hit = self._groups[id(state)] = (state, index)
+            if len(self._groups) > self._cache_size:
+                self._groups.popitem(last=False)
+        return list(hit[1].get(holder_id, ()))

@@ -47,6 +47,7 @@ def test_entry_point_declared():
 
 def test_code_names_no_domain():
     from pathlib import Path
+
     import setplan_harmonizer
     words = ("parcel", "vehicle", "box", "robot", "gripper", "screw", "crane", "beam", "cargo")
     for f in Path(setplan_harmonizer.__file__).parent.glob("*.py"):

@@ -1,8 +1,8 @@
 """Property tests: the isomorphism round-trips and preserves membership both ways."""
 from __future__ import annotations
 
-from hypothesis import given, settings, strategies as st
-
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from setplan import ArrayOf, Composite, Everything, FiniteSet, Instance, State
 from setplan_harmonizer import Reformulation, Translator, translate_concept
 

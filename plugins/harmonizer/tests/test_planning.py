@@ -3,7 +3,6 @@ and every optimized plan is valid for the ORIGINAL domain (operators and goal)."
 from __future__ import annotations
 
 import pytest
-
 from setplan.planning import plan, validate_plan
 from setplan_harmonizer import harmonize, translate_plan
 
@@ -70,4 +69,7 @@ def test_harmonized_report_and_extension():
     assert {w["name"] for w in rep["wrapped_operators"]} == {"process", "deliver", "drive", "load",
                                                               "unload", "treat"}
     assert any("∅" in i.id and i.empty for i in h.initial)
-    assert h.goal == courier.domain(2).goal
+    # the same goal, read in the harmonized domain: met by unheld elements only
+    from setplan_harmonizer.concepts import Unheld
+    assert all(isinstance(g, Unheld) for g in h.goal)
+    assert [g.concept for g in h.goal] == courier.domain(2).goal

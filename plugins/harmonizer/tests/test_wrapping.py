@@ -1,10 +1,8 @@
 """A wrapped operator gives the original's result under translation."""
 from __future__ import annotations
 
-import itertools
-
-from hypothesis import given, settings, strategies as st
-
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from setplan import Instance, State
 from setplan_harmonizer import harmonize
 from setplan_harmonizer.harmonize import translator_of

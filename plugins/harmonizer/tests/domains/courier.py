@@ -6,8 +6,19 @@ domain every L0 goal needs the parcel top-level, so L1 unloads and reloads betwe
 """
 from __future__ import annotations
 
-from setplan import (ArrayOf, Composite, ConceptBase, Domain, Everything, FiniteSet, InputRole,
-                     Instance, Operator, OutputRole, State)
+from setplan import (
+    ArrayOf,
+    Composite,
+    ConceptBase,
+    Domain,
+    Everything,
+    FiniteSet,
+    InputRole,
+    Instance,
+    Operator,
+    OutputRole,
+    State,
+)
 
 STATIONS = {"S1": 1, "S2": 2, "S3": 3}
 LOCATIONS = ("A", "S1", "S2", "S3", "D")

@@ -6,8 +6,19 @@ after every treatment so that the beam is a top-level Beam again.
 """
 from __future__ import annotations
 
-from setplan import (ArrayOf, Composite, ConceptBase, Domain, Everything, FiniteSet, InputRole,
-                     Instance, Operator, OutputRole, State)
+from setplan import (
+    ArrayOf,
+    Composite,
+    ConceptBase,
+    Domain,
+    Everything,
+    FiniteSet,
+    InputRole,
+    Instance,
+    Operator,
+    OutputRole,
+    State,
+)
 
 FINISHES = ("raw", "blasted", "primed", "painted")
 ZONE_RESULT = {"blast": "blasted", "prime": "primed", "paint": "painted"}

@@ -5,8 +5,16 @@ change nothing.
 """
 from __future__ import annotations
 
-from setplan import (ArrayOf, Composite, ConceptBase, Domain, FiniteSet, InputRole, Instance,
-                     Operator, OutputRole, State)
+from setplan import (
+    ArrayOf,
+    Composite,
+    ConceptBase,
+    Domain,
+    FiniteSet,
+    InputRole,
+    Operator,
+    OutputRole,
+)
 
 from . import courier
 
