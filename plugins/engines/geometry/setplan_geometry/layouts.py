@@ -36,3 +36,19 @@ def part_sizes(product, defaults: dict) -> dict[str, tuple[float, float, float]]
         if part.get("size") is not None and part.get("kind") is not None:
             sizes[part["kind"]] = tuple(float(v) for v in part["size"])
     return sizes
+
+
+def refuse_sizes(cell: str, sizes: dict, checks) -> None:
+    """Raise a ValueError that names the cell and every part it cannot build: `checks` are
+    functions (kind, size) -> reason or None (e.g. the arm supplier's `ungraspable`)."""
+    problems = [why for kind, size in sizes.items() for check in checks if (why := check(kind, size))]
+    if problems:
+        raise ValueError(f"{cell} cannot build this product: " + "; ".join(problems))
+
+
+def lid_fits(box_size, lid_size) -> str | None:
+    """A lid must cover the box's top face (footprints equal within 1 mm)."""
+    if any(abs(a - b) > 0.001 for a, b in zip(box_size[:2], lid_size[:2])):
+        return (f"lid footprint {1000 * lid_size[0]:.0f} x {1000 * lid_size[1]:.0f} mm does not match the box's "
+                f"{1000 * box_size[0]:.0f} x {1000 * box_size[1]:.0f} mm")
+    return None

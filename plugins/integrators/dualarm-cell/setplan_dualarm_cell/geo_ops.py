@@ -17,7 +17,8 @@ from setplan_geometry.engine import APPROACH, GeoEngine
 from setplan_geometry.se3 import T_from_pose, make_T, rot_x, rot_z
 from setplan_geometry.state import GeoState, SkillResult
 from setplan_geometry.world import ObjectSpec
-from setplan_panda.grasps import grasps_for, handover_pairs
+from setplan_geometry.layouts import lid_fits, refuse_sizes
+from setplan_panda.grasps import grasps_for, handover_pairs, ungraspable
 from setplan_screwdriver.geometry import drive_screw, pick_screw
 
 from . import layout as L
@@ -49,6 +50,10 @@ class DualArmGeometry:
 
     def __init__(self, n_screws: int, sizes: tuple = ()) -> None:
         self.sizes = dict(sizes) or L.part_sizes()
+        refuse_sizes("dualarm-cell", self.sizes, [ungraspable])
+        refuse_sizes("dualarm-cell", {"lid": self.sizes["lid"]}, [lambda k, s: lid_fits(self.sizes["box"], s)])
+        if not 1 <= max(1, n_screws) <= 60:
+            raise ValueError(f"dualarm-cell lays out at most 60 holes on the lid at L2, got {n_screws} screws")
         self.n_screws = n_screws
         spec = arm_model(ARM_MODEL)
         mounts = [ArmMount(a, spec, make_T(None, L.ARM_BASE_XYZ[a])) for a in L.ARM_NAMES]

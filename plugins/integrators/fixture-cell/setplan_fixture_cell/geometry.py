@@ -15,10 +15,11 @@ from functools import lru_cache
 import numpy as np
 from setplan_geometry.arms import ArmMount, arm_model
 from setplan_geometry.engine import GeoEngine
+from setplan_geometry.layouts import lid_fits, refuse_sizes
 from setplan_geometry.layouts import part_sizes as sizes_from
 from setplan_geometry.se3 import T_from_pose, make_T, rot_z
 from setplan_geometry.world import ObjectSpec
-from setplan_panda.grasps import grasps_for
+from setplan_panda.grasps import grasps_for, ungraspable
 from setplan_screwdriver.geometry import drive_screw, pick_screw
 
 from . import layout as L
@@ -46,6 +47,9 @@ class FixtureGeometry:
 
     def __init__(self, n_screws: int, sizes: dict) -> None:
         self.n, self.sizes = n_screws, sizes
+        refuse_sizes("fixture-cell", sizes, [ungraspable, lambda k, s: lid_fits(sizes["box"], s) if k == "lid" else None])
+        if n_screws > 60:
+            raise ValueError(f"fixture-cell lays out at most 60 holes on the lid at L2, got {n_screws} screws")
         objects = {k: ObjectSpec(k, sizes[k]) for k in ("box", "lid", "screwdriver", "magazine")}
         objects |= {"table": ObjectSpec("table", L.TABLE_SIZE), "fixture": ObjectSpec("fixture", L.FIXTURE_SIZE)}
         objects |= {f"screw_{i}": ObjectSpec(f"screw_{i}", sizes["screw"]) for i in range(n_screws)}

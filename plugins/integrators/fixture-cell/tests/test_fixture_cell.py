@@ -6,7 +6,6 @@ import os
 
 import numpy as np
 import pytest
-
 from setplan.cli import plan_once
 from setplan.kernel import Kernel
 from setplan_geometry.checker import TrajectoryChecker

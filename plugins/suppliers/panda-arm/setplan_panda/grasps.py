@@ -145,3 +145,12 @@ def grasps_for(kind: str, size, mode: str, obj: str | None = None, dxs=None) -> 
     if kind == "lid":
         return lid_grasps(size, obj) if mode in ("top", "") else []
     return []
+
+
+def ungraspable(kind: str, size) -> str | None:
+    """Why the gripper cannot hold a part of this kind and size with grasps_for (None: it can):
+    every grasp closes across the part's y side, which must be under the full opening."""
+    if kind in ("box", "lid", "screwdriver") and size[1] >= 2 * FINGER_MAX - 0.005:
+        return (f"{kind} is {1000 * size[1]:.0f} mm across its grasped (y) side; the Panda gripper opens "
+                f"{2000 * FINGER_MAX:.0f} mm (at most {2000 * FINGER_MAX - 5:.0f} mm fit)")
+    return None
