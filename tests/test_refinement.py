@@ -1,7 +1,15 @@
 """The refinement predicate of section 3.2: all three conditions, and one failure each."""
 from __future__ import annotations
 
-from setplan import Composite, FiniteSet, InputRole, Operator, OutputRole, Signature, check_refinement
+from setplan import (
+    Composite,
+    FiniteSet,
+    InputRole,
+    Operator,
+    OutputRole,
+    Signature,
+    check_refinement,
+)
 
 PARCEL = Composite("Parcel", name="Parcel")
 DELIVERED = Composite("Parcel", {"at": FiniteSet("Symbol", ["B"])}, name="Parcel at B")
@@ -69,3 +77,27 @@ def test_every_violation_is_reported_together():
     abstract = sig([("parcel", Composite("Parcel", {"at": FiniteSet("Symbol", ["A"])}))], [("parcel", DELIVERED)])
     reasons = check_refinement(abstract, network).reasons
     assert [r.split(" (")[0] for r in reasons] == ["condition 1", "condition 1", "condition 2", "condition 3"]
+
+
+class Opaque(FiniteSet):
+    """A custom kind that knows its members but cannot decide inclusion either way."""
+
+    def _included_in(self, other):
+        return None
+
+    def _includes(self, other):
+        return None
+
+    def finite_elements(self):
+        return NotImplemented
+
+
+def test_undecidable_inclusion_is_reported_as_undecidable_not_violated():
+    opaque = Opaque("Parcel", ["p1"])
+    network = sig([("parcel", opaque)], [("parcel", DELIVERED)])
+    verdict = check_refinement(ABSTRACT, network)
+    assert not verdict and verdict.status == "undecidable" and verdict.reasons == []
+    assert verdict.explain().startswith("refinement undecidable") and "condition 1" in verdict.explain()
+    # a decided violation next to an undecided pair: the verdict fails and names both
+    both = check_refinement(ABSTRACT, sig([("parcel", opaque)], [("parcel", PARCEL)]))
+    assert both.status == "fails" and "condition 2" in both.explain() and "undecidable" in both.explain()

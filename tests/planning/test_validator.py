@@ -5,7 +5,6 @@ import copy
 
 import pytest
 from domains import courier, courier_heuristic, routes
-
 from setplan.planning import StepRef, plan, validate_plan, validate_tree
 
 CASES = [(courier, "astar"), (courier, "gbfs"), (routes, "astar"), (routes, "gbfs"),
@@ -88,3 +87,21 @@ def test_rejects_a_teleporting_parameter():
     domain = routes()
     report = validate_plan(domain, [StepRef("walk", {"robot": "r1"}, {"to": "T"})])
     assert not report.valid and "not among the operator's choices" in report.problem
+
+
+def test_rejects_an_output_outside_its_declared_concept_and_names_the_operator():
+    from dataclasses import replace
+
+    from setplan import Composite, FiniteSet, OutputRole
+    domain = courier()
+    refs = refs_of(plan(domain, algorithm="astar"))
+    move = domain.operator("move")
+    # a model that promises robots in room A but moves them anywhere
+    liar = replace(move, outputs=(OutputRole("robot", Composite("Robot", {"at": FiniteSet("Symbol", ["A"])})),),
+                   origin="plugin 'liar' (distribution liar 0.1)")
+    bad = replace(domain, operators=[liar if op is move else op for op in domain.operators])
+    report = validate_plan(bad, refs)
+    k = next(i for i, r in enumerate(refs) if r.operator == "move" and r.params["to"] != "A")
+    assert not report.valid and report.step_index == k
+    assert "operator 'move' from plugin 'liar'" in report.problem and "declared concept" in report.problem
+

@@ -41,6 +41,7 @@ class ValidationReport:
     problem: str = ""
     step_index: int | None = None
     final_state: State | None = None
+    undecidable: bool = False       # a concept kind could not decide an inclusion: not proven
 
     def __bool__(self) -> bool:
         return self.valid
@@ -78,12 +79,30 @@ def validate_plan(domain: Domain, steps: Iterable[StepRef | Step], level: str | 
             return ValidationReport(False, f"step {k} {ref.operator}: parameters {dict(ref.params)} are not "
                                            f"among the operator's choices in this state", k, state)
         try:
-            state, _ = op.apply(Step(op, binding, dict(ref.params)), state, domain.services)
+            after, outcome = op.apply(Step(op, binding, dict(ref.params)), state, domain.services)
         except OperatorFailure as exc:
             return ValidationReport(False, f"step {k} {ref.operator}: operator failed: {exc.reason}", k, state)
+        bad = output_problem(op, outcome)
+        if bad:
+            return ValidationReport(False, f"step {k} {bad}", k, state)
+        state = after
     if check_goal and not domain.goal_holds(state):
         return ValidationReport(False, "the final state does not meet the goal", None, state)
     return ValidationReport(True, "", None, state)
+
+
+def output_problem(op, outcome) -> str:
+    """Why an operator's outcome is outside its declared output concepts ("" if it is not).
+    Names the operator and the plugin that registered it: a model that promises one thing
+    and produces another is that plugin's error, not the planner's."""
+    where = f"operator {op.name!r}" + (f" from {op.origin}" if op.origin else "")
+    for role in op.outputs:
+        value = outcome.outputs.get(role.name)
+        for inst in value if isinstance(value, tuple) else (value,):
+            if not role.concept.contains(inst):
+                return (f"{where}: output {role.name!r} produced {inst!r}, which is not in its "
+                        f"declared concept {role.concept.describe()}")
+    return ""
 
 
 def validate_tree(result) -> ValidationReport:
@@ -93,7 +112,8 @@ def validate_tree(result) -> ValidationReport:
             if node.step is not None and node.children:
                 verdict = check_refinement(_abstract_signature(node), _network_signature(node))
                 if not verdict:
-                    return ValidationReport(False, f"{node.level} step {node.label}: {verdict.explain()}")
+                    return ValidationReport(False, f"{node.level} step {node.label}: {verdict.explain()}",
+                                            undecidable=verdict.status == "undecidable")
             bad = visit(node.children)
             if bad is not None:
                 return bad

@@ -193,3 +193,23 @@ def test_a_cycle_of_holders_is_skipped_with_the_reason():
     assert ("A", "goods") in holders and ("B", "goods") in holders
     assert any("cycle" in s["reason"] for s in rep["skipped"])
     assert not (("A", "inner") in holders and ("B", "inner") in holders)
+
+
+def test_tree_check_rejects_a_network_that_reads_another_element():
+    import copy
+    h = harmonize(depot.domain(2, "shared"))
+    result = plan(h, algorithm="astar")
+    assert validate_tree(result).valid
+    node = next(n for n in result.tree if any(c.step is not None and c.step.operator.name == "pack"
+                                              for c in n.children))
+    k, child = next((k, c) for k, c in enumerate(node.children) if c.step.operator.name == "pack")
+    mine = child.inputs["i"].id
+    other = next(i for i in h.initial.of_base("Item") if i.id != mine and not i.empty)
+    tampered_child = copy.copy(child)
+    tampered_child.inputs = dict(child.inputs, i=other)
+    tampered = copy.copy(node)
+    tampered.children = node.children[:k] + [tampered_child] + node.children[k + 1:]
+    bad = copy.copy(result)
+    bad.tree = [tampered if n is node else n for n in result.tree]
+    report = validate_tree(bad)
+    assert not report.valid and "condition 1" in report.problem and other.id in report.problem
