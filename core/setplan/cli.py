@@ -177,11 +177,10 @@ def plan_once(kernel, product: str, params: dict | None, optimize: bool, levels,
     `fault` goes to the executor as an option (the executor knows its fault kinds).
 
     `params` are the product's and cell's parameters (checked by the kernel against what
-    they declare); the run's seed (and noise, when executing) go along."""
+    they declare); the run's seed and noise go along (a cell that samples its geometric world
+    with them plans in the world its executor then runs in)."""
     from .planning import plan, validate_plan, validate_tree
-    params = dict(params or {}, seed=seed)
-    if execute:
-        params["noise"] = noise
+    params = dict(params or {}, seed=seed, noise=noise)
     domain = kernel.compose(product, cell=cell, levels=levels, optimize=optimize, **params)
     _check_levels_have_operators(domain)
     executor = None

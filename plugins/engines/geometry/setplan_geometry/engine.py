@@ -27,7 +27,7 @@ import numpy as np
 
 from .arms import ArmMount
 from .cache import GeoCache
-from .motion import MotionResult, plan, tcp_line
+from .motion import MotionResult, plan, segment_valid, tcp_line
 from .se3 import T_from_pose, make_T, pose_from_T, rot_z
 from .state import GeoState, SkillResult, Trajectory
 from .world import ArmsModel, CollisionWorld, ObjectSpec, Scene, WorldSnapshot
@@ -76,6 +76,8 @@ class GeoEngine:
         self.ik_memory: dict[str, list[np.ndarray]] = {a: [] for a in self.mounts}
         self.experience: dict = {}          # (arm, phase, held) -> recent interior waypoints
         self.results: dict = {}             # output state key -> SkillResult (filled by the twins)
+        self.choice: tuple | None = None    # (kind or None, index): the L2 search's choice (choose)
+        self.direct_first = False           # the next motion only as a straight joint line (move)
         self.motion_log: list = []          # (tag, how solved, seconds) per computed motion
 
     def gripper(self, arm: str) -> tuple[str, ...]:
@@ -170,6 +172,12 @@ class GeoEngine:
         del lst[self.n_experience:]
 
     def move(self, s: GeoState, scene: Scene, allowed: frozenset, q0, q1, tag=None) -> MotionResult:
+        if self.direct_first:               # the L2 search asked for a direct reach: this motion
+            self.direct_first = False       # is a straight joint line or nothing (network.py)
+            q0, q1 = np.asarray(q0, float), np.asarray(q1, float)
+            if scene.valid(q0) and scene.valid(q1) and segment_valid(scene, q0, q1):
+                return MotionResult(True, np.stack([q0, q1]), "straight line", 0.0, True)
+            return MotionResult(False, None, "no straight joint line (a via point may help)")
         key = ("motion", scene.moving, s.key(), allowed, np.asarray(q0), np.asarray(q1))
 
         def compute() -> MotionResult:
@@ -233,6 +241,19 @@ class GeoEngine:
         held = s.held.get(arm)
         return r, (self.traj(arm, phase, r.path, snap, [arm], al, held[0] if held else None) if r.ok else None)
 
+    def choose(self, kind: str, candidates) -> list:
+        """The candidates a skill tries, in the caller's order: all of them, or only the one
+        the geometric level's search chose (`self.choice` = (kind, index); a kind of None
+        takes the skill's first candidate set and records its kind). See network.py."""
+        out = list(candidates)
+        if self.choice is None:
+            return out
+        want, k = self.choice
+        if want is None:
+            want = kind
+            self.choice = (kind, k)
+        return out[k:k + 1] if want == kind else out
+
     @staticmethod
     def fail(skill: str, phase: str, arm: str, what: str, s: GeoState, trajs=()) -> SkillResult:
         return SkillResult(False, f"{skill}: phase '{phase}', arm {arm}: {what}", list(trajs), s)
@@ -258,7 +279,7 @@ class GeoEngine:
         grip = [(o, k) for o in self.carried(s, obj) for k in self.gripper(arm)] + list(allow)   # what is attached moves with it
         lift_ok = [(obj, f) for f in (*self.supports, *support)] + list(allow)
         why: Counter[str] = Counter()
-        for g in grasps:
+        for g in self.choose("grasp", grasps):
             T_g = T_obj @ g.T_obj_tcp
             T_pre = backed_off(T_obj, g.T_obj_tcp, self.retreat_dir(arm, g.T_obj_tcp))
             sc_g, _, al_g = self.scene(s, [arm], grip)
@@ -302,7 +323,7 @@ class GeoEngine:
         T_tcp_obj = T_from_pose(s.grasp[arm])
         rest = [(o, f) for o in self.carried(s, obj) for f in (*self.supports, *support)] + list(allow)
         why: Counter[str] = Counter()
-        for T_obj in targets:
+        for T_obj in self.choose("placement", targets):
             T_tcp = T_obj @ np.linalg.inv(T_tcp_obj)
             sc, _, al = self.scene(s, [arm], rest)
             q_t = self.solve_ik(s, arm, T_tcp, sc, al)
@@ -360,7 +381,7 @@ class GeoEngine:
         T_tcp_obj = T_from_pose(s.grasp[giver])
         T_obj_gtcp = np.linalg.inv(T_tcp_obj)
         why: Counter[str] = Counter()
-        tried = set()
+        tried, viable = set(), []
         for pr in pairs:
             gx = T_obj_gtcp[0, 3]
             if abs(gx) > 1e-6 and np.sign(pr.taker.T_obj_tcp[0, 3]) == np.sign(gx):
@@ -369,6 +390,8 @@ class GeoEngine:
             if key in tried:
                 continue
             tried.add(key)
+            viable.append(pr)
+        for pr in self.choose("handover", viable):
             T_g = pr.T_world_obj @ T_obj_gtcp
             sc, _, al = self.scene(s, [giver])
             q_g = self.solve_ik(s, giver, T_g, sc, al)
@@ -517,7 +540,7 @@ class GeoEngine:
         """view: the wrist camera (along the tool axis) `height` above the object, looking down."""
         T_obj = T_from_pose(s.object_pose[obj])
         why: Counter[str] = Counter()
-        for yaw in (0.0, np.pi / 2, -np.pi / 2, np.pi):
+        for yaw in self.choose("view", (0.0, np.pi / 2, -np.pi / 2, np.pi)):
             T = make_T(rot_z(yaw) @ np.diag([1.0, -1.0, -1.0]), T_obj[:3, 3] + (0, 0, height))
             sc, _, al = self.scene(s, [arm])
             q = self.solve_ik(s, arm, T, sc, al)

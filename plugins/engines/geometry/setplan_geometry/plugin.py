@@ -13,10 +13,11 @@ from .twin import GEOMETRY
 
 LEVELS = (("L0", "product-centric steps (designer)", {}),
           ("L1", "robot-centric skills: who holds what, grasps, localization", {}),
-          # a geometric refinement of one L1 skill is that skill's twin; a short search bounds
-          # how long the planner looks for alternatives before it backtracks on L1
+          # an L1 skill refines into its network of geometric steps (network.py: a reach for a
+          # choice of grasp, pose or view, then the contact phases); a short search over the
+          # choices bounds how long the planner looks before it backtracks on L1
           ("L2", "geometry: joint configurations, grasps, collision-free motions",
-           {"max_expansions": 1, "max_depth": 1, "max_time_s": 60.0}))
+           {"max_expansions": 40, "max_depth": 6, "max_time_s": 30.0}))
 
 
 @setplan.hookimpl

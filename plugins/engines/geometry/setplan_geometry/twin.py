@@ -64,10 +64,17 @@ def skill_result(world: Instance):
 
 
 def describe(world: Instance) -> dict:
-    """The world instance's scene as JSON (see GeoEngine.describe): arms, objects, what is held."""
+    """The world instance's scene as JSON (see GeoEngine.describe): arms, objects, what is held.
+    Objects of a noise-sampled initial world (nothing localized yet) stand at their sampled
+    (true) poses, not at the planner's priors."""
     h = world["geo"]
+    state = h.state
+    truth = world.get("truth")
+    if truth is not None and truth.poses and not world.get("looks"):
+        from dataclasses import replace as _replace
+        state = _replace(state, object_pose={**state.object_pose, **dict(truth.poses)})
     fn = getattr(h.model, "describe", None)
-    return fn(h.state) if fn is not None else h.model.engine.describe(h.state)
+    return fn(state) if fn is not None else h.model.engine.describe(state)
 
 
 def geometric_twin(l1: Operator, level: str = LEVEL) -> Operator:
@@ -95,8 +102,11 @@ def geometric_twin(l1: Operator, level: str = LEVEL) -> Operator:
 
 
 def register_twins(register, operators, **scope) -> None:
-    """Register the geometric twin of each discrete operator (and the Geometry base they use);
-    `scope` (e.g. cell=NAME) is passed on to register.operator."""
+    """Register the geometric operators of each discrete operator, its network (network.py:
+    `X.reach`, the free-space motion for a choice of candidate, and `X`, the contact phases),
+    and the Geometry base they use; `scope` (e.g. cell=NAME) is passed on to register.operator."""
+    from .network import network
     register.base(GEOMETRY, "a cell's geometric world state (joint configurations, poses)")
     for op in operators:
-        register.operator(geometric_twin(op), **scope)
+        for geo in network(op):
+            register.operator(geo, **scope)

@@ -13,12 +13,21 @@ def magazine_instance(n_screws: int) -> Instance:
                                           "next_slot": 1, "capacity": max(60, n_screws)})
 
 
-def build_cell(product: ProductModel, components, levels=(), **params) -> CellModel:
+def build_cell(product: ProductModel, components, levels=(), noise: float = 0.0, seed: int = 0,
+               l1_shortcuts: bool = False) -> CellModel:
     """Two Panda arms with wrist cameras, a screwdriver in its place, a screw feeder loaded in
-    the product's screw order, and the product's parts set out on the table."""
+    the product's screw order, and the product's parts set out on the table.
+
+    Args:
+        noise: initial object position noise [m] of the geometric world L2 plans in (sampled
+            with `seed`; the planner knows the nominal layout, localize steps reveal the rest).
+        seed: the run's seed (the noise sample).
+        l1_shortcuts: state at L1 what L2 finds out ("a box held from below cannot be set
+            down upright by that arm"); off is the paper's setting.
+    """
     arm, camera, driver = components["franka-panda"], components["wrist-camera"], components["screwdriver"]
     n = int(product.params.get("screws", 0))
-    instances = [arm(name) for name in ARM_NAMES]
+    instances = [arm(name).with_roles(l1_shortcuts=True) if l1_shortcuts else arm(name) for name in ARM_NAMES]
     instances += [camera(f"{name}_wrist_camera", "wrist-rgb", name) for name in ARM_NAMES]
     instances.append(driver("screwdriver").with_roles(localized=False))
     instances.append(magazine_instance(n))
@@ -30,6 +39,6 @@ def build_cell(product: ProductModel, components, levels=(), **params) -> CellMo
             instances.append(part.with_roles(location="magazine", slot=part["hole"]))
     if "L2" in levels:
         from .operators_l2 import world_instance
-        instances.append(world_instance(n, part_sizes(product)))
+        instances.append(world_instance(n, part_sizes(product), noise, seed))
     return CellModel("dualarm-cell", tuple(instances), ("franka-panda", "wrist-camera", "screwdriver"),
                      {"screws": n})

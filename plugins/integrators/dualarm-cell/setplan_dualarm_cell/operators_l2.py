@@ -12,12 +12,20 @@ from setplan_geometry.twin import LEVEL, GeoHandle, geometric_twin, skill_result
 CELL = "dualarm-cell"
 
 
-def world_instance(n_screws: int, sizes: dict | None = None) -> Instance:
+LOOSE = ("box", "lid", "screwdriver", "magazine")     # displaced by the initial noise
+
+
+def world_instance(n_screws: int, sizes: dict | None = None, noise: float = 0.0, seed: int = 0) -> Instance:
+    """The L2 world: the nominal layout as the planner's belief, and the world sampled with
+    `noise` and `seed` that localize steps reveal (setplan_geometry.sampling)."""
+    from setplan_geometry.sampling import world_roles
     from setplan_geometry.twin import world_instance as make
 
     from .geo_ops import geometry
     model = geometry(n_screws, tuple(sorted((sizes or {}).items())))
-    return make(model, model.initial_state(), screws=n_screws, cell=CELL)
+    prior = model.initial_state()
+    roles = world_roles(model.engine, prior, LOOSE, "table", noise, seed)
+    return make(model, prior, screws=n_screws, cell=CELL, **roles)
 
 
 def engine(n_screws: int, sizes: dict | None = None):

@@ -2,7 +2,8 @@
 
 The paper's rules: localize before every pick, screw pickup or assembly (and the estimate is
 spent by the interaction); screwing needs the box held by one arm, from below, and the
-screwdriver in the other; a box grasped from below cannot be set down upright by that arm.
+screwdriver in the other. Optional (cell parameter l1_shortcuts, default off): a box grasped
+from below cannot be set down upright by that arm - a geometric fact L2 finds out by itself.
 """
 from __future__ import annotations
 
@@ -15,7 +16,9 @@ def _holder_grasps_from_below(b, s) -> bool:
 
 
 def _grasp_allows_upright_placement(b, s) -> bool:
-    return b["arm"].get("grasp") == "top"
+    """The L1 shortcut (cell parameter l1_shortcuts): only where the arms carry it; otherwise
+    L2 finds out from IK and collisions, as in the paper."""
+    return b["arm"].get("grasp") == "top" or not b["arm"].get("l1_shortcuts")
 
 
 def register_rules(register, cell: str) -> None:

@@ -1,4 +1,8 @@
-"""The assembly cell on L0-L1, both domains: valid plans, and the paper's loops (figure 5)."""
+"""The assembly cell on L0-L1, both domains: valid plans, and the paper's loops (figure 5).
+
+Without L2 the loops of figure 5 need the cell's L1 shortcut (l1_shortcuts=True: a box held
+from below cannot be set down upright by that arm); without it L1 alone proposes the direct
+placement that L2 then refutes (tests/geometry/test_l2_network.py)."""
 from collections import Counter
 
 import pytest
@@ -21,7 +25,8 @@ def results(kernel):
     out = {}
     for n in range(1, 9):
         for optimize in (False, True):
-            out[n, optimize] = plan_once(kernel, "box-assembly", {"screws": n}, optimize, ["L0", "L1"], 0)
+            out[n, optimize] = plan_once(kernel, "box-assembly", {"screws": n, "l1_shortcuts": True}, optimize,
+                                         ["L0", "L1"], 0)
     return out
 
 
@@ -88,7 +93,8 @@ def test_the_overall_goal_stays_firm(kernel):
 def test_optimized_plan_is_as_short_as_the_shortest_flat_plan(kernel, results, n):
     """Uniform-cost search on L1 alone (no hierarchy) gives the optimal flat plan."""
     from setplan.planning import plan
-    flat = plan(kernel.compose("box-assembly", cell="dualarm-cell", levels=["L1"], screws=n, optimize=False), heuristic="blind")
+    flat = plan(kernel.compose("box-assembly", cell="dualarm-cell", levels=["L1"], screws=n, optimize=False,
+                                l1_shortcuts=True), heuristic="blind")
     assert flat.success
     assert results[n, True][1].plan_length == flat.plan_length
     assert results[n, False][1].plan_length > flat.plan_length

@@ -1,0 +1,224 @@
+"""The geometric level's own operators: each discrete skill refines into a small network.
+
+For a discrete skill X the geometric level has two operators (paper, section 3.3: an abstract
+step becomes a sub-problem of more detailed operators):
+- `X.reach` (parameters `choice`, `via`): the free-space motion (transit with an empty hand,
+  transfer with a load, the give of a handover, the present of a workpiece, the move to a view
+  pose) to where the skill's contact phases start, for the choice-th candidate of the skill's
+  first candidate set (grasp, placement pose, handover pose, view pose), as one straight joint
+  line; or, with `via`, the first straight segment of a planned motion there (to a via point,
+  from where the search tries again). The cell's geometric model orders the candidates; the
+  engine's skills honour the choice (`GeoEngine.choose`, `GeoEngine.direct_first`).
+- `X`: the contact phases from there (approach, grasp and lift; lower, release and retreat;
+  take; insert ...) with the same choice, and the skill's discrete effect. Without a reach it
+  applies only where no free-space motion is needed: a camera that already sees its target.
+The planner searches these networks (another choice when one fails: backtracking inside L2)
+before a failure goes up to the discrete level. Localize steps reveal the sampled world's
+poses through the localizer's error model (sampling.py).
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+from setplan import BLACK_BOX, InputRole, Operator, OperatorFailure, Outcome, OutputRole
+
+from .twin import LEVEL, WORLD
+
+REACH = "reach"
+MAX_CHOICES = 8                  # candidates tried per skill (the cell orders them)
+FREE_PHASES = frozenset({"approach", "transfer", "give", "present", "view", "take_approach", "via"})
+VIEW_HALF_ANGLE = np.radians(35.0)   # a wrist camera sees its target within this cone
+VIEW_RANGE = (0.10, 0.60)            # [m] and at this distance
+STILL = 1e-3                         # [rad] a motion shorter than this is no motion
+
+
+class _Memory:
+    """What the network learned about a skill from running it: which candidate set its
+    choice selects (None: the skill has no choice), and whether it localizes."""
+
+    def __init__(self) -> None:
+        self.kind: dict[str, str | None] = {}
+        self.views: dict[str, bool] = {}
+
+
+MEMORY = _Memory()
+
+
+def _ids(discrete) -> tuple:
+    return tuple(sorted((r, i.id) for r, i in discrete.items()))
+
+
+def _discrete_outcome(l1: Operator, discrete, ctx) -> Outcome:
+    result = l1.implementation(discrete, ctx)
+    if result is None:
+        raise OperatorFailure(f"{l1.name}: implementation returned no outputs")
+    return result if isinstance(result, Outcome) else Outcome(dict(result))
+
+
+def _run(handle, skill: str, discrete, outcome, state, choice, direct: bool = False):
+    """The cell's geometric model runs `skill` with the engine restricted to `choice`
+    ((kind or None, index) or None) and, where `direct`, its first motion to a straight joint
+    line; returns (SkillResult, the resolved choice)."""
+    eng = handle.model.engine
+    before = getattr(eng, "choice", None)
+    eng.choice, eng.direct_first = choice, direct
+    try:
+        geo = handle.model.run(skill, discrete, outcome, state)
+        resolved = eng.choice
+    finally:
+        eng.choice, eng.direct_first = before, False
+    if choice is not None:
+        MEMORY.kind.setdefault(skill, resolved[0] if resolved else None)
+    MEMORY.views[skill] = any(e.get("kind") == "localize" for t in geo.trajectories for e in t.events) \
+        or MEMORY.views.get(skill, False)
+    return geo, resolved
+
+
+def _moves(t) -> bool:
+    return t.phase in FREE_PHASES and len(t.q) > 1 and float(np.abs(t.q[-1] - t.q[0]).max()) > STILL
+
+
+def sees(engine, s, arm: str, obj: str) -> bool:
+    """Whether the camera on `arm`'s tool axis sees `obj` (its believed pose) from where the
+    arm is: within VIEW_HALF_ANGLE of the optical axis and VIEW_RANGE away."""
+    T = engine.tcp(s, arm)
+    d = np.asarray(s.object_pose[obj][0], float) - T[:3, 3]
+    dist = float(np.linalg.norm(d))
+    if not VIEW_RANGE[0] <= dist <= VIEW_RANGE[1]:
+        return False
+    return float(np.dot(d / dist, T[:3, 2])) >= np.cos(VIEW_HALF_ANGLE)
+
+
+def _in_view(handle, geo, state):
+    """The skill's result reduced to no motion when every object it localizes is already in
+    view of the arm that would move; else None."""
+    from .state import SkillResult
+    eng = handle.model.engine
+    looks = [(e.get("arm"), e.get("object")) for t in geo.trajectories for e in t.events if e.get("kind") == "localize"]
+    if not looks or not all(a in state.arm_q and o in state.object_pose and sees(eng, state, a, o) for a, o in looks):
+        return None
+    t0 = geo.trajectories[0]
+    q = np.asarray(state.arm_q[t0.arm], float)
+    still = replace(t0, q=np.stack([q, q]), phase="view", snapshot=eng.snapshot(state))
+    return SkillResult(True, f"{', '.join(o for _, o in looks)} in view", [still], state)
+
+
+def _revealed(world, geo, state):
+    """The state after the skill's localize events: the sampled poses, seen with the
+    localizer's error (sampling.reveal); the world's count of estimates goes up."""
+    from .sampling import reveal
+    truth, looks = world.get("truth"), int(world.get("looks") or 0)
+    carried = dict(world.get("carried") or ())
+    for t in geo.trajectories:
+        for e in t.events:
+            if e.get("kind") == "localize" and truth is not None:
+                state = reveal(state, truth, e["object"], carried, looks)
+                looks += 1
+    return state, looks
+
+
+def reach_operator(l1: Operator, level: str = LEVEL) -> Operator:
+    """`X.reach`: the free-space motion that starts skill X for one choice of candidate."""
+    name = f"{l1.name}.{REACH}"
+
+    def precondition(b, s, _l1=l1):
+        if b["world"].get("stage") is not None:
+            return False
+        discrete = {k: v for k, v in b.items() if k != "world"}
+        return _l1.precondition is None or _l1.precondition(discrete, s)
+
+    def parameters(b, s, _l1=l1):
+        kind = MEMORY.kind.get(_l1.name, "?")
+        n = 1 if kind is None else MAX_CHOICES
+        # per candidate: straight there, else to the first via point of a planned motion
+        return ({"choice": k, "via": via} for k in range(n) for via in (False, True))
+
+    def implementation(binding, ctx, _l1=l1):
+        from .state import SkillResult, trajectory_json
+        world = binding["world"]
+        discrete = {k: v for k, v in binding.items() if k != "world"}
+        k, via = int(ctx.params.get("choice", 0)), bool(ctx.params.get("via", False))
+        if k > 0 and MEMORY.kind.get(_l1.name, "?") is None:
+            raise OperatorFailure(f"{name} ({level}): the skill has no other candidate")
+        h = world["geo"]
+        geo, resolved = _run(h, _l1.name, discrete, _discrete_outcome(_l1, discrete, ctx), h.state, (None, k),
+                             direct=not via)
+        if not geo.ok:
+            raise OperatorFailure(f"{name} ({level}) choice {k}{' via' if via else ''}: {geo.reason}")
+        t = geo.trajectories[0]
+        if not _moves(t):
+            raise OperatorFailure(f"{name} ({level}): the skill starts where the arm is (no reach needed)")
+        eng = h.model.engine
+        if via:                 # only the first straight segment of the planned motion
+            if len(t.q) <= 2:
+                raise OperatorFailure(f"{name} ({level}) choice {k}: a straight joint line reaches it (no via)")
+            t = replace(t, q=np.asarray(t.q[:2]), phase="via")
+        s1 = eng.with_arm(h.state, t.arm, t.q[-1])
+        new = h.with_state(s1)
+        eng.results[new._key] = SkillResult(True, f"{t.phase} for {geo.reason}", [t], s1)
+        stage = None if via else (_l1.name, _ids(discrete), resolved[0] if resolved else None, k)
+        out = world.with_roles(geo=new, stage=stage)
+        return Outcome({"world": out}, (), {"trajectories": [trajectory_json(t)],
+                                            "geometry": f"{t.phase} ({t.arm}) for: {geo.reason}"})
+
+    inputs = tuple(replace(r, consumed=False) for r in l1.inputs) + (InputRole("world", WORLD),)
+    return Operator(name, level, inputs, (OutputRole("world", WORLD),), implementation, cost=1.0,
+                    kind=BLACK_BOX, precondition=precondition, parameters=parameters,
+                    description=f"free-space motion that starts {l1.name} (a choice of candidate)")
+
+
+def final_operator(l1: Operator, level: str = LEVEL) -> Operator:
+    """`X` at the geometric level: the skill's contact phases after its reach (same choice)."""
+    def precondition(b, s, _l1=l1):
+        stage = b["world"].get("stage")
+        if stage is None:       # without a reach: only a skill that may need no motion (a view)
+            return MEMORY.views.get(_l1.name, True)
+        discrete = {k: v for k, v in b.items() if k != "world"}
+        return stage[0] == _l1.name and stage[1] == _ids(discrete)
+
+    def implementation(binding, ctx, _l1=l1):
+        from .state import trajectory_json
+        world = binding["world"]
+        discrete = {k: v for k, v in binding.items() if k != "world"}
+        outcome = _discrete_outcome(_l1, discrete, ctx)
+        h = world["geo"]
+        stage = world.get("stage")
+        if stage is not None:
+            geo, _ = _run(h, _l1.name, discrete, outcome, h.state, (stage[2], stage[3]) if stage[2] else None)
+        else:
+            geo, _ = _run(h, _l1.name, discrete, outcome, h.state, None)
+            if geo.ok and geo.trajectories and _moves(geo.trajectories[0]):
+                geo = _in_view(h, geo, h.state)
+                if geo is None:
+                    raise OperatorFailure(f"{_l1.name} ({level}): needs its reach first")
+        if not geo.ok:
+            raise OperatorFailure(f"{_l1.name} ({level}): {geo.reason}")
+        state, looks = _revealed(world, geo, geo.state)
+        new = h.with_state(state)
+        h.model.engine.results[new._key] = replace(geo, state=state) if state is not geo.state else geo
+        outputs = dict(outcome.outputs)
+        outputs["world"] = world.with_roles(geo=new, stage=None, looks=looks)
+        return Outcome(outputs, outcome.removed, {"trajectories": [trajectory_json(t) for t in geo.trajectories],
+                                                  "geometry": geo.reason})
+
+    return replace(l1, level=level, kind=BLACK_BOX, implementation=implementation,
+                   precondition=_and(l1.precondition, precondition), parameters=l1.parameters,
+                   inputs=tuple(l1.inputs) + (InputRole("world", WORLD),),
+                   outputs=tuple(l1.outputs) + (OutputRole("world", WORLD),),
+                   description=f"{l1.description} (contact phases after its reach)", origin="")
+
+
+def _and(base, extra):
+    if base is None:
+        return extra
+
+    def both(b, s):
+        discrete = {k: v for k, v in b.items() if k != "world"}
+        return base(discrete, s) and extra(b, s)
+    return both
+
+
+def network(l1: Operator, level: str = LEVEL) -> list[Operator]:
+    """The geometric operators that refine the discrete skill `l1`: its reach and itself."""
+    return [reach_operator(l1, level), final_operator(l1, level)]
