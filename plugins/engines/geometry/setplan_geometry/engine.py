@@ -46,6 +46,18 @@ def backed_off(T_obj: np.ndarray, T_obj_tcp: np.ndarray, retreat: np.ndarray, di
     return T
 
 
+class _OnFirstUse(dict):
+    """A dict whose values are made by their factory when first read."""
+
+    def __init__(self, factories: dict) -> None:
+        super().__init__()
+        self._factories = factories
+
+    def __missing__(self, key):
+        value = self[key] = self._factories[key]()
+        return value
+
+
 class GeoEngine:
     """Kinematics, IK solvers, collision world and cache of one world, plus its skills.
 
@@ -63,7 +75,10 @@ class GeoEngine:
         self.mounts = {a.name: a for a in arms}
         self.spec = {a.name: a.spec for a in arms}
         self.kin = {a.name: a.spec.kinematics(a.name, a.T_base) for a in arms}
-        self.ik = {a.name: a.spec.ik(self.kin[a.name], restarts=10, seed=seed + k) for k, a in enumerate(arms)}
+        # an IK solver costs seconds to build (placo loads the URDF): made on first use, so
+        # composing a domain stays cheap and planning pays for the arms it moves
+        self.ik = _OnFirstUse({a.name: (lambda a=a, k=k: a.spec.ik(self.kin[a.name], restarts=10, seed=seed + k))
+                               for k, a in enumerate(arms)})
         self.arms = ArmsModel(arms)
         self.world = CollisionWorld(self.arms, dict(objects), margin)
         self.supports = tuple(supports)
