@@ -9,7 +9,9 @@ from .layout import ARM, ARM_MODEL
 NAME = "fixture-cell"
 
 
-def build_cell(product: ProductModel, components, levels=(), **params) -> CellModel:
+def build_cell(product: ProductModel, components, levels=(), noise: float = 0.0, seed: int = 0) -> CellModel:
+    """`noise` [m] and `seed`: the sampled world L2 plans in (the planner's belief is the
+    layout; localize steps reveal the sampled poses, setplan_geometry.sampling)."""
     arm, camera, driver = components[ARM_MODEL], components["wrist-camera"], components["screwdriver"]
     n = int(product.params.get("screws", 0))
     instances = [arm(ARM), camera(f"{ARM}_wrist_camera", "wrist-rgb", ARM), driver("screwdriver").with_roles(localized=False),
@@ -22,9 +24,13 @@ def build_cell(product: ProductModel, components, levels=(), **params) -> CellMo
         else:
             instances.append(part.with_roles(location="table", localized=False))
     if "L2" in levels:
+        from setplan_geometry.sampling import world_roles
         from setplan_geometry.twin import world_instance
 
         from .geometry import geometry, part_sizes
+        from .layout import START
         model = geometry(n, tuple(sorted(part_sizes(product).items())))
-        instances.append(world_instance(model, model.initial_state(), screws=n, cell=NAME))
+        prior = model.initial_state()
+        roles = world_roles(model.engine, prior, tuple(START), "table", noise, seed)
+        instances.append(world_instance(model, prior, screws=n, cell=NAME, **roles))
     return CellModel(NAME, tuple(instances), (ARM_MODEL, "wrist-camera", "screwdriver"), {"screws": n})
