@@ -22,8 +22,8 @@ def kernel():
     return Kernel.discover()
 
 
-def compose(kernel, n, optimize):
-    return kernel.compose("box-assembly", levels=["L0", "L1"], screws=n, optimize=optimize)
+def compose(kernel, n, optimize, **params):
+    return kernel.compose("box-assembly", levels=["L0", "L1"], screws=n, optimize=optimize, **params)
 
 
 @pytest.mark.parametrize("optimize", [False, True])
@@ -37,8 +37,10 @@ def test_export_parses_is_strips_and_names_the_model(kernel, tmp_path, n, optimi
     assert not any("(not" in line for line in text.splitlines() if ":precondition" in line)
     pddl_domain, pddl_problem = parse_domain(paths[0]), parse_problem(paths[1])
     ops = {op.name for op in domain.operators_at("L1")}
-    assert {a.name for a in pddl_domain.actions} >= ops - {"handover"}
-    assert {"handover-from-top", "handover-from-bottom"} <= {a.name for a in pddl_domain.actions}
+    actions = build(domain).names()["actions"]
+    assert {a.name for a in pddl_domain.actions} == set(actions)
+    assert {a["operator"] for a in actions.values()} == ops
+    assert {"handover-from-top", "handover-from-bottom", "place-from-top", "place-from-bottom"} <= set(actions)
     # every object is a model identity or an integer, and the domain names no instance
     names = build(domain).names()["objects"]
     objects = {o.name for o in pddl_problem.objects}
@@ -103,9 +105,9 @@ def _reachable(domain, limit=5000):
 
 
 @pytest.mark.parametrize("optimize", [False, True])
-@pytest.mark.parametrize("n", [1, 2])
-def test_export_is_exact_on_every_reachable_state(kernel, n, optimize):
-    domain = compose(kernel, n, optimize)
+@pytest.mark.parametrize(("n", "shortcuts"), [(1, False), (2, False), (1, True)])
+def test_export_is_exact_on_every_reachable_state(kernel, n, shortcuts, optimize):
+    domain = compose(kernel, n, optimize, l1_shortcuts=shortcuts)
     export = build(domain)
     ids, goal, count = export.model_ids, set(export.goal), 0
     for state, steps in _reachable(domain):

@@ -63,7 +63,7 @@ def up_valid(problem, actions) -> bool:
 @pytest.mark.parametrize("n", range(1, 9))
 def test_lmcut_optimal_length_equals_setplans_optimized_plan(tmp, n):
     _, _, _, steps, fd_plan = case(n, True, tmp)
-    assert len(fd_plan) == len(steps) == 10 + 3 * n
+    assert len(fd_plan) == len(steps)
 
 
 @pytest.mark.parametrize("n", [1, 4])

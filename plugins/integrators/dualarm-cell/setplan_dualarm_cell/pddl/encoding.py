@@ -55,12 +55,16 @@ class ExportError(ValueError):
 
 @dataclass(frozen=True)
 class Encoding:
-    """The declared kinds of roles; `absent_as_none`: roles whose absence reads as None
-    (as `Instance.get` reads it), so that "not held" is a positive fact."""
+    """The declared kinds of roles; `absent_as_none`: (role, base) pairs (base None: every
+    base) where an absent role reads as None, as `Instance.get` reads it, so that "not held"
+    or "no shortcut" is a positive fact."""
 
     roles: Mapping[str, str]
-    absent_as_none: frozenset[str] = frozenset()
+    absent_as_none: tuple[tuple[str, str | None], ...] = ()
     universe: tuple[int, ...] = field(default=())
+
+    def reads_absent_as_none(self, role: str, base: str) -> bool:
+        return any(r == role and b in (None, base) for r, b in self.absent_as_none)
 
     def with_universe(self, state: Iterable[Instance]) -> Encoding:
         """The integers the problem needs: from the least to one past the largest in the
@@ -96,7 +100,7 @@ class Encoding:
             yield (EMPTY, x)
         for role, kind in self.roles.items():
             if not inst.has(role):
-                if role in self.absent_as_none:
+                if self.reads_absent_as_none(role, inst.base):
                     yield (none_predicate(role), x)
                 continue
             value = inst[role]

@@ -26,7 +26,13 @@ from .encoding import (
     integer_name,
     pddl_name,
 )
-from .schemas import HARMONIZED, ORIGINAL, harmonized_schemas, original_schemas
+from .schemas import (
+    HARMONIZED,
+    HOLDER_STATIC,
+    ORIGINAL,
+    harmonized_schemas,
+    original_schemas,
+)
 from .strips import Schema, check_arity, domain_text, problem_text
 
 LEVEL = "L1"
@@ -50,6 +56,7 @@ class Export:
     predicates: dict[str, int]
     signatures: dict[str, tuple[str, ...]]     # predicate -> PDDL type of each argument
     rename: dict[str, str]         # predicate -> written name, where a role name is an object's
+    static: set[Fact]              # facts no action changes that the state does not carry
 
     @cached_property
     def base_of(self) -> dict[str, str]:
@@ -60,10 +67,6 @@ class Export:
     def facts(self, state) -> set[Fact]:
         """What a model state of this domain reads as (projected on the declared predicates)."""
         return {f for f in self.encoding.state_facts(state) if f[0] in self.predicates} | self.static
-
-    @property
-    def static(self) -> set[Fact]:
-        return {f for f in self.init if f[0] in (EMPTY_OF, "succ")}
 
     def domain_text(self) -> str:
         return domain_text(self.name, self.schemas, sorted(set(self.types.values())),
@@ -153,6 +156,8 @@ def build(domain, level: str = LEVEL) -> Export:
             typed.setdefault(empty, ref.get("element_base") or ref.get("target"))
             typed.setdefault(holder.id, holder.base)
             static.add((EMPTY_OF, pddl_name(empty), pddl_name(holder.id)))
+            for role in HOLDER_STATIC:
+                static.update(ORIGINAL.role_facts(pddl_name(holder.id), role, holder.get(role)))
     for k in encoding.universe:
         typed[integer_name(k)] = INTEGER_TYPE
     types = {base: pddl_name(base) + "-base" for base in sorted(set(typed.values()) |
@@ -175,12 +180,14 @@ def build(domain, level: str = LEVEL) -> Export:
     missing = [f for f in goal if f[0] not in predicates]
     if missing:
         raise ExportError(f"goal facts {missing} use predicates no action reads or writes")
+    static = {f for f in static if f[0] in predicates}
     init = {f for f in encoding.state_facts(domain.initial) if f[0] in predicates} | static
     taken = set(objects) | set(types.values()) | {s.name for s in schemas}
     rename = {p: p + "-role" for p in predicates if p in taken}
     name = pddl_name(domain.name.replace("@", "-at-")) + ("-harmonized" if ref is not None else "")
     return Export(representation, name, encoding, schemas, objects, model_ids, types, init, goal,
-                  predicates, _signatures(predicates, schemas, types, objects, init | set(goal)), rename)
+                  predicates, _signatures(predicates, schemas, types, objects, init | set(goal)), rename,
+                  static)
 
 
 def _signatures(predicates, schemas, types, objects, facts) -> dict[str, tuple[str, ...]]:

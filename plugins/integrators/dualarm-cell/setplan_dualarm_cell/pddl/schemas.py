@@ -4,8 +4,10 @@ Each schema states the operator's input concepts (every role bound to a top-leve
 of its concept), its precondition, the rules this integrator folds into it (`covers`), and its
 effect on every fact the encoding reads, including the facts of an instance that the step
 consumes for good (the lid in `assemble`) or that stands for a free arm (the ∅ element in the
-harmonized domain). Where the model's effect depends on the state, the schema splits into one
-action per case: `handover` flips the grasp, so it has one action per grasp of the giver.
+harmonized domain). Where the model's effect or precondition depends on the state, the schema
+splits into one action per case: `handover` flips the grasp, so it has one action per grasp of
+the giver; `place` has one per grasp, the one from below only for an arm without the cell's
+`l1_shortcuts` (the rule "a box held from below cannot be set down upright").
 
 The harmonized domain re-expresses an arm by what it holds: a held object carries the arm's
 roles as `holder.*`, a free arm is its ∅ element. Its schemas bind roles as the harmonized
@@ -27,9 +29,17 @@ UPRIGHT = "a box held from below cannot be set down upright by that arm"
 _COMMON_ROLES = {"location": SYMBOL, "localized": SYMBOL, "kind": SYMBOL, "lid": IDENTITY,
                  "bit": IDENTITY, "filled": INTEGERS, "hole": INTEGER, "slot": INTEGER,
                  "next_slot": INTEGER}
-ORIGINAL = Encoding({**_COMMON_ROLES, "holds": INSTANCES, "tool": INSTANCES, "grasp": SYMBOL})
+# l1_shortcuts: the cell option that makes the upright rule bind (arms carry it, or not)
+ORIGINAL = Encoding({**_COMMON_ROLES, "holds": INSTANCES, "tool": INSTANCES, "grasp": SYMBOL,
+                     "l1_shortcuts": SYMBOL}, absent_as_none=(("l1_shortcuts", "Manipulator"),))
 HARMONIZED = Encoding({**_COMMON_ROLES, "holder.id": IDENTITY, "holder.tool": INSTANCES,
-                       "holder.grasp": SYMBOL}, absent_as_none=frozenset({"holder.id"}))
+                       "holder.grasp": SYMBOL}, absent_as_none=(("holder.id", None),))
+# roles of a holder no operator changes: in the harmonized domain they are facts of the
+# holder's identity (read from the original initial state), not of whatever stands for it
+HOLDER_STATIC = ("l1_shortcuts",)
+# the upright rule binds where the arm carries the shortcut; a box held from below may be set
+# down by an arm without it (L2 finds out whether it can)
+PLACE_FROM = {"top": "", "bottom": "l1_shortcuts-none ?a"}
 
 GRASPS = ("top", "bottom")
 FLIP = {"top": "bottom", "bottom": "top"}
@@ -65,11 +75,13 @@ def original_schemas() -> list:
         add="holds ?a ?o, grasp-top ?a, location-held ?o, localized-false ?o",
         delete="holds-none ?a, grasp-none ?a, grasp-bottom ?a, top-level ?o, location-table ?o, localized-true ?o",
         covers=(LOCALIZE_OBJECT,)))
-    out.append(schema(
-        "place", "place", "arm ?a Manipulator", "top-level ?a, holds ?a ?o, grasp-top ?a, tool-none ?a",
-        extra="?o Object",
-        add="holds-none ?a, grasp-none ?a, top-level ?o, location-table ?o",
-        delete="holds ?a ?o, grasp-top ?a, location-held ?o", covers=(UPRIGHT,)))
+    for g, allowed in PLACE_FROM.items():
+        out.append(schema(
+            f"place-from-{g}", "place", "arm ?a Manipulator",
+            f"top-level ?a, holds ?a ?o, grasp-{g} ?a, tool-none ?a" + (f", {allowed}" if allowed else ""),
+            extra="?o Object",
+            add="holds-none ?a, grasp-none ?a, top-level ?o, location-table ?o",
+            delete=f"holds ?a ?o, grasp-{g} ?a, location-held ?o", covers=(UPRIGHT,)))
     for g in GRASPS:
         out.append(schema(
             f"handover-from-{g}", "handover", "giver ?g Manipulator, taker ?t Manipulator",
@@ -119,13 +131,15 @@ def harmonized_schemas() -> list:
         add="holder-id ?o ?a, holder-grasp-top ?o, holder-tool-none ?o, location-held ?o, localized-false ?o",
         delete=f"{appears}, holder-id-none ?o, location-table ?o, localized-true ?o",
         covers=(LOCALIZE_OBJECT,)))
-    out.append(schema(
-        "place", "place", "arm ?o Object",
-        "top-level ?o, holder-id ?o ?a, holder-grasp-top ?o, holder-tool-none ?o, empty-of ?e ?a",
-        extra="?a Manipulator, ?e Object",
-        add=f"{appears}, holder-id-none ?o, location-table ?o",
-        delete="holder-id ?o ?a, holder-grasp-top ?o, holder-tool-none ?o, location-held ?o",
-        covers=(UPRIGHT,)))
+    for g, allowed in PLACE_FROM.items():
+        out.append(schema(
+            f"place-from-{g}", "place", "arm ?o Object",
+            f"top-level ?o, holder-id ?o ?a, holder-grasp-{g} ?o, holder-tool-none ?o, empty-of ?e ?a"
+            + (f", {allowed}" if allowed else ""),
+            extra="?a Manipulator, ?e Object",
+            add=f"{appears}, holder-id-none ?o, location-table ?o",
+            delete=f"holder-id ?o ?a, holder-grasp-{g} ?o, holder-tool-none ?o, location-held ?o",
+            covers=(UPRIGHT,)))
     for g in GRASPS:
         out.append(schema(
             f"handover-from-{g}", "handover", "giver ?o Object, taker ?e Object",
