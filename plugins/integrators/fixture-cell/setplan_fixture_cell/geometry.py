@@ -90,8 +90,7 @@ class FixtureGeometry:
 
     def on(self, base: str, obj: str, s) -> list[np.ndarray]:
         """Poses of obj set onto the top face of `base` (its current pose), both half turns."""
-        T = T_from_pose(s.object_pose[base]) if base in s.object_pose else None
-        top = T @ make_T(None, (0, 0, self.engine.world.objects[base].size[2] / 2))
+        top = T_from_pose(s.object_pose[base]) @ make_T(None, (0, 0, self.engine.world.objects[base].size[2] / 2))
         return [top @ make_T(rot_z(t), (0, 0, self.sizes[obj][2] / 2)) for t in HALF_TURNS]
 
     def initial_state(self):
