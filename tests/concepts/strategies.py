@@ -9,9 +9,21 @@ from __future__ import annotations
 import math
 
 from hypothesis import strategies as st
-
-from setplan.concepts import (ArrayOf, Ball, Box, Composite, Concept, EmptyElement, Everything,
-                              FiniteSet, Instance, Interval, Pose, PoseRegion, Union)
+from setplan.concepts import (
+    ArrayOf,
+    Ball,
+    Box,
+    Composite,
+    Concept,
+    EmptyElement,
+    Everything,
+    FiniteSet,
+    Instance,
+    Interval,
+    Pose,
+    PoseRegion,
+    Union,
+)
 
 SYMBOLS = ("r", "g", "b")
 REALS = (0, 0.5, 1, 2, 3, 4)

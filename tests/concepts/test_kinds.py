@@ -5,9 +5,22 @@ import json
 import math
 
 import pytest
-
-from setplan.concepts import (ArrayOf, Ball, Box, Composite, EmptyElement, Everything, FiniteSet,
-                              Instance, Interval, Pose, PoseRegion, Union, more_detailed, same_set)
+from setplan.concepts import (
+    ArrayOf,
+    Ball,
+    Box,
+    Composite,
+    EmptyElement,
+    Everything,
+    FiniteSet,
+    Instance,
+    Interval,
+    Pose,
+    PoseRegion,
+    Union,
+    more_detailed,
+    same_set,
+)
 
 POS = Ball("Vector", (0, 0, 0), 1)
 Z, NZ, X = (0, 0, 1), (0, 0, -1), (1, 0, 0)

@@ -7,13 +7,25 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-
-from setplan.concepts import (ArrayOf, Composite, Concept, Interval, UndecidableInclusion, Union,
-                              more_detailed)
+from setplan.concepts import (
+    ArrayOf,
+    Composite,
+    Concept,
+    Interval,
+    UndecidableInclusion,
+    Union,
+    more_detailed,
+)
 from setplan.concepts.finite import finite_elements
-
-from strategies import (BASES, any_concept, composites, concepts, finite_sets, narrower,
-                         pair_same_base, triple_same_base)
+from strategies import (
+    BASES,
+    any_concept,
+    composites,
+    concepts,
+    narrower,
+    pair_same_base,
+    triple_same_base,
+)
 
 SETTINGS = settings(max_examples=80, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
@@ -150,8 +162,7 @@ def test_different_bases_never_compare(pair):
 
 
 def test_undecidable_is_raised_only_for_the_documented_case():
-    from setplan.concepts import FiniteSet
-    from setplan.concepts import Box, PoseRegion
+    from setplan.concepts import Box, FiniteSet, PoseRegion
     u = Union([Interval("Real", 0, 1), FiniteSet("Real", [2])])
     # a counterexample sampled from the subset decides "not included" exactly
     assert not more_detailed(Interval("Real", 0, 2), u)

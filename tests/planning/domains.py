@@ -15,7 +15,7 @@ PARCEL = Composite("Parcel", name="Parcel")
 PLACED = Composite("Parcel", {"at": SYM}, name="placed parcel")
 ROBOT = Composite("Robot", name="Robot")
 LOCATED = Composite("Robot", {"at": SYM}, name="located robot")
-HANDS = Composite("Robot", {"at": SYM, "holding": Everything("Symbol")}, name="robot with hands")
+HANDS = Composite("Robot", {"at": SYM, "holding": Everything("Array[Symbol]")}, name="robot with hands")
 
 
 def _bases(*names: str) -> dict:

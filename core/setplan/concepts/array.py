@@ -8,7 +8,9 @@ from typing import Any
 import numpy as np
 
 from .base import Concept, more_detailed
-from .finite import finite_elements
+from .finite import element_count, finite_elements
+
+_LISTED = 10_000        # tuples listed up to this many; more are counted
 
 
 def array_base(element_base: str) -> str:
@@ -52,14 +54,39 @@ class ArrayOf(Concept):
         top = self.effective_max
         return top is not None and self.min_len > top
 
-    def finite_elements(self) -> frozenset | None:
+    def element_count(self) -> int | None:
+        """Σ_{n=min}^{max} |element|^n tuples (None: infinitely many; counted, not listed)."""
         top = self.effective_max
         if top == 0:
-            return frozenset({()}) if self.min_len == 0 else frozenset()
-        elems = finite_elements(self.element)
-        if elems is NotImplemented or elems is None or top is None or len(elems) ** top > 10_000:
-            return None if elems is not NotImplemented else NotImplemented
-        return frozenset(t for n in range(self.min_len, top + 1) for t in product(sorted(elems, key=repr), repeat=n))
+            return 1 if self.min_len == 0 else 0
+        k = element_count(self.element)
+        if k is NotImplemented:
+            return NotImplemented
+        if k == 0:
+            return 1 if self.min_len == 0 else 0
+        if self.is_empty_set():
+            return 0
+        if k is None or top is None:
+            return None
+        return sum(k ** n for n in range(self.min_len, top + 1))
+
+    def finite_elements(self) -> frozenset | None:
+        count = self.element_count()
+        if count is None or count is NotImplemented:
+            return count
+        if count > _LISTED:
+            return NotImplemented      # finite, but too many to list: see element_count
+        return self.enumerate_elements()
+
+    def enumerate_elements(self) -> frozenset:
+        """Every tuple of a finite array, however many (callers bound the count first)."""
+        if not self.element_count():
+            return frozenset()
+        top = self.effective_max
+        elems = finite_elements(self.element) if top else frozenset()
+        top = top if elems else 0
+        return frozenset(t for n in range(self.min_len, top + 1)
+                         for t in product(sorted(elems, key=repr), repeat=n))
 
     def _included_in(self, other: Concept) -> bool | None:
         if not isinstance(other, ArrayOf):

@@ -18,6 +18,50 @@ class UndecidableInclusion(Exception):
     """Raised when a kind cannot decide whether one concept is included in another."""
 
 
+# Value bases: what their members are. Every other base holds instances of that base.
+# None is every value base's "no value yet" (a box's lid before it is attached).
+def _is_int(v: Any) -> bool:
+    return isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))
+
+
+def _is_real(v: Any) -> bool:
+    return _is_int(v) or (isinstance(v, (float, np.floating)))
+
+
+def _is_pose(v: Any) -> bool:
+    from .instances import Pose
+    return isinstance(v, Pose)
+
+
+VALUE_BASES: dict[str, Any] = {
+    "Bool": lambda v: isinstance(v, (bool, np.bool_)),
+    "Integer": _is_int,
+    "Real": _is_real,
+    "Symbol": lambda v: isinstance(v, str),
+    "Vector": lambda v: isinstance(v, (tuple, list)) and all(_is_real(x) for x in v),
+    "Pose": _is_pose,
+}
+ARRAY_PREFIX = "Array["
+
+
+def is_value_base(base: str) -> bool:
+    return base in VALUE_BASES or base.startswith(ARRAY_PREFIX)
+
+
+def admits(base: str, value: Any) -> bool:
+    """Is `value` an element of the base `base` at all (before any concept narrows it)?
+    Value bases check the value's type; an array base checks each element; any other base
+    holds the instances whose base it is."""
+    if base.startswith(ARRAY_PREFIX) and base.endswith("]"):
+        inner = base[len(ARRAY_PREFIX):-1]
+        return value is None or (isinstance(value, tuple) and all(admits(inner, v) for v in value))
+    check = VALUE_BASES.get(base)
+    if check is not None:
+        return value is None or bool(check(value))
+    from .instances import Instance
+    return isinstance(value, Instance) and value.base == base
+
+
 @dataclass(frozen=True)
 class ConceptBase:
     """A named universe of instances (Object, Manipulator, Pose, ...).

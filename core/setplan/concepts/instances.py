@@ -7,6 +7,7 @@ whose array role holds other instances).
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -139,7 +140,7 @@ def value_to_json(value: Value) -> Any:
         return value.to_json()
     if isinstance(value, tuple):
         return [value_to_json(v) for v in value]
-    if isinstance(value, float) and value != value:
+    if isinstance(value, float) and math.isnan(value):
         return None
     return value
 

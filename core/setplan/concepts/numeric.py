@@ -7,7 +7,9 @@ from typing import Any
 
 import numpy as np
 
-from .base import Concept
+from .base import VALUE_BASES, Concept
+
+_LISTED = 10_000        # finite sets up to this size are listed; larger ones are counted
 
 _EPS = 1e-12
 
@@ -17,23 +19,65 @@ def _is_number(v: Any) -> bool:
 
 
 class Interval(Concept):
-    """A closed interval [lo, hi] of reals (infinite ends allowed)."""
+    """A closed interval [lo, hi] (infinite ends allowed) of the numbers of its base.
+
+    Over "Integer" it holds the integers in [lo, hi], so [0.5, 3] is {1, 2, 3} and equals
+    [1, 3]; over "Real" (or a base of one's own) every number in it. A value of another type
+    (a symbol, a boolean, a real in an integer interval) is never a member."""
 
     def __init__(self, base: str, lo: float, hi: float) -> None:
         self.base, self.lo, self.hi = base, float(lo), float(hi)
+        self.integer = base == "Integer"
+
+    def _bounds(self) -> tuple[float, float]:
+        """The bounds the members reach: integer bounds over the integers."""
+        if not self.integer:
+            return self.lo, self.hi
+        lo = self.lo if math.isinf(self.lo) else float(math.ceil(self.lo))
+        hi = self.hi if math.isinf(self.hi) else float(math.floor(self.hi))
+        return lo, hi
 
     def contains(self, value: Any) -> bool:
-        return _is_number(value) and self.lo <= float(value) <= self.hi
+        if not _is_number(value):
+            return False
+        if self.integer and not (isinstance(value, (int, np.integer))):
+            return False
+        if self.base in VALUE_BASES and not VALUE_BASES[self.base](value):
+            return False
+        return math.isfinite(float(value)) and self.lo <= float(value) <= self.hi
 
     def is_empty_set(self) -> bool:
-        return self.lo > self.hi
+        if self.base in VALUE_BASES and self.base not in ("Integer", "Real"):
+            return True                       # no number is a symbol, a pose, ...
+        lo, hi = self._bounds()
+        return lo > hi or lo == math.inf or hi == -math.inf    # the numbers are finite
+
+    def element_count(self) -> int | None:
+        if self.is_empty_set():
+            return 0
+        lo, hi = self._bounds()
+        if self.integer:
+            return None if math.isinf(lo) or math.isinf(hi) else int(hi - lo) + 1
+        return 1 if lo == hi else None
 
     def finite_elements(self) -> frozenset | None:
-        return frozenset({self.lo}) if self.lo == self.hi else None
+        count = self.element_count()
+        if count is None:
+            return None
+        if count > _LISTED:
+            return NotImplemented             # finite, but counted rather than listed
+        lo, hi = self._bounds()
+        if count == 0:
+            return frozenset()
+        if self.integer:
+            return frozenset(range(int(lo), int(hi) + 1))
+        return frozenset({lo})
 
     def _included_in(self, other: Concept) -> bool | None:
         if isinstance(other, Interval):
-            return other.lo <= self.lo and self.hi <= other.hi
+            lo, hi = self._bounds()
+            olo, ohi = other._bounds()
+            return olo <= lo and hi <= ohi
         if isinstance(other, (Box, Ball)):
             return False        # values of different shapes: disjoint sets
         return None
@@ -44,8 +88,16 @@ class Interval(Concept):
         return None
 
     def sample(self, rng: np.random.Generator) -> float:
-        lo = max(self.lo, -1e6)
-        hi = min(self.hi, 1e6)
+        """A member (never a clamped bound outside the interval)."""
+        lo, hi = self._bounds()
+        if math.isinf(lo) and math.isinf(hi):
+            lo, hi = -1e6, 1e6
+        elif math.isinf(lo):
+            lo = hi - 1e6
+        elif math.isinf(hi):
+            hi = lo + 1e6
+        if self.integer:
+            return int(rng.integers(int(lo), int(hi) + 1))
         return float(rng.uniform(lo, hi)) if hi > lo else lo
 
     def __eq__(self, other: object) -> bool:

@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from .base import Concept, UndecidableInclusion, more_detailed
-from .finite import finite_elements
+from .finite import FiniteSet, element_count, finite_elements
 from .numeric import Interval
 
 
@@ -26,6 +26,13 @@ class Union(Concept):
 
     def is_empty_set(self) -> bool:
         return all(m.is_empty_set() for m in self.members)
+
+    def element_count(self) -> int | None:
+        elements = self.finite_elements()
+        if elements is None or isinstance(elements, frozenset):
+            return None if elements is None else len(elements)
+        counts = [element_count(m) for m in self.members if not m.is_empty_set()]
+        return None if any(c is None for c in counts) else NotImplemented
 
     def finite_elements(self) -> frozenset | None:
         parts = [finite_elements(m) for m in self.members if not m.is_empty_set()]
@@ -48,16 +55,18 @@ class Union(Concept):
         elements = finite_elements(other)
         if elements is not NotImplemented and elements is not None:
             return all(self.contains(e) for e in elements)
-        if isinstance(other, Interval) and all(isinstance(m, Interval) for m in self.members):
-            return any(other.lo >= lo and other.hi <= hi for lo, hi in _merged(self.members))
-        # a sampled member of `other` outside the union disproves inclusion exactly
+        if isinstance(other, Interval) and all(_numeric_part(m) for m in self.members):
+            lo, hi = other._bounds()
+            return any(lo >= mlo and hi <= mhi for mlo, mhi in _merged(self.members, other.integer))
+        # a member of `other` outside the union disproves inclusion exactly; a sample that
+        # is not a member of `other` proves nothing, so it is checked before it counts
         rng = np.random.default_rng(0)
         for _ in range(32):
             try:
                 value = other.sample(rng)
             except NotImplementedError:
                 break
-            if not self.contains(value):
+            if other.contains(value) and not self.contains(value):
                 return False
         return None
 
@@ -75,11 +84,30 @@ class Union(Concept):
         return " ∪ ".join(repr(m) for m in self.members)
 
 
-def _merged(intervals: Iterable[Interval]) -> list[tuple[float, float]]:
-    spans = sorted((i.lo, i.hi) for i in intervals if not i.is_empty_set())
+def _numeric_part(m: Concept) -> bool:
+    """Intervals and finite sets of numbers: their union's coverage is decided exactly."""
+    if isinstance(m, Interval):
+        return True
+    elements = finite_elements(m) if isinstance(m, FiniteSet) else None
+    return isinstance(elements, frozenset) and all(
+        isinstance(v, (int, float)) and not isinstance(v, bool) for v in elements)
+
+
+def _merged(members: Iterable[Concept], integer: bool = False) -> list[tuple[float, float]]:
+    """Maximal spans the members cover together: intervals, and the points of finite sets
+    (over the integers [0, 2], {3} and [4, 5] cover [0, 5])."""
+    spans: list[tuple[float, float]] = []
+    for m in members:
+        if m.is_empty_set():
+            continue
+        if isinstance(m, Interval):
+            spans.append(m._bounds())
+        else:
+            spans += [(float(v), float(v)) for v in finite_elements(m)]
+    gap = 1.0 if integer else 0.0
     out: list[list[float]] = []
-    for lo, hi in spans:
-        if out and lo <= out[-1][1]:
+    for lo, hi in sorted(spans):
+        if out and lo <= out[-1][1] + gap:
             out[-1][1] = max(out[-1][1], hi)
         else:
             out.append([lo, hi])
