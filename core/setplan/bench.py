@@ -83,8 +83,11 @@ def _worker_kernel(block: tuple[str, ...]):
 
 def run_one(product: str, params: dict, domain: str, seed: int, levels: Sequence[str],
             noise: float = 0.05, block: Sequence[str] = (), execute: str | None = None,
-            cell: str | None = None, swept: str = POINT, value: int = 0, fault: str = "") -> dict:
+            cell: str | None = None, swept: str = POINT, value: int = 0, fault: str = "",
+            reuse: bool = False) -> dict:
     """Plan once with plain parameters and return the runs.csv row (a dict of plain values).
+    `reuse`: the planner replays an operator's last refinement before searching (off: every
+    refinement is searched and its failures counted, as in the paper's experiment).
 
     `params` are the product's and cell's parameters with the swept one (`swept` = `value`)
     set. Never raises for a planning or composition error: the row then has success False and
@@ -98,7 +101,8 @@ def run_one(product: str, params: dict, domain: str, seed: int, levels: Sequence
     try:
         kernel = _worker_kernel(tuple(block))
         composed, result, report = plan_once(kernel, product, dict(params), domain == "optimized", levels,
-                                             seed, execute=execute, noise=noise, cell=cell, fault=fault or None)
+                                             seed, execute=execute, noise=noise, cell=cell, fault=fault or None,
+                                             reuse=reuse)
         row["parts"] = composed.notes.get("parts", 0)     # as the product counts them
     except Exception as exc:                       # noqa: BLE001 - recorded in the row
         row.update(success=False, plan_length=0, backtracks=0, planning_time_s=0.0,
@@ -412,7 +416,7 @@ def sweep(kernel, *, product: str, values: Sequence[int], runs: int, domains: Se
           scheduler: str | None = None, seed: int = 0, block: Sequence[str] = (),
           progress: bool = True, execute: str | None = None, swept: str = POINT,
           params: dict | None = None, cell: str | None = None,
-          faults: Sequence[str] = ()) -> tuple[list[dict], list[dict]]:
+          faults: Sequence[str] = (), reuse: bool = False) -> tuple[list[dict], list[dict]]:
     """Run (or continue) the sweep of parameter `swept` over `values` (with the fixed
     `params`) into ``out``; return (rows of this sweep, summary rows)."""
     from tqdm import tqdm
@@ -420,8 +424,11 @@ def sweep(kernel, *, product: str, values: Sequence[int], runs: int, domains: Se
     columns = run_columns(levels, swept, execute=bool(execute))
     runs_path = out / "runs.csv"
     done = {_key(r) for r in load_runs(runs_path, columns)}
+    # noise samples the world the geometric level plans in, so it matters without execution too
     settings = {"product": product, "levels": list(levels), "execute": execute,
-                "noise": noise if execute else None, "blocked": sorted(block)}
+                "noise": noise, "blocked": sorted(block)}
+    if reuse:
+        settings["reuse"] = True
     if cell is not None or params:            # recorded only where given: older sweeps continue
         settings.update(cell=cell, params={k: str(v) for k, v in sorted((params or {}).items())})
     if faults:
@@ -435,7 +442,7 @@ def sweep(kernel, *, product: str, values: Sequence[int], runs: int, domains: Se
     def submit_args(t):
         s, d, sd, f = t
         point = dict(params or {}) if swept == POINT else dict(params or {}, **{swept: s})
-        return (product, point, d, sd, list(levels), noise, tuple(block), execute, cell, swept, s, f)
+        return (product, point, d, sd, list(levels), noise, tuple(block), execute, cell, swept, s, f, reuse)
 
     where = f"Dask scheduler {scheduler}" if scheduler else f"{workers} local worker process(es)"
     print(f"setplan bench: {len(wanted)} runs ({len(wanted) - len(todo)} already in {runs_path}), "
@@ -555,7 +562,7 @@ def run_bench(kernel, args) -> int:
                               seed=getattr(args, "seed", 0) or 0, block=block,
                               progress=not getattr(args, "quiet", False),
                               execute=getattr(args, "execute", None), swept=swept, params=params,
-                              cell=cell, faults=faults)
+                              cell=cell, faults=faults, reuse=bool(getattr(args, "reuse", False)))
     except KeyboardInterrupt:
         print(f"\nsetplan bench: interrupted; the finished runs are in {out / 'runs.csv'}, "
               f"run the same command again to continue", file=sys.stderr)

@@ -483,6 +483,9 @@ def build_parser(declared: dict | None = None) -> argparse.ArgumentParser:
     p.add_argument("--seed", type=inputs.seed, default=0, help="base seed: run k uses seed + k")
     p.add_argument("--execute", choices=["sim"], default=None,
                    help="also execute every plan in the simulated cell (noise then matters)")
+    p.add_argument("--reuse", action="store_true",
+                   help="replay an operator's last refinement before searching (default off in sweeps: every "
+                        "refinement is searched and its failures counted, as in the paper's experiment)")
     p.add_argument("--faults", metavar="K1,K2,...", default=None,
                    help="with --execute: every run once per fault kind, injected at a step drawn from "
                         "its seed (docs/execution.md)")

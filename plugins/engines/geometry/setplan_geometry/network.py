@@ -35,11 +35,15 @@ STILL = 1e-3                         # [rad] a motion shorter than this is no mo
 
 class _Memory:
     """What the network learned about a skill from running it: which candidate set its
-    choice selects (None: the skill has no choice), and whether it localizes."""
+    choice selects (None: the skill has no choice), whether it localizes; and the whole
+    result of a reach's run, by the world it leads to, so that the contact phases that
+    follow are that run's rest and not computed again."""
 
     def __init__(self) -> None:
         self.kind: dict[str, str | None] = {}
         self.views: dict[str, bool] = {}
+        self.rest: dict = {}             # staged world's state key -> the reach run's SkillResult
+        self.hopeless: set = set()       # (state key, skill, ids, choice): fails before any motion
 
 
 MEMORY = _Memory()
@@ -66,8 +70,11 @@ def _run(handle, skill: str, discrete, outcome, state, choice, direct: bool = Fa
     try:
         geo = handle.model.run(skill, discrete, outcome, state)
         resolved = eng.choice
+        untouched = eng.direct_first       # the run ended before its first motion
     finally:
         eng.choice, eng.direct_first = before, False
+    if direct and untouched and not geo.ok and choice is not None:
+        MEMORY.hopeless.add((state.key(), skill, _ids(discrete), choice[1]))
     if choice is not None:
         MEMORY.kind.setdefault(skill, resolved[0] if resolved else None)
     MEMORY.views[skill] = any(e.get("kind") == "localize" for t in geo.trajectories for e in t.events) \
@@ -88,6 +95,24 @@ def sees(engine, s, arm: str, obj: str) -> bool:
     if not VIEW_RANGE[0] <= dist <= VIEW_RANGE[1]:
         return False
     return float(np.dot(d / dist, T[:3, 2])) >= np.cos(VIEW_HALF_ANGLE)
+
+
+def _looker(handle, discrete, state) -> tuple[str, str] | None:
+    """(arm, object) of a localizing skill's binding: the arm a bound camera is mounted on,
+    and the bound instance that is an object of the geometric state."""
+    arm = next((v.get("mounted_on") for v in discrete.values() if v.get("mounted_on") in state.arm_q), None)
+    obj = next((v.id for v in discrete.values() if v.id in state.object_pose), None)
+    return (arm, obj) if arm and obj else None
+
+
+def _still_view(handle, state, arm: str, obj: str):
+    """A localize with no motion: the camera already sees the object."""
+    from .state import SkillResult, Trajectory
+    eng = handle.model.engine
+    q = np.asarray(state.arm_q[arm], float)
+    ev = ({"kind": "localize", "when": "before", "object": obj, "arm": arm},)
+    t = Trajectory(arm, "view", np.stack([q, q]), None, eng.snapshot(state), (arm,), frozenset(), ev)
+    return SkillResult(True, f"{obj} in view", [t], state)
 
 
 def _in_view(handle, geo, state):
@@ -142,6 +167,8 @@ def reach_operator(l1: Operator, level: str = LEVEL) -> Operator:
         if k > 0 and MEMORY.kind.get(_l1.name, "?") is None:
             raise OperatorFailure(f"{name} ({level}): the skill has no other candidate")
         h = world["geo"]
+        if via and (h.state.key(), _l1.name, _ids(discrete), k) in MEMORY.hopeless:
+            raise OperatorFailure(f"{name} ({level}) choice {k}: fails before any motion (no via helps)")
         geo, resolved = _run(h, _l1.name, discrete, _discrete_outcome(_l1, discrete, ctx), h.state, (None, k),
                              direct=not via)
         if not geo.ok:
@@ -157,6 +184,11 @@ def reach_operator(l1: Operator, level: str = LEVEL) -> Operator:
         s1 = eng.with_arm(h.state, t.arm, t.q[-1])
         new = h.with_state(s1)
         eng.results[new._key] = SkillResult(True, f"{t.phase} for {geo.reason}", [t], s1)
+        if not via:
+            if len(MEMORY.rest) > 50_000:       # a long sweep in one process: keep memory bounded
+                MEMORY.rest.clear()
+                MEMORY.hopeless.clear()
+            MEMORY.rest[(new._key, _l1.name, _ids(discrete))] = replace(geo, trajectories=list(geo.trajectories[1:]))
         stage = None if via else (_l1.name, _ids(discrete), resolved[0] if resolved else None, k)
         out = world.with_roles(geo=new, stage=stage)
         return Outcome({"world": out}, (), {"trajectories": [trajectory_json(t)],
@@ -185,13 +217,21 @@ def final_operator(l1: Operator, level: str = LEVEL) -> Operator:
         h = world["geo"]
         stage = world.get("stage")
         if stage is not None:
-            geo, _ = _run(h, _l1.name, discrete, outcome, h.state, (stage[2], stage[3]) if stage[2] else None)
+            geo = MEMORY.rest.get((h._key, _l1.name, _ids(discrete)))
+            if geo is None:
+                geo, _ = _run(h, _l1.name, discrete, outcome, h.state, (stage[2], stage[3]) if stage[2] else None)
         else:
-            geo, _ = _run(h, _l1.name, discrete, outcome, h.state, None)
-            if geo.ok and geo.trajectories and _moves(geo.trajectories[0]):
-                geo = _in_view(h, geo, h.state)
-                if geo is None:
-                    raise OperatorFailure(f"{_l1.name} ({level}): needs its reach first")
+            looker = _looker(h, discrete, h.state) if MEMORY.views.get(_l1.name) else None
+            if looker is not None:
+                if not sees(h.model.engine, h.state, *looker):
+                    raise OperatorFailure(f"{_l1.name} ({level}): {looker[1]} not in view, needs its reach first")
+                geo = _still_view(h, h.state, *looker)
+            else:
+                geo, _ = _run(h, _l1.name, discrete, outcome, h.state, None)
+                if geo.ok and geo.trajectories and _moves(geo.trajectories[0]):
+                    geo = _in_view(h, geo, h.state)
+                    if geo is None:
+                        raise OperatorFailure(f"{_l1.name} ({level}): needs its reach first")
         if not geo.ok:
             raise OperatorFailure(f"{_l1.name} ({level}): {geo.reason}")
         state, looks = _revealed(world, geo, geo.state)
