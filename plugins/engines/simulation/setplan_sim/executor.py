@@ -12,6 +12,14 @@ ESTIMATED poses into the world's GeoState; the planner never sees SAPIEN's groun
 grasp, attach or insertion backs the arm(s) off along the executed trajectories, re-localizes
 what lies on the table and raises OperatorFailure with the observed state, so the planner
 re-plans from there.
+
+Faults and recovery (docs/execution.md): a seeded `fault` (faults.py) may be injected once;
+the executor notices by sensing, never by reading the truth: every depth estimate is checked
+against its prior, the body's model (resting on the table) and, when it surprises, a second
+picture; a body a step will touch is looked at again before the step moves; after each step
+the grippers' openings say whether each hand still holds what it should, and the tool's part
+sensor whether a part is still on its tip. The goal is judged in the cell at the end
+(`goal_in_sim`, `goal_holds()`), and the planner's success follows it.
 """
 from __future__ import annotations
 
@@ -25,8 +33,19 @@ from pathlib import Path
 import numpy as np
 from setplan import OperatorFailure, State
 
+from .faults import FaultInjector, FaultTargets, check_kind
+
 L2 = "L2"
 SEAT_WAIT_S = 0.6        # [s] a joined part may take this long to come to rest in its seat
+MIN_FITNESS = 0.5        # registration inlier fraction below which an object counts as not found
+PRIOR_MARGIN_M = 0.10    # an estimate farther than the prior's radius plus this is implausible
+SURPRISE_M = 0.02        # farther than this from the prior: confirmed by a second picture
+AGREE_M = 0.015          # two pictures agree within this
+REST_TOL_M = 0.015       # a body on the table: its centre this close to its resting height
+TILT_TOL_DEG = 10.0
+MOVED_M = 0.015          # a body checked before a step, farther than this from the belief: moved
+GRIP_TOL_M = 0.004       # gripper opening within this of the grasp width: still holding
+PICTURES = 3             # at most this many depth pictures for one estimate
 
 
 @dataclass
@@ -34,13 +53,17 @@ class SimSetup:
     """What a cell tells the executor. build(noise, seed) -> SimScene; localizable: the loose
     bodies the depth camera finds (name -> (size, colour)); followers: parts that stand in a
     body at fixed poses and follow its estimate (body -> {part: T_body_part}); goal(scene) ->
-    dict, the cell's own check of the goal on the simulator's truth (evaluation only)."""
+    dict, the cell's own check of the goal in the simulator ("holds": its verdict);
+    fault_targets: what each fault kind may touch (faults.py); recheck: the bodies looked at
+    again before an arm reaches for them."""
 
     build: Callable
     localizable: Mapping[str, tuple]
     followers: Mapping[str, Mapping[str, np.ndarray]] = field(default_factory=dict)
     goal: Callable | None = None
     perception: object = None
+    fault_targets: FaultTargets = field(default_factory=FaultTargets)
+    recheck: tuple[str, ...] = ()
 
     def vision(self):
         """The perception functions (localize, refine_with_wrist, Estimate, ObjectSpec,
@@ -73,10 +96,13 @@ class SimExecutor:
             straight down from the L2 view pose the wrist estimate is worse than the depth one
             (3-8 mm against < 1 mm in the runs measured), so it checks rather than replaces.
         fps: GIF frames per simulated second.
+        fault: inject one fault of this kind (faults.KINDS) at an opportunity drawn from `seed`.
     """
 
     def __init__(self, domain, seed: int = 0, noise: float = 0.05, record: str | None = None,
-                 cell=None, wrist: str | bool = "verify", fps: float = 5.0) -> None:
+                 cell=None, wrist: str | bool = "verify", fps: float = 5.0, fault: str | None = None) -> None:
+        if fault is not None:
+            check_kind(fault)
         world = domain.initial.get("world")
         if world is None:
             raise ValueError("the sim executor needs the geometric level L2 (no 'world' instance)")
@@ -115,6 +141,15 @@ class SimExecutor:
         self.vision = self.setup.vision()
         self.objects = tuple(self.setup.localizable)
         self.specs = {n: self.vision.ObjectSpec(n, size, color) for n, (size, color) in self.setup.localizable.items()}
+        self.fault = None if fault is None else FaultInjector(fault, seed, self.setup.fault_targets,
+                                                              max(1, self.n_screws), 2 * len(self.objects))
+        self.rejected: list[dict] = []        # estimates the checks refused (with their true error)
+        self.pre_checks: list[dict] = []      # looks before a step touches a body (errors logged)
+        self._grip: dict[str, tuple[str, float]] = {}      # arm -> (object, grasp width) at its close
+        self._attached_by: dict[str, tuple[State, list[str]]] = {}   # part -> (state before, ids changed)
+        self._attached_now: list[str] = []
+        self._label = ""
+        self._reached = False            # the last step was a free-space motion to a contact
 
     # ------------------------------------------------------------------ geometry helpers
     @staticmethod
@@ -154,11 +189,10 @@ class SimExecutor:
         return [n for n in self.objects if n not in carried]
 
     # ------------------------------------------------------------------ perception
-    def _localize_static(self, geo, names, phase: str) -> dict[str, np.ndarray]:
-        """Depth picture + open3d registration of `names`, the GeoState's poses as priors."""
+    def _picture(self, geo, names, phase: str) -> tuple[dict, float, float]:
+        """One depth picture + open3d registration of `names`, the GeoState's poses as priors:
+        ({name: Estimate}, render time, registration time per object)."""
         from setplan_geometry.se3 import T_from_pose
-        if not names:
-            return {}
         c = self.cell
         t0 = time.perf_counter()
         cloud = c.render_static()
@@ -166,18 +200,139 @@ class SimExecutor:
         self._static_render_s.append(t_render)
         priors = {n: T_from_pose(geo.object_pose[n]) for n in names}
         t1 = time.perf_counter()
-        est = self.vision.localize(cloud.points, [self.specs[n] for n in names], priors, c.workspace_bounds,
-                       cloud.camera_position)
-        t_loc = time.perf_counter() - t1
-        out = {}
+        est = dict(self.vision.localize(cloud.points, [self.specs[n] for n in names], priors, c.workspace_bounds,
+                                        cloud.camera_position))
+        t_loc = (time.perf_counter() - t1) / max(1, len(names))
+        if self.fault is not None:
+            for n in names:
+                if n in est and self.fault.due("bad-localization"):
+                    e = est[n]
+                    est[n] = type(e)(self.fault.bad_estimate(e.pose), e.fitness, e.rmse, e.n_points, e.source)
+                    self.fault.injected(phase, f"estimate of {n} shifted by "
+                                               f"{1000 * np.linalg.norm(est[n].pose[:3, 3] - e.pose[:3, 3]):.0f} mm")
+        return est, t_render, t_loc
+
+    def _implausible(self, geo, name: str, e, radius: float) -> str:
+        """Why an estimate cannot be right ('' if it may): not found well enough, too far from
+        its prior, or not resting on the table the way the body can."""
+        from setplan_geometry.se3 import T_from_pose
+        if e is None:
+            return "not found in the depth picture"
+        if e.fitness < MIN_FITNESS:
+            return f"registration fitness {e.fitness:.2f} < {MIN_FITNESS}"
+        d = float(np.linalg.norm(e.pose[:2, 3] - T_from_pose(geo.object_pose[name])[:2, 3]))
+        if d > radius + PRIOR_MARGIN_M:
+            return f"{1000 * d:.0f} mm from its prior (at most {1000 * (radius + PRIOR_MARGIN_M):.0f} mm)"
+        if self._on_table(geo, name):
+            table = self.cell.specs[self.cell.world.table]
+            rest = float(table.pose[2, 3] + table.size[2] / 2 + self.specs[name].size[2] / 2)
+            if abs(float(e.pose[2, 3]) - rest) > REST_TOL_M:
+                return f"centre {1000 * (e.pose[2, 3] - rest):.0f} mm off its resting height"
+            if abs(float(e.pose[2, 2])) < np.cos(np.radians(TILT_TOL_DEG)):
+                return "tilted: not resting on the table"
+        return ""
+
+    def _on_table(self, geo, name: str) -> bool:
+        return self._simple(geo, name) and not geo.holder_of(name)
+
+    def _localize_static(self, geo, names, phase: str, radius: float | None = None,
+                         wrist_arms=()) -> dict[str, np.ndarray]:
+        """Estimates of `names` that pass the checks: plausible against the prior and the
+        model; one that surprises (farther than SURPRISE_M from its prior, or a picture that
+        disagrees) is accepted only when a second picture agrees with it. Where the depth
+        camera gives none (an arm over the body hides part of it), the wrist camera of an arm
+        in `wrist_arms` (it stands where it looked from) may, under the same checks. A body
+        without an accepted estimate keeps its prior (reported in the events)."""
+        from setplan_geometry.se3 import T_from_pose
+        names = [n for n in names if n in self.specs]
+        if not names:
+            return {}
+        radius = max(self.noise, 0.01) if radius is None else radius
+        out: dict[str, np.ndarray] = {}
+        seen: dict[str, list] = {n: [] for n in names}
+        wrist: dict[str, tuple] = {}       # the second view: an arm's wrist camera where it stands
         for n in names:
-            e = est.get(n)
-            if e is None or e.fitness < 0.5:
-                self.events.append(f"{phase}: {n} not found in the depth picture")
-                continue
-            out[n] = e.pose
-            self._log_error(phase, n, e.pose, "pointcloud", t_loc / len(names), t_render, e.fitness)
+            for arm in wrist_arms:
+                w = self._wrist_estimate(geo, arm, n, phase, radius)
+                if w is not None:
+                    wrist[n] = w
+                    break
+        for n, (T, t_loc, t_render) in wrist.items():
+            if np.linalg.norm(T[:2, 3] - T_from_pose(geo.object_pose[n])[:2, 3]) <= SURPRISE_M:
+                out[n] = T
+                self._log_error(phase, n, T, "wrist", t_loc, t_render)
+        todo = [n for n in names if n not in out]
+        for k in range(PICTURES):
+            if not todo:
+                break
+            est, t_render, t_loc = self._picture(geo, todo, phase if k == 0 else f"{phase} (picture {k + 1})")
+            for n in list(todo):
+                e = est.get(n)
+                why = self._implausible(geo, n, e, radius)
+                if why:
+                    self._reject(phase, n, e, why)
+                    continue
+                prior = T_from_pose(geo.object_pose[n])
+                if n in wrist and np.linalg.norm(wrist[n][0][:3, 3] - e.pose[:3, 3]) > 2 * AGREE_M:
+                    self._reject(phase, n, e, f"{1000 * np.linalg.norm(wrist[n][0][:3, 3] - e.pose[:3, 3]):.0f} mm "
+                                              f"from the wrist camera's estimate")
+                    continue
+                agree = [p for p in seen[n] if np.linalg.norm(p.pose[:3, 3] - e.pose[:3, 3]) <= AGREE_M]
+                if agree or (k == 0 and np.linalg.norm(e.pose[:2, 3] - prior[:2, 3]) <= SURPRISE_M):
+                    out[n] = e.pose
+                    self._log_error(phase, n, e.pose, "pointcloud", t_loc, t_render, e.fitness)
+                    todo.remove(n)
+                    continue
+                if seen[n]:
+                    self._reject(phase, n, seen[n][-1], f"a second picture disagrees by "
+                                 f"{1000 * np.linalg.norm(seen[n][-1].pose[:3, 3] - e.pose[:3, 3]):.0f} mm")
+                seen[n].append(e)
+        for n in list(todo):
+            if n in wrist:
+                T, t_loc, t_render = wrist[n]
+                out[n] = T
+                self._log_error(phase, n, T, "wrist", t_loc, t_render)
+                todo.remove(n)
+        for n in todo:
+            self.events.append(f"{phase}: no estimate of {n} passed the checks; kept its prior")
         return out
+
+    def _wrist_estimate(self, geo, arm: str, name: str, phase: str, radius: float):
+        """The wrist camera's estimate of `name` (silhouette corners + pycolmap absolute pose
+        from the belief) if it passes the checks: (pose, registration time, render time)."""
+        from setplan_geometry.se3 import T_from_pose
+        vis = self.vision
+        t0 = time.perf_counter()
+        img = self.cell.render_wrist(arm)
+        t_render = time.perf_counter() - t0
+        self.wrist_render_s.append(t_render)
+        t1 = time.perf_counter()
+        est, info = vis.refine_with_wrist(img.rgb, img.K, img.T_world_cam, self.specs[name],
+                                          vis.Estimate(T_from_pose(geo.object_pose[name]), 1.0, 0.0))
+        if info.pose is None or not info.reprojection_px < 2.0:
+            return None
+        why = self._implausible(geo, name, est, radius)
+        if why:
+            self._reject(f"{phase} (wrist)", name, est, why)
+            return None
+        return est.pose, time.perf_counter() - t1, t_render
+
+    def _reject(self, phase: str, name: str, e, why: str) -> None:
+        """An estimate refused: reported (with its true error, for evaluation) and counted as
+        a detection of whatever fault is in play."""
+        entry = {"phase": phase, "object": name, "reason": why}
+        if e is not None:
+            T_true = self.cell.ground_truth_pose(name)          # EVALUATION ONLY: the report
+            et, _ = self.vision.symmetric_pose_error(e.pose, T_true, self.specs[name].size)
+            entry["error_mm"] = round(1000 * et, 1)
+        self.rejected.append(entry)
+        self.events.append(f"{phase}: estimate of {name} rejected: {why}")
+        self._noticed()
+
+    def _noticed(self) -> None:
+        """Something unexpected was sensed: after an injection, that is the fault detected."""
+        if self.fault is not None and self.fault.step is not None:
+            self.fault.detected = True
 
     def _log_error(self, phase, name, T_est, source, t_loc, t_render, fitness=None):
         T_true = self.cell.ground_truth_pose(name)          # EVALUATION ONLY: logged, never planned with
@@ -251,14 +406,42 @@ class SimExecutor:
         for arm, start, q in reversed(done):
             self.cell.execute(arm, np.vstack([q[::-1], start]))
 
-    def _fail(self, state: State, done: list, reason: str, open_arm: str | None = None):
+    def _fail(self, state: State, done: list, reason: str, open_arm: str | None = None, back_off: bool = True,
+              geo=None):
+        """Stop the step: the arms back off along what ran (or, where backing off would run
+        into what fell, stay and report their measured joints), what lies free is looked at
+        again (the radius of a disturbed body), and the planner gets the observed state."""
+        self._noticed()
         if open_arm is not None:
             self.cell.open_gripper(open_arm)
-        self._back_off(done)
-        geo = self._geo(state)
-        est = self._localize_static(geo, self._free_objects(geo), "recover")
+            self._grip.pop(open_arm, None)
+        geo = self._geo(state) if geo is None else geo
+        if back_off:
+            self._back_off(done)
+        cleared = self._clear_view({a for a, _, _ in done})
+        geo = self._measured_joints(geo, cleared | (set() if back_off else {a for a, _, _ in done}))
+        arms = [a for a in dict.fromkeys(a for a, _, _ in done) if a not in cleared]
+        est = self._localize_static(geo, self._free_objects(geo), "recover", radius=PRIOR_MARGIN_M, wrist_arms=arms)
         observed = self._with_geo(state, self._poses_with(geo, est))
         raise OperatorFailure(reason, observed=observed)
+
+    def _clear_view(self, involved=()) -> set[str]:
+        """Before the world is looked at again, the empty arms and the ones of the failed step
+        (with what they hold) go to their ready pose: an arm at a view or approach pose hangs
+        over what it worked on and hides it from the depth camera in part."""
+        c, moved = self.cell, set()
+        for a, arm in c.arms.items():
+            if (c.held.get(a) is None or a in involved) and np.abs(arm.q_cmd - arm.q_ready).max() > 1e-3:
+                c.execute(a, np.vstack([arm.q_cmd, arm.q_ready]))
+                moved.add(a)
+        return moved
+
+    def _measured_joints(self, geo, arms):
+        from dataclasses import replace
+        q = dict(geo.arm_q)
+        for a in arms:
+            q[a] = tuple(float(v) for v in self.cell.arms[a].q_cmd)
+        return replace(geo, arm_q=q)
 
     def execute(self, step, state: State, predicted) -> State:
         consumed = [step.binding[r.name].id for r in step.operator.inputs if r.consumed]
@@ -273,6 +456,7 @@ class SimExecutor:
         geo_after = self._geo(after)
         done: list = []
         rec = {"step": step.label(), "skill": name}
+        self._label = step.label()
         try:
             result = self._execute(name, b, state, geo_after, trajs, done)
         except OperatorFailure as exc:
@@ -285,6 +469,9 @@ class SimExecutor:
             self.steps.append(rec)
             self._write_report()
         rec["ok"] = True
+        changed = [i.id for i in predicted.instances() if i.id != "world"]
+        for part in self._attached_now:
+            self._attached_by[part] = (state, changed)
         observed = self._with_geo(after, result)
         if self.domain.goal_holds(observed):
             self.finish()
@@ -294,6 +481,9 @@ class SimExecutor:
         """Run the step's trajectories, doing what their events say before, during, after."""
         geo0 = self._geo(state)
         estimate: dict[str, np.ndarray] = {}
+        self._attached_now = []
+        self._check_before(name, b, state, geo0, trajs)
+        self._reached = name.endswith(".reach")
         for t in trajs:
             events = t.get("events", ())
             for e in events:
@@ -301,6 +491,7 @@ class SimExecutor:
                     self._before(e, geo0, estimate)
             inserts = [e for e in events if e["kind"] == "insert"]
             if inserts:
+                self._check_part_on_tool(name, state, done, inserts[0])
                 r = self._insert(t, inserts[0], done)
                 if not r.ok:
                     self._fail(state, done, f"{name} {inserts[0]['part']}: {r.reason} ({1000 * r.error:.1f} mm)")
@@ -309,6 +500,9 @@ class SimExecutor:
             for e in events:
                 if e["when"] == "after":
                     self._after(name, e, state, done)
+        self._inject_after(name, trajs, geo0)
+        self._check_holds(name, state, done, geo_after)
+        self._check_attached(name, state, done)
         target = next((e["object"] for t in trajs for e in t.get("events", ()) if e["kind"] == "localize"), None)
         if target is None:
             return geo_after
@@ -320,7 +514,153 @@ class SimExecutor:
         elif self.wrist and arm and target in self.objects and (self.wrist == "always" or (simple and T is None)):
             from setplan_geometry.se3 import T_from_pose
             T = self._refine_wrist(arm, target, T if T is not None else T_from_pose(geo0.object_pose[target]))
-        return self._poses_with(geo_after, {target: T}) if T is not None else geo_after
+        out = self._poses_with(geo_after, {target: T}) if T is not None else geo_after
+        self._inject_moved(name, target, geo0)
+        return out
+
+    # ------------------------------------------------------------------ sensing step outcomes
+    def _touched(self, geo, name: str, b, trajs) -> list[str]:
+        """The free bodies a step reaches for: where the geometric level splits a skill into its
+        free-space motion (".reach") and its contact phases, the bodies of the reach's binding
+        that the cell has re-checked (SimSetup.recheck); else the ones the step closes a gripper
+        on. (Looked at before the arm is over them: a hand at its pre-grasp pose hides part of
+        the body from the depth camera.)"""
+        if name.endswith(".reach"):
+            ids = [i.id for i in b.values()]
+            return [n for n in dict.fromkeys(ids) if n in self.setup.recheck and self._on_table(geo, n)]
+        if any(e["kind"] == "close" for t in trajs for e in t.get("events", ())) and self._reached:
+            return []                     # looked at before its reach
+        out = []
+        for t in trajs:
+            for e in t.get("events", ()):
+                n = e.get("object") if e["kind"] == "close" else None
+                if n and n in self.objects and self._on_table(geo, n) and n not in out:
+                    out.append(n)
+        return out
+
+    def _check_before(self, name: str, b, state, geo0, trajs) -> None:
+        """Look again at the free bodies the step will touch (before anything moves): one
+        that is not where it was believed fails the step with its new estimate."""
+        from setplan_geometry.se3 import T_from_pose
+        if self.fault is not None:
+            fixtures = [self.cell.part_on(e["part"]) for t in trajs for e in t.get("events", ())
+                        if e["kind"] == "attach" and e["part"] in self.cell.part_specs]
+            for fx in fixtures:
+                if fx in self.fault.targets.fixtures and self.fault.due("move-fixture"):
+                    v = self.fault.clear_shift(self.cell, fx, 0.02)
+                    if v is not None:
+                        self.cell.move_object(fx, v)
+                        self.fault.injected(self._label, f"{fx} moved {1000 * np.linalg.norm(v):.0f} mm")
+        touched = self._touched(geo0, name, b, trajs)
+        if not touched:
+            return
+        arms = list(dict.fromkeys([t["arm"] for t in trajs if t.get("arm") in self.cell.arms] +
+                                  [e["arm"] for t in trajs for e in t.get("events", ()) if e["kind"] == "close"]))
+        n_logged = len(self.localization)
+        est = self._localize_static(geo0, touched, f"check before {name}", radius=PRIOR_MARGIN_M, wrist_arms=arms)
+        looks = self.localization[n_logged:]
+        del self.localization[n_logged:]
+        self.pre_checks += looks
+        moved = {n: float(np.linalg.norm(T[:3, 3] - T_from_pose(geo0.object_pose[n])[:3, 3])) for n, T in est.items()}
+        moved = {n: d for n, d in moved.items() if d > MOVED_M}
+        unseen = [n for n in touched if n not in est]
+        if unseen:                  # not confirmed where it should be: look again from a clear view
+            self._fail(state, [], f"{name}: {', '.join(unseen)} not confirmed where it was localized")
+        if moved:
+            self._noticed()
+            what = ", ".join(f"{n} {1000 * d:.0f} mm" for n, d in moved.items())
+            self.localization += [r for r in looks if r["object"] in moved]     # the planner sees these
+            observed = self._with_geo(state, self._poses_with(geo0, est))
+            raise OperatorFailure(f"{name}: moved since it was localized ({what})", observed=observed)
+
+    def _check_holds(self, name: str, state, done, geo_after) -> None:
+        """After the step: every hand that should hold something still does (its opening at
+        the grasp width). A hand that lost its object fails the step where it stands."""
+        c = self.cell
+        for arm, h in geo_after.held.items():
+            if not h or arm not in self._grip:
+                continue
+            obj, width = self._grip[arm]
+            opening = c.gripper_opening(arm)
+            if abs(opening - width) > GRIP_TOL_M:
+                self.events.append(f"{name}: the {arm} gripper opens {1000 * opening:.0f} mm, "
+                                   f"{1000 * width:.0f} mm expected: {obj} is not in the hand")
+                c.open_gripper(arm)
+                self._grip.pop(arm, None)
+                self._fail(state, done, f"{name}: {obj} slipped out of the {arm} gripper", back_off=False)
+
+    def _check_attached(self, name: str, state, done) -> None:
+        """After a step that put parts on a tool's tip: the tool's part sensor says whether
+        they are still there. A lost part: the feeder presents a new one where it stood and the
+        step failed (the state before it holds again)."""
+        for part in self._attached_now:
+            if self.cell.part_on_tool(part):
+                continue
+            self.events.append(f"{name}: the tool's part sensor: {part} is not on the tip")
+            self.cell.refeed_part(part)
+            self._fail(state, done, f"{name}: {part} is not on the tool after it was taken")
+
+    def _check_part_on_tool(self, name: str, state, done, e: dict) -> None:
+        """Before an insertion: the tool's part sensor (the bit's) says whether the part is on
+        its tip. A lost part: the feeder presents a new one where it stood, and the planner
+        gets the state from before that part was taken (it takes it again)."""
+        from dataclasses import replace
+
+        from setplan_geometry.se3 import pose_from_T
+        c, part = self.cell, e["part"]
+        if c.part_on_tool(part):
+            return
+        self.events.append(f"{name}: the tool's part sensor: {part} is not on the tip")
+        self._noticed()
+        before = self._attached_by.get(part)
+        body = c.refeed_part(part)
+        geo = self._geo(state)
+        attached = {k: v for k, v in geo.attached.items() if k != part}
+        poses = dict(geo.object_pose)
+        T_slot = self.followers.get(body, {}).get(part)
+        if T_slot is not None and body in poses:
+            from setplan_geometry.se3 import T_from_pose
+            poses[part] = pose_from_T(T_from_pose(poses[body]) @ T_slot)
+        geo = replace(geo, attached=attached, object_pose=poses)
+        if before is not None:
+            prior, ids = before
+            back = [prior.get(i) for i in ids if prior.get(i) is not None]
+            state = state.replaced([i.id for i in back], back)
+        self._fail(state, done, f"{name}: {part} lost from the tool before insertion", geo=geo)
+
+    # ------------------------------------------------------------------ faults in the world
+    def _inject_after(self, name: str, trajs, geo0) -> None:
+        """drop-grasp: right after a pick, the object slips out of the hand that closed on it;
+        lose-screw: right after a part was taken onto a tool, it falls off (before insertion)."""
+        if self.fault is None:
+            return
+        if self.fault.kind == "lose-screw":
+            for part in self._attached_now:
+                if self.fault.due("lose-screw"):
+                    where = self.cell.drop_part(part)
+                    self.fault.injected(self._label, f"{part} fell off the tool onto the {where} after {name}")
+            return
+        if self.fault.kind != "drop-grasp":
+            return
+        for t in trajs:
+            for e in t.get("events", ()):
+                if e["kind"] == "close" and e["object"] in self.fault.targets.graspable \
+                        and self._on_table(geo0, e["object"]) and self.fault.due("drop-grasp"):
+                    self.cell.open_gripper(e["arm"])          # the fingers lose it; it falls
+                    self.cell.step(round(0.5 / self.cell.timestep))
+                    self.fault.injected(self._label, f"{e['object']} slipped out of the {e['arm']} gripper")
+                    return
+
+    def _inject_moved(self, name: str, target: str, geo0) -> None:
+        """move-object: right after its localization, a free body is moved 2-9 cm."""
+        if self.fault is None or target not in self.fault.targets.movable or not self._on_table(geo0, target):
+            return
+        if self.fault.due("move-object"):
+            v = self.fault.clear_shift(self.cell, target, 0.02, 0.09)
+            v = self.fault.clear_shift(self.cell, target, 0.02) if v is None else v
+            if v is not None:
+                self.cell.move_object(target, v)
+                self.fault.injected(self._label, f"{target} moved {1000 * np.linalg.norm(v):.0f} mm")
 
     def _simple(self, geo, target: str) -> bool:
         """A loose body as the depth registration knows it (a box with its lid on is not)."""
@@ -329,6 +669,7 @@ class SimExecutor:
     def _before(self, e: dict, geo0, estimate: dict) -> None:
         if e["kind"] == "open":
             self.cell.open_gripper(e["arm"])
+            self._grip.pop(e["arm"], None)
         elif e["kind"] == "localize":
             target = e["object"]
             if self._simple(geo0, target):
@@ -343,12 +684,15 @@ class SimExecutor:
             if got != "holding":
                 self._fail(state, done, f"{name} {e['object']}: grasp {got} (the object is not where it was "
                                         f"estimated)", open_arm=e["arm"])
+            self._grip[e["arm"]] = (e["object"], c.gripper_opening(e["arm"]))
         elif kind == "open":
             c.open_gripper(e["arm"])
+            self._grip.pop(e["arm"], None)
         elif kind == "attach":
             r = c.attach_part(e["part"], e["tool"], np.asarray(e["T_tool_tip"], float))
             if not r.ok:
                 self._fail(state, done, f"{name} {e['part']}: {r.reason} ({1000 * r.error:.1f} mm)")
+            self._attached_now.append(e["part"])
         elif kind == "seat":
             for _ in range(int(SEAT_WAIT_S / (5 * c.timestep))):
                 c.check_seats()
@@ -400,6 +744,8 @@ class SimExecutor:
         c = self.cell
         n_frames = len(c.frames)
         errs = [r for r in self.localization]
+        check = self.check_goal()
+        goal = self._goal_in_sim(check)
         return {
             "seed": self.seed, "noise_m": self.noise, "screws": self.n_screws,
             "cell_build_s": round(self.build_s, 3),
@@ -418,10 +764,37 @@ class SimExecutor:
             "localization_max_error_mm": max((r["error_mm"] for r in errs), default=None),
             "localization_max_error_deg": max((r["error_deg"] for r in errs), default=None),
             "wrist_checks": self.wrist_checks,
+            "rejected_estimates": self.rejected,
+            "pre_checks": self.pre_checks,
             "events": self.events,
-            "goal_in_sim": self.check_goal(),
+            "goal_in_sim": goal,
+            "goal_check": check,
+            "faults": [] if self.fault is None else [self.fault.record(goal)],
+            "max_step_retries": self.max_step_retries(),
             "summary": self.summary_lines(errs),
         }
+
+    def max_step_retries(self) -> int:
+        """The most times one step (same skill on the same identities) ran again after it failed."""
+        failed: set[str] = set()
+        retries: dict[str, int] = {}
+        for s in self.steps:
+            if s["step"] in failed:
+                retries[s["step"]] = retries.get(s["step"], 0) + 1
+            if not s.get("ok"):
+                failed.add(s["step"])
+        return max(retries.values(), default=0)
+
+    def goal_holds(self) -> bool:
+        """The goal judged in the cell (the simulator's own check), for the planner's success."""
+        return self._goal_in_sim(self.check_goal())
+
+    def _goal_in_sim(self, check: dict) -> bool:
+        """The cell's verdict ("holds" in its goal check), else: every seat made and every part
+        inserted."""
+        if "holds" in check:
+            return bool(check["holds"])
+        return all(check["seated"].values()) and len(self.cell.inserted) == len(self.cell.part_names)
 
     def summary_lines(self, errs: list[dict]) -> list[str]:
         """A readable table for people (`setplan demo` prints it): per object the largest
@@ -445,8 +818,8 @@ class SimExecutor:
         return lines
 
     def check_goal(self) -> dict:
-        """EVALUATION ONLY: the goal checked on the simulator's ground truth: every seat, what
-        each part is on, and the cell's own check."""
+        """The goal checked in the cell, on the simulator's own state: every seat, what each
+        part is on, and the cell's own check (`goal_in_sim` and `goal_holds()` read it)."""
         c = self.cell
         out = {"seated": {f"{k[0]}@{k[1]}": c.seated(*k) for k in c.seats},
                "parts_on": {p: c.part_on(p) for p in c.part_names}}

@@ -15,6 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from setplan_geometry.se3 import rot_x
 
 from .se3 import make_T, rot_angle, to_pose
 
@@ -150,6 +151,29 @@ class PartsMixin:
         self.part_parent[part] = (into, T @ make_T(None, (0, 0, PROUD - half)))
         self.inserted[part] = (into, T)
         return PartOutcome(True, err)
+
+    # ------------------------------------------------------------------ lost and replaced parts
+    def part_on_tool(self, part: str) -> bool:
+        """The tool's part sensor (a magnetic or vacuum bit): is `part` on a tool's tip?"""
+        return isinstance(self.part_parent[part][0], tuple)
+
+    def drop_part(self, part: str) -> str:
+        """Fault injection: the part falls off the tool's tip and lies on the table below it.
+        Returns what it lies on."""
+        table = self.world.table
+        T_tab = self._object_T(table)
+        top = T_tab[2, 3] + self.specs[table].size[2] / 2
+        p = self.part_T(part)[:3, 3]
+        T = make_T(rot_x(np.pi / 2), (p[0], p[1], top + self.part_specs[part].size[0] / 2))
+        self.part_parent[part] = (table, np.linalg.inv(T_tab) @ T)
+        return table
+
+    def refeed_part(self, part: str) -> str:
+        """A feeder presents a new part where `part` started (the lost one is not simulated
+        further); returns the body it stands in."""
+        spec = self.part_specs[part]
+        self.part_parent[part] = (spec.parent, np.array(spec.T_parent, float))
+        return spec.parent
 
     # ------------------------------------------------------------------ seats
     def seated(self, child: str, parent: str) -> bool:

@@ -12,6 +12,7 @@ import numpy as np
 from setplan_geometry.arms import ArmMount, arm_model
 from setplan_sim.camera import CameraSetup
 from setplan_sim.executor import SimSetup
+from setplan_sim.faults import FaultTargets
 from setplan_sim.parts import PartSpec, Seat
 from setplan_sim.scene import BodySpec, SimScene, SimWorld
 from setplan_sim.se3 import make_T, rot_z
@@ -109,9 +110,15 @@ def simulation_setup(n_screws: int, sizes=None) -> SimSetup:
 
     def goal(c: SimCell) -> dict:
         d, _, _ = c.seat_offset("lid", "box")
+        in_box = sum(c.part_on(s) == "box" for s in c.part_names[:n_screws])
+        filled = sorted(c.filled)
         return {"lid_on_box": c.assembled, "lid_offset_mm": round(1000 * float(np.linalg.norm(d)), 2),
-                "screws_in_box": sum(c.part_on(s) == "box" for s in c.part_names[:n_screws]),
-                "holes_filled": sorted(c.filled)}
+                "screws_in_box": in_box, "holes_filled": filled,
+                "holds": bool(c.assembled and in_box == n_screws and len(filled) == n_screws)}
 
+    # faults (setplan_sim.faults): the lid is not moved, as the box hangs over it (held at its
+    # view pose) when the lid is next touched and the depth camera sees it only in part
+    targets = FaultTargets(movable=("box", "screwdriver"), graspable=("box", "lid"), fixtures=("magazine",))
     return SimSetup(lambda noise, seed: SimCell(max(1, n_screws), noise, seed, sizes),
-                    {n: (sizes[n], OBJECT_COLOR[n]) for n in LOOSE}, goal=goal)
+                    {n: (sizes[n], OBJECT_COLOR[n]) for n in LOOSE}, goal=goal, fault_targets=targets,
+                    recheck=("box", "screwdriver"))

@@ -77,7 +77,8 @@ def test_executes_in_sapien_and_reaches_the_goal(kernel):
     ex = kernel.executor("sim", domain, seed=0, noise=0.05)
     result = plan(domain, executor=ex)
     assert result.success, result.reason
-    goal = ex.report()["goal_in_sim"]          # judged on the simulator's own poses
+    assert ex.report()["goal_in_sim"] is True
+    goal = ex.report()["goal_check"]           # judged on the simulator's own poses
     assert goal["lid_on_box"] and goal["screws_in_box"] == 1, goal
     T_box = ex.cell.ground_truth_pose("box")
     tip = ex.cell.part_end("screw_0", -1)

@@ -41,7 +41,8 @@ def test_full_run_reaches_the_goal_in_the_cell(kernel, cell):
     rep = ex.report()
     assert all(s["ok"] for s in rep["steps"]), rep["steps"]
     assert len(rep["steps"]) == result.plan_length
-    assert rep["goal_in_sim"]["lid_on_box"] and rep["goal_in_sim"]["screws_in_box"] == 1
+    assert rep["goal_in_sim"] is True and ex.goal_holds()
+    assert rep["goal_check"]["lid_on_box"] and rep["goal_check"]["screws_in_box"] == 1
     _assert_goal_in_sim(cell)
     # the planner saw estimates only: every one logged, all within 1 cm / 3 deg of the truth
     obs = [r for r in rep["localization"] if r["phase"] == "observe"]
