@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -117,8 +118,8 @@ def test_step_labels_cannot_close_the_data_script(tmp_path):
 def test_cli_view_writes_the_page(tmp_path, capsys):
     from setplan.cli import main
 
-    from .conftest import DATA
-    assert main(["view", str(DATA / "plan_1screw.json"), "--out", str(tmp_path / "v")]) == 0
+    data = Path(__file__).with_name("data")
+    assert main(["view", str(data / "plan_1screw.json"), "--out", str(tmp_path / "v")]) == 0
     assert (tmp_path / "v" / "index.html").exists() and (tmp_path / "v" / "assets" / "three.min.js").exists()
     assert main(["view", str(tmp_path / "missing.json"), "--out", str(tmp_path / "w")]) == 2
     assert "missing.json" in capsys.readouterr().err
