@@ -24,9 +24,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "plugins" / "harmonizer"))
 
-from setplan.planning import Limits, plan, validate_plan, validate_tree  # noqa: E402
-from setplan_harmonizer import harmonize, translate_plan  # noqa: E402
-from tests.domains import depot  # noqa: E402
+from setplan.planning import Limits, plan, validate_plan, validate_tree
+from setplan_harmonizer import harmonize, translate_plan
+from tests.domains import depot
 
 
 def run(domain, original, limits: Limits, algorithm: str = "astar", heuristic: str = "goal-count") -> dict:
@@ -53,13 +53,16 @@ def main(argv=None) -> int:
     ap.add_argument("--ucs", default="1,2", help="item counts for the flat uniform-cost baseline")
     ap.add_argument("--no-original", action="store_true", help="skip planning the original domain")
     ap.add_argument("--max-time", type=float, default=120.0, help="seconds per search")
+    ap.add_argument("--heuristic", default="goal-count",
+                    help="for the harmonized domain: goal-count (default) or held-depth")
     ap.add_argument("--json", default=None, help="write the rows as JSON")
     args = ap.parse_args(argv)
     limits = Limits(max_time_s=args.max_time)
     counts = [int(x) for x in args.items.split(",") if x]
     ucs = {int(x) for x in args.ucs.split(",") if x}
     rows = []
-    print(f"depot, layout {args.layout}: L0-L1, A* + goal count; flat = UCS on L1 only")
+    print(f"depot, layout {args.layout}: L0-L1, A* + goal count (harmonized: {args.heuristic}); "
+          f"flat = UCS on L1 only")
     print("| items | original | harmonized | flat UCS | harmonized valid (plan, tree) | "
           "expansions L0/L1 | time [s] |")
     print("|---|---|---|---|---|---|---|")
@@ -68,7 +71,7 @@ def main(argv=None) -> int:
         row = {"items": n, "layout": args.layout}
         if not args.no_original:
             row["original"] = run(d, d, limits)
-        row["harmonized"] = run(harmonize(d), d, limits)
+        row["harmonized"] = run(harmonize(d), d, limits, heuristic=args.heuristic)
         if n in ucs:
             row["flat_ucs"] = run(d.with_levels(["L1"]), d, limits, algorithm="ucs", heuristic="zero")
         rows.append(row)

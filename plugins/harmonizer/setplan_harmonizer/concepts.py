@@ -178,3 +178,24 @@ def translate_goal(concept: Concept, translator: Translator) -> Concept:
     if isinstance(concept, Composite) and concept.base in translator.element_bases:
         return Unheld(concept)
     return concept
+
+
+def held_depth_goal_count(goal, goal_holds):
+    """A heuristic for harmonized domains (registered as "held-depth"): goal count plus, for
+    each overall goal concept (`Unheld`) whose element is still held, the depth it is held
+    at - each holder level has to be left by some step. Not admissible (one step may free
+    several elements); it keeps A* from expanding every order of the releases."""
+    from setplan.planning.heuristics import GoalCount
+
+    from .translation import depth
+    base = GoalCount(goal, goal_holds)
+    firm = [c for c in goal or () if isinstance(c, Unheld) and c.ids and len(c.ids) == 1]
+
+    def h(state) -> float:
+        extra = 0
+        for c in firm:
+            inst = state.get(next(iter(c.ids)))
+            if inst is not None:
+                extra += depth(inst)
+        return base(state) + extra
+    return h

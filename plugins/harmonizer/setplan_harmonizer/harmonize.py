@@ -12,7 +12,12 @@ from setplan.domain import Domain
 from setplan.state import State
 
 from .analysis import HOLDER_PREFIX, Reformulation, analyze
-from .concepts import translate_concept, translate_goal, union_members
+from .concepts import (
+    held_depth_goal_count,
+    translate_concept,
+    translate_goal,
+    union_members,
+)
 from .translation import Translator
 from .wrapping import holder_aware_levels, is_affected, role_kind, wrap
 
@@ -116,7 +121,8 @@ def harmonize(domain: Domain) -> Domain:
         return original.goal_holds(tr.back_state(state))
 
     concepts = {n: translate_concept(c, tr) for n, c in domain.concepts.items()}
-    result = replace(domain, bases=bases, operators=operators, initial=initial,
+    heuristics = dict(domain.heuristics, **{"held-depth": held_depth_goal_count})
+    result = replace(domain, bases=bases, operators=operators, initial=initial, heuristics=heuristics,
                      goal=[translate_goal(c, tr) for c in domain.goal], concepts=concepts, goal_test=goal_test,
                      to_original=tr.back_state, original=domain,
                      notes=dict(domain.notes, **{REPORT_KEY: report}, translate_plan=translate_plan))

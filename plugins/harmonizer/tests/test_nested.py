@@ -213,3 +213,11 @@ def test_tree_check_rejects_a_network_that_reads_another_element():
     bad.tree = [tampered if n is node else n for n in result.tree]
     report = validate_tree(bad)
     assert not report.valid and "condition 1" in report.problem and other.id in report.problem
+
+
+def test_the_held_depth_heuristic_is_registered_and_plans_as_short():
+    h = harmonize(depot.domain(2))
+    assert "held-depth" in h.heuristics
+    result = plan(h, algorithm="astar", heuristic="held-depth")
+    assert result.success and result.plan_length == 20
+    assert validate_plan(depot.domain(2), translate_plan(result.plan)).valid and validate_tree(result).valid
