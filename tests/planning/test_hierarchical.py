@@ -75,12 +75,14 @@ def test_goal_already_met_gives_an_empty_plan():
     assert result.success and result.plan == []
 
 
-@pytest.mark.xfail(strict=False, reason="known planner limitation: a goal-count GBFS sub-plan may move "
-                   "parcels the abstract step did not bind, which the validator rejects (conditions 1, 3)")
 def test_goal_count_gbfs_refinements_respect_the_refinement_relation():
+    # the frame keeps a sub-plan off the parcels its abstract step did not bind
     result = plan(courier(), algorithm="gbfs")
     assert result.success
     assert validate_tree(result).valid, validate_tree(result).problem
+    # without it, greedy sub-plans move other parcels, which the validator rejects
+    loose = plan(courier(), algorithm="gbfs", frame=False)
+    assert not (loose.success and validate_tree(loose).valid)
 
 
 @pytest.mark.parametrize("items", [1, 2, 8])
@@ -97,7 +99,7 @@ def test_independent_items_plan_linearly_on_both_levels(items, algorithm):
 def test_a_failed_refinement_is_never_retried_in_the_same_situation():
     # without the reduction, greedy sub-plans wander over other items and break the next
     # abstract step: every failure must be a new (situation, step) pair
-    result = plan(workshop(3), algorithm="gbfs", reduction=False, reuse=False)
+    result = plan(workshop(3), algorithm="gbfs", reduction=False, reuse=False, frame=False)
     failed = [f for n in result.tree for f in n.failed]
     pairs = [(f.situation, f.step) for f in failed]
     assert failed and len(pairs) == len(set(pairs))
@@ -120,8 +122,8 @@ def test_registered_heuristics_are_used_by_name():
 
 
 def test_refinements_are_reused_where_they_fit_and_plans_stay_the_same():
-    reused = plan(workshop(3), algorithm="astar", reduction=False)
-    searched = plan(workshop(3), algorithm="astar", reduction=False, reuse=False)
+    reused = plan(workshop(3), algorithm="astar", reduction=False, frame=False)
+    searched = plan(workshop(3), algorithm="astar", reduction=False, reuse=False, frame=False)
     assert reused.success and searched.success
     assert reused.plan_length == searched.plan_length == 18
     assert reused.levels["L1"].reused > 0 and searched.levels["L1"].reused == 0

@@ -23,6 +23,7 @@ from ..state import State, match_goal
 from .executor import Executor
 from .heuristics import GoalCount, resolve
 from .reduction import Reduction
+from .frame import frame
 from .reuse import Experience
 from .results import FailedRefinement, LevelStats, PlanNode, PlanResult
 from .retries import RetryBudget, RunBudgetSpent
@@ -47,7 +48,7 @@ class HierarchicalPlanner:
                  limits: Limits = Limits(), executor: Executor | None = None,
                  max_backtracks: int = 200, max_replans_per_problem: int = 25,
                  progress: Callable[[str], None] | None = None, reduction: bool = True,
-                 reuse: bool = True,
+                 reuse: bool = True, frame: bool = True,
                  retry_budget: RetryBudget | None = None) -> None:
         if not domain.levels:
             raise ValueError(f"domain {domain.name!r} has no levels")
@@ -56,6 +57,7 @@ class HierarchicalPlanner:
         self.domain, self.algorithm = domain, algorithm
         self.reduction = reduction
         self.reuse = reuse                  # replay the last refinement of an operator first
+        self.frame = frame                  # refinements bind no other instance of the step's classes
         self._experience = Experience()
         self.executor = executor
         self.max_backtracks = max_backtracks
@@ -132,9 +134,19 @@ class HierarchicalPlanner:
             else:
                 reduction = Reduction.build(state, ops, self.domain.goal if goal is None else goal) \
                     if self.reduction and ops is self._ops[level] else None
+                allows = frame(parent, state) if self.frame and parent is not None and self._formula[level] \
+                    else None
                 res = search(state, ops, is_goal, h, algorithm, self._replan_limits(level, failures),
                              self.forbidden[level], self.services, _twin_of(parent), situation=situation,
-                             reduction=reduction, grounder=self._grounder)
+                             reduction=reduction, grounder=self._grounder, allows=allows)
+                if allows is not None and res.status == "exhausted":
+                    # nothing within the frame: search without it (never a plan lost to it)
+                    wide = search(state, ops, is_goal, h, algorithm, self._replan_limits(level, failures),
+                                  self.forbidden[level], self.services, _twin_of(parent), situation=situation,
+                                  reduction=reduction, grounder=self._grounder)
+                    wide.expansions += res.expansions
+                    wide.generated += res.generated
+                    res = wide
                 if res.found and reusable:
                     self._experience.remember(level, parent, res.steps)
             st = self.stats[level]

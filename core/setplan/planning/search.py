@@ -76,12 +76,14 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
            forbidden: Iterable[tuple[int, tuple]] = (), services: Mapping[str, Any] | None = None,
            preferred: Callable[[Step], bool] | None = None,
            situation: Callable[[State], int] = hash,
-           reduction: Reduction | None = None, grounder: Grounder | None = None) -> SearchResult:
+           reduction: Reduction | None = None, grounder: Grounder | None = None,
+           allows: Callable[[Step], bool] | None = None) -> SearchResult:
     """Find a step sequence from `start` to a state where `is_goal` holds.
 
     `forbidden` holds (state hash, step key) pairs that must not be taken again: the
     refinements that already failed in that situation. `preferred` marks steps tried first
-    among equals (used to try the detailed twin of an abstract step first). `reduction`
+    among equals (used to try the detailed twin of an abstract step first). `allows`, where
+    given, must accept every step taken (a refinement's frame, `frame.py`). `reduction`
     (see `Reduction.build`) expands only the steps of one independent group at a time; if a
     step breaks its assumption, or the reduced search finds nothing, the search is repeated
     without it, so the reduction never costs a plan.
@@ -93,7 +95,7 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
         t0 = time.perf_counter()
         try:
             res = _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden,
-                          services, preferred, situation, reduction, grounder)
+                          services, preferred, situation, reduction, grounder, allows)
         except ReductionBroken as exc:
             res = SearchResult("broken", [], reason=str(exc))
         if res.status in ("found", "limit"):
@@ -102,17 +104,18 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
         rest = Limits(max(limits.max_expansions - res.expansions, 1), max(limits.max_time_s - spent, 0.0),
                       limits.max_depth)
         full = _search(start, operators, is_goal, heuristic, algorithm, rest, forbidden, services,
-                       preferred, situation, None, grounder)
+                       preferred, situation, None, grounder, allows)
         full.expansions += res.expansions
         full.generated += res.generated
         full.time_s += spent
         return full
     return _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, services,
-                   preferred, situation, None, grounder)
+                   preferred, situation, None, grounder, allows)
 
 
 def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, services,
-            preferred, situation, reduction: Reduction | None, grounder: Grounder) -> SearchResult:
+            preferred, situation, reduction: Reduction | None, grounder: Grounder,
+            allows: Callable[[Step], bool] | None = None) -> SearchResult:
     t0 = time.perf_counter()
     banned = set(forbidden)
     tie = itertools.count()
@@ -194,6 +197,8 @@ def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, 
                 if banned and (key, step.key()) in banned:
                     continue
                 if group >= 0 and not reduction.allows(step, group):
+                    continue
+                if allows is not None and not allows(step):
                     continue
                 generated += 1
                 bonus = -0.5 if preferred is not None and preferred(step) else 0.0
