@@ -5,10 +5,14 @@ zero heuristic, the one that proves plans shortest), with a pluggable heuristic 
 by default), duplicate detection on hashable states, partial-order reduction for groups of
 instances that no operator binds together (`reduction.py`) and limits on nodes, time and
 depth. A heuristic may offer `update(parent, child, changed_ids)` to be evaluated from its
-parent's value and the identities a step changed, instead of from the whole state. Black-box
-operators (solvers, simulations) are evaluated lazily: a black-box successor is queued with
-its parent's heuristic and only run when it is taken from the queue, so expensive calls
-happen for the successors the search actually pursues.
+parent's value and the identities a step changed, instead of from the whole state.
+Successors are evaluated lazily where the order allows it: under A* every successor is queued
+unapplied under a lower bound of its priority (the parent's f, exact for consistent
+heuristics and for ucs) and applied when taken from the queue - of the n children of a node
+on a plateau, A* then applies the one it follows, not all n. Black-box operators (solvers,
+simulations) are queued with their parent's heuristic under every algorithm, so expensive
+calls happen for the successors the search actually pursues. Grounding remembers concept
+membership per instance (`Grounder`).
 """
 from __future__ import annotations
 
