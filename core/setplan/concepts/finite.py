@@ -19,6 +19,9 @@ class FiniteSet(Concept):
         self.base = base
         self.values = frozenset(freeze(v) for v in values)
         self._typed = is_value_base(base)
+        # the types of the admitted values: a value found among them with one of these
+        # types is admitted too (True == 1, but bool is not among an integer set's types)
+        self._types = frozenset(type(v) for v in self.values if not self._typed or admits(base, v))
 
     def contains(self, value: Any) -> bool:
         try:
@@ -26,7 +29,9 @@ class FiniteSet(Concept):
                 return False
         except TypeError:
             return False
-        return not self._typed or admits(self.base, value)
+        if not self._typed or type(value) in self._types and type(value) not in _CONTAINERS:
+            return True
+        return admits(self.base, value)
 
     def is_empty_set(self) -> bool:
         return not any(self.contains(v) for v in self.values)
@@ -67,6 +72,9 @@ class FiniteSet(Concept):
         if len(shown) > 12:                 # error messages stay readable
             shown = shown[:12] + [f"... ({len(self.values)} values)"]
         return f"{self.base}{{{', '.join(shown)}}}"
+
+
+_CONTAINERS = (tuple, list)      # their elements' types matter: checked in full
 
 
 _FRESH = "\u2063fresh"
