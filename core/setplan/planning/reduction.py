@@ -91,6 +91,10 @@ class Reduction:
         red = cls(group_of, goals)
         if len(goals) < 2 or red.active(start, 0) is None:
             return None                       # one group, or nothing left to do: nothing to reduce
+        unmet = {k for k in range(len(goals)) if goals[k] and not red.met(start, k)}
+        bound = {r.concept.base for op in operators for r in op.inputs}
+        if len(unmet) == 1 and all(group_of[i.id] in unmet for i in start if i.base in bound):
+            return None                       # no step could bind another group: nothing to prune
         return red
 
     def met(self, state: State, group: int) -> bool:
