@@ -80,14 +80,28 @@ class Instance:
         return role in self.roles
 
     def with_roles(self, **changes: Value) -> Instance:
-        """A copy with some roles replaced (None values are kept as None)."""
+        """A copy with some roles replaced (None values are kept as None). Only the changed
+        values are frozen: the others are already (a holder's array is not walked again)."""
         roles = dict(self._roles)
-        roles.update(changes)
-        return Instance(self.base, self.id, roles, self.empty)
+        for k, v in changes.items():
+            roles[k] = freeze(v)
+        return Instance._frozen(self.base, self.id, tuple(sorted(roles.items())), self.empty)
 
     def without_roles(self, *names: str) -> Instance:
-        roles = {k: v for k, v in self._roles if k not in names}
-        return Instance(self.base, self.id, roles, self.empty)
+        return Instance._frozen(self.base, self.id, tuple((k, v) for k, v in self._roles if k not in names),
+                                self.empty)
+
+    @staticmethod
+    def _frozen(base: str, id: str, items: tuple, empty: bool) -> Instance:
+        """An instance from role items that are frozen and sorted already."""
+        inst = object.__new__(Instance)
+        object.__setattr__(inst, "base", base)
+        object.__setattr__(inst, "id", id)
+        object.__setattr__(inst, "_roles", items)
+        object.__setattr__(inst, "empty", bool(empty))
+        object.__setattr__(inst, "_hash", hash((base, id, items, bool(empty))))
+        object.__setattr__(inst, "_index", None)
+        return inst
 
     def __hash__(self) -> int:
         return self._hash
