@@ -653,7 +653,8 @@ class SimExecutor:
 
     def _inject_moved(self, name: str, target: str, geo0) -> None:
         """move-object: right after its localization, a free body is moved 2-9 cm."""
-        if self.fault is None or target not in self.fault.targets.movable or not self._on_table(geo0, target):
+        if self.fault is None or target not in self.fault.targets.movable or not self._on_table(geo0, target) \
+                or name.endswith(".reach"):          # after the localization, not the motion to its view
             return
         if self.fault.due("move-object"):
             v = self.fault.clear_shift(self.cell, target, 0.02, 0.09)
