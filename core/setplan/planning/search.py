@@ -129,7 +129,7 @@ def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, 
     h0 = heuristic(start)
     group0 = 0 if reduction is None else reduction.active(start, 0)
     root = _Node(start, 0.0, 0, None, None, h0, -1 if group0 is None else group0)
-    open_list: list = [(_priority(algorithm, 0.0, h0, 0), next(tie), root, None, 0.0)]
+    open_list: list = [(_priority(algorithm, 0.0, h0, 0), next(tie), root, None, 0.0, False)]
     best_g: dict[State, float] = {start: 0.0}
     expansions = generated = 0
     pruned = False
@@ -159,9 +159,11 @@ def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, 
         return _Node(after, g, node.depth + 1, node, SearchStep(step, outcome, after), None, group), changed
 
     while open_list:
-        prio, _, node, pending, bonus = heapq.heappop(open_list)
+        prio, _, node, pending, bonus, unchecked = heapq.heappop(open_list)
         if pending is not None:                       # a successor queued unevaluated
             op = pending.operator
+            if unchecked and not op.precondition(pending.binding, node.state):
+                continue                              # its precondition, checked only now
             try:
                 after, outcome = op.apply(pending, node.state, services)
             except OperatorFailure as exc:
@@ -177,7 +179,7 @@ def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, 
                 node.h = update(parent.state, after, changed) if update is not None else heuristic(after)
                 real = _priority(algorithm, g, node.h + bonus, node.depth)
                 if real > prio:                       # not the best any more: back in the queue
-                    heapq.heappush(open_list, (real, next(tie), node, None, bonus))
+                    heapq.heappush(open_list, (real, next(tie), node, None, bonus, False))
                     continue
         elif node.g > best_g.get(node.state, float("inf")):
             continue
@@ -197,7 +199,10 @@ def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, 
         key = situation(node.state) if banned else 0
         group = node.group if reduction is not None else -1
         for op in operators:
-            for step in grounder.ground(op, node.state):
+            # under A*, a formula step without parameter choices is queued before its
+            # precondition is checked: most queued steps are never taken
+            defer = lazy and op.kind != BLACK_BOX and op.parameters is None and op.precondition is not None
+            for step in grounder.ground(op, node.state, defer):
                 if banned and (key, step.key()) in banned:
                     continue
                 if group >= 0 and not reduction.allows(step, group):
@@ -208,11 +213,11 @@ def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, 
                 bonus = -0.5 if preferred is not None and preferred(step) else 0.0
                 if op.kind == BLACK_BOX:
                     prio = _priority(algorithm, node.g + op.cost, h_parent + bonus, node.depth + 1)
-                    heapq.heappush(open_list, (prio, next(tie), node, step, bonus))
+                    heapq.heappush(open_list, (prio, next(tie), node, step, bonus, False))
                     continue
                 if lazy:
                     heapq.heappush(open_list, (_lower_bound(node.g, h_parent, op.cost, bonus),
-                                               next(tie), node, step, bonus))
+                                               next(tie), node, step, bonus, defer))
                     continue
                 try:
                     after, outcome = op.apply(step, node.state, services)
@@ -226,7 +231,7 @@ def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, 
                 child, changed = child_of(node, step, after, outcome, g)
                 child.h = update(node.state, after, changed) if update is not None else heuristic(after)
                 prio = _priority(algorithm, g, child.h + bonus, child.depth)
-                heapq.heappush(open_list, (prio, next(tie), child, None, bonus))
+                heapq.heappush(open_list, (prio, next(tie), child, None, bonus, False))
     if pruned:
         return result("limit", reason=f"no plan within limits: depth {limits.max_depth}")
     return result("exhausted", reason="no plan: every reachable state was explored")
@@ -298,8 +303,9 @@ class Grounder:
             out.sort(key=_by_id)
         return out
 
-    def ground(self, op: Operator, state: State):
-        """The steps `op.ground(state)` yields, in the same order."""
+    def ground(self, op: Operator, state: State, defer: bool = False):
+        """The steps `op.ground(state)` yields, in the same order; with `defer`, also those
+        its precondition rejects (the caller checks it before taking one)."""
         pools = []
         for role in op.inputs:
             pool = self.pool(role.concept, state)
@@ -308,6 +314,8 @@ class Grounder:
             pools.append(pool)
         names = [r.name for r in op.inputs]
         pre, choose = op.precondition, op.parameters
+        if defer and choose is None:
+            pre = None
         for combo in itertools.product(*pools):
             if len(combo) > 1 and len({i.id for i in combo}) != len(combo):
                 continue
