@@ -3,7 +3,14 @@
 A concept is a subset of a concept base; "more detailed than" is set inclusion, and it is
 false across different bases (paper, section 3.1). Every kind decides inclusion exactly;
 where a kind cannot decide (an unusual pairing of custom kinds) it raises
-`UndecidableInclusion` instead of guessing.
+`UndecidableInclusion` instead of guessing, and the refinement check reports such a pair as
+"undecidable", never as a violated condition. A False is always a proof: a sampled
+counterexample counts only once it is verified to be a member.
+
+Membership respects the base (`admits`): the value bases Bool, Integer, Real, Symbol, Vector,
+Pose and Array[X] hold values of their type (True is no Integer, 1.5 no Integer, "hello" no
+Real) plus None, a value base's "no value yet"; every other base holds the instances whose
+base it is.
 """
 from __future__ import annotations
 
