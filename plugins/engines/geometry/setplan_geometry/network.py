@@ -18,6 +18,7 @@ poses through the localizer's error model (sampling.py).
 """
 from __future__ import annotations
 
+import itertools
 from dataclasses import replace
 
 import numpy as np
@@ -47,6 +48,7 @@ class _Memory:
 
 
 MEMORY = _Memory()
+_SALT = itertools.count(1)
 
 
 def _ids(discrete) -> tuple:
@@ -174,8 +176,8 @@ def reach_operator(l1: Operator, level: str = LEVEL) -> Operator:
         if not geo.ok:
             raise OperatorFailure(f"{name} ({level}) choice {k}{' via' if via else ''}: {geo.reason}")
         t = geo.trajectories[0]
-        if not _moves(t):
-            raise OperatorFailure(f"{name} ({level}): the skill starts where the arm is (no reach needed)")
+        if via and not _moves(t):
+            raise OperatorFailure(f"{name} ({level}): the skill starts where the arm is (no via needed)")
         eng = h.model.engine
         if via:                 # only the first straight segment of the planned motion
             if len(t.q) <= 2:
@@ -188,7 +190,14 @@ def reach_operator(l1: Operator, level: str = LEVEL) -> Operator:
             if len(MEMORY.rest) > 50_000:       # a long sweep in one process: keep memory bounded
                 MEMORY.rest.clear()
                 MEMORY.hopeless.clear()
-            MEMORY.rest[(new._key, _l1.name, _ids(discrete))] = replace(geo, trajectories=list(geo.trajectories[1:]))
+            rest = list(geo.trajectories[1:])
+            if t.events:    # what happens around the motion (a localize) belongs to the skill's step
+                q = np.asarray(t.q[-1], float)
+                rest.insert(0, replace(t, q=np.stack([q, q]), phase="view" if t.phase == "view" else t.phase,
+                                       events=tuple(dict(e, when="before") for e in t.events)))
+                t = replace(t, events=())
+                eng.results[new._key] = SkillResult(True, f"{t.phase} for {geo.reason}", [t], s1)
+            MEMORY.rest[(new._key, _l1.name, _ids(discrete))] = replace(geo, trajectories=rest)
         stage = None if via else (_l1.name, _ids(discrete), resolved[0] if resolved else None, k)
         out = world.with_roles(geo=new, stage=stage)
         return Outcome({"world": out}, (), {"trajectories": [trajectory_json(t)],
@@ -235,7 +244,7 @@ def final_operator(l1: Operator, level: str = LEVEL) -> Operator:
         if not geo.ok:
             raise OperatorFailure(f"{_l1.name} ({level}): {geo.reason}")
         state, looks = _revealed(world, geo, geo.state)
-        new = h.with_state(state)
+        new = h.with_state(state, next(_SALT) if state.key() == h.state.key() else 0)
         h.model.engine.results[new._key] = replace(geo, state=state) if state is not geo.state else geo
         outputs = dict(outcome.outputs)
         outputs["world"] = world.with_roles(geo=new, stage=None, looks=looks)

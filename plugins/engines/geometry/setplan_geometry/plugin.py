@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import setplan
 
-from .twin import GEOMETRY
+from .twin import GEOMETRY, describe
 
 LEVELS = (("L0", "product-centric steps (designer)", {}),
           ("L1", "robot-centric skills: who holds what, grasps, localization", {}),
@@ -17,7 +17,7 @@ LEVELS = (("L0", "product-centric steps (designer)", {}),
           # choice of grasp, pose or view, then the contact phases); a short search over the
           # choices bounds how long the planner looks before it backtracks on L1
           ("L2", "geometry: joint configurations, grasps, collision-free motions",
-           {"max_expansions": 40, "max_depth": 6, "max_time_s": 30.0}))
+           {"max_expansions": 40, "max_depth": 6, "max_time_s": 120.0}))
 
 
 @setplan.hookimpl
@@ -25,3 +25,13 @@ def setplan_integrator_register(register) -> None:
     for order, (name, text, limits) in enumerate(LEVELS):
         register.level(name, order, text, **limits)
     register.base(GEOMETRY, "a cell's geometric world state (joint configurations, poses)")
+    register.exporter("scene", scene_of)
+
+
+def scene_of(domain) -> dict | None:
+    """The 3D scene a plan ran in (arms with their URDFs, objects, what is held), for
+    `setplan view`: the initial geometric world of any cell, or None without one (L0-L1)."""
+    world = domain.initial.get("world")
+    if world is None or world.base != GEOMETRY:
+        return None
+    return describe(world)

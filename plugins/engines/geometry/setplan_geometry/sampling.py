@@ -22,8 +22,9 @@ from .state import GeoState
 YAW_NOISE = np.radians(5.0)          # half range of the uniform initial yaw noise
 MIN_GAP = 0.02                       # [m] clearance kept between footprints
 TABLE_MARGIN = 0.01                  # [m] footprints this far inside the table edge
-# the localizer's error model (depth registration refined by the wrist camera): Gaussian,
-# per axis on the table plane and about the vertical, measured in the simulated cell at a few mm
+# the localizer's error model (depth registration refined by the wrist camera): Gaussian, per
+# axis on the table plane and about the vertical; a conservative bound of the errors measured
+# in the simulated cell (docs/results.md, Execution: at most 0.9 mm and 0.3 degrees)
 LOCALIZER_SIGMA_M = 0.002
 LOCALIZER_SIGMA_YAW = np.radians(0.5)
 

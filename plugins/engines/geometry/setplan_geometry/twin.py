@@ -34,12 +34,14 @@ class GeoHandle:
 
     __slots__ = ("_key", "model", "state")
 
-    def __init__(self, state, model) -> None:
+    def __init__(self, state, model, salt: int = 0) -> None:
         self.state, self.model = state, model
-        self._key = state.key()
+        # a step that leaves the geometry as it was (a still view) gets a salt: its record
+        # (engine.results) must not replace the record of the step that led there
+        self._key = state.key() if not salt else (state.key(), salt)
 
-    def with_state(self, state) -> GeoHandle:
-        return GeoHandle(state, self.model)
+    def with_state(self, state, salt: int = 0) -> GeoHandle:
+        return GeoHandle(state, self.model, salt)
 
     def __hash__(self) -> int:
         return hash(self._key)
