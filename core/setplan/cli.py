@@ -252,6 +252,12 @@ def cmd_plan(args) -> int:
           f"planning {result.planning_time_s:.3f} s" +
           (f", execution {result.execution_time_s:.1f} s" if args.execute else "") +
           ("" if valid is None else f", valid: {valid}" + ("" if valid else f" ({report.problem})")))
+    ex = result.extras.get("execution") or {}
+    if args.execute and "goal_in_sim" in ex:          # what the executor judged in the world
+        faults = "; ".join(f"{f['kind']} at {f.get('step') or '(not injected)'}: detected {f.get('detected')}, "
+                           f"recovered {f.get('recovered')}" for f in ex.get("faults") or [])
+        print(f"  goal in the executed world: {ex['goal_in_sim']}, most retries of one step: "
+              f"{ex.get('max_step_retries')}" + (f", fault: {faults}" if faults else ""))
     for name, st in result.levels.items():
         print(f"  {name}: {st.steps} steps, {st.searches} searches, {st.expansions} expansions, "
               f"{st.backtracks} backtracks, {st.time_s:.3f} s")
