@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 import pytest
+
 from setplan import Kernel
 from setplan.cli import main
 from setplan.planning import plan

@@ -16,6 +16,7 @@ import time
 from pathlib import Path
 
 import pytest
+
 from setplan import Kernel
 from setplan.planning import Limits, plan, search, validate_plan, validate_tree
 from setplan.planning.heuristics import blind
