@@ -29,8 +29,6 @@ import tempfile
 import time
 from pathlib import Path
 
-from setplan import Kernel
-from setplan.planning import StepRef, plan, validate_plan, validate_tree
 from setplan_dualarm_cell.pddl import (
     build,
     export_pddl,
@@ -40,6 +38,9 @@ from setplan_dualarm_cell.pddl import (
 from unified_planning.io import PDDLReader
 from unified_planning.plans import ActionInstance, SequentialPlan
 from unified_planning.shortcuts import OneshotPlanner, PlanValidator, get_environment
+
+from setplan import Kernel
+from setplan.planning import StepRef, plan, validate_plan, validate_tree
 
 PLANNERS = ("setplan-opt", "setplan-orig", "fd-lama", "fd-lmcut")
 FD_ALIASES = {"fd-lama": "lama-first", "fd-lmcut": "seq-opt-lmcut"}

@@ -11,10 +11,11 @@ import re
 
 import pytest
 from pddl import parse_domain, parse_problem
-from setplan import Kernel
-from setplan.operators import Operator
 from setplan_dualarm_cell.pddl import ExportError, build
 from setplan_dualarm_cell.pddl.strips import apply, ground
+
+from setplan import Kernel
+from setplan.operators import Operator
 
 
 @pytest.fixture(scope="module")

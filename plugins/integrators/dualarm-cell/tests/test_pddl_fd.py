@@ -12,12 +12,13 @@ import pytest
 up = pytest.importorskip("unified_planning")
 pytest.importorskip("up_fast_downward")
 
-from setplan import Kernel
-from setplan.planning import StepRef, plan, validate_plan
 from setplan_dualarm_cell.pddl import build, pddl_from_steps, steps_from_pddl
 from unified_planning.io import PDDLReader
 from unified_planning.plans import ActionInstance, SequentialPlan
 from unified_planning.shortcuts import OneshotPlanner, PlanValidator, get_environment
+
+from setplan import Kernel
+from setplan.planning import StepRef, plan, validate_plan
 
 get_environment().credits_stream = None
 
