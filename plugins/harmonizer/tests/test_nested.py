@@ -83,9 +83,9 @@ def test_nested_plans_are_short_and_valid():
         tree = validate_tree(result)
         assert tree.valid, (items, layout, tree.problem)
         if layout == "routes":
-            assert result.plan_length == 10 * items     # 10: the shortest flat plan per item
+            assert result.plan_length == 9 * items      # 9: the shortest flat plan per item
     original = plan(depot.domain(1), algorithm="astar")
-    assert original.success and original.plan_length == 26 and validate_tree(original).valid
+    assert original.success and original.plan_length == 25 and validate_tree(original).valid
 
 
 def test_a_goal_on_an_inherited_role_holds_while_nested():
@@ -219,5 +219,5 @@ def test_the_held_depth_heuristic_is_registered_and_plans_as_short():
     h = harmonize(depot.domain(2))
     assert "held-depth" in h.heuristics
     result = plan(h, algorithm="astar", heuristic="held-depth")
-    assert result.success and result.plan_length == 20
+    assert result.success and result.plan_length == 18
     assert validate_plan(depot.domain(2), translate_plan(result.plan)).valid and validate_tree(result).valid

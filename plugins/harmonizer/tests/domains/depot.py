@@ -8,8 +8,9 @@ holders say: the models declare it with `inherits=("at",)` (on the crate's array
 on the Crate base for crates on a truck), so the harmonized domain reads a packed item's
 `at` through its crate and truck.
 
-Layouts: "routes" (default) gives item k its own start A<k>, crate and truck, and a truck
-reaches only its own start, so items are independent; "shared" puts every item at A1 with
+Layouts: "routes" (default) gives item k its own start A<k>, crate and truck (waiting
+there), and a truck reaches only its own start, so items are independent (trucks meet only
+at the stations and at D, where moving an item to another crate costs what it saves); "shared" puts every item at A1 with
 crates of two and one truck that takes all crates: then one truck carries several crates
 and several items, which binds a holder through an element that is not the abstract
 step's.
@@ -172,7 +173,7 @@ def initial(items: int = 1, layout: str = "routes") -> State:
         for k in range(1, items + 1):
             out.append(Instance("Item", f"i{k}", {"at": f"A{k}", "stage": 0}))
             out.append(Instance("Crate", f"c{k}", {"at": f"A{k}", "items": ()}))
-            out.append(Instance("Truck", f"t{k}", {"at": "D", "route": f"A{k}", "capacity": 1, "load": ()}))
+            out.append(Instance("Truck", f"t{k}", {"at": f"A{k}", "route": f"A{k}", "capacity": 1, "load": ()}))
     else:
         crates = (items + CRATE_CAPACITY - 1) // CRATE_CAPACITY
         out += [Instance("Item", f"i{k}", {"at": "A1", "stage": 0}) for k in range(1, items + 1)]
