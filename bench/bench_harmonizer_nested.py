@@ -24,9 +24,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "plugins" / "harmonizer"))
 
-from setplan.planning import Limits, plan, validate_plan, validate_tree
 from setplan_harmonizer import harmonize, translate_plan
 from tests.domains import depot
+
+from setplan.planning import Limits, plan, validate_plan, validate_tree
 
 
 def run(domain, original, limits: Limits, algorithm: str = "astar", heuristic: str = "goal-count") -> dict:

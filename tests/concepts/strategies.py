@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 
 from hypothesis import strategies as st
+
 from setplan.concepts import (
     ArrayOf,
     Ball,

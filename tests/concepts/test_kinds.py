@@ -5,6 +5,7 @@ import json
 import math
 
 import pytest
+
 from setplan.concepts import (
     ArrayOf,
     Ball,

@@ -7,6 +7,16 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from strategies import (
+    BASES,
+    any_concept,
+    composites,
+    concepts,
+    narrower,
+    pair_same_base,
+    triple_same_base,
+)
+
 from setplan.concepts import (
     ArrayOf,
     Composite,
@@ -17,15 +27,6 @@ from setplan.concepts import (
     more_detailed,
 )
 from setplan.concepts.finite import finite_elements
-from strategies import (
-    BASES,
-    any_concept,
-    composites,
-    concepts,
-    narrower,
-    pair_same_base,
-    triple_same_base,
-)
 
 SETTINGS = settings(max_examples=80, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])

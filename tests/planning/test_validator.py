@@ -5,6 +5,7 @@ import copy
 
 import pytest
 from domains import courier, courier_heuristic, routes
+
 from setplan.planning import StepRef, plan, validate_plan, validate_tree
 
 CASES = [(courier, "astar"), (courier, "gbfs"), (routes, "astar"), (routes, "gbfs"),

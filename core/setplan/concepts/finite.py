@@ -29,7 +29,7 @@ class FiniteSet(Concept):
                 return False
         except TypeError:
             return False
-        if not self._typed or type(value) in self._types and type(value) not in _CONTAINERS:
+        if not self._typed or (type(value) in self._types and type(value) not in _CONTAINERS):
             return True
         return admits(self.base, value)
 

@@ -97,7 +97,7 @@ def _composites(concept: Concept):
 def _sub_base(sub: Concept) -> str | None:
     """The base of what a role holds, when it holds instances (not values)."""
     base = None
-    if isinstance(sub, (Composite, Everything)) or isinstance(sub, Union) and all(isinstance(m, (Composite, Everything)) for m in sub.members):
+    if isinstance(sub, (Composite, Everything)) or (isinstance(sub, Union) and all(isinstance(m, (Composite, Everything)) for m in sub.members)):
         base = sub.base
     if base is None or base in BUILTIN_BASES or base.startswith("Array["):
         return None

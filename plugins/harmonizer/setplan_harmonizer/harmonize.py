@@ -18,6 +18,7 @@ from .concepts import (
     translate_goal,
     union_members,
 )
+from .plan_translation import translate_plan
 from .translation import Translator
 from .wrapping import holder_aware_levels, is_affected, role_kind, wrap
 
@@ -39,8 +40,6 @@ def _moved_roles(concept, refs) -> dict[str, str]:
 def _promoted(concept_base: str, tr) -> str:
     return ", ".join(r.role for r in tr.roles_of[concept_base])
 
-
-from .plan_translation import translate_plan
 
 
 def harmonize(domain: Domain) -> Domain:

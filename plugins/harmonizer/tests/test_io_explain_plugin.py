@@ -3,10 +3,11 @@ from __future__ import annotations
 
 import json
 
-from setplan import Kernel
 from setplan_harmonizer import harmonize, io
 from setplan_harmonizer.explain import explain_domain, explain_file
 from setplan_harmonizer.harmonize import translator_of
+
+from setplan import Kernel
 
 from .domains import courier, fleet
 

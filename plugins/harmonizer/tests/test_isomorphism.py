@@ -3,8 +3,9 @@ from __future__ import annotations
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from setplan import ArrayOf, Composite, Everything, FiniteSet, Instance, State
 from setplan_harmonizer import Reformulation, Translator, translate_concept
+
+from setplan import ArrayOf, Composite, Everything, FiniteSet, Instance, State
 
 ATOMS = st.sampled_from(["a", "b", "c"])
 ROLE_NAMES = st.sampled_from(["x", "y", "z"])

@@ -4,6 +4,11 @@ from __future__ import annotations
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from setplan_harmonizer import harmonize, translate_plan
+from setplan_harmonizer.explain import explain_domain
+from setplan_harmonizer.harmonize import translator_of
+from setplan_harmonizer.translation import chain
+
 from setplan import (
     ArrayOf,
     Composite,
@@ -19,10 +24,6 @@ from setplan import (
 )
 from setplan.planning import plan, validate_plan, validate_tree
 from setplan.state import match_goal
-from setplan_harmonizer import harmonize, translate_plan
-from setplan_harmonizer.explain import explain_domain
-from setplan_harmonizer.harmonize import translator_of
-from setplan_harmonizer.translation import chain
 
 from .domains import depot
 from .test_wrapping import _check

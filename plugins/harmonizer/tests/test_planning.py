@@ -3,8 +3,9 @@ and every optimized plan is valid for the ORIGINAL domain (operators and goal)."
 from __future__ import annotations
 
 import pytest
-from setplan.planning import plan, validate_plan
 from setplan_harmonizer import harmonize, translate_plan
+
+from setplan.planning import plan, validate_plan
 
 from .domains import courier, crane, fleet
 
@@ -46,9 +47,10 @@ def test_unaffected_domain_is_unchanged():
 def test_overall_goal_stays_firm():
     """A finished parcel still aboard is a top-level Parcel of the optimized state and meets
     the goal concept, yet the overall goal (judged in the original representation) fails."""
+    from setplan_harmonizer.harmonize import translator_of
+
     from setplan import Instance, State
     from setplan.state import match_goal
-    from setplan_harmonizer.harmonize import translator_of
     h = harmonize(courier.domain(1))
     tr = translator_of(h)
     p = Instance("Parcel", "p1", {"stage": 3, "at": "D"})

@@ -3,10 +3,11 @@ from __future__ import annotations
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from setplan import Instance, State
 from setplan_harmonizer import harmonize
 from setplan_harmonizer.harmonize import translator_of
 from setplan_harmonizer.plan_translation import translate_step
+
+from setplan import Instance, State
 
 from .domains import courier, crane
 
