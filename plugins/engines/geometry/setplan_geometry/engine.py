@@ -463,7 +463,9 @@ class GeoEngine:
             return self.fail("engage", "precondition", arm, f"{part} is attached to {s.attached[part][0]}", s)
         T_part = T_from_pose(s.object_pose[part])
         half = self.world.objects[part].size[2] / 2
-        T_end = make_T(None, T_part[:3, 3] + (0, 0, half + gap))
+        # the tool's yaw candidates turn with the part (a screw turned with its magazine keeps the
+        # clearance to its neighbours that the square-on yaw was laid out for)
+        T_end = make_T(rot_z(float(np.arctan2(T_part[1, 0], T_part[0, 0]))), T_part[:3, 3] + (0, 0, half + gap))
         T_tip_tcp = np.linalg.inv(T_from_pose(s.grasp[arm]) @ T_tool_tip)
         contact = [(tool, part)]
         why: Counter[str] = Counter()
