@@ -22,6 +22,7 @@ import itertools
 from dataclasses import replace
 
 import numpy as np
+
 from setplan import BLACK_BOX, InputRole, Operator, OperatorFailure, Outcome, OutputRole
 
 from .twin import LEVEL, WORLD
@@ -184,7 +185,7 @@ def reach_operator(l1: Operator, level: str = LEVEL) -> Operator:
                 raise OperatorFailure(f"{name} ({level}) choice {k}: a straight joint line reaches it (no via)")
             t = replace(t, q=np.asarray(t.q[:2]), phase="via")
         s1 = eng.with_arm(h.state, t.arm, t.q[-1])
-        new = h.with_state(s1)
+        new = h.with_state(s1, next(_SALT) if s1.key() == h.state.key() else 0)
         eng.results[new._key] = SkillResult(True, f"{t.phase} for {geo.reason}", [t], s1)
         if not via:
             if len(MEMORY.rest) > 50_000:       # a long sweep in one process: keep memory bounded
