@@ -163,12 +163,17 @@ def resting_on(prior: GeoState, sizes: Mapping[str, tuple], loose: Iterable[str]
     return out
 
 
-def world_roles(engine, prior: GeoState, loose: Iterable[str], table: str, noise: float, seed: int) -> dict:
+def world_roles(engine, prior: GeoState, loose: Iterable[str], table: str, noise: float, seed: int,
+                carried: Mapping[str, Iterable[str]] | None = None) -> dict:
     """The roles a cell's world instance gets for a run with `noise` and `seed`: the sampled
-    `truth` and what rests on what (`carried`); the planner's belief stays `prior`."""
+    `truth` and what rests on what (`carried`: the cell's word, else `resting_on`); the
+    planner's belief stays `prior`."""
     loose = [n for n in loose if n in prior.object_pose]
     sizes = {n: o.size for n, o in engine.world.objects.items()}
-    carried = resting_on(prior, sizes, loose, exclude=(table,))
+    if carried is None:
+        carried = resting_on(prior, sizes, loose, exclude=(table,))
+    else:
+        carried = {k: tuple(sorted(v)) for k, v in carried.items() if v}
     T_table = T_from_pose(prior.object_pose[table])
     truth = sample_truth(prior, {n: sizes[n] for n in loose}, T_table[:3, 3], sizes[table], noise, seed, carried)
     return {"truth": truth, "carried": tuple(sorted(carried.items())), "looks": 0}

@@ -24,7 +24,9 @@ def world_instance(n_screws: int, sizes: dict | None = None, noise: float = 0.0,
     from .geo_ops import geometry
     model = geometry(n_screws, tuple(sorted((sizes or {}).items())))
     prior = model.initial_state()
-    roles = world_roles(model.engine, prior, LOOSE, "table", noise, seed)
+    # the screws stand in the magazine's tray (wider than its body for more than 10 screws)
+    screws = [n for n in prior.object_pose if n.startswith("screw_")]
+    roles = world_roles(model.engine, prior, LOOSE, "table", noise, seed, carried={"magazine": screws})
     return make(model, prior, screws=n_screws, cell=CELL, **roles)
 
 
