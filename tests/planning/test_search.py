@@ -158,3 +158,21 @@ def test_astar_applies_only_the_successors_it_reaches():
     applied.clear()
     res = search(start, ops, domain.goal_holds, h, "gbfs")
     assert res.found and len(applied) == res.generated == 15    # greedy search evaluates every child
+
+
+def test_focus_expands_the_part_of_the_first_unmet_goal():
+    from setplan.planning.reduction import Focus
+    domain = courier(parcels=(("p1", "A", "B"), ("p2", "C", "D")), robots=(("r1", "A"), ("r2", "C")),
+                     rooms=("A", "B", "C", "D"))
+    ops = domain.operators_at("L1")
+    focus = Focus.build(domain.goal)
+    candidates = [(op, step, True) for op in ops for step in op.ground(domain.initial)]
+    chosen, parts = focus.select(domain.initial, candidates)
+    assert parts == 2                                   # r1 with p1, r2 with p2
+    assert {i.id for _, s, _ in chosen for i in s.binding.values()} == {"r1", "p1"}
+    h = goal_count(domain.goal, domain.goal_holds)
+    focused = search(domain.initial, ops, domain.goal_holds, h, "astar", focus=focus)
+    plain = search(domain.initial, ops, domain.goal_holds, h, "astar")
+    assert focused.found and len(focused.steps) == len(plain.steps) == 6
+    assert focused.expansions < plain.expansions
+    assert domain.goal_holds(focused.steps[-1].state)

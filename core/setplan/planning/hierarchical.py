@@ -22,7 +22,7 @@ from ..operators import FORMULA, OperatorFailure, Outcome, Step
 from ..state import State, match_goal
 from .executor import Executor
 from .heuristics import GoalCount, resolve
-from .reduction import Reduction
+from .reduction import Focus, Reduction
 from .frame import frame
 from .reuse import Experience
 from .results import FailedRefinement, LevelStats, PlanNode, PlanResult
@@ -136,9 +136,13 @@ class HierarchicalPlanner:
                     if self.reduction and ops is self._ops[level] else None
                 allows = frame(parent, state) if self.frame and parent is not None and self._formula[level] \
                     else None
+                # several goal concepts met from one state (the overall goal, a closing
+                # sub-problem): finish one goal's part of the steps at hand before the next
+                focus = Focus.build(self.domain.goal if goal is None else goal) \
+                    if self.reduction and reduction is None and parent is None else None
                 res = search(state, ops, is_goal, h, algorithm, self._replan_limits(level, failures),
                              self.forbidden[level], self.services, _twin_of(parent), situation=situation,
-                             reduction=reduction, grounder=self._grounder, allows=allows)
+                             reduction=reduction, grounder=self._grounder, allows=allows, focus=focus)
                 if allows is not None and res.status == "exhausted":
                     # nothing within the frame: search without it (never a plan lost to it)
                     wide = search(state, ops, is_goal, h, algorithm, self._replan_limits(level, failures),

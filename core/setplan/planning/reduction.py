@@ -121,3 +121,70 @@ class Reduction:
             mine = self.group_of.setdefault(ident, group)
             if mine != group:
                 raise ReductionBroken(f"{step.label()} touched {ident!r} of another group")
+
+
+class Focus:
+    """Partial-order reduction by the steps at hand: expand only the steps connected, through
+    shared bound instances, to the first goal concept (in order) not yet met.
+
+    Where the operators let any instance meet any other (so `Reduction` finds one group) the
+    steps a state actually offers may still fall apart - each truck with its own crate and
+    item. Steps of other components have disjoint bindings from all of the focused ones and
+    commute with them; finishing one goal's component first drops their interleavings.
+    Unlike `Reduction` this cannot see the future (a step may join two components later),
+    so a focused search that finds nothing is repeated without it. Used only where the
+    start's steps already fall apart into two or more components.
+    """
+
+    def __init__(self, goal: Sequence[Concept]) -> None:
+        self.goal = list(goal)
+
+    @classmethod
+    def build(cls, goal: Sequence[Concept] | None) -> Focus | None:
+        if not goal or any(not getattr(c, "ids", None) for c in goal):
+            return None
+        return cls(goal)
+
+    def _unmet(self, state: State) -> list[Concept]:
+        return [c for c in self.goal
+                if not any((inst := state.get(i)) is not None and c.contains(inst) for i in c.ids)]
+
+    def select(self, state: State, candidates: list[tuple]) -> tuple[list[tuple], int]:
+        """(the candidates (op, step, unchecked) to expand, how many components the state's
+        applicable steps form). Unchecked preconditions are checked here: the components
+        are those of the applicable steps."""
+        unmet = self._unmet(state)
+        if not unmet:
+            return candidates, 0
+        checked = []
+        for op, step, unchecked in candidates:
+            if unchecked and op.precondition is not None and not op.precondition(step.binding, state):
+                continue
+            checked.append((op, step, False))
+        parent: dict[str, str] = {}
+
+        def find(x: str) -> str:
+            while parent.setdefault(x, x) != x:
+                parent[x] = parent[parent[x]]
+                x = parent[x]
+            return x
+        for _, step, _ in checked:
+            ids = [i.id for i in step.binding.values()]
+            if ids:
+                find(ids[0])
+            for other in ids[1:]:
+                ra, rb = find(ids[0]), find(other)
+                if ra != rb:
+                    parent[ra] = rb
+        target: set[str] = set()
+        for concept in unmet:
+            target = {find(i) for i in concept.ids if i in parent}
+            if target:
+                break
+        if not target:
+            return checked, 0
+        components = len({find(i.id) for _, st, _ in checked for i in st.binding.values()})
+        if components < 2:
+            return checked, components
+        keep = [c for c in checked if not c[1].binding or find(next(iter(c[1].binding.values())).id) in target]
+        return (keep or checked), components

@@ -25,7 +25,7 @@ from typing import Any
 
 from ..operators import BLACK_BOX, Operator, OperatorFailure, Outcome, Step
 from ..state import State
-from .reduction import Reduction, ReductionBroken
+from .reduction import Focus, Reduction, ReductionBroken
 
 ALGORITHMS = ("astar", "gbfs", "ucs")
 
@@ -81,13 +81,15 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
            preferred: Callable[[Step], bool] | None = None,
            situation: Callable[[State], int] = hash,
            reduction: Reduction | None = None, grounder: Grounder | None = None,
-           allows: Callable[[Step], bool] | None = None) -> SearchResult:
+           allows: Callable[[Step], bool] | None = None, focus: Focus | None = None) -> SearchResult:
     """Find a step sequence from `start` to a state where `is_goal` holds.
 
     `forbidden` holds (state hash, step key) pairs that must not be taken again: the
     refinements that already failed in that situation. `preferred` marks steps tried first
     among equals (used to try the detailed twin of an abstract step first). `allows`, where
-    given, must accept every step taken (a refinement's frame, `frame.py`). `reduction`
+    given, must accept every step taken (a refinement's frame, `frame.py`). `focus` (see
+    `Focus`) expands the steps connected to the first unmet goal concept where the start's
+    steps fall apart; a focused search that finds nothing is repeated without it. `reduction`
     (see `Reduction.build`) expands only the steps of one independent group at a time; if a
     step breaks its assumption, or the reduced search finds nothing, the search is repeated
     without it, so the reduction never costs a plan.
@@ -95,6 +97,21 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
     if algorithm not in ALGORITHMS:
         raise ValueError(f"unknown search algorithm {algorithm!r} ({', '.join(ALGORITHMS)})")
     grounder = grounder or Grounder()
+    if focus is not None and reduction is None:
+        t0 = time.perf_counter()
+        res = _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, services,
+                      preferred, situation, None, grounder, allows, focus)
+        if res.status != "exhausted":
+            return res
+        spent = time.perf_counter() - t0
+        rest = Limits(max(limits.max_expansions - res.expansions, 1), max(limits.max_time_s - spent, 0.0),
+                      limits.max_depth)
+        full = _search(start, operators, is_goal, heuristic, algorithm, rest, forbidden, services,
+                       preferred, situation, None, grounder, allows)
+        full.expansions += res.expansions
+        full.generated += res.generated
+        full.time_s += spent
+        return full
     if reduction is not None:
         t0 = time.perf_counter()
         try:
@@ -119,7 +136,7 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
 
 def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, services,
             preferred, situation, reduction: Reduction | None, grounder: Grounder,
-            allows: Callable[[Step], bool] | None = None) -> SearchResult:
+            allows: Callable[[Step], bool] | None = None, focus: Focus | None = None) -> SearchResult:
     t0 = time.perf_counter()
     banned = set(forbidden)
     tie = itertools.count()
@@ -198,6 +215,7 @@ def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, 
         h_parent = node.h
         key = situation(node.state) if banned else 0
         group = node.group if reduction is not None else -1
+        candidates = []
         for op in operators:
             # under A*, a formula step without parameter choices is queued before its
             # precondition is checked: most queued steps are never taken
@@ -209,29 +227,35 @@ def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, 
                     continue
                 if allows is not None and not allows(step):
                     continue
-                generated += 1
-                bonus = -0.5 if preferred is not None and preferred(step) else 0.0
-                if op.kind == BLACK_BOX:
-                    prio = _priority(algorithm, node.g + op.cost, h_parent + bonus, node.depth + 1)
-                    heapq.heappush(open_list, (prio, next(tie), node, step, bonus, False))
-                    continue
-                if lazy:
-                    heapq.heappush(open_list, (_lower_bound(node.g, h_parent, op.cost, bonus),
-                                               next(tie), node, step, bonus, defer))
-                    continue
-                try:
-                    after, outcome = op.apply(step, node.state, services)
-                except OperatorFailure as exc:
-                    failures.append((step.label(), exc.reason))
-                    continue
-                g = node.g + op.cost
-                if best_g.get(after, float("inf")) <= g:
-                    continue
-                best_g[after] = g
-                child, changed = child_of(node, step, after, outcome, g)
-                child.h = update(node.state, after, changed) if update is not None else heuristic(after)
-                prio = _priority(algorithm, g, child.h + bonus, child.depth)
-                heapq.heappush(open_list, (prio, next(tie), child, None, bonus, False))
+                candidates.append((op, step, defer))
+        if focus is not None:
+            candidates, parts = focus.select(node.state, candidates)
+            if node.parent is None and parts < 2:
+                focus = None              # the start does not fall apart: nothing to focus on
+        for op, step, defer in candidates:
+            generated += 1
+            bonus = -0.5 if preferred is not None and preferred(step) else 0.0
+            if op.kind == BLACK_BOX:
+                prio = _priority(algorithm, node.g + op.cost, h_parent + bonus, node.depth + 1)
+                heapq.heappush(open_list, (prio, next(tie), node, step, bonus, False))
+                continue
+            if lazy:
+                heapq.heappush(open_list, (_lower_bound(node.g, h_parent, op.cost, bonus),
+                                           next(tie), node, step, bonus, defer))
+                continue
+            try:
+                after, outcome = op.apply(step, node.state, services)
+            except OperatorFailure as exc:
+                failures.append((step.label(), exc.reason))
+                continue
+            g = node.g + op.cost
+            if best_g.get(after, float("inf")) <= g:
+                continue
+            best_g[after] = g
+            child, changed = child_of(node, step, after, outcome, g)
+            child.h = update(node.state, after, changed) if update is not None else heuristic(after)
+            prio = _priority(algorithm, g, child.h + bonus, child.depth)
+            heapq.heappush(open_list, (prio, next(tie), child, None, bonus, False))
     if pruned:
         return result("limit", reason=f"no plan within limits: depth {limits.max_depth}")
     return result("exhausted", reason="no plan: every reachable state was explored")
