@@ -9,11 +9,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from setplan_geometry.sampling import LOCALIZER_SIGMA_M, true_poses
+from setplan_geometry.se3 import T_from_pose
+
 from setplan.cli import plan_once
 from setplan.kernel import Kernel
 from setplan.planning import validate_tree
-from setplan_geometry.sampling import LOCALIZER_SIGMA_M, true_poses
-from setplan_geometry.se3 import T_from_pose
 
 
 @pytest.fixture(scope="module")
@@ -100,3 +101,31 @@ def test_seeds_sample_different_worlds(kernel):
         return d.initial["world"]["truth"].T("box")[:3, 3]
     a, b = box(1), box(2)
     assert not np.allclose(a, b) and np.linalg.norm(a[:2] - b[:2]) <= 0.1 + 1e-9
+
+
+def test_failure_memory_tells_geometric_worlds_apart(kernel):
+    """Two states that look the same at L1 but hold different geometric worlds are different
+    situations: a step refuted in one is not banned in the other."""
+    from setplan.planning.hierarchical import HierarchicalPlanner
+    a = kernel.compose("box-assembly", cell="dualarm-cell", levels=["L0", "L1", "L2"], optimize=False,
+                       screws=1, noise=0.05, seed=1)
+    b = kernel.compose("box-assembly", cell="dualarm-cell", levels=["L0", "L1", "L2"], optimize=False,
+                       screws=1, noise=0.05, seed=2)
+    planner = HierarchicalPlanner(a)
+    same_l1 = {i for i in a.initial if i.base != "Geometry"} == {i for i in b.initial if i.base != "Geometry"}
+    assert same_l1
+    assert planner._situation("L1", a.initial) != planner._situation("L1", b.initial)
+
+
+def test_the_engine_restricts_only_the_chosen_candidate_set():
+    from setplan_dualarm_cell import operators_l2
+    eng = operators_l2.engine(1).engine
+    try:
+        eng.choice = (None, 1)
+        assert eng.choose("grasp", ["g0", "g1", "g2"]) == ["g1"]
+        assert eng.choice == ("grasp", 1)          # the first candidate set names the kind
+        assert eng.choose("view", ["v0", "v1"]) == ["v0", "v1"]
+        assert eng.choose("grasp", ["g0"]) == []    # no such candidate: the skill fails fast
+    finally:
+        eng.choice = None
+    assert eng.choose("grasp", ["g0", "g1"]) == ["g0", "g1"]
