@@ -6,6 +6,7 @@ from dataclasses import replace
 
 import pytest
 from domains import courier, workshop
+
 from setplan import Composite, FiniteSet, OutputRole, State
 from setplan.operators import Outcome
 from setplan.planning import Limits, search

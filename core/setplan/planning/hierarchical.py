@@ -21,14 +21,13 @@ from ..goals import step_goal
 from ..operators import FORMULA, OperatorFailure, Outcome, Step
 from ..state import State, match_goal
 from .executor import Executor
+from .frame import frame
 from .heuristics import GoalCount, resolve
 from .reduction import Focus, Reduction
-from .frame import frame
-from .reuse import Experience
 from .results import FailedRefinement, LevelStats, PlanNode, PlanResult
 from .retries import RetryBudget, RunBudgetSpent
+from .reuse import Experience
 from .search import ALGORITHMS, Grounder, Limits, search
-
 
 REPLAN_EXPANSIONS = 20_000     # an executed run's re-plan after a failure: a repair, not a new search
 REPLAN_TIME_S = 30.0
@@ -124,7 +123,7 @@ class HierarchicalPlanner:
                 return _Solved(False, state, nodes, f"more than {self.max_backtracks} backtracks on {level}", "limit")
             t_search = time.perf_counter()
             ops, algorithm = self._network(level, parent)
-            situation = lambda st, _l=level: self._situation(_l, st)  # noqa: E731
+            situation = lambda st, _l=level: self._situation(_l, st)
             reusable = (self.reuse and parent is not None and ops is self._ops[level]
                         and self._formula[level] and algorithm != "ucs")
             res = self._experience.replay(level, parent, state, ops, is_goal, self.forbidden[level],
