@@ -2,9 +2,9 @@
 lavapipe; building a cell ~0.4 s). Tests reset it as they need."""
 import numpy as np
 import pytest
-
 from setplan_dualarm_cell import layout as L
 from setplan_dualarm_cell.sim import SimCell
+from sim_helpers import nominal_priors, object_specs
 
 
 @pytest.fixture(scope="session")
@@ -19,18 +19,6 @@ def iks():
     for a in L.ARM_NAMES:
         T[a][:3, 3] = L.ARM_BASE_XYZ[a]
     return {a: PandaIK(T[a]) for a in L.ARM_NAMES}
-
-
-def nominal_priors():
-    """What the planner knows before looking: the layout's nominal poses."""
-    from setplan_sim.se3 import make_T, rot_z
-    return {n: make_T(rot_z(p.yaw), p.xyz) for n, p in L.NOMINAL.items()}
-
-
-def object_specs():
-    from setplan_vision.localizer import ObjectSpec
-    from setplan_dualarm_cell.sim import LOOSE, OBJECT_COLOR
-    return [ObjectSpec(n, L.DEFAULT_SIZES[n], OBJECT_COLOR[n]) for n in LOOSE]
 
 
 @pytest.fixture(scope="session")

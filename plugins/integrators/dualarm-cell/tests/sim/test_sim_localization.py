@@ -2,7 +2,6 @@
 5 cm initial noise, over several seeds (ground truth used for evaluation only)."""
 import numpy as np
 import pytest
-
 from setplan_sim.se3 import pose_error
 
 
@@ -19,7 +18,7 @@ def test_localization_error_within_tolerance(cell, localize_cell, seed):
 
 def test_initial_noise_is_real(cell):
     """The objects really start away from nominal (else the test above proves nothing)."""
-    from conftest import nominal_priors
+    from sim_helpers import nominal_priors
     offs = []
     for seed in range(4):
         cell.reset(seed)

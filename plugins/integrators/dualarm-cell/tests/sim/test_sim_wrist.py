@@ -1,11 +1,10 @@
 """Wrist-camera refinement of a point-cloud estimate before a grasp (pycolmap PnP on the
 box's silhouette corners, detected by colour)."""
 import numpy as np
-
-from conftest import object_specs
 from ik_helper import move_to
 from setplan_sim.se3 import make_T, pose_error, rot_z
 from setplan_vision.localizer import Estimate, refine_with_wrist
+from sim_helpers import object_specs
 
 
 def _look_at_box(cell, ik, T_box_est, arm="left"):
