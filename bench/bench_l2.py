@@ -97,7 +97,7 @@ def main() -> None:
     print(f"{'domain':9s} | {'N':>2s} | {'status':8s} | {'valid':5s} | {'len':>4s} | {'backtr':>6s} | "
           f"{'L0->L2 s':>8s} | motion planning per computed query")
     print("-" * 120)
-    for dom, n, st, valid, ln, bt, wall, ms, how, _ in rows:
+    for dom, n, st, valid, ln, bt, wall, ms, _how, _ in rows:
         print(f"{dom:9s} | {n:2d} | {st:8s} | {valid!s:5s} | {ln:4d} | {bt:6d} | {wall:8.2f} | {ms}")
 
 

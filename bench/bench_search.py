@@ -15,6 +15,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "planning"))
 from domains import courier, workshop
+
 from setplan import Kernel
 from setplan.planning import Limits, plan, search, validate_plan, validate_tree
 from setplan.planning.heuristics import goal_count
@@ -66,7 +67,7 @@ def main() -> None:
         d = kernel.compose(products[0])
         print(f"compose({products[0]!r}): {(time.perf_counter() - t0) * 1000:.1f} ms, "
               f"{len(d.operators)} operators on levels {d.levels}")
-    except Exception as exc:  # a benchmark reports, it does not fail on others' plugins
+    except Exception as exc:  # noqa: BLE001 - a benchmark reports, it does not fail on others' plugins
         print(f"compose({products[0]!r}) failed after {(time.perf_counter() - t0) * 1000:.1f} ms: "
               f"{type(exc).__name__}: {str(exc).splitlines()[0]} ({len(str(exc).splitlines()) - 1} problems)")
     print(f"discover + compose: {(time.perf_counter() - t0 + t_discover) * 1000:.1f} ms")

@@ -82,9 +82,10 @@ def main(n_seeds: int = 5) -> None:
 
 def run(ns: list[int], record_dir: str | None = None, seed: int = 0, cell: str = "dualarm-cell") -> None:
     """Closed-loop runs: L0..L2 planning with every L2 step executed in the cell."""
+    from setplan_sim.executor import SimExecutor
+
     from setplan import Kernel
     from setplan.planning import plan
-    from setplan_sim.executor import SimExecutor
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, cell {cell}")
     kernel = Kernel.discover()
     for n in ns:

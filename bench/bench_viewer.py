@@ -63,8 +63,9 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
     os.environ.setdefault("VK_ICD_FILENAMES", "/usr/share/vulkan/icd.d/lvp_icd.json")
     plans = [Path(p) for p in a.plans.split(",") if p] or [plan_file(int(s), out) for s in a.screws.split(",")]
-    from setplan.kernel import Kernel
     from setplan_viewer.page import write_view
+
+    from setplan.kernel import Kernel
     kernel = Kernel.discover()
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cpus; chromium headless, SwiftShader WebGL")
     rows = []

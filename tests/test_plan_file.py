@@ -9,6 +9,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from plan_mutations import GOOD_PLAN, check, mutate
+
 from setplan.explain import explain_plan_json
 from setplan.plan_file import (
     MAX_TREE_DEPTH,

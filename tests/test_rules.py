@@ -1,7 +1,6 @@
 """Integrators' rules on other parties' operators: folded in per level, and they stack."""
 import setplan
-from setplan import (Composite, ConceptBase, FiniteSet, InputRole, Instance, Kernel, Operator,
-                     OutputRole, ProductModel)
+from setplan import Composite, ConceptBase, FiniteSet, InputRole, Instance, Kernel, Operator, OutputRole, ProductModel
 
 
 def _flip(b, ctx):

@@ -3,14 +3,29 @@
 Plugins write `@setplan.hookimpl` functions; users call `Kernel.discover().compose(...)`
 and plan with `plan(domain)`.
 """
-from .concepts import (ArrayOf, Ball, Box, Composite, Concept, ConceptBase, EmptyElement,
-                       Everything, FiniteSet, Instance, Interval, Pose, PoseRegion,
-                       UndecidableInclusion, Union, more_detailed, same_set)
+from .concepts import (
+                       ArrayOf,
+                       Ball,
+                       Box,
+                       Composite,
+                       Concept,
+                       ConceptBase,
+                       EmptyElement,
+                       Everything,
+                       FiniteSet,
+                       Instance,
+                       Interval,
+                       Pose,
+                       PoseRegion,
+                       UndecidableInclusion,
+                       Union,
+                       more_detailed,
+                       same_set,
+)
 from .domain import CellModel, Domain, DomainError, DomainProblem, ProductModel
 from .hookspecs import hookimpl, hookspec
 from .kernel import Kernel
-from .operators import (BLACK_BOX, FORMULA, ApplyContext, InputRole, Operator, OperatorFailure,
-                        Outcome, OutputRole, Step)
+from .operators import BLACK_BOX, FORMULA, ApplyContext, InputRole, Operator, OperatorFailure, Outcome, OutputRole, Step
 from .refinement import RefinementVerdict, Signature, check_refinement
 from .registry import PluginError
 from .state import State, match_goal
@@ -18,11 +33,45 @@ from .state import State, match_goal
 __version__ = "0.1.0"
 
 __all__ = [
-    "ArrayOf", "ApplyContext", "BLACK_BOX", "Ball", "Box", "CellModel", "Composite", "Concept",
-    "ConceptBase", "Domain", "DomainError", "DomainProblem", "EmptyElement", "Everything",
-    "FORMULA", "FiniteSet", "InputRole", "Instance", "Interval", "Kernel", "Operator",
-    "OperatorFailure", "Outcome", "OutputRole", "PluginError", "Pose", "PoseRegion",
-    "ProductModel", "RefinementVerdict", "Signature", "State", "Step", "UndecidableInclusion",
-    "Union", "check_refinement", "hookimpl", "hookspec", "match_goal", "more_detailed",
-    "same_set", "__version__",
+                       "BLACK_BOX",
+                       "FORMULA",
+                       "ApplyContext",
+                       "ArrayOf",
+                       "Ball",
+                       "Box",
+                       "CellModel",
+                       "Composite",
+                       "Concept",
+                       "ConceptBase",
+                       "Domain",
+                       "DomainError",
+                       "DomainProblem",
+                       "EmptyElement",
+                       "Everything",
+                       "FiniteSet",
+                       "InputRole",
+                       "Instance",
+                       "Interval",
+                       "Kernel",
+                       "Operator",
+                       "OperatorFailure",
+                       "Outcome",
+                       "OutputRole",
+                       "PluginError",
+                       "Pose",
+                       "PoseRegion",
+                       "ProductModel",
+                       "RefinementVerdict",
+                       "Signature",
+                       "State",
+                       "Step",
+                       "UndecidableInclusion",
+                       "Union",
+                       "__version__",
+                       "check_refinement",
+                       "hookimpl",
+                       "hookspec",
+                       "match_goal",
+                       "more_detailed",
+                       "same_set",
 ]

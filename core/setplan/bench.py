@@ -20,8 +20,8 @@ import os
 import statistics
 import sys
 import threading
+from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import Iterable, Sequence
 
 DOMAINS = ("original", "optimized")
 POINT = "point"            # the key column when no parameter is swept

@@ -5,11 +5,10 @@ import argparse
 import json
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 from . import __version__, inputs
-
 
 _KERNELS: dict[tuple, object] = {}
 
@@ -237,7 +236,7 @@ def cmd_plan(args) -> int:
                                            progress=progress if args.verbose else None,
                                            heuristic=args.heuristic, reduction=args.reduction,
                                            reuse=args.reuse, cell=args.cell, fault=args.fault)
-    except Exception as exc:       # a bad product file, a broken plugin: say where
+    except Exception as exc:  # noqa: BLE001 - a bad product file, a broken plugin: say where
         _report_plugin_errors(kernel)
         print(f"setplan plan: error: {_message(exc)}", file=sys.stderr)
         return 2
@@ -341,7 +340,7 @@ def cmd_export_pddl(args) -> int:
         domain = kernel.compose(default_product(kernel, args.product), cell=args.cell, optimize=args.optimize,
                                 levels=known[:known.index(args.level) + 1], **product_params(args))
         paths = exporter(domain, args.level, Path(args.out))
-    except Exception as exc:
+    except Exception as exc:  # noqa: BLE001 - an exporter plugin's error, reported with its text
         print(f"setplan export-pddl: error: {exc}", file=sys.stderr)
         return 2
     for p in paths:
@@ -498,7 +497,7 @@ def build_parser(declared: dict | None = None) -> argparse.ArgumentParser:
     _product_args(p, declared)
     p.set_defaults(func=cmd_bench)
 
-    from .scaffold import add_subcommand as add_new_plugin      # setplan new-plugin
+    from .scaffold import add_subcommand as add_new_plugin  # setplan new-plugin
     add_new_plugin(sub)
     return parser
 

@@ -84,7 +84,7 @@ def run_demo(kernel, args) -> int:
     if execute:
         fields.append(("execution_time_s", "execution time [s]"))
     for key, name in fields:
-        print(f"{name:<22}" + "".join(f"{str(r[key]):>14}" for r in rows))
+        print(f"{name:<22}" + "".join(f"{r[key]!s:>14}" for r in rows))
     for lvl in levels:
         print(f"{lvl + ' steps':<22}" + "".join(f"{r['steps_per_level'].get(lvl, 0):>14}" for r in rows))
     for r in rows:

@@ -5,8 +5,9 @@ naming where it came from (MoveIt Task Constructor style: all init errors togeth
 """
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any
 
 from .concepts import Concept, ConceptBase, Instance
 from .operators import Operator
@@ -72,7 +73,7 @@ class Domain:
     goal_test: Callable[[State], bool] | None = None
     # How to read a state and a plan of this domain in the original domain (identity if None).
     to_original: Callable[[State], State] | None = None
-    original: "Domain | None" = None
+    original: Domain | None = None
     notes: dict[str, Any] = field(default_factory=dict)
 
     def level_index(self, level: str) -> int:
@@ -92,7 +93,7 @@ class Domain:
             return self.goal_test(state)
         return match_goal(state, self.goal) is not None
 
-    def with_levels(self, levels: Sequence[str]) -> "Domain":
+    def with_levels(self, levels: Sequence[str]) -> Domain:
         """The same domain restricted to some of its levels (in the domain's order)."""
         unknown = [l for l in levels if l not in self.levels]
         if unknown:
@@ -144,7 +145,7 @@ class Domain:
                 problems.append(DomainProblem("warning", f"level {level!r}", "has no operators"))
         return problems
 
-    def check(self) -> "Domain":
+    def check(self) -> Domain:
         errors = [p for p in self.validate() if p.severity == "error"]
         if errors:
             raise DomainError(errors)

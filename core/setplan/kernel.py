@@ -9,15 +9,15 @@ from __future__ import annotations
 import difflib
 import os
 import time
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
 from importlib import metadata
 from types import ModuleType
-from typing import Any, Iterable, Sequence
+from typing import Any
 
 import pluggy
 
 from . import hookspecs
-from .concepts import ConceptBase
 from .domain import BUILTIN_BASES, CellModel, Domain, DomainError, ProductModel
 from .operators import Operator
 from .params import Param, ParamError, ParamSet, accepted
@@ -61,7 +61,7 @@ class Kernel:
     # ------------------------------------------------------------------ discovery
     @classmethod
     def discover(cls, allow: Iterable[str] | None = None, block: Iterable[str] = (),
-                 extra: Sequence[tuple[str, ModuleType | object]] = ()) -> "Kernel":
+                 extra: Sequence[tuple[str, ModuleType | object]] = ()) -> Kernel:
         """Load plugins from the `setplan` entry-point group, then collect registrations.
 
         `allow` (or the SETPLAN_PLUGINS environment variable) limits loading to the named
@@ -92,7 +92,7 @@ class Kernel:
             origin = Origin(ep.name, dist, version)
             try:
                 plugin = ep.load()
-            except Exception as exc:  # a broken plugin must not take the others down
+            except Exception as exc:  # noqa: BLE001 - a broken plugin must not take the others down
                 kernel._fail(origin, f"cannot be imported: {type(exc).__name__}: {exc}")
                 continue
             kernel.add_plugin(ep.name, plugin, origin)
@@ -106,7 +106,7 @@ class Kernel:
     def add_plugin(self, name: str, plugin: Any, origin: Origin) -> None:
         try:
             self.pm.register(plugin, name=name)
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 - pluggy's refusal, attributed to the plugin
             self._fail(origin, f"cannot be registered with pluggy: {exc}")
             return
         self._origins[name] = origin
@@ -133,7 +133,7 @@ class Kernel:
                 except PluginError as exc:
                     self._reject(staged, name, exc)
                     continue
-                except Exception as exc:
+                except Exception as exc:  # noqa: BLE001 - any error of a plugin's hook rejects that plugin only
                     self._reject(staged, name, PluginError(origin, f"hook {hook_name} raised "
                                                                    f"{type(exc).__name__}: {exc}"))
                     continue

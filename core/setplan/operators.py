@@ -8,8 +8,9 @@ Grounding binds top-level state instances to input roles by membership.
 from __future__ import annotations
 
 import itertools
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
-from typing import Any, Callable, Iterable, Iterator, Mapping
+from typing import Any
 
 from .concepts import Concept, Instance
 from .state import State
@@ -21,7 +22,7 @@ BLACK_BOX = "blackbox"
 class OperatorFailure(Exception):
     """A black box could not produce outputs (no solution, no path, a failed execution)."""
 
-    def __init__(self, reason: str, observed: "State | None" = None) -> None:
+    def __init__(self, reason: str, observed: State | None = None) -> None:
         super().__init__(reason)
         self.reason = reason
         self.observed = observed      # what the world looks like now, for executed steps
@@ -102,7 +103,7 @@ class Operator:
     def output(self, name: str) -> OutputRole:
         return next(r for r in self.outputs if r.name == name)
 
-    def ground(self, state: State) -> Iterator["Step"]:
+    def ground(self, state: State) -> Iterator[Step]:
         """Every binding of distinct top-level instances to the input roles by membership,
         filtered by the precondition, times the parameter choices."""
         pools = []
@@ -121,7 +122,7 @@ class Operator:
             for params in choices:
                 yield Step(self, binding, dict(params))
 
-    def apply(self, step: "Step", state: State, services: Mapping[str, Any] | None = None) -> tuple[State, Outcome]:
+    def apply(self, step: Step, state: State, services: Mapping[str, Any] | None = None) -> tuple[State, Outcome]:
         """Run the implementation; raise OperatorFailure when it fails."""
         ctx = ApplyContext(state, step.params, self.level, services or {})
         result = self.implementation(step.binding, ctx)

@@ -61,7 +61,7 @@ class Param:
             raise ParamError(f"{where}: {exc}") from None
         if out is None:
             return out
-        if self.min is not None and out < self.min or self.max is not None and out > self.max:
+        if (self.min is not None and out < self.min) or (self.max is not None and out > self.max):
             lo = "" if self.min is None else f"{self.min:g}"
             hi = "" if self.max is None else f"{self.max:g}"
             raise ParamError(f"{where}: {out!r} is outside {lo}..{hi}")

@@ -89,8 +89,8 @@ class State:
             before = parent._by_base.get(base)
             if before is not None:
                 mine = {i: v for i, v in self._changed.items()
-                        if v is not None and v.base == base or (p := parent._by_id.get(i)) is not None
-                        and p.base == base}
+                        if (v is not None and v.base == base) or ((p := parent._by_id.get(i)) is not None
+                        and p.base == base)}
                 if not mine:
                     return before                     # untouched: the parent's tuple itself
                 if all(v is not None and v.base == base and (p := parent._by_id.get(i)) is not None

@@ -7,7 +7,7 @@ an observation in which the step's outputs did not happen (the state before the 
 from __future__ import annotations
 
 import random
-from typing import Mapping
+from collections.abc import Mapping
 
 from .domain import Domain
 from .operators import Outcome, Step

@@ -6,8 +6,7 @@ routes:  a robot crossing a map. L0 `go-north`/`go-south` to T; on L1 the northe
 """
 from __future__ import annotations
 
-from setplan import (Composite, Domain, Everything, FiniteSet, InputRole, Instance, Operator,
-                     OutputRole, State)
+from setplan import Composite, Domain, Everything, FiniteSet, InputRole, Instance, Operator, OutputRole, State
 from setplan.concepts import ConceptBase
 
 SYM = Everything("Symbol")

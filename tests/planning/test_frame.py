@@ -3,6 +3,7 @@ excluded; other classes, "no object" elements and instances made within are free
 from __future__ import annotations
 
 from domains import courier
+
 from setplan import Instance
 from setplan.operators import Step
 from setplan.planning.frame import frame

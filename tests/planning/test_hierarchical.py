@@ -5,6 +5,7 @@ import json
 
 import pytest
 from domains import courier, courier_heuristic, routes, workshop
+
 from setplan import Composite
 from setplan.planning import Limits, plan, validate_plan, validate_tree
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 from collections import Counter
 
 from domains import courier
+
 from setplan.planning import plan
 from setplan.planning.retries import RetryBudget, failure_way
 from setplan.testing import DiscreteTestExecutor

@@ -5,6 +5,7 @@ from __future__ import annotations
 import random
 
 from domains import courier
+
 from setplan import Instance, State
 from setplan.planning.search import Grounder
 

@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 
 import setplan
-from setplan import Composite, FiniteSet, InputRole, Kernel, Operator, OutputRole
+from setplan import Composite, InputRole, Kernel, Operator, OutputRole
 
 EXAMPLE = Path(__file__).parent / "example_plugin"
 

@@ -50,7 +50,7 @@ class Experience:
         skeleton = self._last.get((level, parent.operator.name))
         if skeleton is None:
             return None
-        new = dict((r, i.id) for r, i in parent.binding.items())
+        new = {r: i.id for r, i in parent.binding.items()}
         if set(new) != {r for r, _ in skeleton.abstract_ids}:
             return None
         id_map = {old: new[r] for r, old in skeleton.abstract_ids}

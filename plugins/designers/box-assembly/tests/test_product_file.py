@@ -1,7 +1,6 @@
 """The designer's product file: the embedded default loads; bad, hostile or mistaken files are
 one ProductFileError naming file, line and field; what the file says is what is built."""
 import pytest
-from setplan import Kernel
 from setplan_box_assembly.model import product_model, screw_id
 from setplan_box_assembly.product_file import (
     DEFAULT_FILE,
@@ -10,6 +9,8 @@ from setplan_box_assembly.product_file import (
     ProductFileError,
     load_product_file,
 )
+
+from setplan import Kernel
 
 GOOD = DEFAULT_FILE.read_text()
 

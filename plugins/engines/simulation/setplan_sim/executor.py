@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
 from setplan import OperatorFailure, State
 
 from .faults import FaultInjector, FaultTargets, check_kind

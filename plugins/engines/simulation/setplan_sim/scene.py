@@ -6,6 +6,7 @@ plans against is what SAPIEN simulates. The loose objects start at the nominal p
 seeded noise: a planner must localize them and never read `ground_truth_pose`, which exists
 for tests and evaluation.
 """
+# ruff: noqa: E402 - the Vulkan driver and the warning filter must be set before sapien loads
 from __future__ import annotations
 
 import os

@@ -14,10 +14,10 @@ from functools import lru_cache
 import numpy as np
 from setplan_geometry.arms import ArmMount, arm_model
 from setplan_geometry.engine import APPROACH, GeoEngine
+from setplan_geometry.layouts import lid_fits, refuse_sizes
 from setplan_geometry.se3 import T_from_pose, make_T, rot_x, rot_z
 from setplan_geometry.state import GeoState, SkillResult
 from setplan_geometry.world import ObjectSpec
-from setplan_geometry.layouts import lid_fits, refuse_sizes
 from setplan_panda.grasps import grasps_for, handover_pairs, ungraspable
 from setplan_screwdriver.geometry import drive_screw, pick_screw
 

@@ -6,8 +6,9 @@ the cell's DualArmGeometry, into the initial state. Which skill is refined how: 
 """
 from __future__ import annotations
 
-from setplan import Instance
 from setplan_geometry.twin import LEVEL, GeoHandle, geometric_twin, skill_result  # noqa: F401
+
+from setplan import Instance
 
 CELL = "dualarm-cell"
 

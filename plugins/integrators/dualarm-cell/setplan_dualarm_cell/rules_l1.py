@@ -7,8 +7,9 @@ from below cannot be set down upright by that arm - a geometric fact L2 finds ou
 """
 from __future__ import annotations
 
-from setplan import Composite, FiniteSet, InputRole, Operator, OutputRole
 from setplan_vision.rules import localize_first
+
+from setplan import Composite, FiniteSet, InputRole, Operator, OutputRole
 
 
 def _holder_grasps_from_below(b, s) -> bool:

@@ -21,9 +21,10 @@ def test_discrete_planning_loads_no_geometry_or_simulation():
 
 
 def test_geometry_runs_only_in_level_l2_searches(monkeypatch):
+    from setplan_dualarm_cell.geo_ops import DualArmGeometry
+
     from setplan import Kernel
     from setplan.planning import hierarchical, plan
-    from setplan_dualarm_cell.geo_ops import DualArmGeometry
 
     levels_searching: list[str] = []
     original_search = hierarchical.search

@@ -8,6 +8,9 @@ clamped box). Registered with cell=, they exist only in this cell's domains.
 """
 from __future__ import annotations
 
+from setplan_panda.skills_l1 import ARM_FREE, MANIPULATOR, NO_TOOL, OBJECT
+from setplan_vision.rules import localize_first
+
 from setplan import (
     ArrayOf,
     Composite,
@@ -17,8 +20,6 @@ from setplan import (
     Operator,
     OutputRole,
 )
-from setplan_panda.skills_l1 import ARM_FREE, MANIPULATOR, NO_TOOL, OBJECT
-from setplan_vision.rules import localize_first
 
 
 def _kind(kind: str) -> Composite:

@@ -6,10 +6,11 @@ import os
 
 import numpy as np
 import pytest
-from setplan.cli import plan_once
-from setplan.kernel import Kernel
 from setplan_geometry.checker import TrajectoryChecker
 from setplan_geometry.twin import describe, skill_result
+
+from setplan.cli import plan_once
+from setplan.kernel import Kernel
 
 CELL = "fixture-cell"
 

@@ -7,13 +7,21 @@ step, so we loop it until the pose tolerance is met and restart from other seeds
 from __future__ import annotations
 
 import os
-from typing import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 
 import numpy as np
 import placo
 
-from .kinematics import ARM_JOINTS, FINGER_JOINTS, FINGER_OPEN, TCP_FRAME, ArmKinematics, find_panda, \
-    pose_error, prefixed_xml
+from .kinematics import (
+    ARM_JOINTS,
+    FINGER_JOINTS,
+    FINGER_OPEN,
+    TCP_FRAME,
+    ArmKinematics,
+    find_panda,
+    pose_error,
+    prefixed_xml,
+)
 
 POS_TOL = 1e-4      # 0.1 mm
 ROT_TOL = 1e-3      # 0.057 deg

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from setplan_panda.grasps import R_DOWN, box_grasps, handover_pairs, retreat_dir, screwdriver_grasps
 from setplan_panda.ik import PandaIK
 from setplan_panda.kinematics import ArmKinematics, base_transform, make_T, pose_error

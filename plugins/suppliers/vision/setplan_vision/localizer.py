@@ -10,7 +10,7 @@ import numpy as np
 from .pointcloud_localization import Estimate, ObjectSpec, register_box, segment_objects
 from .wrist_refinement import WristRefinement, refine_box_pose
 
-__all__ = ["Estimate", "ObjectSpec", "localize", "refine_with_wrist", "WristRefinement"]
+__all__ = ["Estimate", "ObjectSpec", "WristRefinement", "localize", "refine_with_wrist"]
 
 
 def localize(cloud: np.ndarray, object_specs: list[ObjectSpec], prior_poses: dict[str, np.ndarray] | None = None,

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import open3d as o3d
@@ -55,7 +55,7 @@ def rot_z(a: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-@lru_cache(maxsize=None)
+@cache
 def box_symmetries(size: tuple[float, float, float], tol: float = 1e-6) -> tuple[np.ndarray, ...]:
     """Proper rotations mapping a box of this size onto itself (4 for distinct sides, 8 for a
     square cross-section, 24 for a cube)."""
@@ -125,7 +125,7 @@ def cluster(points: np.ndarray, eps: float = 0.008, min_points: int = 10, attach
 
 
 # ---------------------------------------------------------------------- registration
-@lru_cache(maxsize=None)
+@cache
 def _model(size: tuple[float, float, float], voxel: float):
     """Point model of the box surface (object frame = box centre), with FPFH at voxel size."""
     half = np.asarray(size) / 2

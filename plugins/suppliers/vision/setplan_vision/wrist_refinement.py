@@ -92,7 +92,7 @@ def silhouette_corners(mask: np.ndarray, merge_px: float = 4.0, min_edge_px: int
         s1, s2 = arc(vid[k - 1], vid[k]), arc(vid[k], vid[(k + 1) % len(vid)])
         if min(len(s1), len(s2)) < min_edge_px:
             continue
-        trim = lambda s: s[len(s) // 5: len(s) - len(s) // 5] if len(s) >= 10 else s   # noqa: E731
+        trim = lambda s: s[len(s) // 5: len(s) - len(s) // 5] if len(s) >= 10 else s
         (c1, d1), (c2, d2) = fit_line(trim(s1)), fit_line(trim(s2))
         if np.degrees(np.arccos(min(1.0, abs(d1 @ d2)))) < 20:
             continue

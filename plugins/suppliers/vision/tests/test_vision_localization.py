@@ -2,7 +2,6 @@
 import cv2
 import numpy as np
 import pytest
-
 from setplan_vision.localizer import Estimate, ObjectSpec, localize, refine_with_wrist
 from setplan_vision.pointcloud_localization import box_symmetries, register_box, rot_angle, rot_z, symmetric_pose_error
 from setplan_vision.wrist_refinement import box_corners, project

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
-
-from setplan_panda.kinematics import ARM_JOINTS, FINGER_JOINTS, Q_READY, TCP_FRAME as TCP_LINK, find_panda
+from setplan_panda.kinematics import ARM_JOINTS, FINGER_JOINTS, Q_READY, find_panda
+from setplan_panda.kinematics import TCP_FRAME as TCP_LINK
 
 find_panda_asset = find_panda
 

@@ -5,11 +5,12 @@ Both runs share the session's SimCell (reset by the executor). Ground truth is r
 set up the fault and to check the end result."""
 import numpy as np
 import pytest
+from setplan_dualarm_cell import layout as L
+from setplan_sim.executor import SimExecutor
 
 from setplan import Kernel
 from setplan.planning import plan
-from setplan_dualarm_cell import layout as L
-from setplan_sim.executor import SimExecutor
+
 LID_IN_BOX = np.array([0.0, 0.0, L.BOX_SIZE[2] / 2 + L.LID_SIZE[2] / 2])
 OBJECT_SIZES = {n: L.DEFAULT_SIZES[n] for n in ("box", "lid", "screwdriver", "magazine")}
 

@@ -2,9 +2,10 @@
 by re-planning; success is the cell's own verdict. The runs share the session's SimCell."""
 import numpy as np
 import pytest
+from setplan_sim.executor import SimExecutor
+
 from setplan import Kernel
 from setplan.planning import plan
-from setplan_sim.executor import SimExecutor
 
 
 @pytest.fixture(scope="module")

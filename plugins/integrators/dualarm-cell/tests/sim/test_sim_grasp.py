@@ -1,7 +1,6 @@
 """Execution and grasping at the ESTIMATED pose; a grasp on a moved object must fail."""
 import numpy as np
 import pytest
-
 from ik_helper import grasp_pose, move_line, move_to
 from setplan_dualarm_cell import layout as L
 

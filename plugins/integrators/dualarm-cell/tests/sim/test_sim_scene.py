@@ -1,6 +1,5 @@
 """The simulated cell: seeded placement, resting objects, cameras, GIF frames."""
 import numpy as np
-
 from setplan_dualarm_cell import layout as L
 from setplan_sim.camera import StaticCloud, WristImage
 

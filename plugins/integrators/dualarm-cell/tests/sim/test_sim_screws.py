@@ -5,9 +5,9 @@ from the simulator's poses on purpose: these tests check the tolerance logic, so
 must be exact (the ground truth is used only to set them up and to evaluate)."""
 import numpy as np
 import pytest
-
 from ik_helper import grasp_pose, move_line, move_to
 from setplan_dualarm_cell import layout as L
+
 LID_IN_BOX = np.array([0.0, 0.0, L.BOX_SIZE[2] / 2 + L.LID_SIZE[2] / 2])
 from setplan_sim.se3 import make_T
 
