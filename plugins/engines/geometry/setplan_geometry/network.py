@@ -185,7 +185,7 @@ def reach_operator(l1: Operator, level: str = LEVEL) -> Operator:
                 raise OperatorFailure(f"{name} ({level}) choice {k}: a straight joint line reaches it (no via)")
             t = replace(t, q=np.asarray(t.q[:2]), phase="via")
         s1 = eng.with_arm(h.state, t.arm, t.q[-1])
-        new = h.with_state(s1, next(_SALT) if s1.key() == h.state.key() else 0)
+        new = h.with_state(s1, next(_SALT))      # its own record: another step may end in this state
         eng.results[new._key] = SkillResult(True, f"{t.phase} for {geo.reason}", [t], s1)
         if not via:
             if len(MEMORY.rest) > 50_000:       # a long sweep in one process: keep memory bounded
@@ -245,7 +245,7 @@ def final_operator(l1: Operator, level: str = LEVEL) -> Operator:
         if not geo.ok:
             raise OperatorFailure(f"{_l1.name} ({level}): {geo.reason}")
         state, looks = _revealed(world, geo, geo.state)
-        new = h.with_state(state, next(_SALT) if state.key() == h.state.key() else 0)
+        new = h.with_state(state, next(_SALT))
         h.model.engine.results[new._key] = replace(geo, state=state) if state is not geo.state else geo
         outputs = dict(outcome.outputs)
         outputs["world"] = world.with_roles(geo=new, stage=None, looks=looks)

@@ -36,8 +36,8 @@ class GeoHandle:
 
     def __init__(self, state, model, salt: int = 0) -> None:
         self.state, self.model = state, model
-        # a step that leaves the geometry as it was (a still view) gets a salt: its record
-        # (engine.results) must not replace the record of the step that led there
+        # the geometric level's steps salt their handles: each step's record (engine.results)
+        # is its own, also where two steps end in the same geometric state
         self._key = state.key() if not salt else (state.key(), salt)
 
     def with_state(self, state, salt: int = 0) -> GeoHandle:

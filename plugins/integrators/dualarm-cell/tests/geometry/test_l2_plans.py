@@ -33,11 +33,12 @@ def checker():
 
 @pytest.fixture(scope="module")
 def plans(kernel):
-    """Every (N, optimize) plan once; the engines (and their caches) are shared per N."""
+    """Every (N, optimize) plan once; the engines (and their caches) are shared per N. In the
+    nominal world (noise 0): the sampled worlds are tests/geometry/test_l2_network.py's."""
     out = {}
     for n, opt in CASES:
         out[(n, opt)] = plan_once(kernel, "box-assembly", {"screws": n}, opt, ["L0", "L1", "L2"], 0,
-                                  cell="dualarm-cell")
+                                  cell="dualarm-cell", noise=0.0)
     return out
 
 
