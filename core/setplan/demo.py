@@ -15,17 +15,28 @@ def _scenario(kernel, product: str, params: dict, cell: str | None = None) -> tu
     return [level for level in domain.levels if domain.operators_at(level)], domain.notes["parts"]
 
 
-def _frame_strip(gif: Path, frames: int = 6) -> Path | None:
-    """Six evenly spaced frames of the execution side by side, for a quick look."""
+def _frame_strip(video_path: Path, frames: int = 6, height: int = 240) -> Path | None:
+    """Six evenly spaced frames of the execution side by side (each about `height` pixels
+    high), for a quick look; from the MP4 (read frame by frame: a video need not fit in memory)."""
     try:
-        import imageio.v3 as iio
+        import imageio.v2 as imageio
+        import imageio_ffmpeg
         import numpy as np
     except ImportError:
         return None
-    video = iio.imread(gif, index=None)
-    picks = np.linspace(0, len(video) - 1, frames).astype(int)
-    path = gif.with_name(gif.stem + "_strip.png")
-    iio.imwrite(path, np.concatenate([video[i][..., :3] for i in picks], axis=1))
+    total, _ = imageio_ffmpeg.count_frames_and_secs(str(video_path))
+    if total < 1:
+        return None
+    picks = set(np.linspace(0, total - 1, frames).astype(int).tolist())
+    reader = imageio_ffmpeg.read_frames(str(video_path))
+    w, h = next(reader)["size"]
+    step = max(1, h // height)                       # 640x480 -> 320x240 per frame
+    shots = [np.frombuffer(raw, np.uint8).reshape(h, w, 3)[::step, ::step]
+             for k, raw in enumerate(reader) if k in picks]
+    if not shots:
+        return None
+    path = video_path.with_name(video_path.stem + "_strip.png")
+    imageio.imwrite(path, np.concatenate(shots, axis=1))
     return path
 
 
@@ -59,7 +70,7 @@ def run_demo(kernel, args) -> int:
     for optimize in (True, False):
         label = "optimized" if optimize else "original"
         t0 = time.perf_counter()
-        record = str(out / f"execution_{label}.gif") if execute else None
+        record = str(out / f"execution_{label}.mp4") if execute else None     # 640x480 video
         domain, result, report = plan_once(kernel, product, params, optimize, levels, args.seed,
                                            execute=execute, record=record, cell=args.cell)
         (out / f"plan_{label}.json").write_text(json.dumps(
@@ -72,7 +83,7 @@ def run_demo(kernel, args) -> int:
                      "steps_per_level": {k: v.steps for k, v in result.levels.items()},
                      "wall_s": round(time.perf_counter() - t0, 2),
                      "execution": result.extras.get("execution"),
-                     "gif": record if record and Path(record).exists() else None,
+                     "video": record if record and Path(record).exists() else None,
                      "view": _view_page(kernel, out / f"plan_{label}.json", out / f"view_{label}"),
                      })
     print()
@@ -92,9 +103,9 @@ def run_demo(kernel, args) -> int:
         if lines:
             print(f"\n{r['domain']} run, " + "\n".join(lines))
     for r in rows:
-        if r.get("gif"):
-            strip = _frame_strip(Path(r["gif"]))
-            print(f"execution of the {r['domain']} plan: {r['gif']}" + (f" (frame strip: {strip})" if strip else ""))
+        if r.get("video"):
+            strip = _frame_strip(Path(r["video"]))
+            print(f"execution of the {r['domain']} plan: {r['video']}" + (f" (frame strip: {strip})" if strip else ""))
     for r in rows:
         if r["view"]:
             print(f"plan inspector of the {r['domain']} plan (open in a browser): {r['view']}")

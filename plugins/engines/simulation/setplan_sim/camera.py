@@ -133,11 +133,34 @@ class RenderMixin:
         self.overview_cam.take_picture()
         return (np.clip(self.overview_cam.get_picture("Color")[..., :3], 0, 1) * 255).astype(np.uint8)
 
-    def start_recording(self, fps: float = 10.0) -> None:
-        """Capture an overview frame every 1/fps simulated seconds while stepping."""
+    def start_recording(self, fps: float = 10.0, size: tuple[int, int] | None = None) -> None:
+        """Capture an overview frame every 1/fps simulated seconds while stepping. `size`
+        (w, h) records through an overview camera of that resolution (a video wants 640x480;
+        the default small camera keeps GIFs cheap on a CPU renderer)."""
+        if size is not None:
+            self.overview_cam = self._overview_of_size(int(size[0]), int(size[1]))
         self.frames = []
         self._record_every = max(1, int(round(1.0 / (fps * self.timestep))))
         self.record_fps = fps
+
+    def _overview_of_size(self, w: int, h: int):
+        """The overview camera at (w, h), added once per size (a reused scene keeps it)."""
+        cams = self.__dict__.setdefault("_overview_by_size", {})
+        if (w, h) not in cams:
+            cam = self.scene.add_camera(f"overview_{w}x{h}", w, h, np.radians(50.0), 0.05, 4.0)
+            cam.entity.set_pose(_cam_pose(self.cameras.overview_eye, self.cameras.overview_target))
+            cams[(w, h)] = cam
+        return cams[(w, h)]
+
+    def save_recording(self, path: str) -> str:
+        """The recorded frames as an H.264 MP4 (imageio-ffmpeg) when `path` ends in .mp4,
+        else as a GIF."""
+        if str(path).lower().endswith(".mp4"):
+            import imageio.v2 as imageio
+            imageio.mimsave(path, self.frames, fps=getattr(self, "record_fps", 10.0), codec="libx264",
+                            quality=7, macro_block_size=16)
+            return path
+        return self.save_gif(path)
 
     def stop_recording(self) -> list[np.ndarray]:
         self._record_every = 0

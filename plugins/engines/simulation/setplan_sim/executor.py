@@ -49,6 +49,9 @@ GRIP_TOL_M = 0.004       # gripper opening within this of the grasp width: still
 PICTURES = 3             # at most this many depth pictures for one estimate
 
 
+VIDEO_SIZE = (640, 480)     # an MP4 recording (record="*.mp4") is rendered at this size
+
+
 @dataclass
 class SimSetup:
     """What a cell tells the executor. build(noise, seed) -> SimScene; localizable: the loose
@@ -86,8 +89,9 @@ class SimExecutor:
     Args:
         domain: the composed domain (its "world" instance gives the screw count).
         seed, noise: the cell's initial-placement noise (seeded) [m].
-        record: GIF path. The report (`report()`) is written next to it as JSON (same stem,
-            ".json") after every executed step; the GIF when the goal holds in the observed
+        record: GIF path, or an .mp4 path for a VIDEO_SIZE H.264 video. The report (`report()`)
+            is written next to it as JSON (same stem, ".json") after every executed step; the
+            recording when the goal holds in the observed
             state, on `finish()`, or at process exit.
         cell: an existing SimCell to reuse (tests); it is reset with `seed`.
         wrist: what the wrist camera (pycolmap absolute pose) does at localize steps: "verify"
@@ -137,7 +141,8 @@ class SimExecutor:
         self._t_start = time.perf_counter()
         self._frame0 = 0
         if record:
-            cell.start_recording(fps)
+            video = str(record).lower().endswith(".mp4")
+            cell.start_recording(fps, size=VIDEO_SIZE if video else None)
             atexit.register(self.finish)
         self.vision = self.setup.vision()
         self.objects = tuple(self.setup.localizable)
@@ -845,7 +850,7 @@ class SimExecutor:
             self.cell.stop_recording()
             t0 = time.perf_counter()
             if self.cell.frames:
-                self.cell.save_gif(self.record)
+                self.cell.save_recording(self.record)
             rep["gif_s"] = round(time.perf_counter() - t0, 2)
             self._write_report(rep)
         return rep
