@@ -346,6 +346,9 @@ class SimExecutor:
         self.localization.append({"phase": phase, "object": name, "source": source,
                                   "error_mm": round(1000 * et, 2), "error_deg": round(float(np.degrees(er)), 2),
                                   "time_s": round(t_loc, 3), "render_s": round(t_render, 3),
+                                  # world poses (4x4) for `setplan view`: the estimate beside the truth
+                                  "estimate": np.round(np.asarray(T_est, float), 5).tolist(),
+                                  "truth": np.round(np.asarray(T_true, float), 5).tolist(),
                                   **({"fitness": round(float(fitness), 3)} if fitness is not None else {})})
 
     def _refine_wrist(self, arm: str, name: str, T_prior: np.ndarray) -> np.ndarray:
