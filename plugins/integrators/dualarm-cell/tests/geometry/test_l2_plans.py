@@ -9,12 +9,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from setplan.cli import plan_once
-from setplan.kernel import Kernel
 from setplan_dualarm_cell import layout as L
 from setplan_dualarm_cell import operators_l2
 from setplan_geometry.checker import TrajectoryChecker
 from setplan_geometry.se3 import make_T, rot_z
+
+from setplan.cli import plan_once
+from setplan.kernel import Kernel
 
 CASES = [(n, opt) for opt in (True, False) for n in (1, 2, 3, 4)]
 IDS = [f"{'opt' if o else 'orig'}-N{n}" for n, o in CASES]
