@@ -22,8 +22,8 @@ _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9]*(?:[-_][A-Za-z0-9]+)*$")
 class Names:
     """The spellings of one plugin name: distribution, entry point, module, base."""
 
-    name: str          # distribution and entry-point name, e.g. "my-gripper"
-    module: str        # "my_gripper"
+    name: str          # distribution and entry-point name, e.g. "my-component"
+    module: str        # "my_component"
     camel: str         # "MyGripper": the concept base the template registers
 
     @staticmethod
@@ -114,7 +114,7 @@ def setplan_designer_register(register):
                      params={"parts": {"min": 1}})
 ''',
     "supplier": '''\
-"""Supplier plugin $name: a component, its concept base and its skills (robot-centric)."""
+"""Supplier plugin $name: a component, its concept base and its skills (in the supplier's own modeling style)."""
 from __future__ import annotations
 
 import setplan
@@ -342,6 +342,6 @@ def add_subcommand(sub) -> None:
     """Add `new-plugin` to the `setplan` command's subparsers."""
     p = sub.add_parser("new-plugin", help="write a pip-installable plugin package for one role")
     p.add_argument("--role", required=True, choices=ROLES)
-    p.add_argument("name", help="distribution, entry-point and module name (my-gripper -> my_gripper)")
+    p.add_argument("name", help="distribution, entry-point and module name (my-component -> my_component)")
     p.add_argument("--out", default=".", metavar="DIR", help="folder to write the package into")
     p.set_defaults(func=cmd_new_plugin)

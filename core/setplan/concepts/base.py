@@ -26,7 +26,7 @@ class UndecidableInclusion(Exception):
 
 
 # Value bases: what their members are. Every other base holds instances of that base.
-# None is every value base's "no value yet" (a box's lid before it is attached).
+# None is every value base's "no value yet" (a role not filled yet, e.g. a part not yet joined).
 def _is_int(v: Any) -> bool:
     return isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))
 

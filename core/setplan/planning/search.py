@@ -97,21 +97,23 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
     if algorithm not in ALGORITHMS:
         raise ValueError(f"unknown search algorithm {algorithm!r} ({', '.join(ALGORITHMS)})")
     grounder = grounder or Grounder()
+    def unrestricted(first: SearchResult, t0: float) -> SearchResult:
+        """The full search in what the restricted first try left of the limits, its counts added."""
+        spent = time.perf_counter() - t0
+        rest = Limits(max(limits.max_expansions - first.expansions, 1), max(limits.max_time_s - spent, 0.0),
+                      limits.max_depth)
+        full = _search(start, operators, is_goal, heuristic, algorithm, rest, forbidden, services,
+                       preferred, situation, None, grounder, allows)
+        full.expansions += first.expansions
+        full.generated += first.generated
+        full.time_s += spent
+        return full
+
     if focus is not None and reduction is None:
         t0 = time.perf_counter()
         res = _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, services,
                       preferred, situation, None, grounder, allows, focus)
-        if res.status != "exhausted":
-            return res
-        spent = time.perf_counter() - t0
-        rest = Limits(max(limits.max_expansions - res.expansions, 1), max(limits.max_time_s - spent, 0.0),
-                      limits.max_depth)
-        full = _search(start, operators, is_goal, heuristic, algorithm, rest, forbidden, services,
-                       preferred, situation, None, grounder, allows)
-        full.expansions += res.expansions
-        full.generated += res.generated
-        full.time_s += spent
-        return full
+        return res if res.status != "exhausted" else unrestricted(res, t0)
     if reduction is not None:
         t0 = time.perf_counter()
         try:
@@ -119,17 +121,7 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
                           services, preferred, situation, reduction, grounder, allows)
         except ReductionBroken as exc:
             res = SearchResult("broken", [], reason=str(exc))
-        if res.status in ("found", "limit"):
-            return res
-        spent = time.perf_counter() - t0
-        rest = Limits(max(limits.max_expansions - res.expansions, 1), max(limits.max_time_s - spent, 0.0),
-                      limits.max_depth)
-        full = _search(start, operators, is_goal, heuristic, algorithm, rest, forbidden, services,
-                       preferred, situation, None, grounder, allows)
-        full.expansions += res.expansions
-        full.generated += res.generated
-        full.time_s += spent
-        return full
+        return res if res.status in ("found", "limit") else unrestricted(res, t0)
     return _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, services,
                    preferred, situation, None, grounder, allows)
 

@@ -48,13 +48,13 @@ class Truth:
         return [n for n, _ in self.poses]
 
 
-def _corners(xy: np.ndarray, yaw: float, half: np.ndarray) -> np.ndarray:
+def footprint_corners(xy: np.ndarray, yaw: float, half: np.ndarray) -> np.ndarray:
     c, s = np.cos(yaw), np.sin(yaw)
     R = np.array([[c, -s], [s, c]])
     return xy + (np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * half) @ R.T
 
 
-def _separated(a: np.ndarray, b: np.ndarray, gap: float) -> bool:
+def footprints_apart(a: np.ndarray, b: np.ndarray, gap: float) -> bool:
     """Separating-axis test of two convex quads: at least `gap` apart along some axis."""
     for poly in (a, b):
         for k in range(4):
@@ -88,9 +88,9 @@ def sample_truth(prior: GeoState, loose: Mapping[str, tuple], table_center, tabl
             T[:2, 3] += (r * np.cos(a), r * np.sin(a))
             out[n] = T
             yaw = float(np.arctan2(T[1, 0], T[0, 0]))
-            quads.append(_corners(T[:2, 3], yaw, np.asarray(loose[n][:2], float) / 2))
+            quads.append(footprint_corners(T[:2, 3], yaw, np.asarray(loose[n][:2], float) / 2))
         inside = all(np.all(np.abs(q[:, 0] - tx) <= hx) and np.all(np.abs(q[:, 1] - ty) <= hy) for q in quads)
-        apart = all(_separated(quads[i], quads[j], MIN_GAP) for i in range(len(quads)) for j in range(i))
+        apart = all(footprints_apart(quads[i], quads[j], MIN_GAP) for i in range(len(quads)) for j in range(i))
         if inside and apart:
             drawn = out
             break

@@ -7,26 +7,8 @@ from collections.abc import Mapping
 
 import numpy as np
 
-MIN_GAP = 0.02          # [m] clearance between footprints
-TABLE_MARGIN = 0.01     # [m] footprint kept this far inside the table edge
-
-
-def _corners(xy: np.ndarray, yaw: float, half: np.ndarray) -> np.ndarray:
-    c, s = np.cos(yaw), np.sin(yaw)
-    R = np.array([[c, -s], [s, c]])
-    return xy + (np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * half) @ R.T
-
-
-def _separated(a: np.ndarray, b: np.ndarray, gap: float) -> bool:
-    """Separating-axis test of two convex quads, true if at least `gap` apart along some axis."""
-    for poly in (a, b):
-        for k in range(4):
-            e = poly[(k + 1) % 4] - poly[k]
-            n = np.array([-e[1], e[0]]) / np.linalg.norm(e)
-            pa, pb = a @ n, b @ n
-            if pa.max() + gap <= pb.min() or pb.max() + gap <= pa.min():
-                return True
-    return False
+# one footprint model for the world the planner samples and the one SAPIEN simulates
+from setplan_geometry.sampling import MIN_GAP, TABLE_MARGIN, footprint_corners, footprints_apart
 
 
 def sample_placements(rng: np.random.Generator, nominal: Mapping[str, tuple], sizes: Mapping[str, tuple],
@@ -46,9 +28,9 @@ def sample_placements(rng: np.random.Generator, nominal: Mapping[str, tuple], si
             xy = np.array(xyz[:2]) + [r * np.cos(a), r * np.sin(a)]
             yaw = yaw0 + rng.uniform(-yaw_noise, yaw_noise)
             out[n] = (float(xy[0]), float(xy[1]), float(xyz[2]), float(yaw))
-            quads.append(_corners(xy, yaw, np.array(sizes[n][:2]) / 2))
+            quads.append(footprint_corners(xy, yaw, np.array(sizes[n][:2]) / 2))
         inside = all(np.all(np.abs(q[:, 0] - tx) <= thx) and np.all(np.abs(q[:, 1] - ty) <= thy) for q in quads)
-        apart = all(_separated(quads[i], quads[j], MIN_GAP) for i in range(len(quads)) for j in range(i))
+        apart = all(footprints_apart(quads[i], quads[j], MIN_GAP) for i in range(len(quads)) for j in range(i))
         if inside and apart:
             return out
     return {n: (*nominal[n][0], nominal[n][1]) for n in names}
