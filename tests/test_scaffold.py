@@ -10,7 +10,6 @@ import os
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pytest
 
@@ -18,20 +17,7 @@ from setplan import Kernel
 from setplan.cli import main
 from setplan.planning import plan
 from setplan.scaffold import ROLES, Names, write_plugin
-
-
-def pip_install_target(sources: list[Path], target: Path) -> None:
-    """`pip install --no-deps --target`; without build isolation when the environment can
-    build wheels itself (no network needed), else with it."""
-    try:
-        import wheel  # noqa: F401
-        isolation = ["--no-build-isolation"]
-    except ImportError:
-        isolation = []
-    cmd = [sys.executable, "-m", "pip", "install", "-q", "--no-deps", *isolation,
-           "--target", str(target), *map(str, sources)]
-    done = subprocess.run(cmd, check=False, capture_output=True, text=True, timeout=300)
-    assert done.returncode == 0, done.stdout + done.stderr
+from setplan.testing import pip_install_target
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,5 @@
-"""Test tools: a discrete executor that injects seeded failures.
+"""Test tools: a discrete executor that injects seeded failures, and installing plugin
+distributions into a throw-away folder.
 
 This is a test tool, not the product's execution: it runs a bottom-level step with the
 operator's own implementation and, with probability `failure_rates[operator name]`, reports
@@ -7,7 +8,10 @@ an observation in which the step's outputs did not happen (the state before the 
 from __future__ import annotations
 
 import random
-from collections.abc import Mapping
+import subprocess
+import sys
+from collections.abc import Mapping, Sequence
+from pathlib import Path
 
 from .domain import Domain
 from .operators import Outcome, Step
@@ -37,3 +41,19 @@ class DiscreteTestExecutor:
         failed = p > 0.0 and self._rng.random() < p
         self.log.append((step.label(), not failed))
         return state if failed else after
+
+
+def pip_install_target(sources: Sequence[Path], target: Path, timeout_s: float = 300.0) -> None:
+    """`pip install --no-deps --target TARGET SOURCES...` into a folder a test puts on sys.path
+    (the installing environment stays untouched); without build isolation where this
+    environment can build wheels itself (no network needed), else with it."""
+    try:
+        import wheel  # noqa: F401
+        isolation = ["--no-build-isolation"]
+    except ImportError:
+        isolation = []
+    cmd = [sys.executable, "-m", "pip", "install", "-q", "--no-deps", *isolation,
+           "--target", str(target), *map(str, sources)]
+    done = subprocess.run(cmd, check=False, capture_output=True, text=True, timeout=timeout_s)
+    if done.returncode != 0:
+        raise RuntimeError(f"pip install into {target} failed:\n{done.stdout}{done.stderr}")

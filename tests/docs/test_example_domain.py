@@ -20,6 +20,7 @@ import pytest
 from setplan import Kernel
 from setplan.planning import Limits, plan, search, validate_plan, validate_tree
 from setplan.planning.heuristics import blind
+from setplan.testing import pip_install_target
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "docs" / "examples" / "warehouse"
@@ -28,20 +29,6 @@ DISTRIBUTIONS = {"parcels": "warehouse-parcels", "truck": "warehouse-truck",
                  "site": "warehouse-site"}
 PLUGINS = [*DISTRIBUTIONS, "harmonizer"]
 SHORTEST = {1: 7, 2: 15}          # uniform-cost search on the flat L1 domain (tutorial, step 6)
-
-
-def pip_install_target(sources: list[Path], target: Path) -> None:
-    """`pip install --no-deps --target`; without build isolation when the environment can
-    build wheels itself (no network needed), else with it."""
-    try:
-        import wheel  # noqa: F401
-        isolation = ["--no-build-isolation"]
-    except ImportError:
-        isolation = []
-    cmd = [sys.executable, "-m", "pip", "install", "-q", "--no-deps", *isolation,
-           "--target", str(target), *map(str, sources)]
-    done = subprocess.run(cmd, check=False, capture_output=True, text=True, timeout=300)
-    assert done.returncode == 0, done.stdout + done.stderr
 
 
 @pytest.fixture(scope="module")
