@@ -69,14 +69,15 @@ def dualarm_scene(plan: dict) -> dict | None:
     arms = [{"name": name, "urdf": asset.urdf, "package_dirs": [asset.share],
              "base": _pose(L.ARM_BASE_XYZ[name]), "joints": list(ARM_JOINTS), "tcp": TCP_FRAME,
              "fixed": {j: FINGER_OPEN for j in FINGER_JOINTS}} for name in L.ARM_NAMES]
-    sizes = {"box": L.BOX_SIZE, "lid": L.LID_SIZE, "screwdriver": L.SCREWDRIVER_SIZE, "magazine": L.MAGAZINE_SIZE}
+    sizes = {"box": L.BOX_SIZE, "lid": L.LID_SIZE, "screwdriver": L.SCREWDRIVER_SIZE, "magazine": L.magazine_size(n)}
+    nominal = L.nominal(n_screws=n)
     colors = {"box": "#1a73d9", "lid": "#e6731a", "screwdriver": "#cc1a1a", "magazine": "#33a640"}
     objects = [{"name": "table", "shape": "box", "size": list(L.TABLE_SIZE), "pose": _pose(L.TABLE_CENTER),
                 "fixed": True, "color": "#8c7359"}]
-    for name, p in L.NOMINAL.items():
+    for name, p in nominal.items():
         objects.append({"name": name, "shape": "box", "size": list(sizes[name]), "pose": _pose(p.xyz, p.yaw),
                         "fixed": name == "magazine", "color": colors.get(name, "#999999")})
-    mag = L.NOMINAL["magazine"]
+    mag = nominal["magazine"]
     z = mag.xyz[2] + L.MAGAZINE_SIZE[2] / 2 + L.SCREW_SIZE[2] / 2 - 0.01          # 1 cm inside the magazine
     for i, (dx, dy) in enumerate(_screw_slots(n)):
         objects.append({"name": f"screw_{i}", "shape": "box", "size": list(L.SCREW_SIZE),

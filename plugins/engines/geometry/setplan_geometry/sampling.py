@@ -67,9 +67,12 @@ def footprints_apart(a: np.ndarray, b: np.ndarray, gap: float) -> bool:
 
 
 def sample_truth(prior: GeoState, loose: Mapping[str, tuple], table_center, table_size, noise: float,
-                 seed: int, carried: Mapping[str, Iterable[str]] | None = None, max_tries: int = 2000) -> Truth:
+                 seed: int, carried: Mapping[str, Iterable[str]] | None = None, max_tries: int = 2000,
+                 fixed: Mapping[str, tuple] | None = None) -> Truth:
     """Sample the true poses of the `loose` objects ({name: full size}) around their prior
-    poses in `prior`; `carried[name]`: objects resting on it that move with it."""
+    poses in `prior`; `carried[name]`: objects resting on it that move with it; `fixed`
+    ({name: full size}): objects on the table that stay at their prior poses, which the loose
+    ones keep clear of as they keep clear of each other."""
     if noise <= 0.0:
         return Truth((), 0.0, seed)
     rng = np.random.default_rng(seed)
@@ -78,6 +81,11 @@ def sample_truth(prior: GeoState, loose: Mapping[str, tuple], table_center, tabl
     names = list(loose)
     T0 = {n: T_from_pose(prior.object_pose[n]) for n in names}
     drawn: dict[str, np.ndarray] = dict(T0)
+    obstacles = []
+    for n, size in (fixed or {}).items():
+        Tf = T_from_pose(prior.object_pose[n])
+        obstacles.append(footprint_corners(Tf[:2, 3], float(np.arctan2(Tf[1, 0], Tf[0, 0])),
+                                           np.asarray(size[:2], float) / 2))
     for _ in range(max_tries):
         out, quads = {}, []
         for n in names:
@@ -91,7 +99,8 @@ def sample_truth(prior: GeoState, loose: Mapping[str, tuple], table_center, tabl
             quads.append(footprint_corners(T[:2, 3], yaw, np.asarray(loose[n][:2], float) / 2))
         inside = all(np.all(np.abs(q[:, 0] - tx) <= hx) and np.all(np.abs(q[:, 1] - ty) <= hy) for q in quads)
         apart = all(footprints_apart(quads[i], quads[j], MIN_GAP) for i in range(len(quads)) for j in range(i))
-        if inside and apart:
+        clear = all(footprints_apart(q, o, MIN_GAP) for q in quads for o in obstacles)
+        if inside and apart and clear:
             drawn = out
             break
     poses = []
@@ -164,10 +173,11 @@ def resting_on(prior: GeoState, sizes: Mapping[str, tuple], loose: Iterable[str]
 
 
 def world_roles(engine, prior: GeoState, loose: Iterable[str], table: str, noise: float, seed: int,
-                carried: Mapping[str, Iterable[str]] | None = None) -> dict:
+                carried: Mapping[str, Iterable[str]] | None = None, fixed: Iterable[str] = ()) -> dict:
     """The roles a cell's world instance gets for a run with `noise` and `seed`: the sampled
     `truth` and what rests on what (`carried`: the cell's word, else `resting_on`); the
-    planner's belief stays `prior`."""
+    planner's belief stays `prior`. `fixed`: objects on the table that the noise does not
+    move (those of them that are loose are sampled); the loose ones keep clear of them."""
     loose = [n for n in loose if n in prior.object_pose]
     sizes = {n: o.size for n, o in engine.world.objects.items()}
     if carried is None:
@@ -175,5 +185,7 @@ def world_roles(engine, prior: GeoState, loose: Iterable[str], table: str, noise
     else:
         carried = {k: tuple(sorted(v)) for k, v in carried.items() if v}
     T_table = T_from_pose(prior.object_pose[table])
-    truth = sample_truth(prior, {n: sizes[n] for n in loose}, T_table[:3, 3], sizes[table], noise, seed, carried)
+    still = {n: sizes[n] for n in fixed if n not in loose and n in prior.object_pose}
+    truth = sample_truth(prior, {n: sizes[n] for n in loose}, T_table[:3, 3], sizes[table], noise, seed, carried,
+                         fixed=still)
     return {"truth": truth, "carried": tuple(sorted(carried.items())), "looks": 0}

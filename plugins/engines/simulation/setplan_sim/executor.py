@@ -49,6 +49,15 @@ GRIP_TOL_M = 0.004       # gripper opening within this of the grasp width: still
 PICTURES = 3             # at most this many depth pictures for one estimate
 
 
+def planned_world(world) -> dict[str, np.ndarray] | None:
+    """{name: 4x4 pose} of the world instance's sampled initial world (None where its model
+    samples none): where the simulated bodies start."""
+    if world.get("truth") is None:
+        return None
+    from setplan_geometry.sampling import true_poses
+    return true_poses(world)
+
+
 VIDEO_SIZE = (640, 480)     # an MP4 recording (record="*.mp4") is rendered at this size
 
 
@@ -68,6 +77,16 @@ class SimSetup:
     perception: object = None
     fault_targets: FaultTargets = field(default_factory=FaultTargets)
     recheck: tuple[str, ...] = ()
+
+    def make(self, noise: float, seed: int, initial: Mapping[str, np.ndarray] | None = None):
+        """build(noise, seed, initial=...) where the cell's build takes the planned world's
+        poses, else build(noise, seed) (the scene then draws its own)."""
+        import inspect
+        try:
+            takes = "initial" in inspect.signature(self.build).parameters
+        except (TypeError, ValueError):
+            takes = False
+        return self.build(noise, seed, initial=initial) if takes else self.build(noise, seed)
 
     def vision(self):
         """The perception functions (localize, refine_with_wrist, Estimate, ObjectSpec,
@@ -119,10 +138,12 @@ class SimExecutor:
         self.setup: SimSetup = model.simulation()
         self.n_screws = int(world.get("screws") or 0)
         t0 = time.perf_counter()
+        # execution runs in the world the planner sampled and planned in (its true poses)
+        initial = planned_world(world)
         if cell is None:
-            cell = self.setup.build(noise, seed)
+            cell = self.setup.make(noise, seed, initial)
         else:
-            cell.reset(seed)
+            cell.reset(seed, initial=initial)
         self.cell = cell
         # parts standing in a body follow its estimate: where the scene put them (a reused
         # scene may hold more parts than this domain, laid out for its own count)

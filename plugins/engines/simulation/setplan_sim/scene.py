@@ -12,7 +12,7 @@ from __future__ import annotations
 import os
 import time
 import warnings
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 os.environ.setdefault("VK_ICD_FILENAMES", "/usr/share/vulkan/icd.d/lvp_icd.json")   # lavapipe, before sapien
@@ -74,12 +74,15 @@ class SimScene(ExecutionMixin, PartsMixin, RenderMixin):
         timestep: physics step [s]; 250 Hz is what the grasp recipe verified.
         yaw_noise: half-range [rad] of the uniform initial yaw noise.
         depth_noise: std [m] of Gaussian depth noise along each camera ray.
+        initial: {name: 4x4 pose} where loose bodies start instead of a draw of their own (the
+            world a planner sampled and planned in: setplan_geometry.sampling.true_poses).
     """
 
     def __init__(self, world: SimWorld, noise: float = 0.05, seed: int = 0,
                  image_size: tuple[int, int] = (160, 120), timestep: float = 1 / 250,
                  static_size: tuple[int, int] = (320, 240), wrist_size: tuple[int, int] = (320, 240),
-                 yaw_noise: float = np.radians(5.0), depth_noise: float = 0.0005):
+                 yaw_noise: float = np.radians(5.0), depth_noise: float = 0.0005,
+                 initial: Mapping[str, np.ndarray] | None = None):
         t0 = time.perf_counter()
         self.world = world
         self.noise, self.yaw_noise = noise, yaw_noise
@@ -106,7 +109,7 @@ class SimScene(ExecutionMixin, PartsMixin, RenderMixin):
         self._init_parts(list(world.parts), list(world.seats))
         self._init_execution()
         self._init_render(world.cameras, image_size, static_size, wrist_size, depth_noise)
-        self.reset(seed)
+        self.reset(seed, initial)
         self.build_time = time.perf_counter() - t0
 
     # ------------------------------------------------------------------ building
@@ -123,21 +126,27 @@ class SimScene(ExecutionMixin, PartsMixin, RenderMixin):
         return b.build(name=name)
 
     # ------------------------------------------------------------------ state
-    def reset(self, seed: int | None = None) -> None:
-        """Arms to ready, fingers open, attachments cleared, loose bodies re-placed with new noise."""
+    def reset(self, seed: int | None = None, initial: Mapping[str, np.ndarray] | None = None) -> None:
+        """Arms to ready, fingers open, attachments cleared, loose bodies re-placed: at the
+        `initial` poses ({name: 4x4}) where given, else with new noise."""
         if seed is not None:
             self.seed = seed
             self.rng = np.random.default_rng(seed)
+        initial = {n: np.asarray(T, float) for n, T in (initial or {}).items()}
         self._release_all()
         for arm in self.arms.values():
             arm.reset()
         table = self.specs[self.world.table]
         loose = {n: self.specs[n] for n in self.objects if self.specs[n].nominal is not None}
-        placed = sample_placements(self.rng, {n: b.nominal for n, b in loose.items()},
-                                   {n: b.size for n, b in loose.items()}, table.pose[:3, 3], table.size,
-                                   self.noise, self.yaw_noise)
+        given = {n: initial[n] for n in loose if n in initial}
+        drawn = {n: b for n, b in loose.items() if n not in given}
+        placed = sample_placements(self.rng, {n: b.nominal for n, b in drawn.items()},
+                                   {n: b.size for n, b in drawn.items()}, table.pose[:3, 3], table.size,
+                                   self.noise, self.yaw_noise) if drawn else {}
         for n, (x, y, z, yaw) in placed.items():
             self._teleport(n, make_T(rot_z(yaw), (x, y, z)))
+        for n, T in given.items():
+            self._teleport(n, T)
         self._reset_parts()
         self.step(int(round(SETTLE_S / self.timestep)))
 

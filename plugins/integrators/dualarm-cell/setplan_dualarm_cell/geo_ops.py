@@ -49,7 +49,7 @@ class DualArmGeometry:
     """The cell's geometric model: its engine, initial state and one method per skill."""
 
     def __init__(self, n_screws: int, sizes: tuple = ()) -> None:
-        self.sizes = dict(sizes) or L.part_sizes()
+        self.sizes = L.cell_sizes(n_screws, dict(sizes) or L.part_sizes())
         refuse_sizes("dualarm-cell", self.sizes, [ungraspable])
         refuse_sizes("dualarm-cell", {"lid": self.sizes["lid"]}, [lambda k, s: lid_fits(self.sizes["box"], s)])
         if not 1 <= max(1, n_screws) <= 60:
@@ -62,7 +62,7 @@ class DualArmGeometry:
         objects.update({f"screw_{i}": ObjectSpec(f"screw_{i}", self.sizes["screw"]) for i in range(n_screws)})
         self.engine = GeoEngine(mounts, objects, supports=FIXTURES)
         self.holes = L.HoleLayout.grid(max(1, n_screws), self.sizes["box"], self.sizes["lid"])
-        self.nominal = L.nominal(self.sizes)
+        self.nominal = L.nominal(self.sizes, n_screws)
 
     def initial_state(self) -> GeoState:
         """Arms at ready, objects at their nominal poses, screws standing in the magazine."""

@@ -39,6 +39,7 @@ def _on_table(x: float, y: float, height: float, yaw: float = 0.0) -> NominalPla
     return NominalPlacement((x, y, TABLE_TOP + height / 2), yaw)
 
 
+MAGAZINE_SLOTS = 10     # screws the loose 8 x 16 cm magazine holds; more stand in a tray (below)
 DEFAULT_SIZES = {"box": BOX_SIZE, "lid": LID_SIZE, "screw": SCREW_SIZE, "screwdriver": SCREWDRIVER_SIZE,
                  "magazine": MAGAZINE_SIZE}
 
@@ -49,11 +50,18 @@ def part_sizes(product=None) -> dict[str, tuple[float, float, float]]:
     return sizes_from(product, DEFAULT_SIZES)
 
 
-def nominal(sizes: Mapping[str, tuple] = DEFAULT_SIZES) -> dict[str, NominalPlacement]:
-    """Where the loose objects rest at the start (their heights from the sizes)."""
+TRAY_LID_Y = -0.10      # [m] the lid's y when the screws stand in a tray (see nominal)
+
+
+def nominal(sizes: Mapping[str, tuple] = DEFAULT_SIZES, n_screws: int = 1) -> dict[str, NominalPlacement]:
+    """Where the loose objects rest at the start (their heights from the sizes). With a tray
+    (more than MAGAZINE_SLOTS screws) the lid lies 8 cm further to the right: the box is
+    joined with it there and held above it while the driving arm takes the first screws,
+    whose tray then reaches 12 cm closer to the middle than the small magazine."""
+    lid_y = -0.02 if n_screws <= MAGAZINE_SLOTS else TRAY_LID_Y
     return {
         "box": _on_table(0.45, 0.20, sizes["box"][2]),
-        "lid": _on_table(0.50, -0.02, sizes["lid"][2]),
+        "lid": _on_table(0.50, lid_y, sizes["lid"][2]),
         # screwdriver and magazine on the left arm's side (moved by L2 from (0.40, -0.25) and
         # (0.62, -0.22)): the left arm drives the screws while the right one holds the box from below
         "screwdriver": _on_table(0.40, 0.38, sizes["screwdriver"][2], 0.0),
@@ -61,7 +69,7 @@ def nominal(sizes: Mapping[str, tuple] = DEFAULT_SIZES) -> dict[str, NominalPlac
     }
 
 
-NOMINAL = nominal()
+NOMINAL = nominal()     # up to MAGAZINE_SLOTS screws
 
 # Grasp modes of the box: "top" (tcp z down, from above: the box can be set down upright) and
 # "bottom" (tcp z up, from below, lid free for the screwdriver: setting the box down upright
@@ -101,4 +109,35 @@ def screw_slots(n: int, sizes: Mapping[str, tuple] = DEFAULT_SIZES) -> list[tupl
     to 10 screws; more do not fit the 8 x 16 cm magazine at the 3 cm pitch, so the grid grows
     to ceil(n/10) columns of up to 10 rows around its centre (a larger tray at the same height)."""
     z = sizes["magazine"][2] / 2 + sizes["screw"][2] / 2 - 0.01
-    return [(x, y, z) for x, y in centred_grid(n, SLOT_PITCH, 2 if n <= 10 else -(-n // 10))]
+    return [(x, y, z) for x, y in centred_grid(n, SLOT_PITCH, _columns(n))]
+
+
+def _columns(n: int) -> int:
+    return 2 if n <= MAGAZINE_SLOTS else -(-n // MAGAZINE_SLOTS)
+
+
+def magazine_size(n: int, sizes: Mapping[str, tuple] = DEFAULT_SIZES) -> tuple[float, float, float]:
+    """The body the screws stand in: the 8 x 16 cm magazine up to MAGAZINE_SLOTS screws, else a
+    tray as large as their grid (1.5 cm of rim around the outer screws), so that collision
+    checks, the initial placement and the simulation all see the whole of it."""
+    base = tuple(sizes["magazine"])
+    if n <= MAGAZINE_SLOTS:
+        return base
+    cols = _columns(n)
+    rows = -(-n // cols)
+    return (max(base[0], (cols - 1) * SLOT_PITCH + 0.03), max(base[1], (rows - 1) * SLOT_PITCH + 0.03), base[2])
+
+
+def loose(n: int) -> tuple[str, ...]:
+    """The objects the initial noise displaces. The small magazine lies loose on the table; a
+    tray for more than MAGAZINE_SLOTS screws is bolted at its nominal pose (a fixture: the
+    move-fixture fault still moves it). Reachability decides this: with the box held from
+    below for screwing, the driving arm reaches screws only from y = 0.13 m on, and a
+    60-screw grid at the 3 cm pitch leaves no room for 5 cm of noise on the table
+    (docs/results.md, "Executed runs")."""
+    return ("box", "lid", "screwdriver") + (("magazine",) if n <= MAGAZINE_SLOTS else ())
+
+
+def cell_sizes(n: int, sizes: Mapping[str, tuple] = DEFAULT_SIZES) -> dict[str, tuple[float, float, float]]:
+    """`sizes` with the magazine as large as the screw grid it holds for n screws."""
+    return {**dict(sizes), "magazine": magazine_size(n, sizes)}

@@ -13,21 +13,20 @@ from setplan import Instance
 CELL = "dualarm-cell"
 
 
-LOOSE = ("box", "lid", "screwdriver", "magazine")     # displaced by the initial noise
-
-
 def world_instance(n_screws: int, sizes: dict | None = None, noise: float = 0.0, seed: int = 0) -> Instance:
     """The L2 world: the nominal layout as the planner's belief, and the world sampled with
     `noise` and `seed` that localize steps reveal (setplan_geometry.sampling)."""
     from setplan_geometry.sampling import world_roles
     from setplan_geometry.twin import world_instance as make
 
+    from . import layout as L
     from .geo_ops import geometry
     model = geometry(n_screws, tuple(sorted((sizes or {}).items())))
     prior = model.initial_state()
     # the screws stand in the magazine's tray (wider than its body for more than 10 screws)
     screws = [n for n in prior.object_pose if n.startswith("screw_")]
-    roles = world_roles(model.engine, prior, LOOSE, "table", noise, seed, carried={"magazine": screws})
+    roles = world_roles(model.engine, prior, L.loose(n_screws), "table", noise, seed,
+                        carried={"magazine": screws}, fixed=("magazine",))
     return make(model, prior, screws=n_screws, cell=CELL, **roles)
 
 

@@ -36,8 +36,8 @@ def lid_in_box(sizes) -> np.ndarray:
 
 
 def sim_world(n_screws: int, sizes=None) -> SimWorld:
-    sizes = sizes or L.part_sizes()
-    nominal = L.nominal(sizes)
+    sizes = L.cell_sizes(n_screws, sizes or L.part_sizes())
+    nominal = L.nominal(sizes, n_screws)
     spec = arm_model("franka-panda")
     bodies = [BodySpec("table", L.TABLE_SIZE, TABLE_COLOR, None, make_T(None, L.TABLE_CENTER))]
     bodies += [BodySpec(n, sizes[n], OBJECT_COLOR[n], OBJECT_MASS[n], nominal=(nominal[n].xyz, nominal[n].yaw))
@@ -53,7 +53,7 @@ class SimCell(SimScene):
     other arguments (noise, seed, image sizes, timestep, noise on yaw and depth)."""
 
     def __init__(self, n_screws: int, noise: float = L.DEFAULT_NOISE_M, seed: int = 0, sizes=None, **kw) -> None:
-        self.sizes = sizes or L.part_sizes()
+        self.sizes = L.cell_sizes(n_screws, sizes or L.part_sizes())
         self.n_screws = n_screws
         self.holes = L.HoleLayout.grid(n_screws, self.sizes["box"], self.sizes["lid"])
         super().__init__(sim_world(n_screws, self.sizes), noise, seed, **kw)
@@ -119,6 +119,6 @@ def simulation_setup(n_screws: int, sizes=None) -> SimSetup:
     # faults (setplan_sim.faults): the lid is not moved, as the box hangs over it (held at its
     # view pose) when the lid is next touched and the depth camera sees it only in part
     targets = FaultTargets(movable=("box", "screwdriver"), graspable=("box", "lid"), fixtures=("magazine",))
-    return SimSetup(lambda noise, seed: SimCell(max(1, n_screws), noise, seed, sizes),
+    return SimSetup(lambda noise, seed, initial=None: SimCell(max(1, n_screws), noise, seed, sizes, initial=initial),
                     {n: (sizes[n], OBJECT_COLOR[n]) for n in LOOSE}, goal=goal, fault_targets=targets,
                     recheck=("box", "screwdriver"))

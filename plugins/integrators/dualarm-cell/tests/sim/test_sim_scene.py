@@ -68,3 +68,16 @@ def test_physics_is_fast(cell):
     t0 = time.perf_counter()
     cell.step(250)
     assert (time.perf_counter() - t0) / 250 < 0.002
+
+
+def test_the_scene_starts_in_the_world_the_planner_sampled(cell):
+    from setplan_dualarm_cell.operators_l2 import world_instance
+    from setplan_sim.executor import planned_world
+    world = world_instance(8, noise=0.05, seed=3)
+    planned = planned_world(world)
+    cell.reset(0, initial=planned)
+    for n in cell.objects:
+        T = cell.ground_truth_pose(n)
+        assert np.linalg.norm(T[:3, 3] - planned[n][:3, 3]) < 2e-3, n          # settled where planned
+    cell.reset(0)                       # without poses: its own seeded draw again
+    assert np.linalg.norm(cell.ground_truth_pose("box")[:2, 3] - planned["box"][:2, 3]) > 1e-3
