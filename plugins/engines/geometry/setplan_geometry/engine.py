@@ -58,6 +58,12 @@ class _OnFirstUse(dict):
         return value
 
 
+# RRTConnect's work per motion query (state checks): about 3 s in tries of 0.75 s on one idle
+# core of the development machine (16k checks/s), the same outcome however loaded it is
+PLAN_CHECKS = 48_000
+TRY_CHECKS = 12_000
+
+
 class GeoEngine:
     """Kinematics, IK solvers, collision world and cache of one world, plus its skills.
 
@@ -70,8 +76,9 @@ class GeoEngine:
     """
 
     def __init__(self, arms: Sequence[ArmMount], objects: Mapping[str, ObjectSpec], supports: Iterable[str] = (),
-                 margin: float = 0.01, seed: int = 0, plan_time: float = 3.0, try_time: float = 0.75,
-                 n_experience: int = 3, finger_width: Mapping[str, float] | None = None) -> None:
+                 margin: float = 0.01, seed: int = 0, plan_time: float = 12.0, try_time: float = 0.75,
+                 n_experience: int = 3, finger_width: Mapping[str, float] | None = None,
+                 plan_checks: int | None = PLAN_CHECKS, try_checks: int = TRY_CHECKS) -> None:
         self.mounts = {a.name: a for a in arms}
         self.spec = {a.name: a.spec for a in arms}
         self.kin = {a.name: a.spec.kinematics(a.name, a.T_base) for a in arms}
@@ -85,8 +92,11 @@ class GeoEngine:
         self.finger_width = dict(finger_width or {})
         self.cache = GeoCache()
         self.seed = seed
-        self.plan_time = plan_time          # s per RRT query in all, in tries of try_time s
+        # an RRT query's budget: plan_checks state checks in tries of try_checks (None: time,
+        # plan_time s in tries of try_time s); plan_time is always the wall-clock guard
+        self.plan_time = plan_time
         self.try_time = try_time
+        self.plan_checks, self.try_checks = plan_checks, try_checks
         self.n_experience = n_experience
         self.ik_memory: dict[str, list[np.ndarray]] = {a: [] for a in self.mounts}
         self.experience: dict = {}          # (arm, phase, held) -> recent interior waypoints
@@ -197,7 +207,7 @@ class GeoEngine:
 
         def compute() -> MotionResult:
             r = plan(scene, q0, q1, self.plan_time, self.seed + 1, vias=self.vias(tag, scene, q0, q1),
-                     try_time=self.try_time)
+                     try_time=self.try_time, max_checks=self.plan_checks, try_checks=self.try_checks)
             if r.ok and not r.straight:
                 self.remember(tag, r.path)
             self.motion_log.append((tag, r.reason if r.ok else "failed", r.t_plan))

@@ -103,14 +103,18 @@ def _densify(path: np.ndarray, max_step: float) -> np.ndarray:
 
 
 def plan(scene: Scene, q_start, q_goal, time_limit: float = 5.0, seed: int = 1, range_: float = 0.5,
-         simplify_time: float = 0.0, n_out: int = 0, vias=(), try_time: float = 0.75) -> MotionResult:
+         simplify_time: float = 0.0, n_out: int = 0, vias=(), try_time: float = 0.75,
+         max_checks: int | None = None, try_checks: int | None = None) -> MotionResult:
     """Joint path from q_start to q_goal in the scene's moving joints (the moving arms' joints, concatenated).
 
     In order, cheapest first: the straight joint line; paths through given via points (`vias`:
     lists of interior waypoints, e.g. an earlier solution of the same phase, or a retracted
     posture), each segment checked; then RRTConnect in tries of `try_time` s (fresh tree each
     try) until `time_limit`, the result shortcut greedily. Every returned segment is checked at
-    CHECK_STEP rad. simplify_time > 0 adds OMPL's simplifier on top (slower, rarely shorter)."""
+    CHECK_STEP rad. simplify_time > 0 adds OMPL's simplifier on top (slower, rarely shorter).
+    With `max_checks` the RRT's budget is work, not time: at most that many state checks in
+    all, in tries of `try_checks` (time_limit stays a guard), so that whether a motion is
+    found does not depend on how loaded the machine is (OMPL's RNG is seeded)."""
     qs, qg = np.asarray(q_start, float), np.asarray(q_goal, float)
     t0 = time.perf_counter()
     if not scene.valid(qs):
@@ -137,7 +141,12 @@ def plan(scene: Scene, q_start, q_goal, time_limit: float = 5.0, seed: int = 1, 
         b.setHigh(i, float(hi[i]))
     space.setBounds(b)
     ss = og.SimpleSetup(space)
-    ss.setStateValidityChecker(lambda s: scene.valid(np.array(s[0:n])))
+    checks = [0]
+
+    def valid(st) -> bool:
+        checks[0] += 1
+        return scene.valid(np.array(st[0:n]))
+    ss.setStateValidityChecker(valid)
     si = ss.getSpaceInformation()
     si.setStateValidityCheckingResolution(CHECK_STEP / space.getMaximumExtent())
 
@@ -155,15 +164,22 @@ def plan(scene: Scene, q_start, q_goal, time_limit: float = 5.0, seed: int = 1, 
     tries, solved = 0, False
     while not solved:
         left = time_limit - (time.perf_counter() - t0)
-        if left <= 0.02:
+        if left <= 0.02 or (max_checks is not None and checks[0] >= max_checks):
             break
         if tries:
             ss.clear()                       # a fresh tree: a retry, not more of the same
         tries += 1
-        status = ss.solve(min(try_time, left))
+        if max_checks is None:
+            status = ss.solve(min(try_time, left))
+        else:
+            stop_at = min(max_checks, checks[0] + (try_checks or max_checks))
+            deadline = t0 + time_limit
+            status = ss.solve(ob.PlannerTerminationCondition(
+                lambda stop_at=stop_at, deadline=deadline: checks[0] >= stop_at or time.perf_counter() >= deadline))
         solved = status.getStatus() == ob.PlannerStatus.EXACT_SOLUTION
     if not solved:
-        return MotionResult(False, None, f"RRTConnect found no path in {time_limit:.1f} s ({tries} tries)",
+        budget = f"{max_checks} state checks" if max_checks is not None else f"{time_limit:.1f} s"
+        return MotionResult(False, None, f"RRTConnect found no path in {budget} ({tries} tries)",
                             time.perf_counter() - t0)
     if simplify_time > 0:
         ss.simplifySolution(simplify_time)
