@@ -147,13 +147,68 @@ class State:
 
 def match_goal(state: State, goal: Sequence[Concept]) -> dict[int, str] | None:
     """A matching goal index -> distinct instance id, or None when the goal does not hold."""
+    named = _named_unmet(state, goal)
+    if named is not None:
+        index, unmet = named
+        return None if unmet else {k: ident for ident, k in index.items()}
     assignment = _max_matching(state, goal)
     return assignment if len(assignment) == len(goal) else None
 
 
 def unmatched_count(state: State, goal: Sequence[Concept]) -> int:
     """How many goal concepts no distinct top-level instance can meet (0: goal holds)."""
+    named = _named_unmet(state, goal)
+    if named is not None:
+        return len(named[1])
     return len(goal) - len(_max_matching(state, goal))
+
+
+def _named_unmet(state: State, goal: Sequence[Concept]) -> tuple[dict[str, int], frozenset[int]] | None:
+    """Where each goal concept names one identity and no two the same one (the matching is
+    then the identity itself): that id -> goal index, and the indices `state` misses; else
+    None. Remembered per state and derived from the parent's by the ids the step changed, so
+    a goal test costs what the step changed, not the size of the goal."""
+    snapshot = tuple(goal)
+    cache = state.cache()
+    key = ("setplan.goal-unmet", id(goal))
+    entry = cache.get(key)
+    if entry is not None and entry[0] == snapshot:
+        return None if entry[1] is None else (entry[1], entry[2])
+    parent, changed = state.delta()
+    before = parent._cache.get(key) if parent is not None and parent._cache is not None else None
+    if before is not None and before[0] == snapshot and before[1] is not None:
+        index, unmet = before[1], before[2]
+        missing: set[int] | None = None
+        for ident in changed:
+            k = index.get(ident)
+            if k is None:
+                continue
+            if missing is None:
+                missing = set(unmet)
+            if _meets(state.get(ident), snapshot[k]):
+                missing.discard(k)
+            else:
+                missing.add(k)
+        entry = (snapshot, index, unmet if missing is None else frozenset(missing))
+    else:
+        index = {}
+        for k, concept in enumerate(snapshot):
+            ids = getattr(concept, "ids", None)
+            if ids is None or len(ids) != 1 or next(iter(ids)) in index:
+                index = None
+                break
+            index[next(iter(ids))] = k
+        if index is None:
+            entry = (snapshot, None, None)
+        else:
+            entry = (snapshot, index, frozenset(k for ident, k in index.items()
+                                                 if not _meets(state.get(ident), snapshot[k])))
+    cache[key] = entry
+    return None if entry[1] is None else (entry[1], entry[2])
+
+
+def _meets(inst: Instance | None, concept: Concept) -> bool:
+    return inst is not None and inst.base == concept.base and concept.contains(inst)
 
 
 def _candidates(state: State, concept: Concept) -> list[str]:

@@ -13,7 +13,6 @@ first (grouped by `holder.id`, ordered by role and `holder.index`) and is exact.
 """
 from __future__ import annotations
 
-from collections import OrderedDict
 from collections.abc import Iterable, Sequence
 
 from setplan.concepts import Instance
@@ -51,13 +50,18 @@ def chain(inst: Instance) -> tuple[tuple[str, str, str, int], ...]:
     return result
 
 
+def _outermost(inst: Instance) -> str:
+    """The id of the original top-level instance a harmonized one is part of."""
+    return chain(inst)[-1][0] if H_ID in inst.roles else inst.id
+
+
 def depth(inst: Instance) -> int:
     """How many holders an element of the harmonized domain is nested in."""
     return len(chain(inst)) if H_ID in inst.roles else 0
 
 
 class Translator:
-    def __init__(self, reformulations: Sequence[Reformulation], cache_size: int = 4096) -> None:
+    def __init__(self, reformulations: Sequence[Reformulation]) -> None:
         self.reformulations = list(reformulations)
         self.roles_of: dict[str, list[Reformulation]] = {}
         for r in sorted(self.reformulations, key=lambda r: (r.holder_base, r.role)):
@@ -67,11 +71,8 @@ class Translator:
         self.by_key = {(r.holder_base, r.role): r for r in self.reformulations}
         self.holder_bases = set(self.roles_of)
         self.element_bases = {r.target for r in self.reformulations}
-        self._cache: OrderedDict[int, tuple[State, State]] = OrderedDict()
-        self._groups: OrderedDict[int, tuple[State, dict]] = OrderedDict()
         self._fwd: dict[Instance, tuple[Instance, ...]] = {}      # holder -> its images
         self._back: dict[tuple[Instance, ...], Instance] = {}     # a group -> its holder
-        self._cache_size = cache_size
 
     def first_role(self, holder_base: str) -> str:
         return self.roles_of[holder_base][0].role
@@ -243,29 +244,82 @@ class Translator:
             items = [self.back_group(groups[x]) if isinstance(x, str) else x for x in out]
 
     def back_state(self, state: State) -> State:
-        # keyed by object identity (the entry keeps the state alive, so ids are not reused):
-        # comparing whole states on every lookup cost more than translating them
-        hit = self._cache.get(id(state))
-        if hit is not None and hit[0] is state:
-            self._cache.move_to_end(id(state))
-            return hit[1]
-        result = State(self.back_instances(state))
-        self._cache[id(state)] = (state, result)
-        if len(self._cache) > self._cache_size:
-            self._cache.popitem(last=False)
-        return result
+        """`state` in the original domain, memoized on the state (`State.cache()`).
+
+        A state made from its parent by a step is translated from the parent's translation:
+        only the top-level groups (a holder and everything nested in it, or a free instance)
+        that the step touched are collapsed again, so the cost follows the change, not the
+        state's size; the result is itself a `replaced` child of the parent's translation,
+        so what is derived from original states can be derived incrementally too."""
+        cache = state.cache()
+        hit = cache.get(self)
+        if hit is not None:
+            return hit[0]
+        entry = None
+        parent, changed = state.delta()
+        if parent is not None:
+            before = parent.cache().get(self)
+            if before is not None:
+                entry = self._derived(state, parent, changed, before)
+        if entry is None:
+            entry = self._whole(state)
+        cache[self] = entry
+        return entry[0]
+
+    def _whole(self, state: State) -> tuple[State, dict[str, tuple[str, ...]]]:
+        """The translation of a whole state, and its top-level groups: the id of each
+        original top-level instance -> the ids of the harmonized instances it collapses from."""
+        groups: dict[str, list[str]] = {}
+        for inst in state:
+            groups.setdefault(_outermost(inst), []).append(inst.id)
+        return State(self.back_instances(state)), {k: tuple(v) for k, v in groups.items()}
+
+    def _derived(self, state: State, parent: State, changed, before) -> tuple | None:
+        """The translation of `state` from its parent's (`before`), or None where the change
+        does not collapse group by group (the whole translation then decides, or raises)."""
+        parent_back, parent_groups = before
+        groups = dict(parent_groups)
+        touched: set[str] = set()
+        for ident, new in changed.items():
+            old = parent.get(ident)
+            if old is not None:
+                key = _outermost(old)
+                members = groups.get(key, ())
+                groups[key] = tuple(i for i in members if i != ident)
+                touched.add(key)
+            if new is not None:
+                key = _outermost(new)
+                groups[key] = groups.get(key, ()) + (ident,)
+                touched.add(key)
+        removed: list[str] = []
+        added: list[Instance] = []
+        for key in sorted(touched):
+            ids = groups[key]
+            if not ids:
+                del groups[key]
+                removed.append(key)
+                continue
+            ids = groups[key] = tuple(sorted(ids))         # the whole translation's order
+            members = [state[i] for i in ids]
+            if len(members) == 1 and H_ID not in members[0].roles:
+                back = members                              # a free instance is itself
+            else:
+                back = self.back_instances(members)
+            if len(back) != 1 or back[0].id != key:
+                return None
+            added.append(back[0])
+        return parent_back.replaced(removed, added), groups
 
     def group(self, state: State, holder_id: str) -> list[Instance]:
         """Every harmonized instance in `state` nested (at any depth) in `holder_id`."""
-        hit = self._groups.get(id(state))
-        if hit is None or hit[0] is not state:
-            index: dict[str, list[Instance]] = {}
+        cache = state.cache()
+        index = cache.get((self, "group"))
+        if index is None:
+            index = {}
             for base in sorted(self.element_bases):
                 for inst in state.of_base(base):
                     if H_ID in inst.roles:
                         for link in chain(inst):
                             index.setdefault(link[0], []).append(inst)
-            hit = self._groups[id(state)] = (state, index)
-            if len(self._groups) > self._cache_size:
-                self._groups.popitem(last=False)
-        return list(hit[1].get(holder_id, ()))
+            cache[(self, "group")] = index
+        return list(index.get(holder_id, ()))
