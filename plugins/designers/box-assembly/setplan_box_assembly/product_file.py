@@ -10,20 +10,15 @@ problem is one exception type, ProductFileError, naming the file, the line and t
 from __future__ import annotations
 
 import difflib
+import functools
+import hashlib
 import re
 from dataclasses import dataclass
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Annotated, Any, Literal
 
 import yaml
-from pydantic import (
-    BaseModel,
-    ConfigDict,
-    Field,
-    ValidationError,
-    field_validator,
-    model_validator,
-)
 
 DEFAULT_FILE = Path(__file__).with_name("box-assembly.yaml")
 MAX_FILE_BYTES = 64 * 1024          # the shipped file is 400 bytes
@@ -46,58 +41,69 @@ class ProductFileError(ValueError):
 
 
 # ---------------------------------------------------------------------------- the schema
-Length = Annotated[float, Field(ge=MIN_SIDE_M, le=MAX_SIDE_M, allow_inf_nan=False)]
-Count = Annotated[int, Field(ge=1, le=MAX_SCREWS)]
+# sha256 of the embedded file's bytes, which the schema accepts (the designer's tests check
+# both): a file with exactly these bytes is read without building the schema, so discovery
+# does not import pydantic (a large share of start-up); any other file - the embedded one
+# edited included - is validated in full
+SHIPPED_SHA256 = "d1235c7b98424c8429ccaa311878bd64afaca55e28c21d1ebface1a611c3de40"
+PART_NAMES = ("box", "lid", "screw")     # PartsSchema's fields, in order
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+@functools.cache
+def schema() -> SimpleNamespace:
+    """The strict schema (pydantic models), built on first use: ProductFileSchema and its
+    parts, with pydantic's ValidationError and BaseModel."""
+    from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+    Length = Annotated[float, Field(ge=MIN_SIDE_M, le=MAX_SIDE_M, allow_inf_nan=False)]
+    Count = Annotated[int, Field(ge=1, le=MAX_SCREWS)]
 
-class PartSchema(_Strict):
-    size: list[Length] = Field(min_length=3, max_length=3, description="x, y, z side lengths [m]")
+    class _Strict(BaseModel):
+        model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
 
+    class PartSchema(_Strict):
+        size: list[Length] = Field(min_length=3, max_length=3, description="x, y, z side lengths [m]")
 
-class PartsSchema(_Strict):
-    box: PartSchema
-    lid: PartSchema
-    screw: PartSchema
+    class PartsSchema(_Strict):
+        box: PartSchema
+        lid: PartSchema
+        screw: PartSchema
 
+    class ScrewsSchema(_Strict):
+        default: Count
+        min: Count
+        max: Count
 
-class ScrewsSchema(_Strict):
-    default: Count
-    min: Count
-    max: Count
+        @model_validator(mode="after")
+        def _ordered(self) -> ScrewsSchema:
+            if not self.min <= self.default <= self.max:
+                raise ValueError(f"need min <= default <= max, got min={self.min} default={self.default} "
+                                 f"max={self.max}")
+            return self
 
-    @model_validator(mode="after")
-    def _ordered(self) -> ScrewsSchema:
-        if not self.min <= self.default <= self.max:
-            raise ValueError(f"need min <= default <= max, got min={self.min} default={self.default} "
-                             f"max={self.max}")
-        return self
+    class GoalSchema(_Strict):
+        lid_attached: bool
+        screws_inserted: Literal["all"] = "all"
 
+        @field_validator("lid_attached")
+        @classmethod
+        def _buildable(cls, value: bool) -> bool:
+            # every goal field must change the goal or be refused: the screws go through the
+            # lid's holes, so a box with screws but no lid is not a product this designer builds
+            if not value:
+                raise ValueError("false cannot be built: the screws fasten the lid, so every goal of "
+                                 "this product has the lid attached")
+            return value
 
-class GoalSchema(_Strict):
-    lid_attached: bool
-    screws_inserted: Literal["all"] = "all"
+    class ProductFileSchema(_Strict):
+        product: str = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
+        description: str = Field(default="", max_length=1000)
+        parts: PartsSchema
+        screws: ScrewsSchema
+        goal: GoalSchema
 
-    @field_validator("lid_attached")
-    @classmethod
-    def _buildable(cls, value: bool) -> bool:
-        # every goal field must change the goal or be refused: the screws go through the
-        # lid's holes, so a box with screws but no lid is not a product this designer builds
-        if not value:
-            raise ValueError("false cannot be built: the screws fasten the lid, so every goal of "
-                             "this product has the lid attached")
-        return value
-
-
-class ProductFileSchema(_Strict):
-    product: str = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
-    description: str = Field(default="", max_length=1000)
-    parts: PartsSchema
-    screws: ScrewsSchema
-    goal: GoalSchema
+    return SimpleNamespace(ProductFileSchema=ProductFileSchema, PartsSchema=PartsSchema,
+                           ValidationError=ValidationError, BaseModel=BaseModel)
 
 
 @dataclass(frozen=True)
@@ -206,12 +212,13 @@ def _parse(path: Path, text: str) -> tuple[Any, dict[str, int]]:
 
 
 # ---------------------------------------------------------------------------- errors
-def _allowed_keys(model: type[BaseModel], loc: tuple) -> list[str]:
+def _allowed_keys(model: Any, loc: tuple) -> list[str]:
     """The field names the schema allows at `loc` (for did-you-mean suggestions)."""
+    base_model = schema().BaseModel
     for part in loc:
         field = model.model_fields.get(part) if isinstance(part, str) else None
         annotation = getattr(field, "annotation", None)
-        if not (isinstance(annotation, type) and issubclass(annotation, BaseModel)):
+        if not (isinstance(annotation, type) and issubclass(annotation, base_model)):
             return []
         model = annotation
     return list(model.model_fields)
@@ -227,7 +234,7 @@ def _field_name(loc: tuple) -> str:
 def _describe(error: dict) -> str:
     loc, kind, value = tuple(error["loc"]), error["type"], error.get("input")
     if kind == "extra_forbidden":
-        allowed = _allowed_keys(ProductFileSchema, loc[:-1])
+        allowed = _allowed_keys(schema().ProductFileSchema, loc[:-1])
         close = difflib.get_close_matches(str(loc[-1]), allowed, n=1, cutoff=0.6)
         hint = f"did you mean {close[0]!r}?" if close else f"allowed here: {', '.join(allowed)}"
         return f"unknown field {loc[-1]!r} ({hint})"
@@ -249,7 +256,7 @@ def _explained(errors: list[dict]) -> list[dict]:
         if e["type"] == "extra_forbidden":
             loc = tuple(e["loc"])
             meant |= {loc[:-1] + (m,) for m in difflib.get_close_matches(
-                str(loc[-1]), _allowed_keys(ProductFileSchema, loc[:-1]), n=1, cutoff=0.6)}
+                str(loc[-1]), _allowed_keys(schema().ProductFileSchema, loc[:-1]), n=1, cutoff=0.6)}
     return [e for e in errors if not (e["type"] == "missing" and tuple(e["loc"]) in meant)] or errors
 
 
@@ -292,18 +299,37 @@ def load_product_file(path: str | Path = DEFAULT_FILE, expected_name: str | None
     if data is None:
         raise ProductFileError(str(path), None, "<root>", "the file is empty; a product file is a mapping "
                                "with product, parts, screws and goal")
+    if hashlib.sha256(raw).hexdigest() == SHIPPED_SHA256:
+        spec = _shipped(data, path)
+    else:
+        spec = _validated(data, lines, path)
+    if expected_name is not None and spec.name != expected_name:
+        raise ProductFileError(str(path), lines.get("product"), "product",
+                               f"the file describes product {spec.name!r}, but it was given for "
+                               f"{expected_name!r}")
+    return spec
+
+
+def _validated(data: Any, lines: dict[str, int], path: Path) -> ProductSpec:
+    """The spec of a parsed file that the strict schema accepts; ProductFileError otherwise."""
+    s = schema()
     try:
-        parsed = ProductFileSchema.model_validate(data)
-    except ValidationError as exc:
+        parsed = s.ProductFileSchema.model_validate(data)
+    except s.ValidationError as exc:
         errors = _explained(exc.errors(include_url=False))
         first = _first(errors)
         field = _field_name(tuple(first["loc"]))
         more = f" (and {len(errors) - 1} more problem{'s' * (len(errors) > 2)})" if len(errors) > 1 else ""
         raise ProductFileError(str(path), _line_of(lines, field), field, _describe(first) + more) from None
-    if expected_name is not None and parsed.product != expected_name:
-        raise ProductFileError(str(path), lines.get("product"), "product",
-                               f"the file describes product {parsed.product!r}, but it was given for "
-                               f"{expected_name!r}")
-    sizes = {name: tuple(getattr(parsed.parts, name).size) for name in PartsSchema.model_fields}
+    sizes = {name: tuple(getattr(parsed.parts, name).size) for name in s.PartsSchema.model_fields}
     return ProductSpec(parsed.product, parsed.description, sizes, parsed.screws.default,
                        parsed.screws.min, parsed.screws.max, parsed.goal.lid_attached, str(path))
+
+
+def _shipped(data: dict, path: Path) -> ProductSpec:
+    """The spec of the embedded file's exact bytes, which the schema accepts (SHIPPED_SHA256):
+    what `_validated` builds from it, read without the schema."""
+    parts, screws = data["parts"], data["screws"]
+    return ProductSpec(data["product"], data.get("description", ""),
+                       {name: tuple(parts[name]["size"]) for name in PART_NAMES}, screws["default"],
+                       screws["min"], screws["max"], data["goal"]["lid_attached"], str(path))

@@ -190,3 +190,31 @@ def test_cli_reports_a_bad_product_file_with_its_line(tmp_path, capsys):
     assert main(["plan", "--product-file", str(path), "--screws", "2"]) == 2
     err = capsys.readouterr().err
     assert f"{path}:" in err and "screws.max" in err and "Traceback" not in err
+
+
+def test_the_embedded_file_is_the_one_the_schema_accepted():
+    # the embedded bytes skip the schema at start-up (SHIPPED_SHA256): after an edit of the
+    # embedded file, validate it and record its new digest there
+    import hashlib
+
+    from setplan_box_assembly.product_file import SHIPPED_SHA256, _parse, _shipped, _validated
+    raw = DEFAULT_FILE.read_bytes()
+    assert hashlib.sha256(raw).hexdigest() == SHIPPED_SHA256, "update SHIPPED_SHA256 to the embedded file"
+    data, lines = _parse(DEFAULT_FILE, raw.decode())
+    validated = _validated(data, lines, DEFAULT_FILE)
+    assert _shipped(data, DEFAULT_FILE) == validated == load_product_file()
+    assert list(validated.part_sizes) == list(load_product_file().part_sizes)
+
+
+def test_a_copy_of_the_embedded_file_with_one_change_is_validated(tmp_path):
+    err = _error(_file(tmp_path, GOOD.replace("default: 4", "default: 4.0")))
+    assert err.field == "screws.default"
+
+
+def test_reading_the_embedded_file_imports_no_pydantic():
+    import subprocess
+    import sys
+    code = ("import sys; from setplan_box_assembly.plugin import load_product_file; "
+            "load_product_file(); print('pydantic' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
