@@ -37,5 +37,5 @@ def simulation_setup(geo) -> SimSetup:
         return {"lid_on_box": c.seated("lid", "box"),
                 "screws_in_box": sum(c.part_on(p) == "box" for p in c.part_names)}
 
-    return SimSetup(lambda noise, seed: SimScene(world, noise, seed),
+    return SimSetup(lambda noise, seed, initial=None: SimScene(world, noise, seed, initial=initial),
                     {n: (geo.sizes[n], c) for n, (c, _) in LOOSE.items()}, goal=goal)
