@@ -84,7 +84,16 @@ install_browser() {
   fi
 }
 
+# Bytecode for the editable sources: a shell with PYTHONDONTWRITEBYTECODE=1 never writes it, and
+# compiling ~70 modules on every `setplan` run costs about 0.1 s of its start-up. Up-to-date
+# files are skipped (a second run only reads timestamps); a stale .pyc is never used.
+compile_python() {
+  .venv/bin/python -m compileall -q -x '/(node_modules|\.venv|__pycache__)/' core plugins >/dev/null ||
+    log "compileall: some sources did not compile (they are compiled when imported)"
+}
+
 install_apt
 install_python
+compile_python
 install_browser
 log "ready: .venv/bin/setplan"
