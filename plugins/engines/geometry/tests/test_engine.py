@@ -103,3 +103,26 @@ def test_describe_is_json(world):
     box = next(o for o in d["objects"] if o["name"] == "box")
     assert box["shape"] == "box" and box["size"] == list(BOX) and not box["fixed"]
     assert next(o for o in d["objects"] if o["name"] == "table")["fixed"]
+
+
+def test_the_rrt_budget_is_work_not_time(world):
+    """With a budget of state checks the RRT stops after that much work however long it
+    takes (a wall in joint space that the straight line crosses needs a detour): too small a
+    budget fails and names it, enough of it finds the detour."""
+    from types import SimpleNamespace
+    eng, s0, _ = world
+    sc = eng.world.scene(eng.snapshot(s0), ["a"])
+    q0 = np.asarray(s0.arm_q["a"], float)
+    counted = [0]
+
+    def valid(q):                           # a wall at |q0| < 0.2 rad, open below q1 = -1.0 rad
+        counted[0] += 1
+        return not (abs(q[0]) < 0.2 and q[1] > -1.0)
+    walled = SimpleNamespace(valid=valid, dual=sc.dual, moving=sc.moving, colliding_pairs=sc.colliding_pairs)
+    a, b = q0.copy(), q0.copy()
+    a[0], b[0] = -0.6, 0.6
+    r = plan(walled, a, b, time_limit=60.0, max_checks=30, try_checks=10)
+    assert not r.ok and "30 state checks" in r.reason
+    assert counted[0] < 30 + 200            # the budget, the straight line and the last tree's edges
+    r = plan(walled, a, b, time_limit=60.0, max_checks=200_000, try_checks=50_000)
+    assert r.ok and all(valid(q) for q in r.path)
