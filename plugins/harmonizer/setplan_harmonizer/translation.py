@@ -73,6 +73,7 @@ class Translator:
         self.element_bases = {r.target for r in self.reformulations}
         self._fwd: dict[Instance, tuple[Instance, ...]] = {}      # holder -> its images
         self._back: dict[tuple[Instance, ...], Instance] = {}     # a group -> its holder
+        self._stands: dict[tuple[Instance, str], str | None] = {}  # (instance, holder base) -> holder id
 
     def first_role(self, holder_base: str) -> str:
         return self.roles_of[holder_base][0].role
@@ -152,12 +153,22 @@ class Translator:
     def stands_for(self, inst: Instance, holder_base: str) -> str | None:
         """The id of the holder of `holder_base` that `inst` represents in a binding: `inst`
         must be its canonical instance (first role, index 0, at every level up to it)."""
+        key = (inst, holder_base)
+        try:
+            return self._stands[key]
+        except KeyError:
+            pass
+        found = None
         for hid, base, role, index in chain(inst):
             if index != 0 or role != self.first_role(base):
-                return None
+                break
             if base == holder_base:
-                return hid
-        return None
+                found = hid
+                break
+        if len(self._stands) > 50_000:
+            self._stands.clear()
+        self._stands[key] = found
+        return found
 
     def is_canonical(self, inst: Instance, holder_base: str | None = None) -> bool:
         """The one instance per holder that stands for it in a binding (∅ or index 0)."""

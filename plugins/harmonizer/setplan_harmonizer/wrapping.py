@@ -51,6 +51,9 @@ class _Wrapper:
     def __init__(self, op: Operator, tr: Translator, holder_aware: bool = True) -> None:
         self.op, self.tr, self.holder_aware = op, tr, holder_aware
         self.kinds = {r.name: role_kind(r.concept.base, tr) for r in op.inputs}
+        # the base a holder role binds (binding_view reads it for every step a frame tests)
+        self._holder_base = {r.name: r.concept.base for r in op.inputs if self.kinds[r.name] == HOLDER_ROLE}
+        self._views: dict[tuple[str | None, Instance], tuple[str, str, tuple]] = {}
 
     def original_binding(self, binding: Mapping[str, Instance], state: State,
                          back: State) -> dict[str, Instance] | None:
@@ -78,9 +81,19 @@ class _Wrapper:
         (base, id, the (base, id) of each holder it is nested in, innermost first).
         The validator reads refinements through it (a holder bound through its element
         is the holder, not another element)."""
+        key = (role, inst)
+        hit = self._views.get(key)
+        if hit is None:
+            hit = self._binding_view(role, inst)
+            if len(self._views) > 50_000:
+                self._views.clear()
+            self._views[key] = hit
+        return hit
+
+    def _binding_view(self, role: str | None, inst: Instance) -> tuple[str, str, tuple]:
         links = tuple((base, hid) for hid, base, _r, _i in chain(inst))
-        if role is not None and self.kinds.get(role) == HOLDER_ROLE:
-            base = self.op.input(role).concept.base
+        base = self._holder_base.get(role) if role is not None else None
+        if base is not None:
             for k, (b, hid) in enumerate(links):
                 if b == base:
                     return (b, hid, links[k + 1:])
