@@ -332,14 +332,31 @@ class Grounder:
         pre, choose = op.precondition, op.parameters
         if defer and choose is None:
             pre = None
-        for combo in itertools.product(*pools):
-            if len(combo) > 1 and len({i.id for i in combo}) != len(combo):
-                continue
-            binding = dict(zip(names, combo))
+        for binding in _bindings(names, pools):
             if pre is not None and not pre(binding, state):
                 continue
             for params in (choose(binding, state) if choose else ({},)):
                 yield Step(op, binding, dict(params))
+
+
+def _bindings(names: list[str], pools: list[list]):
+    """Every binding of distinct instances to the roles, in `itertools.product` order (one
+    and two roles, the common cases, without building and checking tuples)."""
+    if len(names) == 1:
+        (name,), (pool,) = names, pools
+        for a in pool:
+            yield {name: a}
+    elif len(names) == 2:
+        (n1, n2), (p1, p2) = names, pools
+        for a in p1:
+            ida = a.id
+            for b in p2:
+                if b.id != ida:
+                    yield {n1: a, n2: b}
+    else:
+        for combo in itertools.product(*pools):
+            if len({i.id for i in combo}) == len(combo):
+                yield dict(zip(names, combo))
 
 
 def _by_id(inst) -> str:
