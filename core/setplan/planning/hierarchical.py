@@ -45,7 +45,7 @@ class _Solved:
 class HierarchicalPlanner:
     def __init__(self, domain: Domain, algorithm: str = "astar", heuristic: str | Callable = "goal-count",
                  limits: Limits = Limits(), executor: Executor | None = None,
-                 max_backtracks: int = 200, max_replans_per_problem: int = 25,
+                 max_backtracks: int = 2000, max_replans_per_problem: int = 25,
                  progress: Callable[[str], None] | None = None, reduction: bool = True,
                  reuse: bool = True, frame: bool = True,
                  retry_budget: RetryBudget | None = None) -> None:
