@@ -1,4 +1,7 @@
-"""Declarative knowledge: concept bases, concepts of several kinds, instances."""
+"""Declarative knowledge: concept bases, concepts of several kinds, instances.
+
+numpy is imported inside the kinds that compute with it (boxes, balls, pose regions,
+sampling), not here: a discrete model's start-up does not load it."""
 from .array import ArrayOf, array_base
 from .base import Concept, ConceptBase, UndecidableInclusion, more_detailed, same_set
 from .composite import Composite, EmptyElement

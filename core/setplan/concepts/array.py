@@ -3,12 +3,13 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from itertools import product
-from typing import Any
-
-import numpy as np
+from typing import TYPE_CHECKING, Any
 
 from .base import Concept, more_detailed
 from .finite import element_count, finite_elements
+
+if TYPE_CHECKING:
+    import numpy as np
 
 _LISTED = 10_000        # tuples listed up to this many; more are counted
 

@@ -14,11 +14,13 @@ base it is.
 """
 from __future__ import annotations
 
+import sys
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import numpy as np
+if TYPE_CHECKING:
+    import numpy as np
 
 
 class UndecidableInclusion(Exception):
@@ -27,12 +29,36 @@ class UndecidableInclusion(Exception):
 
 # Value bases: what their members are. Every other base holds instances of that base.
 # None is every value base's "no value yet" (a role not filled yet, e.g. a part not yet joined).
+# numpy's scalars count as numbers and booleans too. Only a loaded numpy can have made one, so
+# the checks look numpy up in sys.modules instead of importing it: a discrete model's start-up
+# does not pay for numpy.
+def _numpy_is(v: Any, kind: str) -> bool:
+    """Is `v` an instance of numpy's scalar type `kind` (False while numpy is not loaded)?"""
+    np_ = sys.modules.get("numpy")
+    return np_ is not None and isinstance(v, getattr(np_, kind, ()))
+
+
 def _is_int(v: Any) -> bool:
-    return isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))
+    if isinstance(v, int):
+        return not isinstance(v, bool)
+    return _numpy_is(v, "integer")
 
 
 def _is_real(v: Any) -> bool:
-    return _is_int(v) or (isinstance(v, (float, np.floating)))
+    return _is_int(v) or isinstance(v, float) or _numpy_is(v, "floating")
+
+
+_PLAIN_REALS = frozenset({int, float})
+
+
+def _all_real(values: tuple | list) -> bool:
+    """Are all elements reals? Plain ints and floats (the usual case) are told by their types
+    at C speed: a state's vectors (a box's filled holes) grow with the plan."""
+    return {*map(type, values)} <= _PLAIN_REALS or all(_is_real(x) for x in values)
+
+
+def _is_bool(v: Any) -> bool:
+    return isinstance(v, bool) or _numpy_is(v, "bool_")
 
 
 def _is_pose(v: Any) -> bool:
@@ -41,11 +67,11 @@ def _is_pose(v: Any) -> bool:
 
 
 VALUE_BASES: dict[str, Any] = {
-    "Bool": lambda v: isinstance(v, (bool, np.bool_)),
+    "Bool": _is_bool,
     "Integer": _is_int,
     "Real": _is_real,
     "Symbol": lambda v: isinstance(v, str),
-    "Vector": lambda v: isinstance(v, (tuple, list)) and all(_is_real(x) for x in v),
+    "Vector": lambda v: isinstance(v, (tuple, list)) and _all_real(v),
     "Pose": _is_pose,
 }
 ARRAY_PREFIX = "Array["

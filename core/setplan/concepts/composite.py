@@ -8,12 +8,13 @@ base extended with the empty set (section 3.4).
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from typing import Any
-
-import numpy as np
+from typing import TYPE_CHECKING, Any
 
 from .base import Concept, more_detailed
 from .instances import Instance
+
+if TYPE_CHECKING:
+    import numpy as np
 
 
 class Composite(Concept):

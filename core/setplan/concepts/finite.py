@@ -2,12 +2,13 @@
 from __future__ import annotations
 
 from collections.abc import Iterable
-from typing import Any
-
-import numpy as np
+from typing import TYPE_CHECKING, Any
 
 from .base import ARRAY_PREFIX, VALUE_BASES, Concept, admits, is_value_base
 from .instances import Instance, freeze
+
+if TYPE_CHECKING:
+    import numpy as np
 
 
 class FiniteSet(Concept):

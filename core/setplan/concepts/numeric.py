@@ -3,11 +3,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import numpy as np
+from .base import VALUE_BASES, Concept, _is_int, _is_real, _numpy_is
 
-from .base import VALUE_BASES, Concept
+if TYPE_CHECKING:
+    import numpy as np
 
 _LISTED = 10_000        # finite sets up to this size are listed; larger ones are counted
 
@@ -15,7 +16,8 @@ _EPS = 1e-12
 
 
 def _is_number(v: Any) -> bool:
-    return isinstance(v, (int, float, np.floating, np.integer)) and not isinstance(v, bool)
+    """An integer or a real, Python's or numpy's; no boolean."""
+    return _is_real(v)
 
 
 class Interval(Concept):
@@ -40,7 +42,7 @@ class Interval(Concept):
     def contains(self, value: Any) -> bool:
         if not _is_number(value):
             return False
-        if self.integer and not (isinstance(value, (int, np.integer))):
+        if self.integer and not _is_int(value):
             return False
         if self.base in VALUE_BASES and not VALUE_BASES[self.base](value):
             return False
@@ -111,10 +113,11 @@ class Interval(Concept):
 
 
 def _vector(value: Any, n: int) -> np.ndarray | None:
-    if not isinstance(value, (tuple, list, np.ndarray)) or len(value) != n:
+    if not (isinstance(value, (tuple, list)) or _numpy_is(value, "ndarray")) or len(value) != n:
         return None
     if not all(_is_number(v) for v in value):
         return None
+    import numpy as np  # on first use: a discrete model never loads it
     return np.asarray(value, dtype=float)
 
 
@@ -134,7 +137,7 @@ class Box(Concept):
 
     def contains(self, value: Any) -> bool:
         x = _vector(value, self.dim)
-        return x is not None and bool(np.all(x >= self.lo) and np.all(x <= self.hi))
+        return x is not None and bool((x >= self.lo).all() and (x <= self.hi).all())
 
     def is_empty_set(self) -> bool:
         return any(l > h for l, h in zip(self.lo, self.hi))
@@ -143,6 +146,7 @@ class Box(Concept):
         return frozenset({self.lo}) if self.lo == self.hi else None
 
     def corners(self) -> np.ndarray:
+        import numpy as np
         grids = np.array(np.meshgrid(*[(l, h) for l, h in zip(self.lo, self.hi)], indexing="ij"))
         return grids.reshape(self.dim, -1).T
 
@@ -153,6 +157,7 @@ class Box(Concept):
         if isinstance(other, Ball):
             if other.dim != self.dim:
                 return False
+            import numpy as np
             far = np.max(np.linalg.norm(self.corners() - np.asarray(other.center), axis=1))
             return bool(far <= other.radius + _EPS)
         if isinstance(other, Interval):
@@ -186,7 +191,10 @@ class Ball(Concept):
 
     def contains(self, value: Any) -> bool:
         x = _vector(value, self.dim)
-        return x is not None and float(np.linalg.norm(x - self.center)) <= self.radius + _EPS
+        if x is None:
+            return False
+        import numpy as np
+        return float(np.linalg.norm(x - self.center)) <= self.radius + _EPS
 
     def is_empty_set(self) -> bool:
         return self.radius < 0
@@ -198,6 +206,7 @@ class Ball(Concept):
         if isinstance(other, Ball):
             if other.dim != self.dim:
                 return False
+            import numpy as np
             gap = float(np.linalg.norm(np.subtract(self.center, other.center)))
             return gap + self.radius <= other.radius + _EPS
         if isinstance(other, Box):
@@ -209,6 +218,7 @@ class Ball(Concept):
         return None
 
     def sample(self, rng: np.random.Generator) -> tuple[float, ...]:
+        import numpy as np
         d = rng.normal(size=self.dim)
         d /= max(np.linalg.norm(d), 1e-12)
         r = self.radius * rng.uniform() ** (1.0 / self.dim)
@@ -225,6 +235,7 @@ class Ball(Concept):
 
 
 def angle_between(u: Sequence[float], v: Sequence[float]) -> float:
+    import numpy as np
     a, b = np.asarray(u, float), np.asarray(v, float)
     c = float(np.dot(a, b) / (np.linalg.norm(a) * np.linalg.norm(b)))
     return math.acos(max(-1.0, min(1.0, c)))

@@ -9,18 +9,20 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Any
-
-import numpy as np
+from typing import TYPE_CHECKING, Any
 
 from .base import Concept, more_detailed
 from .instances import Pose
 from .numeric import Ball, Box, angle_between
 
+if TYPE_CHECKING:
+    import numpy as np
+
 _EPS = 1e-9
 
 
 def quat_to_matrix(q: Sequence[float]) -> np.ndarray:
+    import numpy as np
     w, x, y, z = np.asarray(q, float) / np.linalg.norm(q)
     return np.array([
         [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
@@ -29,6 +31,7 @@ def quat_to_matrix(q: Sequence[float]) -> np.ndarray:
 
 
 def matrix_to_quat(R: np.ndarray) -> tuple[float, float, float, float]:
+    import numpy as np
     t = np.trace(R)
     if t > 0:
         s = math.sqrt(t + 1.0) * 2
@@ -55,6 +58,7 @@ class PoseRegion(Concept):
     def __init__(self, base: str, frame: str, position: Box | Ball,
                  axis: Sequence[float] = (0, 0, 1), direction: Sequence[float] = (0, 0, 1),
                  half_angle: float = math.pi) -> None:
+        import numpy as np
         if getattr(position, "dim", 3) != 3:
             raise ValueError("PoseRegion: the position region must be 3-dimensional")
         self.base, self.frame, self.position = base, frame, position
@@ -69,6 +73,7 @@ class PoseRegion(Concept):
             return False
         if self.half_angle >= math.pi:
             return True
+        import numpy as np
         pointing = quat_to_matrix(value.quaternion) @ np.asarray(self.axis)
         return angle_between(pointing, self.direction) <= self.half_angle + _EPS
 
@@ -103,6 +108,7 @@ class PoseRegion(Concept):
         return reach <= other.half_angle + _EPS
 
     def sample(self, rng: np.random.Generator) -> Pose:
+        import numpy as np
         position = self.position.sample(rng)
         # a direction within the cone, then a rotation taking `axis` there, then a twist about it
         alpha = rng.uniform(0, self.half_angle)
@@ -137,6 +143,7 @@ def _rebased(region: Box | Ball, base: str) -> Box | Ball:
 
 
 def _axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
+    import numpy as np
     k = np.asarray(axis, float) / np.linalg.norm(axis)
     K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
     return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K
@@ -147,6 +154,7 @@ def _rotate(v: np.ndarray, axis: np.ndarray, angle: float) -> np.ndarray:
 
 
 def _rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    import numpy as np
     a, b = a / np.linalg.norm(a), b / np.linalg.norm(b)
     v = np.cross(a, b)
     s, c = np.linalg.norm(v), float(np.dot(a, b))

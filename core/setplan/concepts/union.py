@@ -2,13 +2,14 @@
 from __future__ import annotations
 
 from collections.abc import Iterable
-from typing import Any
-
-import numpy as np
+from typing import TYPE_CHECKING, Any
 
 from .base import Concept, UndecidableInclusion, more_detailed
 from .finite import FiniteSet, element_count, finite_elements
 from .numeric import Interval
+
+if TYPE_CHECKING:
+    import numpy as np
 
 
 class Union(Concept):
@@ -60,6 +61,7 @@ class Union(Concept):
             return any(lo >= mlo and hi <= mhi for mlo, mhi in _merged(self.members, other.integer))
         # a member of `other` outside the union disproves inclusion exactly; a sample that
         # is not a member of `other` proves nothing, so it is checked before it counts
+        import numpy as np  # only this undecided case samples: loaded on first use
         rng = np.random.default_rng(0)
         for _ in range(32):
             try:
