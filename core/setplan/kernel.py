@@ -6,12 +6,14 @@ each error carries the plugin's name and distribution.
 """
 from __future__ import annotations
 
-import difflib
 import os
+import re
+import sys
 import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
-from importlib import metadata
+from importlib import import_module
+from importlib.machinery import PathFinder
 from types import ModuleType
 from typing import Any
 
@@ -30,6 +32,114 @@ ALLOW_ENV = "SETPLAN_PLUGINS"        # comma-separated allow-list; an empty valu
 RUN_PARAMS = {"seed": Param(int, 0, "the run's random seed", min=0, name="seed", owner="the run"),
               "noise": Param(float, 0.05, "initial object position noise [m]", min=0.0, name="noise",
                              owner="the run")}
+
+
+# ------------------------------------------------------------------ entry points
+# Discovery reads the distributions' entry_points.txt itself: importlib.metadata costs a plain
+# run tens of milliseconds of imports (email, zipfile, csv, socket) for the same answer. It
+# follows importlib.metadata.entry_points(group=...): the distributions (*.dist-info,
+# *.egg-info) of the sys.path folders in order, the first of a (normalized) name only. Where
+# only importlib.metadata knows how to read something (a zip or .egg on sys.path, a finder
+# of distributions of its own), it asks importlib.metadata.
+@dataclass(frozen=True)
+class _Dist:
+    name: str | None
+    version: str | None
+
+
+_VALUE = r"(?P<module>[\w.]+)\s*(:\s*(?P<attr>[\w.]+)\s*)?((?P<extras>\[.*\])\s*)?$"   # compiled on first use
+
+
+@dataclass(frozen=True)
+class _EntryPoint:
+    """What discovery uses of an importlib.metadata.EntryPoint: name, dist, load()."""
+
+    name: str
+    value: str
+    dist: _Dist
+
+    def load(self) -> Any:
+        """The object `module:attr` names, imported as importlib.metadata's EntryPoint does."""
+        match = re.match(_VALUE, self.value)
+        if match is None:
+            raise ValueError(f"entry point {self.value!r} is not 'module' or 'module:attribute'")
+        found: Any = import_module(match.group("module"))
+        for attr in filter(None, (match.group("attr") or "").split(".")):
+            found = getattr(found, attr)
+        return found
+
+
+def _read(path: str) -> str | None:
+    try:
+        with open(path, encoding="utf-8") as f:
+            return f.read()
+    except (FileNotFoundError, IsADirectoryError, NotADirectoryError, PermissionError):
+        return None
+
+
+def _headers(text: str | None, wanted: tuple[str, ...]) -> dict[str, str]:
+    """The first value of each wanted header (lower-case names) of a METADATA/PKG-INFO text."""
+    found: dict[str, str] = {}
+    for line in (text or "").splitlines():
+        if not line.strip():
+            break                         # the headers end at the first blank line
+        key, sep, value = line.partition(":")
+        key = key.strip().lower()
+        if sep and key in wanted and key not in found and not line[:1].isspace():
+            found[key] = value.strip()
+    return found
+
+
+def _group_entries(text: str | None, group: str) -> list[tuple[str, str]]:
+    """(name, value) pairs of one [group] of an entry_points.txt (comments: '#')."""
+    pairs, section = [], None
+    for line in (text or "").splitlines():
+        line = line.strip()
+        if not line or line.startswith("#"):
+            continue
+        if line.startswith("[") and line.endswith("]"):
+            section = line.strip("[]")
+        elif section == group and "=" in line:
+            name, value = (part.strip() for part in line.split("=", 1))
+            pairs.append((name, value))
+    return pairs
+
+
+def _normalized(name: str) -> str:
+    return re.sub(r"[-_.]+", "-", name).lower().replace("-", "_")
+
+
+def entry_points(group: str) -> list:
+    """The entry points of `group` in the installed distributions, as
+    importlib.metadata.entry_points(group=group) finds them."""
+    finders = [f for f in sys.meta_path if f is not PathFinder and hasattr(f, "find_distributions")]
+    folders = [os.fspath(p) or "." for p in sys.path if isinstance(p, (str, os.PathLike))]
+    if finders or any(p.lower().endswith(".egg") or os.path.isfile(p) for p in folders):
+        from importlib import metadata
+        return list(metadata.entry_points(group=group))
+    found, seen = [], set()
+    for folder in folders:
+        try:
+            children = os.listdir(folder)
+        except OSError:
+            continue
+        for child in children:
+            stem, dot, ext = child.rpartition(".")
+            if not dot or ext.lower() not in ("dist-info", "egg-info"):
+                continue
+            key = _normalized(stem.partition("-")[0])
+            if key in seen:
+                continue
+            seen.add(key)
+            path = os.path.join(folder, child)
+            pairs = _group_entries(_read(os.path.join(path, "entry_points.txt")), group)
+            if not pairs:
+                continue
+            meta = _read(os.path.join(path, "METADATA")) or _read(os.path.join(path, "PKG-INFO"))
+            heads = _headers(meta, ("name", "version"))
+            dist = _Dist(heads.get("name"), heads.get("version"))
+            found.extend(_EntryPoint(name, value, dist) for name, value in pairs)
+    return found
 
 
 @dataclass
@@ -74,10 +184,11 @@ class Kernel:
             allow = [p.strip() for p in os.environ[ALLOW_ENV].split(",") if p.strip()]
         allowed = None if allow is None else set(allow)
         blocked = set(block)
-        installed = sorted(metadata.entry_points(group=ENTRY_POINT_GROUP), key=lambda e: e.name)
+        installed = sorted(entry_points(ENTRY_POINT_GROUP), key=lambda e: e.name)
         if allowed:
             names = {ep.name for ep in installed} | {name for name, _ in extra}
             for name in sorted(allowed - names):
+                import difflib  # only for this warning's suggestion
                 close = difflib.get_close_matches(name, sorted(names), n=1)
                 kernel.warnings.append(f"{ALLOW_ENV} names {name!r}, which is not an installed plugin"
                                        + (f" (did you mean {close[0]!r}?)" if close else
