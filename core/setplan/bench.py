@@ -368,14 +368,14 @@ def _ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def _iter_local(tasks, workers, submit_args):
+def _iter_local(tasks, workers, submit_args, fresh: bool = False):
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
     if not tasks:
         return
     # spawn: safe in processes that already run threads (a Dask client, a test's LocalCluster)
     pool = ProcessPoolExecutor(max_workers=max(1, workers), mp_context=mp.get_context("spawn"),
-                               initializer=_ignore_sigint)
+                               initializer=_ignore_sigint, max_tasks_per_child=1 if fresh else None)
     finished = False
     try:
         futures = [pool.submit(run_one, *submit_args(t)) for t in tasks]
@@ -416,9 +416,11 @@ def sweep(kernel, *, product: str, values: Sequence[int], runs: int, domains: Se
           scheduler: str | None = None, seed: int = 0, block: Sequence[str] = (),
           progress: bool = True, execute: str | None = None, swept: str = POINT,
           params: dict | None = None, cell: str | None = None,
-          faults: Sequence[str] = (), reuse: bool = False) -> tuple[list[dict], list[dict]]:
+          faults: Sequence[str] = (), reuse: bool = False, fresh: bool = False) -> tuple[list[dict], list[dict]]:
     """Run (or continue) the sweep of parameter `swept` over `values` (with the fixed
-    `params`) into ``out``; return (rows of this sweep, summary rows)."""
+    `params`) into ``out``; return (rows of this sweep, summary rows). `fresh`: each local run
+    in a process of its own, so that a row is what `setplan plan` with its seed gives (black-box
+    operators learn: caches, recent IK solutions, the motion planner's random stream)."""
     from tqdm import tqdm
     out.mkdir(parents=True, exist_ok=True)
     columns = run_columns(levels, swept, execute=bool(execute))
@@ -448,7 +450,7 @@ def sweep(kernel, *, product: str, values: Sequence[int], runs: int, domains: Se
     print(f"setplan bench: {len(wanted)} runs ({len(wanted) - len(todo)} already in {runs_path}), "
           f"{len(todo)} to go on {where}", file=sys.stderr)
     writer = RunsWriter(runs_path, columns)
-    it = _iter_dask(todo, scheduler, submit_args) if scheduler else _iter_local(todo, workers, submit_args)
+    it = _iter_dask(todo, scheduler, submit_args) if scheduler else _iter_local(todo, workers, submit_args, fresh)
     bar = tqdm(total=len(wanted), initial=len(wanted) - len(todo), unit="run", desc="bench",
                disable=not progress, file=sys.stderr)
     try:
@@ -527,6 +529,7 @@ def run_bench(kernel, args) -> int:
     for err in getattr(kernel, "errors", []) or []:
         print(f"setplan: warning: {err}", file=sys.stderr)
     from .cli import default_product
+    from .operators import FORMULA
     try:
         args.product = default_product(kernel, args.product)
         cell = kernel.default_cell(getattr(args, "cell", None), args.product)
@@ -537,8 +540,11 @@ def run_bench(kernel, args) -> int:
     # fail fast, here and readably, on a product, parameter or level the kernel cannot compose
     try:
         first = params if swept == POINT else dict(params, **{swept: min(values)})
+        stateful = False
         for d in domains:
-            kernel.compose(args.product, cell=cell, levels=levels, optimize=d == "optimized", seed=0, **first)
+            composed = kernel.compose(args.product, cell=cell, levels=levels, optimize=d == "optimized", seed=0,
+                                      **first)
+            stateful |= any(op.kind != FORMULA for op in composed.operators)
     except Exception as exc:                        # noqa: BLE001
         print(f"setplan bench: error: cannot compose {args.product} with levels {','.join(levels)}: {exc}",
               file=sys.stderr)
@@ -562,7 +568,9 @@ def run_bench(kernel, args) -> int:
                               seed=getattr(args, "seed", 0) or 0, block=block,
                               progress=not getattr(args, "quiet", False),
                               execute=getattr(args, "execute", None), swept=swept, params=params,
-                              cell=cell, faults=faults, reuse=bool(getattr(args, "reuse", False)))
+                              cell=cell, faults=faults, reuse=bool(getattr(args, "reuse", False)),
+                              fresh=(stateful or bool(getattr(args, "execute", None)))
+                              and not getattr(args, "shared_workers", False))
     except KeyboardInterrupt:
         print(f"\nsetplan bench: interrupted; the finished runs are in {out / 'runs.csv'}, "
               f"run the same command again to continue", file=sys.stderr)

@@ -494,6 +494,10 @@ def build_parser(declared: dict | None = None) -> argparse.ArgumentParser:
     p.add_argument("--faults", metavar="K1,K2,...", default=None,
                    help="with --execute: every run once per fault kind, injected at a step drawn from "
                         "its seed (docs/execution.md)")
+    p.add_argument("--shared-workers", action="store_true",
+                   help="let a worker process do several runs (faster start-up; by default a sweep with "
+                        "black-box operators or --execute runs each in a process of its own, so that a row "
+                        "is what `setplan plan` with its seed gives)")
     _product_args(p, declared)
     p.set_defaults(func=cmd_bench)
 

@@ -147,3 +147,22 @@ def test_bad_sweeps_are_errors_that_name_the_parameters(tmp_path, capsys, bad, m
     assert main(["bench", "--out", str(tmp_path / "x"), "--runs", "1"] + bad) == 2
     err = capsys.readouterr().err
     assert message in err and "screws" in err
+
+
+@pytest.mark.parametrize("extra, fresh", [
+    (["--levels", "L0,L1"], False),                           # formula levels: workers may be shared
+    (["--levels", "L0,L1,L2"], True),                         # black-box operators learn: one process per run
+    (["--levels", "L0,L1,L2", "--shared-workers"], False),
+])
+def test_runs_with_black_box_levels_get_a_process_each(tmp_path, monkeypatch, extra, fresh):
+    import setplan.bench as bench
+
+    class Seen(Exception):
+        pass
+
+    def sweep(*_a, **kw):
+        raise Seen(kw["fresh"])
+    monkeypatch.setattr(bench, "sweep", sweep)
+    with pytest.raises(Seen) as seen:
+        main(["bench", "--screws", "1", "--runs", "1", "--out", str(tmp_path / "o"), *extra])
+    assert seen.value.args[0] is fresh
