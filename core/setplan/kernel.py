@@ -41,30 +41,45 @@ RUN_PARAMS = {"seed": Param(int, 0, "the run's random seed", min=0, name="seed",
 # *.egg-info) of the sys.path folders in order, the first of a (normalized) name only. Where
 # only importlib.metadata knows how to read something (a zip or .egg on sys.path, a finder
 # of distributions of its own), it asks importlib.metadata.
-@dataclass(frozen=True)
 class _Dist:
-    name: str | None
-    version: str | None
+    """A distribution's name and version (METADATA's Name and Version headers)."""
+
+    __slots__ = ("name", "version")       # plain classes: a dataclass costs start-up time
+
+    def __init__(self, name: str | None, version: str | None) -> None:
+        self.name, self.version = name, version
 
 
-_VALUE = r"(?P<module>[\w.]+)\s*(:\s*(?P<attr>[\w.]+)\s*)?((?P<extras>\[.*\])\s*)?$"   # compiled on first use
+# importlib.metadata's form of an entry point's value; the plain `module` or `module:attr`
+# (dotted identifiers) is told without it, so that a run compiles no regular expression
+_VALUE = r"(?P<module>[\w.]+)\s*(:\s*(?P<attr>[\w.]+)\s*)?((?P<extras>\[.*\])\s*)?$"
 
 
-@dataclass(frozen=True)
+def _dotted(text: str) -> bool:
+    return all(part.isidentifier() for part in text.split("."))
+
+
 class _EntryPoint:
     """What discovery uses of an importlib.metadata.EntryPoint: name, dist, load()."""
 
-    name: str
-    value: str
-    dist: _Dist
+    __slots__ = ("dist", "name", "value")
+
+    def __init__(self, name: str, value: str, dist: _Dist) -> None:
+        self.name, self.value, self.dist = name, value, dist
+
+    def __repr__(self) -> str:
+        return f"EntryPoint(name={self.name!r}, value={self.value!r})"
 
     def load(self) -> Any:
         """The object `module:attr` names, imported as importlib.metadata's EntryPoint does."""
-        match = re.match(_VALUE, self.value)
-        if match is None:
-            raise ValueError(f"entry point {self.value!r} is not 'module' or 'module:attribute'")
-        found: Any = import_module(match.group("module"))
-        for attr in filter(None, (match.group("attr") or "").split(".")):
+        module, sep, attrs = self.value.partition(":")
+        if not (_dotted(module) and (not sep or _dotted(attrs))):
+            match = re.match(_VALUE, self.value)
+            if match is None:
+                raise ValueError(f"entry point {self.value!r} is not 'module' or 'module:attribute'")
+            module, attrs = match.group("module"), match.group("attr") or ""
+        found: Any = import_module(module)
+        for attr in filter(None, attrs.split(".")):
             found = getattr(found, attr)
         return found
 
@@ -106,7 +121,11 @@ def _group_entries(text: str | None, group: str) -> list[tuple[str, str]]:
 
 
 def _normalized(name: str) -> str:
-    return re.sub(r"[-_.]+", "-", name).lower().replace("-", "_")
+    """importlib.metadata's normalized name: runs of '-', '_', '.' become one '_', lower case."""
+    name = name.lower().replace("-", "_").replace(".", "_")
+    while "__" in name:
+        name = name.replace("__", "_")
+    return name
 
 
 def entry_points(group: str) -> list:
