@@ -19,9 +19,8 @@ poses through the localizer's error model (sampling.py).
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import replace
-
-import numpy as np
 
 from setplan import BLACK_BOX, InputRole, Operator, OperatorFailure, Outcome, OutputRole
 
@@ -30,7 +29,7 @@ from .twin import LEVEL, WORLD
 REACH = "reach"
 MAX_CHOICES = 8                  # candidates tried per skill (the cell orders them)
 FREE_PHASES = frozenset({"approach", "transfer", "give", "present", "view", "take_approach", "via"})
-VIEW_HALF_ANGLE = np.radians(35.0)   # a wrist camera sees its target within this cone
+VIEW_HALF_ANGLE = math.radians(35.0)   # a wrist camera sees its target within this cone
 VIEW_RANGE = (0.10, 0.60)            # [m] and at this distance
 STILL = 1e-3                         # [rad] a motion shorter than this is no motion
 
@@ -86,12 +85,14 @@ def _run(handle, skill: str, discrete, outcome, state, choice, direct: bool = Fa
 
 
 def _moves(t) -> bool:
+    import numpy as np
     return t.phase in FREE_PHASES and len(t.q) > 1 and float(np.abs(t.q[-1] - t.q[0]).max()) > STILL
 
 
 def sees(engine, s, arm: str, obj: str) -> bool:
     """Whether the camera on `arm`'s tool axis sees `obj` (its believed pose) from where the
     arm is: within VIEW_HALF_ANGLE of the optical axis and VIEW_RANGE away."""
+    import numpy as np
     T = engine.tcp(s, arm)
     d = np.asarray(s.object_pose[obj][0], float) - T[:3, 3]
     dist = float(np.linalg.norm(d))
@@ -110,6 +111,8 @@ def _looker(handle, discrete, state) -> tuple[str, str] | None:
 
 def _still_view(handle, state, arm: str, obj: str):
     """A localize with no motion: the camera already sees the object."""
+    import numpy as np
+
     from .state import SkillResult, Trajectory
     eng = handle.model.engine
     q = np.asarray(state.arm_q[arm], float)
@@ -121,6 +124,8 @@ def _still_view(handle, state, arm: str, obj: str):
 def _in_view(handle, geo, state):
     """The skill's result reduced to no motion when every object it localizes is already in
     view of the arm that would move; else None."""
+    import numpy as np
+
     from .state import SkillResult
     eng = handle.model.engine
     looks = [(e.get("arm"), e.get("object")) for t in geo.trajectories for e in t.events if e.get("kind") == "localize"]
@@ -163,6 +168,8 @@ def reach_operator(l1: Operator, level: str = LEVEL) -> Operator:
         return ({"choice": k, "via": via} for k in range(n) for via in (False, True))
 
     def implementation(binding, ctx, _l1=l1):
+        import numpy as np
+
         from .state import SkillResult, trajectory_json
         world = binding["world"]
         discrete = {k: v for k, v in binding.items() if k != "world"}
