@@ -148,3 +148,24 @@ def test_instance_json_round_trip_with_nesting():
         back = Instance.from_json(json.loads(text))
         assert back == inst and hash(back) == hash(inst)
     assert Instance.from_json(json.loads(json.dumps(robot.to_json())))["gripper"][0]["pose"].position == (1.0, 2.0, 3.0)
+
+
+def test_value_bases_tell_bools_from_numbers_with_and_without_numpy():
+    """The fast paths (element types at C speed, numpy looked up only when loaded) keep the
+    meaning: a Vector holds reals, True is no Integer, numpy scalars count."""
+    import numpy as np
+
+    from setplan.concepts.base import VALUE_BASES
+    vector, integer, boolean = VALUE_BASES["Vector"], VALUE_BASES["Integer"], VALUE_BASES["Bool"]
+    assert vector((1, 2.5)) and vector([]) and vector((np.int64(3), np.float32(0.5)))
+    assert not vector((1, "a")) and not vector("12") and not vector((1, None))
+    assert integer(3) and integer(np.int16(3)) and not integer(True) and not integer(2.0)
+    assert boolean(True) and boolean(np.bool_(False)) and not boolean(1)
+
+
+def test_pinned_values_keep_true_and_one_apart():
+    from setplan import FiniteSet
+    from setplan.goals import pin
+    a, b = pin(True, FiniteSet("Bool", [True, False])), pin(1, FiniteSet("Integer", [1, 2]))
+    assert a.contains(True) and not a.contains(False)
+    assert b.contains(1) and not b.contains(2) and a is not b

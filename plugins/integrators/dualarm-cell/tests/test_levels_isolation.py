@@ -1,4 +1,5 @@
-"""L2 code is never called from L0 or L1: planning the discrete levels loads no geometry."""
+"""L2 code is never called from L0 or L1: planning the discrete levels loads no geometry (nor
+numpy, nor the product-file schema: start-up stays small, issue 12)."""
 import subprocess
 import sys
 
@@ -8,7 +9,7 @@ from setplan import Kernel
 from setplan.planning import plan
 result = plan(Kernel.discover().compose("box-assembly", cell="dualarm-cell", levels=["L0", "L1"], screws=2))
 assert result.success
-loaded = [m for m in ("pinocchio", "placo", "fcl", "ompl", "sapien",
+loaded = [m for m in ("numpy", "pinocchio", "placo", "fcl", "ompl", "sapien", "pydantic",
                       "setplan_geometry.engine", "setplan_dualarm_cell.geo_ops") if m in sys.modules]
 print(",".join(loaded))
 """
