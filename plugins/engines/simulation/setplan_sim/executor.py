@@ -324,6 +324,59 @@ class SimExecutor:
             self.events.append(f"{phase}: no estimate of {n} passed the checks; kept its prior")
         return out
 
+    def _assembly(self, geo, target: str):
+        """The target with the localizable bodies attached to it (a lid seated on a box) as one
+        box for the depth registration: (its ObjectSpec, its centre in the target's frame), or
+        None where nothing localizable is attached."""
+        from setplan_geometry.se3 import T_from_pose
+        kids = [c for c in geo.children(target) if c in self.specs and geo.attached[c][0] == target]
+        if not kids:
+            return None
+        pts = []
+        for name, T in [(target, np.eye(4))] + [(c, T_from_pose(geo.attached[c][1])) for c in kids]:
+            half = np.asarray(self.specs[name].size, float) / 2
+            corners = np.array([[x, y, z, 1.0] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * [*half, 1.0]
+            pts.append((T @ corners.T).T[:, :3])
+        pts = np.vstack(pts)
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        spec = self.vision.ObjectSpec(target, tuple(float(v) for v in hi - lo), self.specs[target].color)
+        return spec, (lo + hi) / 2
+
+    def _localize_assembly(self, geo, target: str, phase: str) -> dict[str, np.ndarray]:
+        """The pose of a body with others seated on it (a box with its lid), from one depth
+        picture registered against their joint box; accepted where plausible (found, near its
+        prior, upright at its resting height), else the prior is kept (in the events)."""
+        from setplan_geometry.se3 import T_from_pose, make_T
+        joint = self._assembly(geo, target)
+        if joint is None:
+            return {}
+        spec, centre = joint
+        c = self.cell
+        T_prior = T_from_pose(geo.object_pose[target])
+        offset = make_T(None, centre)
+        t0 = time.perf_counter()
+        cloud = c.render_static()
+        t_render = time.perf_counter() - t0
+        t1 = time.perf_counter()
+        est = self.vision.localize(cloud.points, [spec], {target: T_prior @ offset}, c.workspace_bounds,
+                                   cloud.camera_position).get(target)
+        t_loc = time.perf_counter() - t1
+        table = c.specs[c.world.table]
+        rest = float(table.pose[2, 3] + table.size[2] / 2 + spec.size[2] / 2)
+        if est is None or est.fitness < MIN_FITNESS:
+            why = "not found in the depth picture" if est is None else f"registration fitness {est.fitness:.2f}"
+        elif np.linalg.norm(est.pose[:2, 3] - (T_prior @ offset)[:2, 3]) > max(self.noise, 0.01) + PRIOR_MARGIN_M:
+            why = "too far from its prior"
+        elif abs(float(est.pose[2, 3]) - rest) > REST_TOL_M or abs(float(est.pose[2, 2])) < np.cos(np.radians(TILT_TOL_DEG)):
+            why = "not resting upright on the table"
+        else:
+            T = est.pose @ np.linalg.inv(offset)        # the registration picked the symmetry nearest the prior
+            self._log_error(phase, target, T, "pointcloud (with what sits on it)", t_loc, t_render, est.fitness)
+            return {target: T}
+        self._reject(phase, target, est, why)
+        self.events.append(f"{phase}: no estimate of {target} (with what sits on it) passed the checks; kept its prior")
+        return {}
+
     def _wrist_estimate(self, geo, arm: str, name: str, phase: str, radius: float):
         """The wrist camera's estimate of `name` (silhouette corners + pycolmap absolute pose
         from the belief) if it passes the checks: (pose, registration time, render time)."""
@@ -705,6 +758,8 @@ class SimExecutor:
             target = e["object"]
             if self._simple(geo0, target):
                 estimate.update(self._localize_static(geo0, [target], f"localize {target}"))
+            elif target in self.objects and not geo0.holder_of(target) and target not in geo0.attached:
+                estimate.update(self._localize_assembly(geo0, target, f"localize {target}"))
 
     def _after(self, name: str, e: dict, state, done) -> None:
         c = self.cell

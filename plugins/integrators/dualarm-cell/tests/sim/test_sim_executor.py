@@ -93,3 +93,16 @@ def test_object_moved_after_localization_is_detected_and_recovered(kernel, cell)
     recover = [r for r in ex.report()["localization"] if r["phase"] == "recover" and r["object"] == "box"]
     assert recover and recover[0]["error_mm"] < 10          # re-localized where it really is
     _assert_goal_in_sim(cell)
+
+
+def test_the_original_domain_runs_and_relocalizes_the_box_with_its_lid(kernel, cell):
+    """The robot-centric domain puts the lidded box down and picks it again: the depth camera
+    localizes box and lid as one body (its pose, not the planner's belief, is picked from)."""
+    domain = kernel.compose("box-assembly", cell="dualarm-cell", levels=["L0", "L1", "L2"], screws=1, noise=0.05,
+                            seed=0, optimize=False)
+    ex = SimExecutor(domain, seed=0, cell=cell)
+    result = plan(domain, executor=ex)
+    assert result.success, result.reason
+    joint = [r for r in ex.report()["localization"] if "with what sits on it" in r["source"]]
+    assert joint and all(r["object"] == "box" and r["error_mm"] < 5 for r in joint)
+    _assert_goal_in_sim(cell)
