@@ -63,8 +63,8 @@ def run_demo(kernel, args) -> int:
     levels = _levels(args.levels) or deepest
     executors = sorted(kernel.registered("executor"))
     execute = None if args.no_execute or not executors else executors[0]
-    shown = ", ".join(f"{k}={v}" for k, v in params.items())
-    print(f"setplan demo: {product} ({shown}; {parts} parts), levels {','.join(levels)}"
+    shown = ", ".join([f"{k}={v}" for k, v in params.items()] + [f"{parts} parts"])
+    print(f"setplan demo: {product} ({shown}), levels {','.join(levels)}"
           f"{f' + execution by {execute!r}' if execute else ''}")
     rows = []
     for optimize in (True, False):
