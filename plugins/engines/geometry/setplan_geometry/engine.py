@@ -111,12 +111,25 @@ class GeoEngine:
     def forget(self) -> None:
         """Drop what earlier queries taught (cache, experience, recent IK solutions, results):
         a benchmark's next run starts as a fresh engine would, without rebuilding it."""
+        self.start_run()
+        self.results.clear()
+
+    def start_run(self) -> None:
+        """What a new domain's planning starts from: no cached IK solutions or motions, no
+        experience, the IK restarts' and the networks' memories afresh, so that it plans as a
+        fresh process would. The SkillResults behind earlier plans' worlds stay readable."""
         self.cache.clear()
         self.experience.clear()
-        self.results.clear()
         self.motion_log.clear()
         for mem in self.ik_memory.values():
             mem.clear()
+        for k, name in enumerate(self.mounts):          # the IK restarts' random streams afresh
+            ik = dict.get(self.ik, name)
+            if ik is not None and hasattr(ik, "rng"):
+                ik.rng = np.random.default_rng(self.seed + k)
+        from .network import MEMORY
+        MEMORY.rest.clear()
+        MEMORY.hopeless.clear()
 
     def retreat_dir(self, arm: str, T_obj_tcp: np.ndarray) -> np.ndarray:
         """Where the open hand backs off a grasp (object frame): the supplier's rule, else -z."""
