@@ -25,6 +25,27 @@ from ..operators import Operator, Step
 from ..state import State
 
 
+class _DisjointSets:
+    """Union-find over names (path halving); a set's root is its smallest name."""
+
+    def __init__(self) -> None:
+        self.parent: dict[str, str] = {}
+
+    def __contains__(self, x: str) -> bool:
+        return x in self.parent
+
+    def find(self, x: str) -> str:
+        parent = self.parent
+        while parent.setdefault(x, x) != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    def union(self, a: str, b: str) -> None:
+        ra, rb = self.find(a), self.find(b)
+        if ra != rb:
+            self.parent[max(ra, rb)] = min(ra, rb)
+
 class ReductionBroken(Exception):
     """A step touched an instance of another group: the independence assumption failed."""
 
@@ -46,18 +67,8 @@ class Reduction:
             return None                       # a goal without identities couples every group
         if any(not op.inputs for op in operators):
             return None                       # a step binding nothing belongs to no group
-        parent: dict[str, str] = {}
-
-        def find(x: str) -> str:
-            while parent.setdefault(x, x) != x:
-                parent[x] = parent[parent[x]]
-                x = parent[x]
-            return x
-
-        def union(a: str, b: str) -> None:
-            ra, rb = find(a), find(b)
-            if ra != rb:
-                parent[max(ra, rb)] = min(ra, rb)
+        sets = _DisjointSets()
+        find, union = sets.find, sets.union
 
         # bases that one operator binds together form one group with all their instances
         shared = set()
@@ -161,24 +172,17 @@ class Focus:
             if unchecked and op.precondition is not None and not op.precondition(step.binding, state):
                 continue
             checked.append((op, step, False))
-        parent: dict[str, str] = {}
-
-        def find(x: str) -> str:
-            while parent.setdefault(x, x) != x:
-                parent[x] = parent[parent[x]]
-                x = parent[x]
-            return x
+        sets = _DisjointSets()
+        find = sets.find
         for _, step, _ in checked:
             ids = [i.id for i in step.binding.values()]
             if ids:
                 find(ids[0])
             for other in ids[1:]:
-                ra, rb = find(ids[0]), find(other)
-                if ra != rb:
-                    parent[ra] = rb
+                sets.union(ids[0], other)
         target: set[str] = set()
         for concept in unmet:
-            target = {find(i) for i in concept.ids if i in parent}
+            target = {find(i) for i in concept.ids if i in sets}
             if target:
                 break
         if not target:

@@ -167,26 +167,34 @@ def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, 
             group = -1 if nxt is None else nxt
         return _Node(after, g, node.depth + 1, node, SearchStep(step, outcome, after), None, group), changed
 
+    def advance(parent, step):
+        """`step` applied to `parent`: (child node, what changed), or None where the step fails
+        (recorded) or reaches a state already reached at no higher cost."""
+        try:
+            after, outcome = step.operator.apply(step, parent.state, services)
+        except OperatorFailure as exc:
+            failures.append((step.label(), exc.reason))
+            return None
+        g = parent.g + step.operator.cost
+        if best_g.get(after, float("inf")) <= g:
+            return None
+        best_g[after] = g
+        return child_of(parent, step, after, outcome, g)
+
     while open_list:
         prio, _, node, pending, bonus, unchecked = heapq.heappop(open_list)
         if pending is not None:                       # a successor queued unevaluated
             op = pending.operator
             if unchecked and not op.precondition(pending.binding, node.state):
                 continue                              # its precondition, checked only now
-            try:
-                after, outcome = op.apply(pending, node.state, services)
-            except OperatorFailure as exc:
-                failures.append((pending.label(), exc.reason))
+            made = advance(node, pending)
+            if made is None:
                 continue
-            g = node.g + op.cost
-            if best_g.get(after, float("inf")) <= g:
-                continue
-            best_g[after] = g
             parent = node
-            node, changed = child_of(parent, pending, after, outcome, g)
+            node, changed = made
             if op.kind != BLACK_BOX:
-                node.h = update(parent.state, after, changed) if update is not None else heuristic(after)
-                real = _priority(algorithm, g, node.h + bonus, node.depth)
+                node.h = update(parent.state, node.state, changed) if update is not None else heuristic(node.state)
+                real = _priority(algorithm, node.g, node.h + bonus, node.depth)
                 if real > prio:                       # not the best any more: back in the queue
                     heapq.heappush(open_list, (real, next(tie), node, None, bonus, False))
                     continue
@@ -235,18 +243,12 @@ def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, 
                 heapq.heappush(open_list, (_lower_bound(node.g, h_parent, op.cost, bonus),
                                            next(tie), node, step, bonus, defer))
                 continue
-            try:
-                after, outcome = op.apply(step, node.state, services)
-            except OperatorFailure as exc:
-                failures.append((step.label(), exc.reason))
+            made = advance(node, step)
+            if made is None:
                 continue
-            g = node.g + op.cost
-            if best_g.get(after, float("inf")) <= g:
-                continue
-            best_g[after] = g
-            child, changed = child_of(node, step, after, outcome, g)
-            child.h = update(node.state, after, changed) if update is not None else heuristic(after)
-            prio = _priority(algorithm, g, child.h + bonus, child.depth)
+            child, changed = made
+            child.h = update(node.state, child.state, changed) if update is not None else heuristic(child.state)
+            prio = _priority(algorithm, child.g, child.h + bonus, child.depth)
             heapq.heappush(open_list, (prio, next(tie), child, None, bonus, False))
     if pruned:
         return result("limit", reason=f"no plan within limits: depth {limits.max_depth}")
