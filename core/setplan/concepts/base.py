@@ -53,7 +53,7 @@ _PLAIN_REALS = frozenset({int, float})
 
 def _all_real(values: tuple | list) -> bool:
     """Are all elements reals? Plain ints and floats (the usual case) are told by their types
-    at C speed: a state's vectors (a box's filled holes) grow with the plan."""
+    at C speed: a state's vectors (an instance's filled slots) grow with the plan."""
     return {*map(type, values)} <= _PLAIN_REALS or all(_is_real(x) for x in values)
 
 
