@@ -342,40 +342,57 @@ class SimExecutor:
         spec = self.vision.ObjectSpec(target, tuple(float(v) for v in hi - lo), self.specs[target].color)
         return spec, (lo + hi) / 2
 
-    def _localize_assembly(self, geo, target: str, phase: str) -> dict[str, np.ndarray]:
-        """The pose of a body with others seated on it (a box with its lid), from one depth
-        picture registered against their joint box; accepted where plausible (found, near its
-        prior, upright at its resting height), else the prior is kept (in the events)."""
+    def _localize_assembly(self, geo, target: str, phase: str, radius: float | None = None) -> dict[str, np.ndarray]:
+        """The pose of a body with others seated on it (a box with its lid), registered against
+        their joint box in up to PICTURES depth pictures. An estimate counts where it is
+        plausible (found, within `radius` + PRIOR_MARGIN_M of its prior, upright at its resting
+        height) and either near its prior (SURPRISE_M) or confirmed by a second picture; the
+        registration is randomized, so one implausible answer is not the end of it. Without
+        one the prior is kept (in the events)."""
         from setplan_geometry.se3 import T_from_pose, make_T
         joint = self._assembly(geo, target)
         if joint is None:
             return {}
         spec, centre = joint
         c = self.cell
-        T_prior = T_from_pose(geo.object_pose[target])
+        radius = max(self.noise, 0.01) if radius is None else radius
         offset = make_T(None, centre)
-        t0 = time.perf_counter()
-        cloud = c.render_static()
-        t_render = time.perf_counter() - t0
-        t1 = time.perf_counter()
-        est = self.vision.localize(cloud.points, [spec], {target: T_prior @ offset}, c.workspace_bounds,
-                                   cloud.camera_position).get(target)
-        t_loc = time.perf_counter() - t1
+        prior = T_from_pose(geo.object_pose[target]) @ offset
         table = c.specs[c.world.table]
         rest = float(table.pose[2, 3] + table.size[2] / 2 + spec.size[2] / 2)
-        if est is None or est.fitness < MIN_FITNESS:
-            why = "not found in the depth picture" if est is None else f"registration fitness {est.fitness:.2f}"
-        elif np.linalg.norm(est.pose[:2, 3] - (T_prior @ offset)[:2, 3]) > max(self.noise, 0.01) + PRIOR_MARGIN_M:
-            why = "too far from its prior"
-        elif abs(float(est.pose[2, 3]) - rest) > REST_TOL_M or abs(float(est.pose[2, 2])) < np.cos(np.radians(TILT_TOL_DEG)):
-            why = "not resting upright on the table"
-        else:
-            T = est.pose @ np.linalg.inv(offset)        # the registration picked the symmetry nearest the prior
-            self._log_error(phase, target, T, "pointcloud (with what sits on it)", t_loc, t_render, est.fitness)
-            return {target: T}
-        self._reject(phase, target, est, why)
+        seen: list[np.ndarray] = []
+        for k in range(PICTURES):
+            t0 = time.perf_counter()
+            cloud = c.render_static()
+            t_render = time.perf_counter() - t0
+            t1 = time.perf_counter()
+            est = self.vision.localize(cloud.points, [spec], {target: prior}, c.workspace_bounds,
+                                       cloud.camera_position).get(target)
+            t_loc = time.perf_counter() - t1
+            if est is None or est.fitness < MIN_FITNESS:
+                why = "not found in the depth picture" if est is None else f"registration fitness {est.fitness:.2f}"
+            elif np.linalg.norm(est.pose[:2, 3] - prior[:2, 3]) > radius + PRIOR_MARGIN_M:
+                why = "too far from its prior"
+            elif (abs(float(est.pose[2, 3]) - rest) > REST_TOL_M
+                  or abs(float(est.pose[2, 2])) < np.cos(np.radians(TILT_TOL_DEG))):
+                why = "not resting upright on the table"
+            else:
+                near = np.linalg.norm(est.pose[:2, 3] - prior[:2, 3]) <= SURPRISE_M
+                if near or any(np.linalg.norm(p[:3, 3] - est.pose[:3, 3]) <= AGREE_M for p in seen):
+                    T = est.pose @ np.linalg.inv(offset)   # the registration picked the symmetry nearest the prior
+                    self._log_error(phase, target, T, "pointcloud (with what sits on it)", t_loc, t_render, est.fitness)
+                    return {target: T}
+                seen.append(est.pose)
+                continue
+            self._reject(phase if k == 0 else f"{phase} (picture {k + 1})", target, est, why)
         self.events.append(f"{phase}: no estimate of {target} (with what sits on it) passed the checks; kept its prior")
         return {}
+
+    def _resting_assemblies(self, geo) -> list[str]:
+        """Bodies with others seated on them that rest on the table (not held, not attached):
+        what `_free_objects` leaves out but the depth camera can still look at as one."""
+        return [n for n in self.objects if n not in geo.attached and not geo.holder_of(n)
+                and self._assembly(geo, n) is not None]
 
     def _wrist_estimate(self, geo, arm: str, name: str, phase: str, radius: float):
         """The wrist camera's estimate of `name` (silhouette corners + pycolmap absolute pose
@@ -505,6 +522,8 @@ class SimExecutor:
         geo = self._measured_joints(geo, cleared | (set() if back_off else {a for a, _, _ in done}))
         arms = [a for a in dict.fromkeys(a for a, _, _ in done) if a not in cleared]
         est = self._localize_static(geo, self._free_objects(geo), "recover", radius=PRIOR_MARGIN_M, wrist_arms=arms)
+        for body in self._resting_assemblies(geo):
+            est.update(self._localize_assembly(geo, body, "recover", radius=PRIOR_MARGIN_M))
         observed = self._with_geo(state, self._poses_with(geo, est))
         raise OperatorFailure(reason, observed=observed)
 

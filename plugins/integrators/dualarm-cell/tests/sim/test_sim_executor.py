@@ -106,3 +106,55 @@ def test_the_original_domain_runs_and_relocalizes_the_box_with_its_lid(kernel, c
     joint = [r for r in ex.report()["localization"] if "with what sits on it" in r["source"]]
     assert joint and all(r["object"] == "box" and r["error_mm"] < 5 for r in joint)
     _assert_goal_in_sim(cell)
+
+
+
+class DoubtedLiddedBox(SimExecutor):
+    """The first joint registration of the lidded box (box and lid as one body) answers 5 cm
+    above the table, and the first pick of the lidded box is stopped before it moves (as a
+    failed grasp would be): what the recovery then looks at is what this test is about."""
+
+    wrong_left = 1
+    stopped = False
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        real = self.vision.localize
+
+        def localize(points, specs, priors, *rest, **kw):
+            out = dict(real(points, specs, priors, *rest, **kw))
+            joint = [s.name for s in specs if s.name == "box" and s.size[2] > L.BOX_SIZE[2] + 1e-6]
+            if joint and joint[0] in out and self.wrong_left > 0:
+                self.wrong_left -= 1
+                e = out[joint[0]]
+                T = e.pose.copy()
+                T[2, 3] += 0.05
+                out[joint[0]] = type(e)(T, e.fitness, e.rmse, e.n_points, e.source)
+            return out
+
+        self.vision = type(self.vision)(**{**vars(self.vision), "localize": localize})
+
+    def execute(self, step, state, predicted):
+        if (not self.stopped and step.operator.name == "pick" and step.binding["object"].id == "box"
+                and self._geo(state).children("box")):
+            self.stopped = True
+            self._fail(state, [], "pick box: stopped by the test")
+        return super().execute(step, state, predicted)
+
+
+def test_a_lidded_box_is_localized_again_after_a_bad_registration_and_after_a_failed_pick(kernel, cell):
+    """A joint registration that cannot be right (off the table) is followed by another picture,
+    not by the prior; and recovery looks again at what rests on the table, a body with a part
+    seated on it included, so the re-plan picks the box where it really is."""
+    domain = kernel.compose("box-assembly", cell="dualarm-cell", levels=["L0", "L1", "L2"], screws=1, noise=0.05,
+                            seed=0, optimize=False)
+    ex = DoubtedLiddedBox(domain, seed=0, cell=cell)
+    result = plan(domain, executor=ex)
+    rep = ex.report()
+    assert ex.wrong_left == 0 and ex.stopped
+    assert any(r["object"] == "box" and "upright" in r["reason"] for r in rep["rejected_estimates"])
+    joint = [r for r in rep["localization"] if "with what sits on it" in r["source"]]
+    assert {r["phase"] for r in joint} >= {"localize box", "recover"}, joint
+    assert all(r["error_mm"] < 5 for r in joint)
+    assert result.success, result.reason
+    _assert_goal_in_sim(cell)
