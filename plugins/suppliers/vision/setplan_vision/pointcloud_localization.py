@@ -202,7 +202,12 @@ def register_box(points: np.ndarray, size, prior: np.ndarray | None = None,
 def segment_objects(points: np.ndarray, specs: list[ObjectSpec], priors: dict[str, np.ndarray],
                     bounds=None) -> dict[str, np.ndarray]:
     """{name: its points}: crop, remove the table plane, cluster, give each object the free
-    cluster nearest (in xy) to its prior, cut points higher than the object stands."""
+    cluster nearest (in xy) to its prior, then the fragments that lie within its footprint
+    around that cluster, and cut points higher than the object stands.
+
+    Fragments: a box's side faces, seen at a grazing angle, are sparse and fall apart into
+    small clusters of their own; without them a tall body's registration has little more than
+    its top face and may fit it as a side (a lidded box then comes out lying down)."""
     pts = np.asarray(points, float)
     if bounds is not None:
         pts = pts[crop(pts, *bounds)]
@@ -211,7 +216,7 @@ def segment_objects(points: np.ndarray, specs: list[ObjectSpec], priors: dict[st
     clusters = cluster(pts_above)
     cents = [pts_above[c, :2].mean(0) for c in clusters]
     taken: set[int] = set()
-    out = {}
+    seeds: dict[str, int] = {}
     order = sorted(specs, key=lambda s: -np.prod(s.size))     # big objects choose first
     for spec in order:
         ref = priors[spec.name][:2, 3]
@@ -220,7 +225,22 @@ def segment_objects(points: np.ndarray, specs: list[ObjectSpec], priors: dict[st
             break
         k = min(free, key=lambda k: np.linalg.norm(cents[k] - ref))
         taken.add(k)
-        idx = clusters[k]
+        seeds[spec.name] = k
+    members = {name: [k] for name, k in seeds.items()}
+    reach = {s.name: float(np.hypot(s.size[0], s.size[1])) / 2 for s in specs}
+    for k in range(len(clusters)):
+        if k in taken:
+            continue
+        far = {name: float(np.linalg.norm(pts_above[clusters[k], :2] - cents[seed], axis=1).max())
+               for name, seed in seeds.items()}
+        inside = [name for name, d in far.items() if d <= reach[name]]
+        if inside:
+            members[min(inside, key=far.get)].append(k)
+    out = {}
+    for spec in order:
+        if spec.name not in members:
+            continue
+        idx = np.concatenate([clusters[k] for k in members[spec.name]])
         keep = h_above[idx] < spec.size[2] + 0.003          # resting upright: nothing above its top
         out[spec.name] = pts_above[idx[keep]]
     return out

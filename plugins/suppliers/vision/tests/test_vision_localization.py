@@ -122,3 +122,31 @@ def test_refine_with_wrist_on_a_synthetic_image():
     # nothing of the colour in view: the point-cloud estimate comes back unchanged
     est2, info2 = refine_with_wrist(np.full_like(img, 128), K, T_cam, spec, Estimate(rough, 1.0, 0.0))
     assert info2.pose is None and est2.pose is rough
+
+
+def test_sparse_side_faces_that_fall_apart_still_belong_to_their_body():
+    """A tall box seen from above: a dense top and side faces broken into patches more than a
+    DBSCAN radius apart (grazing angle). The patches within the body's footprint join its
+    cluster, so the registration sees its height and finds it upright; a separate body next to
+    it keeps its own points."""
+    from setplan_vision.pointcloud_localization import segment_objects
+    rng = np.random.default_rng(3)
+    size = (0.10, 0.06, 0.062)
+    T = _T(0.0, [0.55, 0.0, TABLE_Z + size[2] / 2])
+    g = np.stack(np.meshgrid(np.arange(-0.05, 0.05 + 1e-9, 0.003), np.arange(-0.03, 0.03 + 1e-9, 0.003)), -1).reshape(-1, 2)
+    top = np.c_[g + T[:2, 3], np.full(len(g), TABLE_Z + size[2])]
+    patches = []
+    for x in (-0.04, 0.0, 0.04):                   # 3 x 3 patches on the side facing the camera
+        for z in (0.008, 0.026, 0.044):
+            pg = np.stack(np.meshgrid(np.arange(0, 0.012, 0.003), np.arange(0, 0.006, 0.002)), -1).reshape(-1, 2)
+            patches.append(np.c_[T[0, 3] + x + pg[:, 0], np.full(len(pg), T[1, 3] - 0.03), TABLE_Z + z + pg[:, 1]])
+    other = _visible_box_points(_T(0.0, [0.55, 0.16, TABLE_Z + 0.025]), (0.06, 0.06, 0.05), rng)
+    cloud = np.vstack([_table(rng), top, *patches, other])
+    specs = [ObjectSpec("tall", size), ObjectSpec("other", (0.06, 0.06, 0.05))]
+    priors = {"tall": T, "other": _T(0.0, [0.55, 0.16, TABLE_Z + 0.025])}
+    parts = segment_objects(cloud, specs, priors)
+    assert parts["tall"][:, 2].min() < TABLE_Z + 0.015            # the side patches joined
+    assert parts["other"][:, 1].min() > 0.12 and parts["tall"][:, 1].max() < 0.04
+    est = register_box(parts["tall"], size, T, CAM)
+    err_t, err_r = symmetric_pose_error(est.pose, T, size)
+    assert err_t < 0.005 and np.degrees(err_r) < 3
