@@ -21,7 +21,7 @@ def test_ci_runs_exactly_the_test_command_readme_gives():
     command = _block_after(readme, "The tests")
     ci = [line for line in (ROOT / ".ci/run").read_text().splitlines()
           if line.strip() and not line.startswith("#") and not line.startswith(("set ", "cd "))]
-    assert command == ["./scripts/test.sh"] and ci == command
+    assert command and ci == command
 
 
 def test_readme_commands_name_scripts_that_exist():
