@@ -216,19 +216,23 @@ class SimExecutor:
         return [n for n in self.objects if n not in carried]
 
     # ------------------------------------------------------------------ perception
-    def _picture(self, geo, names, phase: str) -> tuple[dict, float, float]:
-        """One depth picture + open3d registration of `names`, the GeoState's poses as priors:
-        ({name: Estimate}, render time, registration time per object)."""
+    def _picture(self, geo, names, phase: str, specs: Mapping | None = None,
+                 priors: Mapping | None = None) -> tuple[dict, float, float]:
+        """One depth picture + open3d registration of `names`, by default as their own bodies
+        with the GeoState's poses as priors (`specs`, `priors` override them per name: a body
+        with others seated on it is registered as their joint box): ({name: Estimate}, render
+        time, registration time per object)."""
         from setplan_geometry.se3 import T_from_pose
         c = self.cell
         t0 = time.perf_counter()
         cloud = c.render_static()
         t_render = time.perf_counter() - t0
         self._static_render_s.append(t_render)
-        priors = {n: T_from_pose(geo.object_pose[n]) for n in names}
+        specs, priors = specs or {}, priors or {}
+        priors = {n: priors[n] if n in priors else T_from_pose(geo.object_pose[n]) for n in names}
         t1 = time.perf_counter()
-        est = dict(self.vision.localize(cloud.points, [self.specs[n] for n in names], priors, c.workspace_bounds,
-                                        cloud.camera_position))
+        est = dict(self.vision.localize(cloud.points, [specs.get(n) or self.specs[n] for n in names], priors,
+                                        c.workspace_bounds, cloud.camera_position))
         t_loc = (time.perf_counter() - t1) / max(1, len(names))
         if self.fault is not None:
             for n in names:
@@ -239,25 +243,38 @@ class SimExecutor:
                                                f"{1000 * np.linalg.norm(est[n].pose[:3, 3] - e.pose[:3, 3]):.0f} mm")
         return est, t_render, t_loc
 
-    def _implausible(self, geo, name: str, e, radius: float) -> str:
+    def _implausible(self, geo, name: str, e, radius: float, prior: np.ndarray | None = None,
+                     resting_size=None) -> str:
         """Why an estimate cannot be right ('' if it may): not found well enough, too far from
-        its prior, or not resting on the table the way the body can."""
+        its prior (default: the belief about `name`), or not resting upright on the table the
+        way the body can (checked for a body on the table, or at `resting_size` where given:
+        a body with others seated on it, registered as their joint box)."""
         from setplan_geometry.se3 import T_from_pose
         if e is None:
             return "not found in the depth picture"
         if e.fitness < MIN_FITNESS:
             return f"registration fitness {e.fitness:.2f} < {MIN_FITNESS}"
-        d = float(np.linalg.norm(e.pose[:2, 3] - T_from_pose(geo.object_pose[name])[:2, 3]))
+        prior = T_from_pose(geo.object_pose[name]) if prior is None else prior
+        d = float(np.linalg.norm(e.pose[:2, 3] - prior[:2, 3]))
         if d > radius + PRIOR_MARGIN_M:
             return f"{1000 * d:.0f} mm from its prior (at most {1000 * (radius + PRIOR_MARGIN_M):.0f} mm)"
-        if self._on_table(geo, name):
+        if resting_size is None and self._on_table(geo, name):
+            resting_size = self.specs[name].size
+        if resting_size is not None:
             table = self.cell.specs[self.cell.world.table]
-            rest = float(table.pose[2, 3] + table.size[2] / 2 + self.specs[name].size[2] / 2)
+            rest = float(table.pose[2, 3] + table.size[2] / 2 + resting_size[2] / 2)
             if abs(float(e.pose[2, 3]) - rest) > REST_TOL_M:
-                return f"centre {1000 * (e.pose[2, 3] - rest):.0f} mm off its resting height"
+                return f"not resting upright on the table: centre {1000 * (e.pose[2, 3] - rest):.0f} mm off its resting height"
             if abs(float(e.pose[2, 2])) < np.cos(np.radians(TILT_TOL_DEG)):
-                return "tilted: not resting on the table"
+                return "not resting upright on the table: tilted"
         return ""
+
+    @staticmethod
+    def _confirmed(pose: np.ndarray, prior: np.ndarray, seen: list[np.ndarray], near_counts: bool) -> bool:
+        """A plausible estimate is taken where it lies near its prior (SURPRISE_M; only where
+        `near_counts`) or another picture agrees with it (AGREE_M)."""
+        return ((near_counts and np.linalg.norm(pose[:2, 3] - prior[:2, 3]) <= SURPRISE_M)
+                or any(np.linalg.norm(p[:3, 3] - pose[:3, 3]) <= AGREE_M for p in seen))
 
     def _on_table(self, geo, name: str) -> bool:
         return self._simple(geo, name) and not geo.holder_of(name)
@@ -304,8 +321,7 @@ class SimExecutor:
                     self._reject(phase, n, e, f"{1000 * np.linalg.norm(wrist[n][0][:3, 3] - e.pose[:3, 3]):.0f} mm "
                                               f"from the wrist camera's estimate")
                     continue
-                agree = [p for p in seen[n] if np.linalg.norm(p.pose[:3, 3] - e.pose[:3, 3]) <= AGREE_M]
-                if agree or (k == 0 and np.linalg.norm(e.pose[:2, 3] - prior[:2, 3]) <= SURPRISE_M):
+                if self._confirmed(e.pose, prior, [p.pose for p in seen[n]], near_counts=k == 0):
                     out[n] = e.pose
                     self._log_error(phase, n, e.pose, "pointcloud", t_loc, t_render, e.fitness)
                     todo.remove(n)
@@ -354,37 +370,23 @@ class SimExecutor:
         if joint is None:
             return {}
         spec, centre = joint
-        c = self.cell
         radius = max(self.noise, 0.01) if radius is None else radius
         offset = make_T(None, centre)
         prior = T_from_pose(geo.object_pose[target]) @ offset
-        table = c.specs[c.world.table]
-        rest = float(table.pose[2, 3] + table.size[2] / 2 + spec.size[2] / 2)
         seen: list[np.ndarray] = []
         for k in range(PICTURES):
-            t0 = time.perf_counter()
-            cloud = c.render_static()
-            t_render = time.perf_counter() - t0
-            t1 = time.perf_counter()
-            est = self.vision.localize(cloud.points, [spec], {target: prior}, c.workspace_bounds,
-                                       cloud.camera_position).get(target)
-            t_loc = time.perf_counter() - t1
-            if est is None or est.fitness < MIN_FITNESS:
-                why = "not found in the depth picture" if est is None else f"registration fitness {est.fitness:.2f}"
-            elif np.linalg.norm(est.pose[:2, 3] - prior[:2, 3]) > radius + PRIOR_MARGIN_M:
-                why = "too far from its prior"
-            elif (abs(float(est.pose[2, 3]) - rest) > REST_TOL_M
-                  or abs(float(est.pose[2, 2])) < np.cos(np.radians(TILT_TOL_DEG))):
-                why = "not resting upright on the table"
+            est, t_render, t_loc = self._picture(geo, [target], phase if k == 0 else f"{phase} (picture {k + 1})",
+                                                 specs={target: spec}, priors={target: prior})
+            est = est.get(target)
+            why = self._implausible(geo, target, est, radius, prior=prior, resting_size=spec.size)
+            if why:
+                self._reject(phase if k == 0 else f"{phase} (picture {k + 1})", target, est, why)
+            elif self._confirmed(est.pose, prior, seen, near_counts=True):
+                T = est.pose @ np.linalg.inv(offset)   # the registration picked the symmetry nearest the prior
+                self._log_error(phase, target, T, "pointcloud (with what sits on it)", t_loc, t_render, est.fitness)
+                return {target: T}
             else:
-                near = np.linalg.norm(est.pose[:2, 3] - prior[:2, 3]) <= SURPRISE_M
-                if near or any(np.linalg.norm(p[:3, 3] - est.pose[:3, 3]) <= AGREE_M for p in seen):
-                    T = est.pose @ np.linalg.inv(offset)   # the registration picked the symmetry nearest the prior
-                    self._log_error(phase, target, T, "pointcloud (with what sits on it)", t_loc, t_render, est.fitness)
-                    return {target: T}
                 seen.append(est.pose)
-                continue
-            self._reject(phase if k == 0 else f"{phase} (picture {k + 1})", target, est, why)
         self.events.append(f"{phase}: no estimate of {target} (with what sits on it) passed the checks; kept its prior")
         return {}
 
@@ -777,7 +779,7 @@ class SimExecutor:
             target = e["object"]
             if self._simple(geo0, target):
                 estimate.update(self._localize_static(geo0, [target], f"localize {target}"))
-            elif target in self.objects and not geo0.holder_of(target) and target not in geo0.attached:
+            elif target in self._resting_assemblies(geo0):
                 estimate.update(self._localize_assembly(geo0, target, f"localize {target}"))
 
     def _after(self, name: str, e: dict, state, done) -> None:
