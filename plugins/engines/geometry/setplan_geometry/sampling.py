@@ -177,7 +177,11 @@ def world_roles(engine, prior: GeoState, loose: Iterable[str], table: str, noise
     """The roles a cell's world instance gets for a run with `noise` and `seed`: the sampled
     `truth` and what rests on what (`carried`: the cell's word, else `resting_on`); the
     planner's belief stays `prior`. `fixed`: objects on the table that the noise does not
-    move (those of them that are loose are sampled); the loose ones keep clear of them."""
+    move (those of them that are loose are sampled); the loose ones keep clear of them.
+
+    A run starts here, so the (cached, shared) engine starts it afresh (`GeoEngine.start_run`):
+    a domain plans as it would in a fresh process, whatever ran before it."""
+    engine.start_run()
     loose = [n for n in loose if n in prior.object_pose]
     sizes = {n: o.size for n, o in engine.world.objects.items()}
     if carried is None:

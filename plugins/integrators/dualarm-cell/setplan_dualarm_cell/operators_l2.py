@@ -22,9 +22,6 @@ def world_instance(n_screws: int, sizes: dict | None = None, noise: float = 0.0,
     from . import layout as L
     from .geo_ops import geometry
     model = geometry(n_screws, tuple(sorted((sizes or {}).items())))
-    # a new domain plans as a fresh process would: what the (cached) engine learned in earlier
-    # runs of this process (IK solutions, motions, its random streams) does not carry over
-    model.engine.start_run()
     prior = model.initial_state()
     # the screws stand in the magazine's tray (wider than its body for more than 10 screws)
     screws = [n for n in prior.object_pose if n.startswith("screw_")]

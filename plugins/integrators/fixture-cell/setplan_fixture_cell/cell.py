@@ -30,7 +30,6 @@ def build_cell(product: ProductModel, components, levels=(), noise: float = 0.0,
         from .geometry import geometry, part_sizes
         from .layout import START
         model = geometry(n, tuple(sorted(part_sizes(product).items())))
-        model.engine.start_run()          # plans as a fresh process would (the engine is cached)
         prior = model.initial_state()
         roles = world_roles(model.engine, prior, tuple(START), "table", noise, seed)
         instances.append(world_instance(model, prior, screws=n, cell=NAME, **roles))
