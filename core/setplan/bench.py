@@ -416,9 +416,12 @@ def sweep(kernel, *, product: str, values: Sequence[int], runs: int, domains: Se
           scheduler: str | None = None, seed: int = 0, block: Sequence[str] = (),
           progress: bool = True, execute: str | None = None, swept: str = POINT,
           params: dict | None = None, cell: str | None = None,
-          faults: Sequence[str] = (), reuse: bool = False, fresh: bool = False) -> tuple[list[dict], list[dict]]:
+          faults: Sequence[str] = (), reuse: bool = False, fresh: bool = False) \
+        -> tuple[list[dict], list[dict], list[dict]]:
     """Run (or continue) the sweep of parameter `swept` over `values` (with the fixed
-    `params`) into ``out``; return (rows of this sweep, summary rows). `fresh`: each local run
+    `params`) into ``out``; return (rows of this sweep, its summary rows, the summary of every
+    row in ``out``, which is what summary.csv holds: a sweep that adds one point to a folder
+    leaves the others' figures in place). `fresh`: each local run
     in a process of its own, so that a row is what `setplan plan` with its seed gives (black-box
     operators learn: caches, recent IK solutions, the motion planner's random stream)."""
     from tqdm import tqdm
@@ -471,8 +474,10 @@ def sweep(kernel, *, product: str, values: Sequence[int], runs: int, domains: Se
     wanted_set = set(wanted)
     rows = [r for r in all_rows if _key(r) in wanted_set]
     summary = summarize(rows, domains, swept)
-    write_summary(out / "summary.csv", summary, swept)
-    return rows, summary
+    everything = list(domains) + sorted({r["domain"] for r in all_rows} - set(domains))
+    folder = summarize(all_rows, everything, swept)
+    write_summary(out / "summary.csv", folder, swept)
+    return rows, summary, folder
 
 
 def sweep_of(kernel, product: str, cell: str | None, args) -> tuple[str, list[int], dict]:
@@ -562,7 +567,7 @@ def run_bench(kernel, args) -> int:
         return 2
     out = Path(args.out)
     try:
-        rows, summary = sweep(kernel, product=args.product, values=values, runs=args.runs,
+        rows, summary, folder = sweep(kernel, product=args.product, values=values, runs=args.runs,
                               domains=domains, levels=levels, out=out, noise=args.noise,
                               workers=args.workers, scheduler=args.scheduler,
                               seed=getattr(args, "seed", 0) or 0, block=block,
@@ -580,7 +585,9 @@ def run_bench(kernel, args) -> int:
         return 2
     caption = (f"{args.product}, levels {','.join(levels)}, {args.runs} runs per point, "
                f"seeds {getattr(args, 'seed', 0) or 0}..{(getattr(args, 'seed', 0) or 0) + args.runs - 1}")
-    paths = plot(summary, domains, out, caption)
+    shown = list(domains) + sorted({s["domain"] for s in folder} - set(domains))
+    paths = plot(folder, shown, out, caption if folder == summary else
+                 f"{args.product}, levels {','.join(levels)}, every run in {out / 'runs.csv'}")
     print(format_table(summary))
     failed = sum(not r["success"] for r in rows)
     invalid = sum(r["valid"] is False for r in rows)

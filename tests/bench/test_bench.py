@@ -98,6 +98,21 @@ def test_local_sweep_matches_direct_calls_and_resumes(tmp_path, expected, capsys
     assert {key(r): r for r in read_rows(path)} == after
 
 
+def test_a_sweep_of_one_point_keeps_the_folders_other_points_in_its_summary(tmp_path, expected):
+    """Adding runs for one point to a folder rewrites summary.csv over all of runs.csv."""
+    out = tmp_path / "folder"
+    assert main(ARGS + ["--out", str(out), "--workers", "1"]) == 0
+    path = out / "runs.csv"
+    lines = path.read_text().splitlines(keepends=True)
+    gone = [ln for ln in lines[1:] if ln.startswith("3,1,original,1,")]
+    assert len(gone) == 1
+    path.write_text("".join(ln for ln in lines if ln not in gone))
+    one_point = ["bench", "--product", PRODUCT, "--screws", "1", "--runs", str(RUNS), "--levels",
+                 ",".join(LEVELS), "--domains", "original", "--out", str(out), "--workers", "1"]
+    assert main(one_point) == 0
+    check_sweep(out, expected)
+
+
 def test_dask_sweep_matches_direct_calls(tmp_path, expected):
     distributed = pytest.importorskip("dask.distributed")
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
