@@ -142,3 +142,49 @@ def test_a_remembered_refinement_that_does_not_fit_is_searched_again():
 def test_uniform_cost_never_reuses():
     result = plan(workshop(3), algorithm="ucs", reduction=False)
     assert result.success and result.levels["L1"].reused == 0
+
+
+def _trails_domain():
+    """L0 `go` A-B-D or A-C-D; on L1 the path B-D does not exist, so the first abstract plan
+    is thrown away after its first step was refined (with trajectories in its info)."""
+    from domains import SYM, _bases
+
+    from setplan import Domain, FiniteSet, InputRole, Instance, Operator, OutputRole, State
+    from setplan.operators import Outcome
+    robot = Composite("Robot", {"at": SYM}, name="robot")
+    l0 = {"A": ("B", "C"), "B": ("D",), "C": ("D",)}
+    l1 = {"A": ("B", "C"), "C": ("D",)}
+
+    def go(b, ctx):
+        return {"robot": b["robot"].with_roles(at=ctx.params["to"])}
+
+    def walk(b, ctx):
+        to = ctx.params["to"]
+        return Outcome({"robot": b["robot"].with_roles(at=to)}, (),
+                       {"trajectories": [{"arm": "legs", "phase": f"walk to {to}", "q": [[0.0], [1.0]]}]})
+
+    ops = [Operator("go", "L0", (InputRole("robot", robot),), (OutputRole("robot", robot),), go,
+                    parameters=lambda b, s: [{"to": n} for n in l0.get(b["robot"]["at"], ())]),
+           Operator("walk", "L1", (InputRole("robot", robot),), (OutputRole("robot", robot),), walk,
+                    parameters=lambda b, s: [{"to": n} for n in l1.get(b["robot"]["at"], ())])]
+    goal = [Composite("Robot", {"at": FiniteSet("Symbol", ["D"])}, ids=["r"], name="r at D")]
+    return Domain("trails", _bases("Robot"), ["L0", "L1"], ops,
+                  State([Instance("Robot", "r", {"at": "A"})]), goal)
+
+
+def test_a_thrown_away_plan_keeps_its_steps_and_phases_but_not_its_trajectories():
+    """A failed refinement's partial plan is kept for the record, without the motions (at
+    60 parts one copy per failure made gigabytes); the plan that succeeded keeps them all."""
+    result = plan(_trails_domain(), algorithm="astar", reuse=False)
+    assert result.success, result.reason
+    data = result.to_json()
+    failed = [f for n in data["tree"] for f in n["failed"]]
+    assert failed and failed[0]["step"].startswith("go(") and "L1: no plan" in failed[0]["reason"]
+    partial = failed[0]["partial"]
+    assert partial and partial[0]["step"].startswith("go(")
+    thrown = partial[0]["children"]
+    assert thrown and all("trajectories" not in n for n in thrown)
+    assert thrown[0]["phases"] == ["legs:walk to B"]
+    kept = [c for n in data["tree"] for c in n["children"]]
+    assert kept and all(n["trajectories"] for n in kept)
+    assert [t["phase"] for n in kept for t in n["trajectories"]] == ["walk to C", "walk to D"]

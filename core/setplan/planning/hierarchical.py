@@ -237,7 +237,7 @@ class HierarchicalPlanner:
             if self.executor is None:
                 # nothing ran: dismiss the whole abstract plan and re-plan from the start of
                 # this sub-problem; the failed step stays forbidden in the situation it failed in
-                failures[-1].partial = nodes + list(partial)
+                failures[-1].partial = [n.dismissed() for n in nodes + list(partial)]
                 state, nodes = start, []
             if replans > self.max_replans:
                 self._attach_failures(nodes, failures)

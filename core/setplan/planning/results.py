@@ -2,7 +2,7 @@
 plan and per-level figures. A failed plan is a result, not an exception."""
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from ..operators import Step
@@ -52,6 +52,17 @@ class PlanNode:
     executed: bool = False
     info: dict[str, Any] = field(default_factory=dict)
 
+    def dismissed(self) -> PlanNode:
+        """This node as part of a thrown-away plan (a failed refinement's partial plan): the
+        same tree without its trajectories (their arm:phase names stay), which a long search
+        would otherwise keep once per failure - gigabytes at 60 parts."""
+        info = {k: v for k, v in self.info.items() if k != "trajectories"}
+        if "trajectories" in self.info:
+            info["phases"] = [f"{t.get('arm', '?')}:{t.get('phase', '')}" for t in self.info["trajectories"]
+                              if isinstance(t, dict)]
+        return replace(self, info=info, children=[c.dismissed() for c in self.children],
+                       failed=[replace(f, partial=[p.dismissed() for p in f.partial]) for f in self.failed])
+
     def to_json(self) -> dict:
         data = {"level": self.level, "step": self.label,
                 "bindings": {r: i.id for r, i in self.inputs.items()},
@@ -64,6 +75,8 @@ class PlanNode:
             data["executed"] = True
         if "trajectories" in self.info:
             data["trajectories"] = self.info["trajectories"]
+        elif "phases" in self.info:
+            data["phases"] = self.info["phases"]
         return data
 
 

@@ -10,7 +10,8 @@ def _node(n: dict, ids: list[int], replay: list | None) -> dict:
     out = {"id": nid, "level": n.get("level", ""), "step": n.get("step", ""),
            "operator": n.get("operator"), "executed": bool(n.get("executed")),
            "has_traj": bool(n.get("trajectories")),
-           "phases": [f"{t.get('arm', '?')}:{t.get('phase', '')}" for t in n.get("trajectories") or []]}
+           "phases": [f"{t.get('arm', '?')}:{t.get('phase', '')}" for t in n.get("trajectories") or []]
+           or list(n.get("phases") or [])}     # a thrown-away plan keeps only its phases' names
     if replay is not None and n.get("trajectories"):
         replay.append((nid, n))
     out["failed"] = [{"step": f.get("step", ""), "level": f.get("level", ""), "reason": f.get("reason", ""),

@@ -354,13 +354,38 @@ class GeoEngine:
         """transfer (motion to APPROACH above), release (down onto the support, the gripper
         opens), retreat (tool line out). `targets`: candidate world poses of the object, tried
         in order; `support`: bodies it may touch besides the engine's supports; `allow`: more
-        contact pairs while it is lowered and released."""
+        contact pairs while it is lowered and released. Where every release pose collides with
+        an idle arm (one that has just handed the object over stands next to it), that arm first
+        steps aside to its ready posture ("aside") and the targets are tried again."""
         h = s.held.get(arm)
         if not h or h[0] != obj:
             return self.fail(skill, "precondition", arm, f"does not hold {obj}", s)
-        T_tcp_obj = T_from_pose(s.grasp[arm])
-        rest = [(o, f) for o in self.carried(s, obj) for f in (*self.supports, *support)] + list(allow)
         why: Counter[str] = Counter()
+        in_the_way: set[str] = set()
+        placed = self._place_once(s, arm, obj, targets, support, allow, why, in_the_way)
+        if placed is not None:
+            return placed
+        for other in sorted(in_the_way):
+            if s.held.get(other):
+                continue                    # a loaded arm does not move for another's release
+            r_aside, t_aside = self._goto(s, other, self.kin[other].q_ready, "aside")
+            if not r_aside.ok:
+                why[f"{other} aside: {r_aside.reason}"] += 1
+                continue
+            placed = self._place_once(self.with_arm(s, other, r_aside.path[-1]), arm, obj, targets, support,
+                                      allow, why, set())
+            if placed is not None:
+                return replace(placed, reason=f"{placed.reason} ({other} stepped aside)",
+                               trajectories=[t_aside, *placed.trajectories])
+        return self.fail(skill, "release", arm, f"{obj} held {h[1]!r}: every placement failed: {dict(why)}", s)
+
+    def _place_once(self, s: GeoState, arm: str, obj: str, targets: Sequence[np.ndarray], support: Iterable[str],
+                    allow: Iterable, why: Counter, in_the_way: set[str]) -> SkillResult | None:
+        """One pass of `place` over the targets from `s`; None with the reasons counted in
+        `why` and the other arms whose bodies block a release pose added to `in_the_way`."""
+        T_tcp_obj = T_from_pose(s.grasp[arm])
+        allow = list(allow)
+        rest = [(o, f) for o in self.carried(s, obj) for f in (*self.supports, *support)] + allow
         for T_obj in self.choose("placement", targets):
             T_tcp = T_obj @ np.linalg.inv(T_tcp_obj)
             sc, _, al = self.scene(s, [arm], rest)
@@ -369,6 +394,7 @@ class GeoEngine:
                 n_any = self.ik[arm].solve(T_tcp, seeds=self.spec[arm].ik_seeds(self.kin[arm], [s.arm_q[arm]]))
                 if n_any is not None:
                     k = f"release pose in collision ({sc.colliding_pairs(n_any)[:2]})"
+                    in_the_way.update(sc.colliding_arms(n_any))
                 else:
                     k = "release pose out of reach (no IK)"
                 why[k] += 1
@@ -382,12 +408,12 @@ class GeoEngine:
             T_obj_tcp = np.linalg.inv(T_tcp_obj)
             r_ret, t_ret = self._line(s_free, arm, backed_off(T_obj, T_obj_tcp, self.retreat_dir(arm, T_obj_tcp)),
                                       "retreat", [(o, k) for o in self.carried(s, obj) for k in self.gripper(arm)]
-                                      + list(allow))
+                                      + allow)
             if not r_ret.ok:
                 why[f"retreat: {r_ret.reason}"] += 1
                 continue
             return SkillResult(True, f"placed {obj}", [t_tr, t_rel, t_ret], self.with_arm(s_free, arm, r_ret.path[-1]))
-        return self.fail(skill, "release", arm, f"{obj} held {h[1]!r}: every placement failed: {dict(why)}", s)
+        return None
 
     def lower_onto(self, s: GeoState, arm: str, q_t, T_tcp: np.ndarray, phase: str, allowed,
                    obj: str, why: Counter, events=()):

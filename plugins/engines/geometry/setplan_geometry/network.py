@@ -28,7 +28,7 @@ from .twin import LEVEL, WORLD
 
 REACH = "reach"
 MAX_CHOICES = 8                  # candidates tried per skill (the cell orders them)
-FREE_PHASES = frozenset({"approach", "transfer", "give", "present", "view", "take_approach", "via"})
+FREE_PHASES = frozenset({"approach", "transfer", "give", "present", "view", "take_approach", "via", "aside"})
 VIEW_HALF_ANGLE = math.radians(35.0)   # a wrist camera sees its target within this cone
 VIEW_RANGE = (0.10, 0.60)            # [m] and at this distance
 STILL = 1e-3                         # [rad] a motion shorter than this is no motion

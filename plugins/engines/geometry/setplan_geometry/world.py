@@ -397,6 +397,22 @@ class Scene:
                 return True
         return False
 
+    def colliding_arms(self, q: np.ndarray) -> set[str]:
+        """The arms not moving in this scene whose links or loads collide with the movers at q
+        (an idle arm in the way, which could step aside)."""
+        self.set_q(np.asarray(q, float))
+        req = fcl.CollisionRequest(num_max_contacts=1, enable_contact=False)
+        out = set()
+        for st in self.statics:
+            arm = st.group.split(":")[0] if ":" in st.group else None
+            if arm is None or arm in out:
+                continue
+            for m in self.movers:
+                if self._ok(m, st) and fcl.collide(m.obj, st.obj, req, fcl.CollisionResult()):
+                    out.add(arm)
+                    break
+        return out
+
     def colliding_pairs(self, q: np.ndarray) -> list[tuple[str, str]]:
         """Every checked pair in collision at q (slow; for failure reasons and debugging)."""
         self.set_q(np.asarray(q, float))

@@ -126,3 +126,28 @@ def test_the_rrt_budget_is_work_not_time(world):
     assert counted[0] < 30 + 200            # the budget, the straight line and the last tree's edges
     r = plan(walled, a, b, time_limit=60.0, max_checks=200_000, try_checks=50_000)
     assert r.ok and all(valid(q) for q in r.path)
+
+
+def test_an_idle_arm_in_the_way_of_the_release_steps_aside(world):
+    """The other arm's hand waits just above the placement (as after a handover): every
+    release pose collides with it, so it moves to its ready posture first, and the placement
+    goes on from there; with that arm loaded it would not be moved."""
+    eng, s0, checker = world
+    r = eng.pick(s0, "a", "box", "top", [Grasp(0.0), Grasp(np.pi)])
+    assert r.ok, r.reason
+    target = make_T(None, (0.45, 0.0, TABLE_TOP + BOX[2] / 2))
+    down = np.diag([1.0, -1.0, -1.0])
+    q_b = eng.ik["b"].solve(make_T(down, (0.40, 0.0, TABLE_TOP + BOX[2] + 0.07)))
+    assert q_b is not None
+    blocked = eng.with_arm(r.state, "b", q_b)
+    assert eng.scene(blocked, ["b"])[0].valid(q_b)
+    p = eng.place(blocked, "a", "box", [target])
+    assert p.ok, p.reason
+    assert "b stepped aside" in p.reason
+    assert [(t.arm, t.phase) for t in p.trajectories[:2]] == [("b", "aside"), ("a", "transfer")]
+    assert np.allclose(p.state.arm_q["b"], eng.kin["b"].q_ready)
+    assert np.allclose(T_from_pose(p.state.object_pose["box"])[:3, 3], target[:3, 3], atol=1e-4)
+    _recheck(checker, p)
+    # the same placement with the blocking arm at the ready posture needs no aside
+    clear = eng.place(eng.with_arm(blocked, "b", eng.kin["b"].q_ready), "a", "box", [target])
+    assert clear.ok and "aside" not in clear.reason
