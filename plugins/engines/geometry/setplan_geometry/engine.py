@@ -354,9 +354,10 @@ class GeoEngine:
         """transfer (motion to APPROACH above), release (down onto the support, the gripper
         opens), retreat (tool line out). `targets`: candidate world poses of the object, tried
         in order; `support`: bodies it may touch besides the engine's supports; `allow`: more
-        contact pairs while it is lowered and released. Where every release pose collides with
-        an idle arm (one that has just handed the object over stands next to it), that arm first
-        steps aside to its ready posture ("aside") and the targets are tried again."""
+        contact pairs while it is lowered and released. Where every target fails and an idle arm
+        blocked a release pose or descent (one that has just handed the object over stands next
+        to it), that arm first steps aside to its ready posture ("aside") and the targets are
+        tried again."""
         h = s.held.get(arm)
         if not h or h[0] != obj:
             return self.fail(skill, "precondition", arm, f"does not hold {obj}", s)
@@ -382,7 +383,8 @@ class GeoEngine:
     def _place_once(self, s: GeoState, arm: str, obj: str, targets: Sequence[np.ndarray], support: Iterable[str],
                     allow: Iterable, why: Counter, in_the_way: set[str]) -> SkillResult | None:
         """One pass of `place` over the targets from `s`; None with the reasons counted in
-        `why` and the other arms whose bodies block a release pose added to `in_the_way`."""
+        `why` and the other arms whose bodies block a release pose or descent added to
+        `in_the_way`."""
         T_tcp_obj = T_from_pose(s.grasp[arm])
         allow = list(allow)
         rest = [(o, f) for o in self.carried(s, obj) for f in (*self.supports, *support)] + allow
@@ -400,7 +402,8 @@ class GeoEngine:
                 why[k] += 1
                 continue
             opened = {"kind": "open", "when": "after", "arm": arm}
-            lowered = self.lower_onto(s, arm, q_t, T_tcp, "release", rest, obj, why, events=[opened])
+            lowered = self.lower_onto(s, arm, q_t, T_tcp, "release", rest, obj, why, events=[opened],
+                                      in_the_way=in_the_way)
             if lowered is None:
                 continue
             s_t, t_tr, t_rel = lowered
@@ -416,14 +419,17 @@ class GeoEngine:
         return None
 
     def lower_onto(self, s: GeoState, arm: str, q_t, T_tcp: np.ndarray, phase: str, allowed,
-                   obj: str, why: Counter, events=()):
+                   obj: str, why: Counter, events=(), in_the_way: set[str] | None = None):
         """Bring the held object to the tcp pose T_tcp (joints q_t) from APPROACH above it:
         transfer there, then the straight descent. Returns (state at the target, transfer
-        trajectory, descent trajectory), or None with the reason counted in `why`."""
+        trajectory, descent trajectory), or None with the reason counted in `why` (and the
+        other arms that block the descent added to `in_the_way`)."""
         s_t = self.with_arm(s, arm, q_t)
         r_up, _ = self._line(s_t, arm, make_T(None, (0, 0, APPROACH)) @ T_tcp, phase, allowed)
         if not r_up.ok:
             why[f"{phase} line: {r_up.reason}"] += 1
+            if in_the_way is not None and r_up.blocked_at is not None:
+                in_the_way.update(self.scene(s_t, [arm], allowed)[0].colliding_arms(r_up.blocked_at))
             return None
         r_tr, t_tr = self._goto(s, arm, r_up.path[-1], "transfer")
         if not r_tr.ok:

@@ -3,6 +3,7 @@ table and a box. Every planned trajectory is re-checked by the independent check
 from __future__ import annotations
 
 import json
+from collections import Counter
 
 import numpy as np
 import pytest
@@ -128,26 +129,31 @@ def test_the_rrt_budget_is_work_not_time(world):
     assert r.ok and all(valid(q) for q in r.path)
 
 
-def test_an_idle_arm_in_the_way_of_the_release_steps_aside(world):
-    """The other arm's hand waits just above the placement (as after a handover): every
-    release pose collides with it, so it moves to its ready posture first, and the placement
-    goes on from there; with that arm loaded it would not be moved."""
+@pytest.mark.parametrize("hand_at, blocked", [((0.40, 0.0, 0.07), "release pose in collision"),
+                                                ((0.45, 0.0, 0.30), "release line: tcp line in collision")])
+def test_an_idle_arm_in_the_way_of_the_release_steps_aside(world, hand_at, blocked):
+    """The other arm's hand waits above the placement (as after a handover): it blocks every
+    release pose, or the descent to it, so it moves to its ready posture first and the
+    placement goes on from there."""
     eng, s0, checker = world
     r = eng.pick(s0, "a", "box", "top", [Grasp(0.0), Grasp(np.pi)])
     assert r.ok, r.reason
     target = make_T(None, (0.45, 0.0, TABLE_TOP + BOX[2] / 2))
-    down = np.diag([1.0, -1.0, -1.0])
-    q_b = eng.ik["b"].solve(make_T(down, (0.40, 0.0, TABLE_TOP + BOX[2] + 0.07)))
+    x, y, dz = hand_at
+    q_b = eng.ik["b"].solve(make_T(np.diag([1.0, -1.0, -1.0]), (x, y, TABLE_TOP + BOX[2] + dz)))
     assert q_b is not None
-    blocked = eng.with_arm(r.state, "b", q_b)
-    assert eng.scene(blocked, ["b"])[0].valid(q_b)
-    p = eng.place(blocked, "a", "box", [target])
+    blocked_state = eng.with_arm(r.state, "b", q_b)
+    assert eng.scene(blocked_state, ["b"])[0].valid(q_b)
+    why, in_the_way = Counter(), set()
+    assert eng._place_once(blocked_state, "a", "box", [target], (), (), why, in_the_way) is None
+    assert in_the_way == {"b"} and any(k.startswith(blocked) for k in why), why
+    p = eng.place(blocked_state, "a", "box", [target])
     assert p.ok, p.reason
     assert "b stepped aside" in p.reason
     assert [(t.arm, t.phase) for t in p.trajectories[:2]] == [("b", "aside"), ("a", "transfer")]
     assert np.allclose(p.state.arm_q["b"], eng.kin["b"].q_ready)
     assert np.allclose(T_from_pose(p.state.object_pose["box"])[:3, 3], target[:3, 3], atol=1e-4)
     _recheck(checker, p)
-    # the same placement with the blocking arm at the ready posture needs no aside
-    clear = eng.place(eng.with_arm(blocked, "b", eng.kin["b"].q_ready), "a", "box", [target])
+    # the same placement with that arm at its ready posture needs no aside
+    clear = eng.place(eng.with_arm(blocked_state, "b", eng.kin["b"].q_ready), "a", "box", [target])
     assert clear.ok and "aside" not in clear.reason
