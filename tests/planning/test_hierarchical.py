@@ -188,3 +188,40 @@ def test_a_thrown_away_plan_keeps_its_steps_and_phases_but_not_its_trajectories(
     kept = [c for n in data["tree"] for c in n["children"]]
     assert kept and all(n["trajectories"] for n in kept)
     assert [t["phase"] for n in kept for t in n["trajectories"]] == ["walk to C", "walk to D"]
+
+
+def _detour_domain():
+    """L0 `go` A-B, then B-D by the north corridor or B-E-D by the south; on L1 the north
+    corridor does not exist, so the first abstract plan fails at its second step and the
+    second one starts with the same first step in the same state."""
+    from domains import SYM, _bases
+
+    from setplan import Domain, FiniteSet, InputRole, Instance, Operator, OutputRole, State
+    robot = Composite("Robot", {"at": SYM, "via": SYM}, name="robot")
+    l0 = {"A": {"B": "start"}, "B": {"D": "north", "E": "south"}, "E": {"D": "south"}}
+    l1 = {"A": {"B": "start"}, "B": {"E": "south"}, "E": {"D": "south"}}
+
+    def move(b, ctx):
+        return {"robot": b["robot"].with_roles(at=ctx.params["to"], via=ctx.params["via"])}
+
+    ops = [Operator(name, level, (InputRole("robot", robot),), (OutputRole("robot", robot),), move,
+                    parameters=lambda b, s, g=graph: [{"to": n, "via": v}
+                                                      for n, v in g.get(b["robot"]["at"], {}).items()])
+           for name, level, graph in (("go", "L0", l0), ("walk", "L1", l1))]
+    goal = [Composite("Robot", {"at": FiniteSet("Symbol", ["D"])}, ids=["r"], name="r at D")]
+    return Domain("detour", _bases("Robot"), ["L0", "L1"], ops,
+                  State([Instance("Robot", "r", {"at": "A", "via": "none"})]), goal)
+
+
+@pytest.mark.parametrize("reuse, searches", [(True, 4), (False, 5)])
+def test_a_re_plan_takes_the_refinements_it_found_before_in_the_same_states(reuse, searches):
+    """After go(B->D) fails on L1, the second abstract plan begins with go(A->B) from the
+    same state: with reuse its refinement is the one found before (no search); --no-reuse
+    searches it again, as the paper's experiment counts."""
+    result = plan(_detour_domain(), algorithm="astar", reuse=reuse)
+    assert result.success, result.reason
+    assert [n.step.params["to"] for n in result.tree if n.step] == ["B", "E", "D"]
+    assert result.levels["L0"].backtracks == 1
+    assert result.levels["L1"].searches == searches
+    assert [s.params["to"] for s in result.plan] == ["B", "E", "D"]
+    assert validate_plan(_detour_domain(), result.plan) and validate_tree(result)

@@ -58,6 +58,7 @@ class HierarchicalPlanner:
         self.reuse = reuse                  # replay the last refinement of an operator first
         self.frame = frame                  # refinements bind no other instance of the step's classes
         self._experience = Experience()
+        self._refined: dict[tuple, tuple] = {}     # (level index, step key, state hash) -> refinement
         self.executor = executor
         self.max_backtracks = max_backtracks
         self.max_replans = max_replans_per_problem
@@ -191,7 +192,7 @@ class HierarchicalPlanner:
                     nodes.append(node)
                     predicted = sstep.state
                     continue
-                sub = self._solve(k + 1, state, node.goal, step)
+                sub = self._refine(k + 1, state, node.goal, step)
                 if not sub.ok:
                     failed_at = (step, sub.reason, sub.nodes)
                     if self.executor is not None and sub.nodes:
@@ -269,6 +270,25 @@ class HierarchicalPlanner:
             self.retry.finished(key, 0.0, why)
             return False, observed, why
         return True, observed, ""
+
+    def _refine(self, k: int, state: State, goal: list[Concept], step: Step) -> _Solved:
+        """The refinement of `step` on level k from `state`: the one found before where this
+        very sub-problem (step, state and goal) was solved already, else searched. A re-plan
+        after a failed refinement repeats the plan's earlier steps in the same states; without
+        this, every failure above the bottom level searches all of them again (at 60 parts
+        minutes per failure). Only while planning with reuse: an executed step changes the
+        world, and --no-reuse searches every sub-problem, as the paper's experiment counts."""
+        if not self.reuse or self.executor is not None:
+            return self._solve(k, state, goal, step)
+        key = (k, step.key(), hash(state))
+        hit = self._refined.get(key)
+        if hit is not None and hit[0] == state and hit[1] == goal:
+            self.stats[self.domain.levels[k]].reused += 1
+            return hit[2]
+        sub = self._solve(k, state, goal, step)
+        if sub.ok:
+            self._refined[key] = (state, goal, sub)
+        return sub
 
     # ------------------------------------------------------------------ helpers
     def _replan_limits(self, level: str, failures: list) -> Limits:
