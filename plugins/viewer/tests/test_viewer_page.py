@@ -138,3 +138,18 @@ def test_executed_steps_carry_the_cells_record(executed_json, tmp_path):
             walk(n["children"])
     walk(data["tree"])
     assert len(records) == 13 and records[1] == (run["extras"]["execution"]["steps"][1]["step"], False)
+
+
+def test_a_thrown_away_plan_shows_its_phases_without_being_replayed():
+    """A failed refinement's partial plan carries only its phases' names (planner.md): the
+    tree shows them, the replay covers the plan that succeeded."""
+    kept = {"level": "L1", "step": "walk(to=C)", "children": [], "failed": [],
+            "trajectories": [{"arm": "legs", "phase": "walk", "q": [[0.0], [1.0]]}]}
+    thrown = {"level": "L1", "step": "walk(to=B)", "children": [], "failed": [], "phases": ["legs:walk"]}
+    plan = {"tree": [{"level": "L0", "step": "go(to=C)", "children": [kept],
+                      "failed": [{"step": "go(to=D)", "level": "L0", "reason": "L1: no plan",
+                                  "partial": [thrown]}]}]}
+    tree, replay = page_tree(plan)
+    partial = tree[0]["failed"][0]["partial"][0]
+    assert partial["phases"] == ["legs:walk"] and not partial["has_traj"]
+    assert [n["step"] for _, n in replay] == ["walk(to=C)"]
