@@ -179,3 +179,59 @@ def test_localize_view(sk, checker):
     T = sk.engine.tcp(r.state, "left")
     assert T[2, 2] < -0.999 and T[2, 3] > 0.4
     _check_all(checker, {"view": r})
+
+
+def _blocking_postures(sk, flow, wanted: int = 1):
+    """States after the box was handed back to the left arm in which the right arm - at the
+    tcp pose where its handover retreat ended, in another of its 7-DoF postures - stands in
+    the way of every placement by the left arm (as in the 60-screw run that failed)."""
+    from collections import Counter
+    eng = sk.engine
+    rng = np.random.default_rng(0)
+    out = []
+    for k in range(8):
+        eng.choice = ("handover", k)
+        try:
+            back = sk.call("handover", flow["assemble"].state, giver=("right", {"holds": [_Inst("box")]}), taker="left")
+        finally:
+            eng.choice = None
+        if not back.ok:
+            continue
+        T_r = eng.tcp(back.state, "right")
+        for _ in range(12):
+            q = eng.ik["right"].solve(T_r, seeds=[np.asarray(back.state.arm_q["right"]) + rng.normal(0, 0.8, 7)],
+                                      restarts=0)
+            if q is None:
+                continue
+            s = eng.with_arm(back.state, "right", q)
+            if not eng.scene(s, ["right"])[0].valid(q):
+                continue
+            in_the_way: set[str] = set()
+            if eng._place_once(s, "left", "box", _place_targets(sk), (), (), Counter(), in_the_way) is None \
+                    and in_the_way == {"right"}:
+                out.append(s)
+                if len(out) >= wanted:
+                    return out
+    return out
+
+
+def _place_targets(sk):
+    x, y = L.PLACE_XY
+    z = L.TABLE_TOP + sk.engine.world.objects["box"].size[2] / 2
+    return [make_T(np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1.0]]), (x, y, z))
+            for a in (0.0, np.pi)]
+
+
+def test_the_arm_that_handed_the_box_back_steps_aside_for_its_placement(flow, sk, checker):
+    """Some postures the right arm ends a handover in block the left arm's placement of the
+    box (link 6 against the right hand); the cell's place then moves the right arm to its
+    ready posture first, and the placement's trajectories re-check clean."""
+    blocked = _blocking_postures(sk, flow, wanted=2)
+    assert blocked, "no blocking posture found among the handover choices"
+    for s in blocked:
+        r = sk.call("place", s, arm=("left", {"holds": [_Inst("box")]}))
+        assert r.ok, r.reason
+        assert "right stepped aside" in r.reason
+        assert (r.trajectories[0].arm, r.trajectories[0].phase) == ("right", "aside")
+        assert np.allclose(r.state.object_pose["box"][0], (*L.PLACE_XY, L.PLACE_XYZ[2]), atol=1e-4)
+        _check_all(checker, {"place": r})
