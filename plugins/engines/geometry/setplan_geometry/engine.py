@@ -354,21 +354,25 @@ class GeoEngine:
         """transfer (motion to APPROACH above), release (down onto the support, the gripper
         opens), retreat (tool line out). `targets`: candidate world poses of the object, tried
         in order; `support`: bodies it may touch besides the engine's supports; `allow`: more
-        contact pairs while it is lowered and released. Where every target fails and an idle arm
+        contact pairs while it is lowered and released. Where every target fails and another arm
         blocked a release pose or descent (one that has just handed the object over stands next
-        to it), that arm first steps aside to its ready posture ("aside") and the targets are
-        tried again."""
+        to it; or one holding a workpiece while a tool is put back), that arm first steps aside
+        to its ready posture ("aside", with its load) and the targets are tried again - unless
+        it holds a body the object is put onto or may touch."""
         h = s.held.get(arm)
         if not h or h[0] != obj:
             return self.fail(skill, "precondition", arm, f"does not hold {obj}", s)
+        support, allow = tuple(support), list(allow)
         why: Counter[str] = Counter()
         in_the_way: set[str] = set()
         placed = self._place_once(s, arm, obj, targets, support, allow, why, in_the_way)
         if placed is not None:
             return placed
+        bearing = set(support) | {b for pair in allow for b in pair}
         for other in sorted(in_the_way):
-            if s.held.get(other):
-                continue                    # a loaded arm does not move for another's release
+            load = s.held.get(other)
+            if load and bearing & set(self.carried(s, load[0])):
+                continue                    # it holds what the object is put onto or against
             r_aside, t_aside = self._goto(s, other, self.kin[other].q_ready, "aside")
             if not r_aside.ok:
                 why[f"{other} aside: {r_aside.reason}"] += 1

@@ -235,3 +235,51 @@ def test_the_arm_that_handed_the_box_back_steps_aside_for_its_placement(flow, sk
         assert (r.trajectories[0].arm, r.trajectories[0].phase) == ("right", "aside")
         assert np.allclose(r.state.object_pose["box"][0], (*L.PLACE_XY, L.PLACE_XYZ[2]), atol=1e-4)
         _check_all(checker, {"place": r})
+
+
+def _tool_targets(sk):
+    p = sk.model.nominal["screwdriver"]
+    return [make_T(np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1.0]]), p.xyz)
+            for a in (p.yaw, p.yaw + np.pi)]
+
+
+def _holder_postures_in_the_way(sk, s, wanted: int = 1):
+    """`s` with the right arm, holding the box, in other collision-free postures, where it
+    blocks every way to put the screwdriver back (as in the optimized domain's seed 40 at 5
+    screws: the descent to the tool's place ran into the right arm's link 5)."""
+    from collections import Counter
+    eng = sk.engine
+    rng = np.random.default_rng(1)
+    out = []
+    for _ in range(300):
+        kin = eng.kin["right"]
+        q = np.clip(np.asarray(s.arm_q["right"]) + rng.normal(0, 0.6, 7), kin.lower, kin.upper)
+        st = eng.with_arm(s, "right", q)
+        if not eng.scene(st, ["right"])[0].valid(q):
+            continue
+        in_the_way: set[str] = set()
+        if eng._place_once(st, "left", "screwdriver", _tool_targets(sk), (), (), Counter(), in_the_way) is None \
+                and in_the_way == {"right"}:
+            out.append(st)
+            if len(out) >= wanted:
+                break
+    return out
+
+
+def test_the_holder_steps_aside_with_the_box_for_the_screwdriver_to_go_back(flow, sk, checker):
+    """After the last screw the right arm still holds the box; where its posture blocks the
+    screwdriver's way back, it moves to its ready posture with the box, which stays held."""
+    blocked = _holder_postures_in_the_way(sk, flow["screw1"].state)
+    assert blocked, "no blocking posture of the holder found"
+    s = blocked[0]
+    r = sk.call("place_tool", s, arm=("left", {"tool": [_Inst("screwdriver")]}))
+    assert r.ok, r.reason
+    assert "right stepped aside" in r.reason
+    aside = r.trajectories[0]
+    assert (aside.arm, aside.phase, aside.attached) == ("right", "aside", "box")
+    assert r.state.held["right"] == ("box", "bottom") and r.state.held["left"] is None
+    assert np.allclose(r.state.arm_q["right"], sk.engine.kin["right"].q_ready)
+    _check_all(checker, {"place_tool": r})
+    # an arm holding what the object is put onto does not move
+    onto = sk.engine.place(s, "left", "screwdriver", _tool_targets(sk), support=("box",))
+    assert not onto.ok and "aside" not in onto.reason
