@@ -9,6 +9,7 @@ towards the driver), and assemble (the box held from below turned onto the lid).
 from __future__ import annotations
 
 from collections import Counter
+from dataclasses import replace
 from functools import lru_cache
 
 import numpy as np
@@ -177,7 +178,9 @@ class DualArmGeometry:
 
     def screw(self, b, outcome, s: GeoState) -> SkillResult:
         """present (the holder brings the box "bottom" to SCREWING_XYZ), then the screwdriver
-        supplier's drive (transfer, insert, retreat) into the hole."""
+        supplier's drive (transfer, insert, retreat) into the hole. Where the driver's arm
+        stands in the way of every screwing pose, it first steps aside to its ready posture
+        (with the tool; "aside") and the box is presented from there."""
         eng, driver, holder = self.engine, _arm(b["driver"]), _arm(b["holder"])
         screw, hole = geo_name(b["screw"].id), b["screw"]["hole"] - 1
         hh = s.held.get(holder)
@@ -185,23 +188,44 @@ class DualArmGeometry:
             return eng.fail("screw", "precondition", holder, "must hold the box 'bottom'", s)
         if not 0 <= hole < len(self.holes.positions):
             return eng.fail("screw", "precondition", driver, f"hole {hole} not in the layout", s)
-        box = hh[0]
-        T_tcp_box = T_from_pose(s.grasp[holder])
         why: Counter[str] = Counter()
+        in_the_way: set[str] = set()
+        r = self._present_and_drive(s, s, driver, holder, screw, hh[0], hole, (), why, in_the_way)
+        if r is None and driver in in_the_way:
+            q_ready = eng.kin[driver].q_ready
+            r = self._present_and_drive(s, eng.with_arm(s, driver, q_ready), driver, holder, screw, hh[0], hole,
+                                        ((s, driver, q_ready, "aside"),), why, set())
+            if r is not None:
+                r = replace(r, reason=f"{r.reason} ({driver} stepped aside)")
+        if r is not None:
+            return r
+        return eng.fail("screw", "insert", f"{driver}/{holder}", f"{screw} hole {hole}: {dict(why)}", s)
+
+    def _present_and_drive(self, s0: GeoState, s: GeoState, driver: str, holder: str, screw: str, box: str,
+                           hole: int, first: tuple, why: Counter, in_the_way: set[str]) -> SkillResult | None:
+        """One pass over the screwing poses from `s` (reached from `s0` by the motions
+        `first`); None with the reasons in `why` and the arms blocking a pose in `in_the_way`."""
+        eng = self.engine
+        T_tcp_box = T_from_pose(s.grasp[holder])
         for T_box in self.screw_poses(s, driver, box):
-            before, s1 = (), s
+            before, s1 = first, s
             if not np.allclose(T_box, T_from_pose(s.object_pose[box]), atol=1e-6):
+                T_tcp = T_box @ np.linalg.inv(T_tcp_box)
                 sc_h, _, al_h = eng.scene(s, [holder])
-                q_h = eng.solve_ik(s, holder, T_box @ np.linalg.inv(T_tcp_box), sc_h, al_h)
+                q_h = eng.solve_ik(s, holder, T_tcp, sc_h, al_h)
                 if q_h is None:
                     why["holder: no collision-free IK at the screwing pose"] += 1
+                    q_any = eng.ik[holder].solve(T_tcp, seeds=eng.spec[holder].ik_seeds(eng.kin[holder],
+                                                                                         [s.arm_q[holder]]))
+                    if q_any is not None:
+                        in_the_way.update(sc_h.colliding_arms(q_any))
                     continue
                 s1 = eng.with_arm(s, holder, q_h)
-                before = ((s, holder, q_h, "present"),)
+                before = (*first, (s, holder, q_h, "present"))
             r = drive_screw(eng, s1, driver, screw, box, self.holes.positions[hole], before, why)
             if r is not None:
                 return r
-        return eng.fail("screw", "insert", f"{driver}/{holder}", f"{screw} hole {hole}: {dict(why)}", s)
+        return None
 
 
 @lru_cache(maxsize=4)

@@ -283,3 +283,33 @@ def test_the_holder_steps_aside_with_the_box_for_the_screwdriver_to_go_back(flow
     # an arm holding what the object is put onto does not move
     onto = sk.engine.place(s, "left", "screwdriver", _tool_targets(sk), support=("box",))
     assert not onto.ok and "aside" not in onto.reason
+
+
+def test_the_driver_steps_aside_where_it_blocks_every_screwing_pose(flow, sk, checker):
+    """The screwdriver's arm, a screw on the bit, in postures where the box cannot be
+    presented at any screwing pose (the optimized domain's seed 41: box and lid against the
+    left arm): the driver moves to its ready posture with the tool first, then the holder
+    presents and the screw goes in."""
+    from collections import Counter
+    eng, model = sk.engine, sk.model
+    s0 = flow["pick_screw0"].state
+    rng = np.random.default_rng(2)
+    kin = eng.kin["left"]
+    blocked = None
+    for _ in range(400):
+        q = np.clip(np.asarray(s0.arm_q["left"]) + rng.normal(0, 0.6, 7), kin.lower, kin.upper)
+        s = eng.with_arm(s0, "left", q)
+        if not eng.scene(s, ["left"])[0].valid(q):
+            continue
+        in_the_way: set[str] = set()
+        if model._present_and_drive(s, s, "left", "right", "screw_0", "box", 0, (), Counter(), in_the_way) is None \
+                and "left" in in_the_way:
+            blocked = s
+            break
+    assert blocked is not None, "no blocking posture of the driver found"
+    r = sk.call("screw", blocked, driver="left", holder="right", screw=("screw_01", {"hole": 1}))
+    assert r.ok, r.reason
+    assert "left stepped aside" in r.reason
+    assert [(t.arm, t.phase) for t in r.trajectories[:2]] == [("left", "aside"), ("right", "present")]
+    assert r.state.attached["screw_0"][0] == "box"
+    _check_all(checker, {"screw": r})

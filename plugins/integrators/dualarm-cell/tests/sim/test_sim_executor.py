@@ -155,6 +155,6 @@ def test_a_lidded_box_is_localized_again_after_a_bad_registration_and_after_a_fa
     assert any(r["object"] == "box" and "upright" in r["reason"] for r in rep["rejected_estimates"])
     joint = [r for r in rep["localization"] if "with what sits on it" in r["source"]]
     assert {r["phase"] for r in joint} >= {"localize box", "recover"}, joint
-    assert all(r["error_mm"] < 5 for r in joint)
+    assert all(r["error_mm"] < 5 for r in joint), joint
     assert result.success, result.reason
     _assert_goal_in_sim(cell)
