@@ -18,7 +18,7 @@ from collections import Counter
 import numpy as np
 from setplan_dualarm_cell import layout as L
 from setplan_dualarm_cell.geo_ops import DualArmGeometry
-from setplan_geometry.se3 import make_T
+from setplan_geometry.se3 import make_T, rot_z
 
 
 class _Inst(dict):
@@ -41,8 +41,7 @@ def main() -> None:
     joined = model.run("assemble", {"arm": _Inst("right", box), "lid": _Inst("lid")}, None, handed.state)
     x, y = L.PLACE_XY
     z = L.TABLE_TOP + eng.world.objects["box"].size[2] / 2
-    targets = [make_T(np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1.0]]), (x, y, z))
-               for a in (0.0, np.pi)]
+    targets = [make_T(rot_z(a), (x, y, z)) for a in (0.0, np.pi)]
     rng = np.random.default_rng(args.seed)
     counts: Counter[str] = Counter()
     for k in range(8):

@@ -246,6 +246,12 @@ def _rewrite_sorted(path: Path, columns: Sequence[str], rows: list[dict], order)
 
 # --------------------------------------------------------------------------- summary
 
+def domains_of(rows: Iterable[dict], first: Sequence[str]) -> list[str]:
+    """The domains in `rows`: those of `first` in its order, then any others (a folder may
+    hold runs of domains this sweep did not ask for)."""
+    return list(first) + sorted({r["domain"] for r in rows} - set(first))
+
+
 def summarize(rows: Iterable[dict], domains: Sequence[str], swept: str = POINT) -> list[dict]:
     """Per swept value x domain: runs, success rate, mean/std/min/max of plan length
     (successful runs), backtracks and planning time (all runs)."""
@@ -474,8 +480,7 @@ def sweep(kernel, *, product: str, values: Sequence[int], runs: int, domains: Se
     wanted_set = set(wanted)
     rows = [r for r in all_rows if _key(r) in wanted_set]
     summary = summarize(rows, domains, swept)
-    everything = list(domains) + sorted({r["domain"] for r in all_rows} - set(domains))
-    folder = summarize(all_rows, everything, swept)
+    folder = summarize(all_rows, domains_of(all_rows, domains), swept)
     write_summary(out / "summary.csv", folder, swept)
     return rows, summary, folder
 
@@ -585,8 +590,7 @@ def run_bench(kernel, args) -> int:
         return 2
     caption = (f"{args.product}, levels {','.join(levels)}, {args.runs} runs per point, "
                f"seeds {getattr(args, 'seed', 0) or 0}..{(getattr(args, 'seed', 0) or 0) + args.runs - 1}")
-    shown = list(domains) + sorted({s["domain"] for s in folder} - set(domains))
-    paths = plot(folder, shown, out, caption if folder == summary else
+    paths = plot(folder, domains_of(folder, domains), out, caption if folder == summary else
                  f"{args.product}, levels {','.join(levels)}, every run in {out / 'runs.csv'}")
     print(format_table(summary))
     failed = sum(not r["success"] for r in rows)

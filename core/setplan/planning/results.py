@@ -54,12 +54,13 @@ class PlanNode:
 
     def dismissed(self) -> PlanNode:
         """This node as part of a thrown-away plan (a failed refinement's partial plan): the
-        same tree without its trajectories (their arm:phase names stay), which a long search
-        would otherwise keep once per failure - gigabytes at 60 parts."""
+        same tree without its trajectories, which a long search would otherwise keep once per
+        failure - gigabytes at 60 parts. What names each trajectory stays: its scalar fields
+        joined by ':' (whatever the level's operators put there)."""
         info = {k: v for k, v in self.info.items() if k != "trajectories"}
         if "trajectories" in self.info:
-            info["phases"] = [f"{t.get('arm', '?')}:{t.get('phase', '')}" for t in self.info["trajectories"]
-                              if isinstance(t, dict)]
+            info["phases"] = [":".join(str(v) for v in t.values() if isinstance(v, (str, int, float, bool)))
+                              for t in self.info["trajectories"] if isinstance(t, dict)]
         return replace(self, info=info, children=[c.dismissed() for c in self.children],
                        failed=[replace(f, partial=[p.dismissed() for p in f.partial]) for f in self.failed])
 

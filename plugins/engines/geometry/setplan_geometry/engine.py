@@ -191,6 +191,12 @@ class GeoEngine:
 
         return self.cache.get_or_compute("ik", key, compute)
 
+    def in_the_way(self, s: GeoState, arm: str, T: np.ndarray, scene: Scene) -> tuple[np.ndarray | None, set[str]]:
+        """Why `arm` has no collision-free IK at T: a solution that ignores collisions (None:
+        out of reach) and the other arms it collides with there (which could step aside)."""
+        q = self.ik[arm].solve(T, seeds=self.spec[arm].ik_seeds(self.kin[arm], [s.arm_q[arm]]))
+        return q, (scene.colliding_arms(q) if q is not None else set())
+
     def vias(self, tag, scene: Scene, q0, q1) -> list[list[np.ndarray]]:
         """Via-point candidates for a joint motion, tried before RRT: earlier solutions of the
         same phase (the per-screw loop repeats near-identical motions), then retracted postures
@@ -397,10 +403,10 @@ class GeoEngine:
             sc, _, al = self.scene(s, [arm], rest)
             q_t = self.solve_ik(s, arm, T_tcp, sc, al)
             if q_t is None:
-                n_any = self.ik[arm].solve(T_tcp, seeds=self.spec[arm].ik_seeds(self.kin[arm], [s.arm_q[arm]]))
+                n_any, arms = self.in_the_way(s, arm, T_tcp, sc)
                 if n_any is not None:
                     k = f"release pose in collision ({sc.colliding_pairs(n_any)[:2]})"
-                    in_the_way.update(sc.colliding_arms(n_any))
+                    in_the_way.update(arms)
                 else:
                     k = "release pose out of reach (no IK)"
                 why[k] += 1

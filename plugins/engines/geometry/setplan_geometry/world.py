@@ -399,25 +399,18 @@ class Scene:
 
     def colliding_arms(self, q: np.ndarray) -> set[str]:
         """The arms not moving in this scene whose links or loads collide with the movers at q
-        (an idle arm in the way, which could step aside)."""
-        self.set_q(np.asarray(q, float))
-        req = fcl.CollisionRequest(num_max_contacts=1, enable_contact=False)
-        out = set()
-        for st in self.statics:
-            arm = st.group.split(":")[0] if ":" in st.group else None
-            if arm is None or arm in out:
-                continue
-            for m in self.movers:
-                if self._ok(m, st) and fcl.collide(m.obj, st.obj, req, fcl.CollisionResult()):
-                    out.add(arm)
-                    break
-        return out
+        (an arm in the way, which could step aside)."""
+        return {b.group.split(":")[0] for pair in self._colliding(q) for b in pair
+                if b.arm is None and ":" in b.group}
 
     def colliding_pairs(self, q: np.ndarray) -> list[tuple[str, str]]:
         """Every checked pair in collision at q (slow; for failure reasons and debugging)."""
+        return [(a.name, b.name) for a, b in self._colliding(q)]
+
+    def _colliding(self, q: np.ndarray):
+        """The checked pairs of bodies (at least one moving) in collision at q."""
         self.set_q(np.asarray(q, float))
         req = fcl.CollisionRequest(num_max_contacts=1, enable_contact=False)
-        out = []
         bodies = self.movers + self.statics
         for i, a in enumerate(bodies):
             for b in bodies[i + 1:]:
@@ -426,5 +419,4 @@ class Scene:
                 if a.arm is not None and b.arm is not None and a.group == b.group:
                     continue
                 if self._ok(a, b) and fcl.collide(a.obj, b.obj, req, fcl.CollisionResult()):
-                    out.append((a.name, b.name))
-        return out
+                    yield a, b

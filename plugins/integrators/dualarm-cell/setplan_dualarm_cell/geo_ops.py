@@ -190,10 +190,10 @@ class DualArmGeometry:
             return eng.fail("screw", "precondition", driver, f"hole {hole} not in the layout", s)
         why: Counter[str] = Counter()
         in_the_way: set[str] = set()
-        r = self._present_and_drive(s, s, driver, holder, screw, hh[0], hole, (), why, in_the_way)
+        r = self._present_and_drive(s, driver, holder, screw, hh[0], hole, (), why, in_the_way)
         if r is None and driver in in_the_way:
             q_ready = eng.kin[driver].q_ready
-            r = self._present_and_drive(s, eng.with_arm(s, driver, q_ready), driver, holder, screw, hh[0], hole,
+            r = self._present_and_drive(eng.with_arm(s, driver, q_ready), driver, holder, screw, hh[0], hole,
                                         ((s, driver, q_ready, "aside"),), why, set())
             if r is not None:
                 r = replace(r, reason=f"{r.reason} ({driver} stepped aside)")
@@ -201,10 +201,11 @@ class DualArmGeometry:
             return r
         return eng.fail("screw", "insert", f"{driver}/{holder}", f"{screw} hole {hole}: {dict(why)}", s)
 
-    def _present_and_drive(self, s0: GeoState, s: GeoState, driver: str, holder: str, screw: str, box: str,
-                           hole: int, first: tuple, why: Counter, in_the_way: set[str]) -> SkillResult | None:
-        """One pass over the screwing poses from `s` (reached from `s0` by the motions
-        `first`); None with the reasons in `why` and the arms blocking a pose in `in_the_way`."""
+    def _present_and_drive(self, s: GeoState, driver: str, holder: str, screw: str, box: str, hole: int,
+                           first: tuple, why: Counter, in_the_way: set[str]) -> SkillResult | None:
+        """One pass over the screwing poses from `s` (reached by the motions `first`, which
+        run before the present); None with the reasons in `why` and the arms blocking a pose
+        in `in_the_way`."""
         eng = self.engine
         T_tcp_box = T_from_pose(s.grasp[holder])
         for T_box in self.screw_poses(s, driver, box):
@@ -215,10 +216,7 @@ class DualArmGeometry:
                 q_h = eng.solve_ik(s, holder, T_tcp, sc_h, al_h)
                 if q_h is None:
                     why["holder: no collision-free IK at the screwing pose"] += 1
-                    q_any = eng.ik[holder].solve(T_tcp, seeds=eng.spec[holder].ik_seeds(eng.kin[holder],
-                                                                                         [s.arm_q[holder]]))
-                    if q_any is not None:
-                        in_the_way.update(sc_h.colliding_arms(q_any))
+                    in_the_way.update(eng.in_the_way(s, holder, T_tcp, sc_h)[1])
                     continue
                 s1 = eng.with_arm(s, holder, q_h)
                 before = (*first, (s, holder, q_h, "present"))

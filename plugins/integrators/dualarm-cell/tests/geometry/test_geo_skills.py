@@ -7,7 +7,7 @@ import pytest
 from setplan_dualarm_cell import layout as L
 from setplan_dualarm_cell.geo_ops import DualArmGeometry
 from setplan_geometry.checker import TrajectoryChecker
-from setplan_geometry.se3 import T_from_pose, make_T
+from setplan_geometry.se3 import T_from_pose, make_T, rot_z
 from setplan_geometry.state import SkillResult
 
 
@@ -181,52 +181,64 @@ def test_localize_view(sk, checker):
     _check_all(checker, {"view": r})
 
 
-def _blocking_postures(sk, flow, wanted: int = 1):
-    """States after the box was handed back to the left arm in which the right arm - at the
-    tcp pose where its handover retreat ended, in another of its 7-DoF postures - stands in
-    the way of every placement by the left arm (as in the 60-screw run that failed)."""
-    from collections import Counter
-    eng = sk.engine
-    rng = np.random.default_rng(0)
+def _postures_in_the_way(sk, states, arm: str, blocks, seed: int, tries: int, same_tcp: bool = False,
+                         wanted: int = 1) -> list:
+    """Collision-free postures of `arm` in each of `states` - other IK solutions of its tcp
+    pose where `same_tcp` (a 7-DoF elbow can stand anywhere on a circle), else joints drawn
+    around its own - for which `blocks(state)` holds."""
+    eng, rng, kin = sk.engine, np.random.default_rng(seed), sk.engine.kin[arm]
     out = []
-    for k in range(8):
-        eng.choice = ("handover", k)
-        try:
-            back = sk.call("handover", flow["assemble"].state, giver=("right", {"holds": [_Inst("box")]}), taker="left")
-        finally:
-            eng.choice = None
-        if not back.ok:
-            continue
-        T_r = eng.tcp(back.state, "right")
-        for _ in range(12):
-            q = eng.ik["right"].solve(T_r, seeds=[np.asarray(back.state.arm_q["right"]) + rng.normal(0, 0.8, 7)],
-                                      restarts=0)
+    for base in states:
+        q0, T = np.asarray(base.arm_q[arm]), eng.tcp(base, arm)
+        for _ in range(tries):
+            if same_tcp:
+                q = eng.ik[arm].solve(T, seeds=[q0 + rng.normal(0, 0.8, 7)], restarts=0)
+            else:
+                q = np.clip(q0 + rng.normal(0, 0.6, 7), kin.lower, kin.upper)
             if q is None:
                 continue
-            s = eng.with_arm(back.state, "right", q)
-            if not eng.scene(s, ["right"])[0].valid(q):
-                continue
-            in_the_way: set[str] = set()
-            if eng._place_once(s, "left", "box", _place_targets(sk), (), (), Counter(), in_the_way) is None \
-                    and in_the_way == {"right"}:
+            s = eng.with_arm(base, arm, q)
+            if eng.scene(s, [arm])[0].valid(q) and blocks(s):
                 out.append(s)
                 if len(out) >= wanted:
                     return out
     return out
 
 
-def _place_targets(sk):
-    x, y = L.PLACE_XY
-    z = L.TABLE_TOP + sk.engine.world.objects["box"].size[2] / 2
-    return [make_T(np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1.0]]), (x, y, z))
-            for a in (0.0, np.pi)]
+def _placement_blocked_by_right(sk, obj: str, targets):
+    """Whether, in a state, the left arm places `obj` at none of `targets` with the right arm
+    where it stands, and the right arm is what is in the way."""
+    from collections import Counter
+
+    def blocks(s) -> bool:
+        in_the_way: set[str] = set()
+        return sk.engine._place_once(s, "left", obj, targets, (), (), Counter(), in_the_way) is None \
+            and in_the_way == {"right"}
+    return blocks
+
+
+def _yawed(xyz, yaws):
+    return [make_T(rot_z(a), xyz) for a in yaws]
 
 
 def test_the_arm_that_handed_the_box_back_steps_aside_for_its_placement(flow, sk, checker):
-    """Some postures the right arm ends a handover in block the left arm's placement of the
-    box (link 6 against the right hand); the cell's place then moves the right arm to its
-    ready posture first, and the placement's trajectories re-check clean."""
-    blocked = _blocking_postures(sk, flow, wanted=2)
+    """Some postures the right arm ends a handover in - at the tcp pose where its retreat
+    ended, as in the 60-screw run that failed - block the left arm's placement of the box
+    (link 6 against the right hand); the cell's place then moves the right arm to its ready
+    posture first, and the placement's trajectories re-check clean."""
+    eng = sk.engine
+    handed_back = []
+    for k in range(8):
+        eng.choice = ("handover", k)
+        try:
+            back = sk.call("handover", flow["assemble"].state, giver=("right", {"holds": [_Inst("box")]}), taker="left")
+        finally:
+            eng.choice = None
+        if back.ok:
+            handed_back.append(back.state)
+    targets = _yawed((*L.PLACE_XY, L.TABLE_TOP + eng.world.objects["box"].size[2] / 2), (0.0, np.pi))
+    blocked = _postures_in_the_way(sk, handed_back, "right", _placement_blocked_by_right(sk, "box", targets),
+                                   seed=0, tries=12, same_tcp=True, wanted=2)
     assert blocked, "no blocking posture found among the handover choices"
     for s in blocked:
         r = sk.call("place", s, arm=("left", {"holds": [_Inst("box")]}))
@@ -237,39 +249,15 @@ def test_the_arm_that_handed_the_box_back_steps_aside_for_its_placement(flow, sk
         _check_all(checker, {"place": r})
 
 
-def _tool_targets(sk):
-    p = sk.model.nominal["screwdriver"]
-    return [make_T(np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1.0]]), p.xyz)
-            for a in (p.yaw, p.yaw + np.pi)]
-
-
-def _holder_postures_in_the_way(sk, s, wanted: int = 1):
-    """`s` with the right arm, holding the box, in other collision-free postures, where it
-    blocks every way to put the screwdriver back (as in the optimized domain's seed 40 at 5
-    screws: the descent to the tool's place ran into the right arm's link 5)."""
-    from collections import Counter
-    eng = sk.engine
-    rng = np.random.default_rng(1)
-    out = []
-    for _ in range(300):
-        kin = eng.kin["right"]
-        q = np.clip(np.asarray(s.arm_q["right"]) + rng.normal(0, 0.6, 7), kin.lower, kin.upper)
-        st = eng.with_arm(s, "right", q)
-        if not eng.scene(st, ["right"])[0].valid(q):
-            continue
-        in_the_way: set[str] = set()
-        if eng._place_once(st, "left", "screwdriver", _tool_targets(sk), (), (), Counter(), in_the_way) is None \
-                and in_the_way == {"right"}:
-            out.append(st)
-            if len(out) >= wanted:
-                break
-    return out
-
-
 def test_the_holder_steps_aside_with_the_box_for_the_screwdriver_to_go_back(flow, sk, checker):
     """After the last screw the right arm still holds the box; where its posture blocks the
-    screwdriver's way back, it moves to its ready posture with the box, which stays held."""
-    blocked = _holder_postures_in_the_way(sk, flow["screw1"].state)
+    screwdriver's way back (as in the optimized domain's seed 40 at 5 screws: the descent to
+    the tool's place ran into the right arm's link 5), it moves to its ready posture with the
+    box, which stays held."""
+    p = sk.model.nominal["screwdriver"]
+    targets = _yawed(p.xyz, (p.yaw, p.yaw + np.pi))
+    blocked = _postures_in_the_way(sk, [flow["screw1"].state], "right",
+                                   _placement_blocked_by_right(sk, "screwdriver", targets), seed=1, tries=300)
     assert blocked, "no blocking posture of the holder found"
     s = blocked[0]
     r = sk.call("place_tool", s, arm=("left", {"tool": [_Inst("screwdriver")]}))
@@ -281,7 +269,7 @@ def test_the_holder_steps_aside_with_the_box_for_the_screwdriver_to_go_back(flow
     assert np.allclose(r.state.arm_q["right"], sk.engine.kin["right"].q_ready)
     _check_all(checker, {"place_tool": r})
     # an arm holding what the object is put onto does not move
-    onto = sk.engine.place(s, "left", "screwdriver", _tool_targets(sk), support=("box",))
+    onto = sk.engine.place(s, "left", "screwdriver", targets, support=("box",))
     assert not onto.ok and "aside" not in onto.reason
 
 
@@ -291,23 +279,14 @@ def test_the_driver_steps_aside_where_it_blocks_every_screwing_pose(flow, sk, ch
     left arm): the driver moves to its ready posture with the tool first, then the holder
     presents and the screw goes in."""
     from collections import Counter
-    eng, model = sk.engine, sk.model
-    s0 = flow["pick_screw0"].state
-    rng = np.random.default_rng(2)
-    kin = eng.kin["left"]
-    blocked = None
-    for _ in range(400):
-        q = np.clip(np.asarray(s0.arm_q["left"]) + rng.normal(0, 0.6, 7), kin.lower, kin.upper)
-        s = eng.with_arm(s0, "left", q)
-        if not eng.scene(s, ["left"])[0].valid(q):
-            continue
+
+    def blocks(s) -> bool:
         in_the_way: set[str] = set()
-        if model._present_and_drive(s, s, "left", "right", "screw_0", "box", 0, (), Counter(), in_the_way) is None \
-                and "left" in in_the_way:
-            blocked = s
-            break
-    assert blocked is not None, "no blocking posture of the driver found"
-    r = sk.call("screw", blocked, driver="left", holder="right", screw=("screw_01", {"hole": 1}))
+        return sk.model._present_and_drive(s, "left", "right", "screw_0", "box", 0, (), Counter(),
+                                           in_the_way) is None and "left" in in_the_way
+    blocked = _postures_in_the_way(sk, [flow["pick_screw0"].state], "left", blocks, seed=2, tries=400)
+    assert blocked, "no blocking posture of the driver found"
+    r = sk.call("screw", blocked[0], driver="left", holder="right", screw=("screw_01", {"hole": 1}))
     assert r.ok, r.reason
     assert "left stepped aside" in r.reason
     assert [(t.arm, t.phase) for t in r.trajectories[:2]] == [("left", "aside"), ("right", "present")]
