@@ -40,6 +40,15 @@ def test_a_good_plan_loads_and_explains(tmp_path):
     assert "widget@cell: success" in text and "x failed refinement of grab(a)" in text
 
 
+def test_an_original_runs_plan_file_loads(tmp_path):
+    """`setplan plan --no-optimize --json` writes plan_optimized null (planner.md); `setplan
+    view` and `explain` read such a file, and a plan_optimized of another type is refused."""
+    data = dict(copy.deepcopy(GOOD_PLAN), optimized=False, plan_optimized=None)
+    assert load_plan_json(_file(tmp_path, json.dumps(data)))["plan_optimized"] is None
+    err = _refused(_file(tmp_path, json.dumps(dict(data, plan_optimized=3)), "bad.json"))
+    assert "plan_optimized" in str(err)
+
+
 def _without(key):
     data = copy.deepcopy(GOOD_PLAN)
     data.pop(key)

@@ -77,7 +77,9 @@ def check_plan_data(data: Any, path: str | Path = "<plan>") -> dict:
             raise PlanFileError(path, f"levels.{name} needs numbers steps, backtracks and time_s")
     _check_nodes(path, data["tree"], "tree", 0)
     for key in ("plan", "plan_optimized"):          # flat bottom-level plans, when present
-        steps = data.get(key, [])
+        steps = data.get(key)
+        if steps is None:                           # absent, or an original run's plan_optimized
+            continue
         if not isinstance(steps, list):
             raise PlanFileError(path, f"field {key!r} must be a list of steps")
         for k, step in enumerate(steps):
