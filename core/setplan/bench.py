@@ -93,7 +93,7 @@ def run_one(product: str, params: dict, domain: str, seed: int, levels: Sequence
     set. Never raises for a planning or composition error: the row then has success False and
     the error in ``status``, so one bad run does not end the sweep.
     """
-    from .cli import plan_once
+    from .run import plan_once
     levels = list(levels)
     row: dict = {"parts": 0, swept: value, "domain": domain, "seed": seed}   # parts: from the model
     if execute:
@@ -489,7 +489,7 @@ def sweep_of(kernel, product: str, cell: str | None, args) -> tuple[str, list[in
     """(swept parameter, its values, the fixed parameters) from the command line: `--sweep
     NAME=V1,V2`, else the one integer parameter given by its own flag (`--NAME 1,2,4`); every
     other parameter (`--param NAME=VALUE`, other flags) is fixed. Nothing swept: one point."""
-    from .cli import PARAM_DEST, product_params
+    from .arguments import PARAM_DEST, product_params
     params = product_params(args)
     own = {d[len(PARAM_DEST):]: v for d, v in vars(args).items() if d.startswith(PARAM_DEST) and v is not None}
     known = kernel.parameters(product, cell)
@@ -538,8 +538,8 @@ def run_bench(kernel, args) -> int:
         return 2
     for err in getattr(kernel, "errors", []) or []:
         print(f"setplan: warning: {err}", file=sys.stderr)
-    from .cli import default_product
     from .operators import FORMULA
+    from .run import default_product
     try:
         args.product = default_product(kernel, args.product)
         cell = kernel.default_cell(getattr(args, "cell", None), args.product)

@@ -9,6 +9,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from . import __version__, inputs
+from .arguments import PARAM_DEST, parse_levels, product_params
+from .run import DEFAULT_LEVELS, default_product, executor_levels, plan_once
 
 _KERNELS: dict[tuple, object] = {}
 
@@ -61,8 +63,6 @@ def cmd_plugins(args) -> int:
     return 1 if kernel.errors and args.strict else 0
 
 
-DEFAULT_LEVELS = ["L0", "L1"]
-
 
 def _message(exc: Exception) -> str:
     """An exception's text for a user (a KeyError's str() adds quotes)."""
@@ -104,118 +104,10 @@ def cmd_products(args) -> int:
 
 
 def _levels(text: str | None):
-    return None if not text else [s.strip() for s in text.split(",") if s.strip()]
+    return parse_levels(text)
 
 
-def default_product(kernel, name: str | None) -> str:
-    """The product asked for, or the only one installed."""
-    if name:
-        return name
-    products = kernel.products()
-    if len(products) != 1:
-        raise ValueError(f"give --product; installed products: {products or 'none'}"
-                         + kernel.not_allowed_hint())
-    return products[0]
-
-
-PARAM_DEST = "param__"          # argparse dest prefix of a declared parameter's own flag
 PARAM_COMMANDS = ("plan", "bench", "demo", "optimize", "export-pddl")
-
-
-def product_params(args) -> dict:
-    """The product's and cell's parameters from the command line, as given (strings; the
-    kernel parses and checks them against the declarations): each declared parameter's own
-    flag (`--NAME VALUE`), then every `--param NAME=VALUE`."""
-    values = {dest[len(PARAM_DEST):]: v for dest, v in vars(args).items()
-              if dest.startswith(PARAM_DEST) and v is not None}
-    for text in getattr(args, "param", None) or []:
-        name, sep, value = text.partition("=")
-        if not sep or not name.strip():
-            raise ValueError(f"--param expects NAME=VALUE, got {text!r}")
-        values[name.strip().replace("-", "_")] = value
-    return values
-
-
-def executor_levels(kernel, product: str, params: dict, execute: str, cell: str | None = None) -> list[str]:
-    """The levels an executed run plans on when none are given: those the executor declares
-    (`levels=` at registration), else every level the composed domain has operators on (an
-    executor runs the bottom-level plan, so it needs the deepest refinement there is)."""
-    item = kernel.registered("executor").get(execute)
-    declared = item.extra.get("levels") if item is not None else None
-    if declared:
-        return list(declared)
-    domain = kernel.compose(product, cell=cell, optimize=False, **params)
-    return [level for level in domain.levels if domain.operators_at(level)]
-
-
-def _check_levels_have_operators(domain) -> None:
-    """A chosen level without operators cannot refine anything: say so, instead of letting
-    the search fail there with a reason that blames something else."""
-    empty = [level for level in domain.levels if not domain.operators_at(level)]
-    if empty:
-        have = [level for level in domain.levels if domain.operators_at(level)]
-        raise ValueError(f"level {empty[0]} has no operators (levels with operators here: "
-                         f"{', '.join(have) or 'none'}); leave {empty[0]} out of --levels")
-
-
-def _formula_skeleton_level(domain) -> str:
-    """The deepest level whose operators are all formulas: what an executed run is
-    checked on (black boxes below it ran against observations, not the model)."""
-    from .operators import FORMULA
-    formula = [l for l in domain.levels if all(op.kind == FORMULA for op in domain.operators_at(l))]
-    return formula[-1] if formula else domain.levels[-1]
-
-
-def plan_once(kernel, product: str, params: dict | None, optimize: bool, levels, seed: int,
-              algorithm: str = "astar", execute: str | None = None, noise: float = 0.05,
-              record: str | None = None, progress=None, heuristic: str = "goal-count",
-              reduction: bool = True, cell: str | None = None, fault: str | None = None,
-              reuse: bool = True):
-    """Compose, plan (and execute) once; return (domain, result, validation report).
-
-    `fault` goes to the executor as an option (the executor knows its fault kinds).
-
-    `params` are the product's and cell's parameters (checked by the kernel against what
-    they declare); the run's seed and noise go along (a cell that samples its geometric world
-    with them plans in the world its executor then runs in)."""
-    from .planning import plan, validate_plan, validate_tree
-    params = dict(params or {}, seed=seed, noise=noise)
-    domain = kernel.compose(product, cell=cell, levels=levels, optimize=optimize, **params)
-    _check_levels_have_operators(domain)
-    executor = None
-    if execute:
-        executor = kernel.executor(execute, domain, seed=seed, noise=noise, record=record,
-                                   **({"fault": fault} if fault else {}))
-    elif fault:
-        raise ValueError(f"--fault {fault}: faults are injected into an executed run (give --execute)")
-    result = plan(domain, algorithm=algorithm, heuristic=heuristic, executor=executor, progress=progress,
-                  reduction=reduction, reuse=reuse)
-    describe = kernel.registered("exporter").get("scene")      # the 3D scene `setplan view` draws
-    if describe is not None and "scene" not in result.extras:
-        result.extras["scene"] = describe.value(domain)
-    if executor is not None:
-        finish = getattr(executor, "finish", None) or getattr(executor, "report", None)
-        if finish is not None:
-            result.extras["execution"] = finish()     # timings, localization errors, recordings
-    report = None
-    translate = domain.notes.get("translate_plan")
-    if translate is not None and result.plan:
-        result.original_plan = translate(result.plan)     # the plan JSON's `plan`
-    if result.success:
-        original = domain.original or domain
-        steps = result.original_plan if translate else result.plan
-        if executor is None:
-            report = validate_plan(original, steps)
-        else:
-            # what ran was re-planned from observations: check its skeleton on the deepest
-            # formula level, from the initial state, against the original domain
-            level = _formula_skeleton_level(domain)
-            refs = [n.step for n in result.steps_at(level)]
-            report = validate_plan(original, translate(refs) if translate else refs, level=level)
-        if report.valid:                      # and every refinement meets the paper's relation
-            tree = validate_tree(result)
-            report = report if tree.valid else tree
-    return domain, result, report
 
 
 def cmd_plan(args) -> int:

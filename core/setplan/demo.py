@@ -50,7 +50,9 @@ def _view_page(kernel, plan_path: Path, folder: Path) -> Path | None:
 def run_demo(kernel, args) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    from .cli import _levels, default_product, plan_once, product_params
+    from .arguments import parse_levels as _levels
+    from .arguments import product_params
+    from .run import default_product, plan_once
     for err in kernel.errors:
         print(f"setplan: warning: {err}")
     try:

@@ -431,6 +431,16 @@ class Kernel:
                            + self.not_allowed_hint())
         return item.value(domain, **options)
 
+    def run(self, product: str, levels: Sequence[str] | None = None, optimize: bool = True,
+            seed: int = 0, execute: str | None = None, **params: Any):
+        """What `setplan plan` does, for a Python user: compose, plan, read the plan back in the
+        original ids, validate plan and refinement tree, execute with the executor named by
+        `execute`. Returns a `setplan.run.RunResult`; its `to_json()` is the plan file.
+        Keyword options of `setplan.run.run` (noise, record, cell, fault, algorithm, ...) and the
+        product's and cell's parameters (e.g. screws=4) go in `params`."""
+        from .run import run  # run builds on the kernel: imported when used
+        return run(self, product, levels=levels, optimize=optimize, seed=seed, execute=execute, **params)
+
     # ------------------------------------------------------------------ composition
     def compose(self, product: str, cell: str | None = None, levels: Sequence[str] | None = None,
                 optimize: bool = True, validate: bool = True, **params: Any) -> Domain:

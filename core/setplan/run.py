@@ -1,0 +1,156 @@
+"""One run of the use case, for Python users and the commands alike: compose the product's
+domain, plan, read the plan back in the original domain's ids, validate plan and refinement
+tree, execute with a named executor. `Kernel.run` returns a `RunResult`; `setplan plan`,
+`bench` and `demo` are shells over the same function, so their JSON is the same."""
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+from .domain import Domain
+from .operators import FORMULA
+from .planning import PlanResult, plan, validate_plan, validate_tree
+from .planning.validator import ValidationReport
+
+if TYPE_CHECKING:
+    from .kernel import Kernel
+
+DEFAULT_LEVELS = ["L0", "L1"]
+
+
+@dataclass
+class RunResult:
+    """What one run gives: the composed domain, the planner's result, the validation report
+    (None where there is no plan to validate)."""
+
+    domain: Domain
+    result: PlanResult
+    report: ValidationReport | None
+
+    @property
+    def success(self) -> bool:
+        return self.result.success and self.valid is not False
+
+    @property
+    def valid(self) -> bool | None:
+        return None if self.report is None else self.report.valid
+
+    def to_json(self) -> dict:
+        """The plan file: what `setplan plan --json` writes."""
+        return self.result.to_json(valid=self.valid,
+                                   validation="" if self.report is None else self.report.problem)
+
+    def __iter__(self):             # `domain, result, report = plan_once(...)` keeps working
+        return iter((self.domain, self.result, self.report))
+
+
+def default_product(kernel: Kernel, name: str | None) -> str:
+    """The product asked for, or the only one installed."""
+    if name:
+        return name
+    products = kernel.products()
+    if len(products) != 1:
+        raise ValueError(f"give --product; installed products: {products or 'none'}"
+                         + kernel.not_allowed_hint())
+    return products[0]
+
+
+def executor_levels(kernel: Kernel, product: str, params: dict, execute: str,
+                    cell: str | None = None) -> list[str]:
+    """The levels an executed run plans on when none are given: those the executor declares
+    (`levels=` at registration), else every level the composed domain has operators on (an
+    executor runs the bottom-level plan, so it needs the deepest refinement there is)."""
+    item = kernel.registered("executor").get(execute)
+    declared = item.extra.get("levels") if item is not None else None
+    if declared:
+        return list(declared)
+    domain = kernel.compose(product, cell=cell, optimize=False, **params)
+    return [level for level in domain.levels if domain.operators_at(level)]
+
+
+def check_levels_have_operators(domain: Domain) -> None:
+    """A chosen level without operators cannot refine anything: say so, instead of letting
+    the search fail there with a reason that blames something else."""
+    empty = [level for level in domain.levels if not domain.operators_at(level)]
+    if empty:
+        have = [level for level in domain.levels if domain.operators_at(level)]
+        raise ValueError(f"level {empty[0]} has no operators (levels with operators here: "
+                         f"{', '.join(have) or 'none'}); leave {empty[0]} out of --levels")
+
+
+def formula_skeleton_level(domain: Domain) -> str:
+    """The deepest level whose operators are all formulas: what an executed run is
+    checked on (black boxes below it ran against observations, not the model)."""
+    formula = [lv for lv in domain.levels if all(op.kind == FORMULA for op in domain.operators_at(lv))]
+    return formula[-1] if formula else domain.levels[-1]
+
+
+def plan_once(kernel: Kernel, product: str, params: dict | None, optimize: bool,
+              levels: Sequence[str] | None, seed: int, algorithm: str = "astar",
+              execute: str | None = None, noise: float = 0.05, record: str | None = None,
+              progress: Callable[[str], None] | None = None, heuristic: str = "goal-count",
+              reduction: bool = True, cell: str | None = None, fault: str | None = None,
+              reuse: bool = True) -> RunResult:
+    """Compose, plan (and execute) once.
+
+    `fault` goes to the executor as an option (the executor knows its fault kinds).
+    `params` are the product's and cell's parameters (checked by the kernel against what
+    they declare); the run's seed and noise go along (a cell that samples its geometric world
+    with them plans in the world its executor then runs in)."""
+    params = dict(params or {}, seed=seed, noise=noise)
+    domain = kernel.compose(product, cell=cell, levels=levels, optimize=optimize, **params)
+    check_levels_have_operators(domain)
+    executor = None
+    if execute:
+        executor = kernel.executor(execute, domain, seed=seed, noise=noise, record=record,
+                                   **({"fault": fault} if fault else {}))
+    elif fault:
+        raise ValueError(f"--fault {fault}: faults are injected into an executed run (give --execute)")
+    result = plan(domain, algorithm=algorithm, heuristic=heuristic, executor=executor, progress=progress,
+                  reduction=reduction, reuse=reuse)
+    describe = kernel.registered("exporter").get("scene")      # the 3D scene `setplan view` draws
+    if describe is not None and "scene" not in result.extras:
+        result.extras["scene"] = describe.value(domain)
+    if executor is not None:
+        finish = getattr(executor, "finish", None) or getattr(executor, "report", None)
+        if finish is not None:
+            result.extras["execution"] = finish()     # timings, localization errors, recordings
+    return RunResult(domain, result, _validate(domain, result, executed=executor is not None))
+
+
+def _validate(domain: Domain, result: PlanResult, executed: bool) -> ValidationReport | None:
+    """Read the plan back in the original domain's ids and replay it there; then check that
+    every refinement meets the paper's relation."""
+    translate = domain.notes.get("translate_plan")
+    if translate is not None and result.plan:
+        result.original_plan = translate(result.plan)     # the plan JSON's `plan`
+    if not result.success:
+        return None
+    original = domain.original or domain
+    if not executed:
+        report = validate_plan(original, result.original_plan if translate else result.plan)
+    else:
+        # what ran was re-planned from observations: check its skeleton on the deepest
+        # formula level, from the initial state, against the original domain
+        level = formula_skeleton_level(domain)
+        refs = [n.step for n in result.steps_at(level)]
+        report = validate_plan(original, translate(refs) if translate else refs, level=level)
+    if report.valid:
+        tree = validate_tree(result)
+        report = report if tree.valid else tree
+    return report
+
+
+def run(kernel: Kernel, product: str, levels: Sequence[str] | None = None, optimize: bool = True,
+        seed: int = 0, execute: str | None = None, noise: float = 0.05, record: str | None = None,
+        cell: str | None = None, fault: str | None = None, algorithm: str = "astar",
+        heuristic: str = "goal-count", reduction: bool = True, reuse: bool = True,
+        progress: Callable[[str], None] | None = None, **params: Any) -> RunResult:
+    """`Kernel.run`: what `setplan plan` does, with the CLI's defaults (levels L0,L1, or every
+    level an executor needs when `execute` names one)."""
+    if levels is None:
+        levels = executor_levels(kernel, product, params, execute, cell) if execute else DEFAULT_LEVELS
+    return plan_once(kernel, product, params, optimize, levels, seed, algorithm=algorithm,
+                     execute=execute, noise=noise, record=record, progress=progress,
+                     heuristic=heuristic, reduction=reduction, cell=cell, fault=fault, reuse=reuse)
