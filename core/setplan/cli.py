@@ -199,29 +199,6 @@ def cmd_explain(args) -> int:
     return 0
 
 
-def cmd_view(args) -> int:
-    """Write the plan inspector page through the registered "plan-view" exporter."""
-    from .plan_file import PlanFileError, load_plan_json
-    kernel = _kernel(args)
-    try:
-        data = load_plan_json(args.file)
-        write_view = kernel.exporter("plan-view")
-    except PlanFileError as exc:
-        print(f"setplan view: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyError:
-        print("setplan view needs a plugin that registers a 'plan-view' exporter (setplan-viewer does)",
-              file=sys.stderr)
-        return 2
-    try:
-        page = write_view(data, Path(args.out), kernel=kernel, open_browser=args.open)
-    except Exception as exc:  # noqa: BLE001 - a scene the viewer cannot draw: say which file and why
-        print(f"setplan view: error: {exc}", file=sys.stderr)
-        return 2
-    print(page)
-    return 0
-
-
 def cmd_export_pddl(args) -> int:
     kernel = _kernel(args)
     try:
@@ -282,9 +259,10 @@ def _product_args(p, declared) -> None:
             pass                       # the flag is the command's own: --param NAME=VALUE still works
 
 
-def build_parser(declared: dict | None = None) -> argparse.ArgumentParser:
+def build_parser(declared: dict | None = None, commands: dict | None = None) -> argparse.ArgumentParser:
     """The parser; `declared` (name -> Param) adds the chosen product's and cell's
-    parameters as flags of the commands that compose a domain."""
+    parameters as flags of the commands that compose a domain; `commands` (name -> Command)
+    are the installed plugins' own subcommands."""
     parser = argparse.ArgumentParser(prog="setplan", description=__doc__)
     parser.add_argument("--version", action="version", version=f"setplan {__version__}")
     parser.add_argument("-p", dest="plugin_opts", action="append", metavar="no:NAME",
@@ -346,12 +324,6 @@ def build_parser(declared: dict | None = None) -> argparse.ArgumentParser:
     p.add_argument("--product", default=None, help="refuse a plan file of another product")
     p.set_defaults(func=cmd_explain)
 
-    p = sub.add_parser("view", help="write an offline browser page: plan tree, failures, figures, 3D replay")
-    p.add_argument("file", help="a plan JSON written by `setplan plan --json`")
-    p.add_argument("--out", default="out/view", type=inputs.output_dir, help="folder for index.html and assets/ (default out/view)")
-    p.add_argument("--open", action="store_true", help="open the page in the default browser")
-    p.set_defaults(func=cmd_view)
-
     p = sub.add_parser("optimize", help="harmonize offline and write the optimized domain to a file")
     p.add_argument("--levels", default="L0,L1")
     p.add_argument("--out", required=True, type=inputs.output_file)
@@ -395,7 +367,37 @@ def build_parser(declared: dict | None = None) -> argparse.ArgumentParser:
 
     from .scaffold import add_subcommand as add_new_plugin  # setplan new-plugin
     add_new_plugin(sub)
+    for name, command in sorted((commands or {}).items()):
+        p = sub.add_parser(name, help=command.help or f"(from a plugin: {name})")
+        if command.arguments is not None:
+            command.arguments(p)
+        p.set_defaults(func=_plugin_command(command))
     return parser
+
+
+def _plugin_command(command):
+    """A plugin's command as the CLI calls it: with the command's kernel; a plugin's error
+    reported with the command's name instead of a traceback."""
+    def run(args) -> int:
+        kernel = _kernel(args)
+        try:
+            return int(command.run(args, kernel) or 0)
+        except (KeyboardInterrupt, BrokenPipeError):
+            raise
+        except Exception as exc:  # noqa: BLE001 - a plugin's command failed: say which and why
+            print(f"setplan {command.name}: error: {type(exc).__name__}: {exc}", file=sys.stderr)
+            return 2
+    return run
+
+
+def _plugin_commands(argv: Sequence[str]) -> dict:
+    """The subcommands the installed (not blocked) plugins register."""
+    block = tuple(argv[i + 1][3:] for i, tok in enumerate(argv[:-1])
+                  if tok == "-p" and argv[i + 1].startswith("no:"))
+    try:
+        return {name: item.value for name, item in _discover(block).registered("command").items()}
+    except Exception:  # noqa: BLE001 - no plugin commands then; `setplan plugins` shows the error
+        return {}
 
 
 def _declared_for(argv: Sequence[str]) -> dict:
@@ -442,7 +444,7 @@ def _declared_for(argv: Sequence[str]) -> dict:
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     _KERNELS.clear()
-    args = build_parser(_declared_for(argv)).parse_args(argv)
+    args = build_parser(_declared_for(argv), _plugin_commands(argv)).parse_args(argv)
     try:
         code = int(args.func(args) or 0)
         sys.stdout.flush()                          # a closed pipe shows here, not at exit

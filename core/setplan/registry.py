@@ -154,6 +154,18 @@ class Registrar:
     def heuristic(self, name: str, function: Callable[..., Any]) -> None:
         self._add("heuristic", name, function)
 
+    def command(self, name: str, run: Callable[..., int], arguments: Callable[..., None] | None = None,
+                help: str = "") -> None:
+        """A subcommand `setplan NAME`: `arguments(parser)` adds its options to its argparse
+        parser, `run(args, kernel)` runs it and returns the exit status. Any role may add one;
+        the built-in commands' names are taken."""
+        from .commands import BUILTIN_COMMANDS, Command
+        if name in BUILTIN_COMMANDS:
+            raise PluginError(self.origin, f"command {name!r} is a built-in setplan command", name)
+        if not callable(run) or (arguments is not None and not callable(arguments)):
+            raise PluginError(self.origin, "a command needs a callable run (and arguments, if given)", name)
+        self._add("command", name, Command(name, run, arguments, help))
+
 
 def concept_bases(concept: Concept) -> set[str]:
     """Every concept base a concept refers to (itself and nested role/element concepts)."""

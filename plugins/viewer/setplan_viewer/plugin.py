@@ -1,4 +1,5 @@
-"""Entry point: registers the page generator as the exporter "plan-view".
+"""Entry point: registers the page generator as the exporter "plan-view" and the command
+`setplan view`.
 
 The kernel has no viewer role; the viewer replays plans, so it registers through the
 executor role's hook (like the harmonizer registers its file writers as an optimizer)."""
@@ -14,4 +15,7 @@ def _plan_view(plan: dict, out, kernel=None, open_browser: bool = False):
 
 @setplan.hookimpl
 def setplan_executor_register(register) -> None:
+    from . import command
     register.exporter("plan-view", _plan_view)
+    register.command("view", command.run, command.arguments,
+                     help="write an offline browser page: plan tree, failures, figures, 3D replay")
