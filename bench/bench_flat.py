@@ -98,7 +98,7 @@ class Bench:
         if not result.success:
             return dict(row, plan_length="", valid=False)
         original = domain.original or domain
-        translate = domain.notes.get("translate_plan")
+        translate = (domain.translation.plan if domain.translation else None)
         ours = (validate_plan(original, translate(result.plan) if translate else result.plan).valid
                 and validate_tree(result).valid)      # and every refinement, as `setplan plan` checks
         refs = [StepRef.of(s) for s in result.plan]

@@ -22,7 +22,7 @@ from .concepts import (
                        more_detailed,
                        same_set,
 )
-from .domain import CellModel, Domain, DomainError, DomainProblem, ProductModel
+from .domain import CellModel, Domain, DomainError, DomainProblem, ProductModel, Translation
 from .hookspecs import hookimpl, hookspec
 from .kernel import Kernel
 from .operators import BLACK_BOX, FORMULA, ApplyContext, InputRole, Operator, OperatorFailure, Outcome, OutputRole, Step
@@ -65,6 +65,7 @@ __all__ = [
                        "Signature",
                        "State",
                        "Step",
+                       "Translation",
                        "UndecidableInclusion",
                        "Union",
                        "__version__",

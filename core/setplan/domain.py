@@ -57,6 +57,17 @@ class DomainError(Exception):
         super().__init__("domain is invalid:\n  " + "\n  ".join(str(p) for p in self.problems))
 
 
+@dataclass(frozen=True)
+class Translation:
+    """How a re-expressed domain reads back in its original one: an optimizer that changes
+    the representation (the harmonizer) hands this over, so that plans are reported, validated
+    and executed in the original parties' ids. `state(s)` is a state of the original domain;
+    `plan(steps)` the steps as `StepRef`s of the original domain (`setplan.planning.StepRef`)."""
+
+    state: Callable[[State], State]
+    plan: Callable[[Sequence[Any]], list[Any]]
+
+
 @dataclass
 class Domain:
     name: str
@@ -72,12 +83,9 @@ class Domain:
     # judges the state in the original representation, so the overall goal stays as it was.
     goal_test: Callable[[State], bool] | None = None
     # How to read a state and a plan of this domain in the original domain (identity if None).
-    to_original: Callable[[State], State] | None = None
+    translation: Translation | None = None
     original: Domain | None = None
     notes: dict[str, Any] = field(default_factory=dict)
-
-    def level_index(self, level: str) -> int:
-        return self.levels.index(level)
 
     def operators_at(self, level: str) -> list[Operator]:
         return [op for op in self.operators if op.level == level]

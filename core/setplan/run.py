@@ -122,7 +122,7 @@ def plan_once(kernel: Kernel, product: str, params: dict | None, optimize: bool,
 def _validate(domain: Domain, result: PlanResult, executed: bool) -> ValidationReport | None:
     """Read the plan back in the original domain's ids and replay it there; then check that
     every refinement meets the paper's relation."""
-    translate = domain.notes.get("translate_plan")
+    translate = domain.translation.plan if domain.translation is not None else None
     if translate is not None and result.plan:
         result.original_plan = translate(result.plan)     # the plan JSON's `plan`
     if not result.success:

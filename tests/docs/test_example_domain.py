@@ -56,7 +56,7 @@ def run(domain):
     """Plan; return the result, the plan in the original domain's ids and both verdicts."""
     result = plan(domain)
     assert result.success, result.reason
-    translate = domain.notes.get("translate_plan")
+    translate = (domain.translation.plan if domain.translation else None)
     steps = translate(result.plan) if translate else result.plan
     return result, validate_plan(domain.original or domain, steps), validate_tree(result)
 

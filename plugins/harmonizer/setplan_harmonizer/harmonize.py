@@ -8,7 +8,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 from setplan.concepts import Composite, ConceptBase
-from setplan.domain import Domain
+from setplan.domain import Domain, Translation
 from setplan.state import State
 
 from .analysis import HOLDER_PREFIX, Reformulation, analyze
@@ -123,8 +123,8 @@ def harmonize(domain: Domain) -> Domain:
     heuristics = dict(domain.heuristics, **{"held-depth": held_depth_goal_count})
     result = replace(domain, bases=bases, operators=operators, initial=initial, heuristics=heuristics,
                      goal=[translate_goal(c, tr) for c in domain.goal], concepts=concepts, goal_test=goal_test,
-                     to_original=tr.back_state, original=domain,
-                     notes=dict(domain.notes, **{REPORT_KEY: report}, translate_plan=translate_plan))
+                     translation=Translation(state=tr.back_state, plan=translate_plan), original=domain,
+                     notes=dict(domain.notes, **{REPORT_KEY: report}))
     return result
 
 

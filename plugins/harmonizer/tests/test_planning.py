@@ -33,7 +33,7 @@ def test_plan_lengths_and_validity(factory, original_len, optimized_len):
     report = validate_plan(domain, translate_plan(after.plan))
     assert report.valid, report.problem
     # the back-translated final state meets the original goal
-    assert domain.goal_holds((optimized.to_original or (lambda s: s))(after.final_state))
+    assert domain.goal_holds((optimized.translation.state if optimized.translation else (lambda s: s))(after.final_state))
 
 
 def test_unaffected_domain_is_unchanged():
