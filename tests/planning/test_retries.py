@@ -6,7 +6,7 @@ from collections import Counter
 from domains import courier
 
 from setplan.planning import plan
-from setplan.planning.retries import RetryBudget, failure_way
+from setplan.planning.retries import RetryBudget, failure_way, most_retries
 from setplan.testing import DiscreteTestExecutor
 
 
@@ -70,3 +70,63 @@ def test_success_follows_the_executors_own_goal_check():
     assert not result.success and result.status == "failed"
     assert "executor's own check" in result.reason
     assert plan(domain, executor=DiscreteTestExecutor(domain, {}, seed=0)).success
+
+
+# ------------------------------------------------------------------ attempts, not seconds
+def test_every_attempt_at_a_step_counts_whatever_its_geometric_choice():
+    """A body that is gone fails every reach for it, whichever pose the level draws: the
+    budget counts the operator on the same identities, not each (operator, pose) apart."""
+    budget = RetryBudget(per_step=3)
+    binding = (("arm", "left"), ("object", "box"))
+    refused = ""
+    for n in range(12):
+        key = ("pick.reach", binding, (("pose", n),))          # a new L2 choice every time
+        refused = budget.refusal(key, f"pick.reach(arm=left, object=box; pose={n})")
+        if refused:
+            break
+        budget.started(key, f"pick.reach(arm=left, object=box; pose={n})")
+        budget.finished(key, 0.1, f"box not confirmed where it was localized (try {n})")
+    assert refused and budget.max_step_retries == 1          # twice the same way: refused at once
+    budget = RetryBudget(per_step=3)
+    for n in range(12):
+        key = ("pick.reach", binding, (("pose", n),))
+        if budget.refusal(key, "pick.reach(arm=left, object=box)"):
+            break
+        budget.started(key, "pick.reach(arm=left, object=box)")
+        budget.finished(key, 0.1, ["grasp empty", "collision", "ik failed", "not found"][n % 4])
+    assert n == 4 and budget.max_step_retries == 3            # 1 attempt + 3 retries, then no more
+    assert "retried 3 times (budget 3)" in budget.refused[-1]
+    assert budget.report()["most_retried_step"] == "pick.reach(arm=left, object=box)"
+
+
+def test_a_success_ends_a_steps_row_of_failures():
+    budget = RetryBudget(per_step=1)
+    key = ("localize", (("object", "box"),), ())
+    for _ in range(3):            # fails once, then works: a later localization is not a retry of it
+        budget.started(key, "localize(object=box)")
+        budget.finished(key, 0.1, "not found")
+        assert budget.refusal(key, "localize(object=box)") == ""
+        budget.started(key, "localize(object=box)")
+        budget.finished(key, 0.1)
+    assert budget.max_step_retries == 1 and budget.report()["failed_executions"] == 3
+
+
+def test_budgets_count_work_not_seconds():
+    """A healthy run on a busy machine is not ended by the clock: no time budget by default;
+    a wall-clock timeout is the user's choice and ends the run with its own status."""
+    budget = RetryBudget()
+    key = ("screw", (), ())
+    budget.started(key, "screw()")
+    budget.finished(key, 10_000.0)                 # hours of execution
+    budget.check_run()                             # no time budget: nothing raised
+    assert "timeout_s" in budget.report()["budgets"] and budget.report()["budgets"]["timeout_s"] is None
+    domain = two_robot_courier()
+    result = plan(domain, executor=DiscreteTestExecutor(domain, {}, seed=0), retry_budget=RetryBudget(timeout_s=0.0))
+    assert result.status == "timeout" and "timeout" in result.reason
+    assert plan(domain, executor=DiscreteTestExecutor(domain, {}, seed=0)).success
+
+
+def test_most_retries_counts_rows_of_attempts():
+    assert most_retries([("a", False), ("a", False), ("a", True), ("a", True)]) == 2
+    assert most_retries([("a", False), ("b", True), ("a", True), ("a", False), ("a", True)]) == 1
+    assert most_retries([("a", True), ("a", True)]) == 0

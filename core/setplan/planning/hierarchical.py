@@ -96,7 +96,7 @@ class HierarchicalPlanner:
         try:
             solved = self._solve(0, start, None, None)
         except RunBudgetSpent as exc:
-            solved = _Solved(False, start, [], str(exc), "limit")
+            solved = _Solved(False, start, [], str(exc), exc.status)   # "limit", or "timeout"
         status = "success" if solved.ok else (solved.status or "no-plan")
         if solved.ok and not self.domain.goal_holds(solved.state):
             status, solved.reason = "failed", "planner ended in a state where the overall goal does not hold"
@@ -262,13 +262,14 @@ class HierarchicalPlanner:
             self.execution_time_s += time.perf_counter() - t0
             self.retry.finished(key, time.perf_counter() - t0, exc.reason)
             return False, exc.observed if exc.observed is not None else state, f"execution failed: {exc.reason}"
-        self.execution_time_s += time.perf_counter() - t0
-        self.retry.finished(key, time.perf_counter() - t0)
+        ran_s = time.perf_counter() - t0
+        self.execution_time_s += ran_s
         node.executed = True
         if match_goal(observed, node.goal) is None:
             why = "execution: the observed outcome is outside the step's output concepts"
-            self.retry.finished(key, 0.0, why)
+            self.retry.finished(key, ran_s, why)
             return False, observed, why
+        self.retry.finished(key, ran_s)          # a success (ends the step's row of failures)
         return True, observed, ""
 
     def _refine(self, k: int, state: State, goal: list[Concept], step: Step) -> _Solved:
