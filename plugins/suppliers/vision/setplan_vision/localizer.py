@@ -15,7 +15,8 @@ __all__ = ["Estimate", "ObjectSpec", "WristRefinement", "localize", "refine_with
 
 def localize(cloud: np.ndarray, object_specs: list[ObjectSpec], prior_poses: dict[str, np.ndarray] | None = None,
              bounds=None, camera_position=None) -> dict[str, Estimate]:
-    """{name: Estimate} for every object whose cluster was found.
+    """{name: Estimate} for every object whose cluster was found; none for a picture without
+    points (a blank or failed depth image is an observation that found nothing, not an error).
 
     cloud: (N, 3) world points of the depth camera. prior_poses: rough poses (the nominal
     layout) that pick each object's cluster and resolve box symmetries; required here because

@@ -85,6 +85,7 @@ def resolve_symmetry(T: np.ndarray, size, R_ref: np.ndarray) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------- segmentation
+MIN_PLANE_POINTS = 3          # RANSAC's sample: fewer points (a blank picture) hold no table, no object
 def crop(points: np.ndarray, lo, hi) -> np.ndarray:
     """Indices of the points inside an axis-aligned box."""
     return np.where(np.all((points >= lo) & (points <= hi), axis=1))[0]
@@ -208,9 +209,10 @@ def segment_objects(points: np.ndarray, specs: list[ObjectSpec], priors: dict[st
     Fragments: a box's side faces, seen at a grazing angle, are sparse and fall apart into
     small clusters of their own; without them a tall body's registration has little more than
     its top face and may fit it as a side (a lidded box then comes out lying down)."""
-    pts = np.asarray(points, float)
-    if bounds is not None:
-        pts = pts[crop(pts, *bounds)]
+    pts = np.asarray(points, float).reshape(-1, 3)
+    pts = pts[crop(pts, *bounds)] if bounds is not None else pts[np.isfinite(pts).all(axis=1)]
+    if len(pts) < MIN_PLANE_POINTS:        # a blank picture (or nothing in the workspace): none found
+        return {}
     above, height = remove_plane(pts)
     pts_above, h_above = pts[above], height[above]
     clusters = cluster(pts_above)

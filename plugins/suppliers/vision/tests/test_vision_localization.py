@@ -150,3 +150,26 @@ def test_sparse_side_faces_that_fall_apart_still_belong_to_their_body():
     est = register_box(parts["tall"], size, T, CAM)
     err_t, err_r = symmetric_pose_error(est.pose, T, size)
     assert err_t < 0.005 and np.degrees(err_r) < 3
+
+
+@pytest.mark.parametrize("cloud", [np.zeros((0, 3)), np.zeros((2, 3)), np.full((50, 3), np.nan), "table"],
+                         ids=["no-points", "two-points", "nan-points", "only-the-table"])
+def test_a_blank_picture_finds_nothing_instead_of_raising(cloud):
+    """A depth picture with no points (open3d's RANSAC raises on fewer than 3) is an
+    observation that found nothing: no estimate, so the executor looks again or names why."""
+    if isinstance(cloud, str):
+        cloud = _bare_table()
+    spec = ObjectSpec("box", (0.10, 0.06, 0.05))
+    assert localize(cloud, [spec], {"box": _T(0.0, [0.5, 0.0, TABLE_Z + 0.025])}) == {}
+
+
+def _bare_table() -> np.ndarray:
+    g = np.stack(np.meshgrid(np.arange(0.2, 0.8, 0.004), np.arange(-0.3, 0.3, 0.004)), -1).reshape(-1, 2)
+    return np.column_stack([g, np.full(len(g), TABLE_Z)])
+
+
+def test_a_picture_cropped_to_nothing_finds_nothing():
+    cloud = _bare_table()
+    far = (np.array([5.0, 5.0, 5.0]), np.array([6.0, 6.0, 6.0]))
+    spec = ObjectSpec("box", (0.10, 0.06, 0.05))
+    assert localize(cloud, [spec], {"box": _T(0.0, [0.5, 0.0, TABLE_Z + 0.025])}, far) == {}
