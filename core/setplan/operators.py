@@ -71,6 +71,8 @@ Implementation = Callable[[Mapping[str, Instance], ApplyContext], "Outcome | Map
 Precondition = Callable[[Mapping[str, Instance], State], bool]
 ParameterChoices = Callable[[Mapping[str, Instance], State], Iterable[Mapping[str, Any]]]
 GoalFn = Callable[["Step", Outcome], list[Concept]]
+# how a wrapper's binding reads in the wrapped operator: (role, instance) -> (base, id, links)
+BindingView = Callable[[str, Instance], tuple[str, str, tuple]]
 
 
 @dataclass(eq=False)
@@ -87,6 +89,13 @@ class Operator:
     goal: GoalFn | None = None
     description: str = ""
     origin: str = ""               # "plugin (distribution)" that registered it
+    # Declared for optimizers that wrap another party's operator (the harmonizer): the
+    # operator wrapped, how this one's bindings read in it (the planner's frame and the
+    # validator look through it), and the optimizer's own record of the wrapping, opaque to
+    # the kernel (what the optimizer needs to translate plans back).
+    wraps: Operator | None = None
+    binding_view: BindingView | None = None
+    wrapping: Any = None
 
     def __post_init__(self) -> None:
         self.inputs = tuple(self.inputs)

@@ -20,7 +20,7 @@ from ..state import State
 
 
 def _view(step: Step, role: str, inst) -> tuple[str, str]:
-    view = getattr(step.operator, "binding_view", None)
+    view = step.operator.binding_view
     if view is None:
         return inst.base, inst.id
     base, ident, _links = view(role, inst)

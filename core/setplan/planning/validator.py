@@ -132,7 +132,7 @@ def _view(step, role: str | None, inst) -> tuple[str, str, tuple]:
     An optimized domain's operator may define `binding_view(role, instance)`: a harmonized
     domain binds a holder through one of its elements, and that binding reads the holder
     (its own class), not the element. Without it an instance stands for itself."""
-    view = getattr(step.operator, "binding_view", None) if step is not None else None
+    view = step.operator.binding_view if step is not None else None
     return view(role, inst) if view is not None else (inst.base, inst.id, ())
 
 

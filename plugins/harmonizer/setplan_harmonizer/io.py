@@ -31,7 +31,7 @@ def describe(domain: Domain) -> dict:
                   for n, b in sorted(domain.bases.items())},
         "goal": [repr(c) for c in domain.goal],
         "operators": [{"name": op.name, "level": op.level, "cost": op.cost, "kind": op.kind,
-                       "wrapped": hasattr(op, "wrapped_from"),
+                       "wrapped": op.wraps is not None,
                        "inputs": {r.name: repr(r.concept) for r in op.inputs},
                        "outputs": {r.name: repr(r.concept) for r in op.outputs}}
                       for op in domain.operators],

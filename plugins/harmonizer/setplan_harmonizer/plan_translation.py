@@ -10,6 +10,7 @@ from collections.abc import Iterable
 from setplan.planning import StepRef
 
 from .translation import H_ID, chain
+from .wrapping import _Wrapper
 
 
 def original_id(inst, role_kind: str = "holder", holder_base: str | None = None) -> str:
@@ -25,7 +26,7 @@ def original_id(inst, role_kind: str = "holder", holder_base: str | None = None)
 
 
 def translate_step(step) -> StepRef:
-    wrapper = getattr(step.operator, "harmonizer_wrapper", None)
+    wrapper = step.operator.wrapping if isinstance(step.operator.wrapping, _Wrapper) else None
     kinds = wrapper.kinds if wrapper is not None else {}
     bases = {r.name: r.concept.base for r in wrapper.op.inputs} if wrapper is not None else {}
     return StepRef(operator=step.operator.name,

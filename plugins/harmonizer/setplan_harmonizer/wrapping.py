@@ -193,7 +193,8 @@ def holder_aware_levels(operators, tr: Translator) -> set[str]:
 
 
 def wrap(op: Operator, tr: Translator, view_only: bool = False, holder_aware: bool = True) -> Operator:
-    """The wrapping operator for `op` (same name, level, cost, kind; `wrapped_from` = op).
+    """The wrapping operator for `op` (same name, level, cost, kind; `wraps` = op, `wrapping`
+    = the wrapper that reads its bindings and outcomes).
 
     `view_only`: the roles are unaffected; only the state the original sees is translated
     back (its precondition or implementation may read it)."""
@@ -205,9 +206,6 @@ def wrap(op: Operator, tr: Translator, view_only: bool = False, holder_aware: bo
         implementation=w.implementation, cost=op.cost, kind=op.kind,
         precondition=w.precondition,
         parameters=w.parameters if op.parameters is not None else None,
-        goal=op.goal if view_only else w.goal, description=op.description, origin=op.origin)
-    wrapped.wrapped_from = op          # type: ignore[attr-defined]
-    wrapped.harmonizer_wrapper = w     # type: ignore[attr-defined]
-    wrapped.holder_aware = holder_aware  # type: ignore[attr-defined]
-    wrapped.binding_view = w.binding_view  # type: ignore[attr-defined]
+        goal=op.goal if view_only else w.goal, description=op.description, origin=op.origin,
+        wraps=op, binding_view=w.binding_view, wrapping=w)
     return wrapped

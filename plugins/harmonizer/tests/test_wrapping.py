@@ -40,7 +40,7 @@ def _check(domain, state):
     tr = translator_of(h)
     original = _outcomes(domain, state)
     wrapped = _outcomes(h, tr.forward_state(state))
-    aware = {op.name for op in h.operators if getattr(op, "holder_aware", True)}
+    aware = {op.name for op in h.operators if (op.wrapping.holder_aware if op.wrapping is not None else True)}
     # levels that model holders: exactly the original groundings; product-centric levels
     # additionally see held elements (the relaxation), and agree on the rest
     assert {k for k in original if k[0] in aware} == {k for k in wrapped if k[0] in aware}
@@ -76,7 +76,7 @@ def test_wrappers_keep_name_level_cost_kind_and_originals_untouched():
     assert d.operators == before and h.original is d
     for old, new in zip(d.operators, h.operators):
         assert (new.name, new.level, new.cost, new.kind) == (old.name, old.level, old.cost, old.kind)
-        assert new.wrapped_from is old and new is not old
+        assert new.wraps is old and new is not old
 
 
 def test_multi_element_holder_binds_once_and_removes_siblings():
