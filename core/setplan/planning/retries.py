@@ -37,13 +37,6 @@ def same_step(key: tuple) -> tuple:
     return tuple(key[:2]) if isinstance(key, tuple) and len(key) == 3 else key
 
 
-def step_name(step: Any) -> str:
-    """A step as `Step.label()` writes it, without its parameters: `op(role=id, ...)`, the
-    name executors report attempts under, so that their count and the budget's agree."""
-    args = ", ".join(f"{r}={i.id}" for r, i in step.binding.items())
-    return f"{step.operator.name}({args})"
-
-
 def most_retries(attempts: Iterable[tuple[Any, bool]]) -> int:
     """The most times one step ran again after failing, before it succeeded, over a run's
     attempts in order ((step, succeeded) pairs): what `max_step_retries` reports."""
@@ -117,7 +110,7 @@ class RetryBudget:
 
     def started(self, key: tuple, label: str) -> None:
         key = same_step(key)
-        self.labels.setdefault(key, _without_params(label))
+        self.labels.setdefault(key, without_params(label))
         if self.failures[key]:
             self.retries[key] += 1
             self.worst[key] = max(self.worst[key], self.retries[key])
@@ -136,7 +129,7 @@ class RetryBudget:
         self.ways[(key, failure_way(failure))] += 1
 
     def _label(self, key: tuple, label: str) -> str:
-        return self.labels.get(key) or _without_params(label)
+        return self.labels.get(key) or without_params(label)
 
     @property
     def max_step_retries(self) -> int:
@@ -153,7 +146,8 @@ class RetryBudget:
                 "execution_time_s": round(self.run_s, 3)}
 
 
-def _without_params(label: str) -> str:
-    """`op(a=x; p=1)` -> `op(a=x)`: a step's label without its parameters."""
+def without_params(label: str) -> str:
+    """`op(a=x; p=1)` -> `op(a=x)`: a step's label (`Step.label()`) without its parameters, the
+    step it is an attempt at (what an executor's own report counts retries of)."""
     head, sep, _ = label.partition("; ")
     return head + ")" if sep else label

@@ -59,6 +59,16 @@ def planned_world(world) -> dict[str, np.ndarray] | None:
 
 
 VIDEO_SIZE = (640, 480)     # an MP4 recording (record="*.mp4") is rendered at this size
+RECORDINGS = (".gif", ".mp4")
+
+
+def _sensor_error(exc: Exception) -> str:
+    """A sensor library's exception in one plain line (open3d's carry ANSI colours and C++
+    signatures)."""
+    import re
+    text = re.sub(r"\x1b\[[0-9;]*m", "", str(exc)).strip()
+    text = text.split(": ")[-1] if "[Open3D" in text else text
+    return f"{type(exc).__name__}: {' '.join(text.split())[:200]}"
 
 
 @dataclass
@@ -127,6 +137,9 @@ class SimExecutor:
                  cell=None, wrist: str | bool = "verify", fps: float = 5.0, fault: str | None = None) -> None:
         if fault is not None:
             check_kind(fault)
+        if record and Path(record).suffix.lower() not in RECORDINGS:
+            raise ValueError(f"sim executor: cannot record to {record}: a recording is a "
+                             f"{' or '.join(RECORDINGS)} file")
         world = domain.initial.get("world")
         if world is None:
             raise ValueError("the sim executor needs the geometric level L2 (no 'world' instance)")
@@ -224,15 +237,20 @@ class SimExecutor:
         time, registration time per object)."""
         from setplan_geometry.se3 import T_from_pose
         c = self.cell
-        t0 = time.perf_counter()
-        cloud = c.render_static()
-        t_render = time.perf_counter() - t0
-        self._static_render_s.append(t_render)
         specs, priors = specs or {}, priors or {}
         priors = {n: priors[n] if n in priors else T_from_pose(geo.object_pose[n]) for n in names}
-        t1 = time.perf_counter()
-        est = dict(self.vision.localize(cloud.points, [specs.get(n) or self.specs[n] for n in names], priors,
-                                        c.workspace_bounds, cloud.camera_position))
+        t0 = time.perf_counter()
+        t1 = t0
+        try:
+            cloud = c.render_static()
+            t1 = time.perf_counter()
+            est = dict(self.vision.localize(cloud.points, [specs.get(n) or self.specs[n] for n in names], priors,
+                                            c.workspace_bounds, cloud.camera_position))
+        except Exception as exc:  # noqa: BLE001 - a failed picture is sensed like one that found nothing
+            self.events.append(f"{phase}: the depth picture failed ({_sensor_error(exc)}): nothing found in it")
+            est = {}
+        t_render = t1 - t0
+        self._static_render_s.append(t_render)
         t_loc = (time.perf_counter() - t1) / max(1, len(names))
         if self.fault is not None:
             for n in names:
@@ -402,12 +420,16 @@ class SimExecutor:
         from setplan_geometry.se3 import T_from_pose
         vis = self.vision
         t0 = time.perf_counter()
-        img = self.cell.render_wrist(arm)
-        t_render = time.perf_counter() - t0
+        try:
+            img = self.cell.render_wrist(arm)
+            t_render = time.perf_counter() - t0
+            t1 = time.perf_counter()
+            est, info = vis.refine_with_wrist(img.rgb, img.K, img.T_world_cam, self.specs[name],
+                                              vis.Estimate(T_from_pose(geo.object_pose[name]), 1.0, 0.0))
+        except Exception as exc:  # noqa: BLE001 - a failed wrist picture found nothing
+            self.events.append(f"{phase} (wrist, {arm}): the picture failed ({_sensor_error(exc)})")
+            return None
         self.wrist_render_s.append(t_render)
-        t1 = time.perf_counter()
-        est, info = vis.refine_with_wrist(img.rgb, img.K, img.T_world_cam, self.specs[name],
-                                          vis.Estimate(T_from_pose(geo.object_pose[name]), 1.0, 0.0))
         if info.pose is None or not info.reprojection_px < 2.0:
             return None
         why = self._implausible(geo, name, est, radius)
@@ -447,11 +469,16 @@ class SimExecutor:
     def _refine_wrist(self, arm: str, name: str, T_prior: np.ndarray) -> np.ndarray:
         Estimate, refine_with_wrist = self.vision.Estimate, self.vision.refine_with_wrist
         t0 = time.perf_counter()
-        img = self.cell.render_wrist(arm)
-        t_render = time.perf_counter() - t0
+        try:
+            img = self.cell.render_wrist(arm)
+            t_render = time.perf_counter() - t0
+            t1 = time.perf_counter()
+            est, info = refine_with_wrist(img.rgb, img.K, img.T_world_cam, self.specs[name],
+                                          Estimate(T_prior, 1.0, 0.0))
+        except Exception as exc:  # noqa: BLE001 - a failed wrist picture: the prior stands
+            self.events.append(f"wrist refinement of {name}: the picture failed ({_sensor_error(exc)})")
+            return T_prior
         self.wrist_render_s.append(t_render)
-        t1 = time.perf_counter()
-        est, info = refine_with_wrist(img.rgb, img.K, img.T_world_cam, self.specs[name], Estimate(T_prior, 1.0, 0.0))
         t_loc = time.perf_counter() - t1
         if info.pose is None or not info.reprojection_px < 2.0:
             self.events.append(f"wrist refinement of {name}: {info.reason or 'reprojection error too large'}")
@@ -468,10 +495,15 @@ class SimExecutor:
         Estimate, refine_with_wrist = self.vision.Estimate, self.vision.refine_with_wrist
         symmetric_pose_error = self.vision.symmetric_pose_error
         t0 = time.perf_counter()
-        img = self.cell.render_wrist(arm)
-        self.wrist_render_s.append(time.perf_counter() - t0)
-        t1 = time.perf_counter()
-        est, info = refine_with_wrist(img.rgb, img.K, img.T_world_cam, self.specs[name], Estimate(T_depth, 1.0, 0.0))
+        try:
+            img = self.cell.render_wrist(arm)
+            self.wrist_render_s.append(time.perf_counter() - t0)
+            t1 = time.perf_counter()
+            est, info = refine_with_wrist(img.rgb, img.K, img.T_world_cam, self.specs[name],
+                                          Estimate(T_depth, 1.0, 0.0))
+        except Exception as exc:  # noqa: BLE001 - a failed wrist picture checks nothing
+            self.wrist_checks.append({"object": name, "arm": arm, "ok": False, "reason": _sensor_error(exc)})
+            return
         entry = {"object": name, "arm": arm, "time_s": round(time.perf_counter() - t1, 3),
                  "ok": info.pose is not None, "reason": info.reason or ""}
         if info.pose is not None:
@@ -882,15 +914,11 @@ class SimExecutor:
         }
 
     def max_step_retries(self) -> int:
-        """The most times one step (same skill on the same identities) ran again after it failed."""
-        failed: set[str] = set()
-        retries: dict[str, int] = {}
-        for s in self.steps:
-            if s["step"] in failed:
-                retries[s["step"]] = retries.get(s["step"], 0) + 1
-            if not s.get("ok"):
-                failed.add(s["step"])
-        return max(retries.values(), default=0)
+        """The most times one step (the same skill on the same identities, whatever its
+        geometric choice) ran again after failing, before it succeeded: what the planner's
+        retry budget counts (setplan.planning.retries)."""
+        from setplan.planning.retries import most_retries, without_params
+        return most_retries((without_params(s["step"]), bool(s.get("ok"))) for s in self.steps)
 
     def goal_holds(self) -> bool:
         """The goal judged in the cell (the simulator's own check), for the planner's success."""
