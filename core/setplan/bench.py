@@ -538,6 +538,11 @@ def run_bench(kernel, args) -> int:
         return 2
     for err in getattr(kernel, "errors", []) or []:
         print(f"setplan: warning: {err}", file=sys.stderr)
+    executors = sorted(kernel.registered("executor"))
+    if getattr(args, "execute", None) and args.execute not in executors:
+        print(f"setplan bench: error: no executor {args.execute!r}; registered: {', '.join(executors) or 'none'}",
+              file=sys.stderr)
+        return 2
     from .operators import FORMULA
     from .run import default_product
     try:

@@ -1,4 +1,4 @@
-"""The `setplan` command line: plugins, plan, demo, explain, export-pddl, bench."""
+"""The `setplan` command line: plugins, plan, demo, explain, bench and the installed plugins' commands."""
 from __future__ import annotations
 
 import argparse
@@ -107,7 +107,7 @@ def _levels(text: str | None):
     return parse_levels(text)
 
 
-PARAM_COMMANDS = ("plan", "bench", "demo", "optimize", "export-pddl")
+PARAM_COMMANDS = ("plan", "bench", "demo", "optimize")   # and every plugin command that `composes`
 
 
 def cmd_plan(args) -> int:
@@ -136,7 +136,8 @@ def cmd_plan(args) -> int:
     valid = None if report is None else report.valid
     data = result.to_json(valid=valid, validation="" if report is None else report.problem)
     if args.json:
-        Path(args.json).write_text(json.dumps(data, indent=1, default=str))
+        from .plan_file import write_plan_json
+        write_plan_json(args.json, data)           # atomic; a failed write ends the command in main()
     print(f"{domain.name} ({'optimized' if result.optimized else 'original'}), levels {','.join(domain.levels)}: "
           f"{result.status}" + (f" - {result.reason}" if result.reason else ""))
     print(f"  plan length {result.plan_length}, backtracks {result.backtracks}, "
@@ -196,24 +197,6 @@ def cmd_explain(args) -> int:
         print(f"setplan explain: error: {exc}", file=sys.stderr)
         return 2
     print(explain_plan_json(data))
-    return 0
-
-
-def cmd_export_pddl(args) -> int:
-    kernel = _kernel(args)
-    try:
-        exporter = kernel.exporter("pddl")
-        known = kernel.levels()
-        if args.level not in known:
-            raise ValueError(f"unknown level {args.level!r}; levels: {known}")
-        domain = kernel.compose(default_product(kernel, args.product), cell=args.cell, optimize=args.optimize,
-                                levels=known[:known.index(args.level) + 1], **product_params(args))
-        paths = exporter(domain, args.level, Path(args.out))
-    except Exception as exc:  # noqa: BLE001 - an exporter plugin's error, reported with its text
-        print(f"setplan export-pddl: error: {exc}", file=sys.stderr)
-        return 2
-    for p in paths:
-        print(p)
     return 0
 
 
@@ -298,7 +281,9 @@ def build_parser(declared: dict | None = None, commands: dict | None = None) -> 
     p = sub.add_parser("plan", help="plan (and optionally execute) a product in the cell")
     planning_args(p)
     p.add_argument("--json", metavar="FILE", type=inputs.output_file, help="write the result as JSON")
-    p.add_argument("--execute", choices=["sim"], default=None, help="run the plan in the simulated cell")
+    p.add_argument("--execute", metavar="EXECUTOR", default=None,
+                   help="run the plan with this registered executor (`setplan plugins` lists them; "
+                        "sim: the simulated cell)")
     p.add_argument("--noise", type=inputs.noise_m, default=0.05,
                    help=f"initial object position noise [m], 0..{inputs.MAX_NOISE_M}")
     p.add_argument("--record", metavar="FILE", type=inputs.output_file,
@@ -330,14 +315,6 @@ def build_parser(declared: dict | None = None, commands: dict | None = None) -> 
     _product_args(p, declared)
     p.set_defaults(func=cmd_optimize)
 
-    p = sub.add_parser("export-pddl", help="export a discrete level as PDDL domain and problem")
-    p.add_argument("--level", default="L1")
-    p.add_argument("--optimize", dest="optimize", action="store_true", default=True)
-    p.add_argument("--no-optimize", dest="optimize", action="store_false")
-    p.add_argument("--out", required=True, type=inputs.output_dir)
-    _product_args(p, declared)
-    p.set_defaults(func=cmd_export_pddl)
-
     p = sub.add_parser("bench", help="sweep parts x domains, write runs.csv, summary.csv and plots")
     p.add_argument("--sweep", metavar="NAME=V1,V2,...", default=None,
                    help="the integer parameter to sweep and its values (a declared parameter's own "
@@ -350,8 +327,9 @@ def build_parser(declared: dict | None = None, commands: dict | None = None) -> 
     p.add_argument("--workers", type=inputs.count, default=2)
     p.add_argument("--scheduler", default=None, help="a Dask distributed scheduler address")
     p.add_argument("--seed", type=inputs.seed, default=0, help="base seed: run k uses seed + k")
-    p.add_argument("--execute", choices=["sim"], default=None,
-                   help="also execute every plan in the simulated cell (noise then matters)")
+    p.add_argument("--execute", metavar="EXECUTOR", default=None,
+                   help="also execute every plan with this registered executor (sim: the simulated "
+                        "cell; noise then matters)")
     p.add_argument("--reuse", action="store_true",
                    help="replay an operator's last refinement before searching (default off in sweeps: every "
                         "refinement is searched and its failures counted, as in the paper's experiment)")
@@ -371,6 +349,8 @@ def build_parser(declared: dict | None = None, commands: dict | None = None) -> 
         p = sub.add_parser(name, help=command.help or f"(from a plugin: {name})")
         if command.arguments is not None:
             command.arguments(p)
+        if command.composes:
+            _product_args(p, declared)
         p.set_defaults(func=_plugin_command(command))
     return parser
 
@@ -426,7 +406,7 @@ def _declared_for(argv: Sequence[str]) -> dict:
         else:
             if command is None and not tok.startswith("-"):
                 command = tok
-    if command not in PARAM_COMMANDS:
+    if command not in PARAM_COMMANDS and not getattr(_plugin_commands(argv).get(command), "composes", False):
         return {}
     try:
         kernel = _discover(tuple(block))
@@ -441,14 +421,29 @@ def _declared_for(argv: Sequence[str]) -> dict:
         return {}
 
 
+def _who(args) -> str:
+    """`setplan COMMAND` for messages (just `setplan` before the line is parsed)."""
+    return f"setplan {args.command}" if getattr(args, "command", None) else "setplan"
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     _KERNELS.clear()
-    args = build_parser(_declared_for(argv), _plugin_commands(argv)).parse_args(argv)
-    try:
+    from .files import FileProblem
+    args = None
+    try:                                            # plugin loading included: Ctrl-C is one line
+        args = build_parser(_declared_for(argv), _plugin_commands(argv)).parse_args(argv)
         code = int(args.func(args) or 0)
         sys.stdout.flush()                          # a closed pipe shows here, not at exit
         return code
+    except FileProblem as exc:     # an input that cannot be read (2), an output not written (1)
+        print(f"{_who(args)}: error: {exc}", file=sys.stderr)
+        return exc.exit_code
+    except KeyboardInterrupt:      # Ctrl-C: no traceback; writes are atomic, so nothing is half-written
+        import signal
+        signal.signal(signal.SIGINT, signal.SIG_DFL)    # a second Ctrl-C while exiting just ends it
+        print(f"{_who(args)}: interrupted", file=sys.stderr)
+        return 130
     except BrokenPipeError:        # `setplan plugins --json | head -1`: the reader left, end quietly
         import os
         devnull = os.open(os.devnull, os.O_WRONLY)
