@@ -13,17 +13,21 @@ from pathlib import Path
 from setplan.explain import explain_plan_json
 from setplan.plan_file import PlanFileError, load_plan_json
 
-STATS = {"steps": 2, "searches": 1, "expansions": 2, "generated": 4, "backtracks": 0, "time_s": 0.001}
+STATS = {"steps": 2, "searches": 1, "expansions": 2, "generated": 4, "backtracks": 0, "time_s": 0.001,
+         "reused": 0}
 GOOD_PLAN = {
+    "schema_version": 1,
     "success": True, "status": "success", "reason": "", "valid": True, "validation": "",
     "domain": "widget@cell", "optimized": False, "plan_length": 2, "backtracks": 0,
     "planning_time_s": 0.01, "execution_time_s": 0.0, "bottom_level": "L1",
     "levels": {"L0": dict(STATS), "L1": dict(STATS)},
-    "plan": [{"operator": "move", "bindings": {"item": "a"}, "params": {}}],
+    "plan": [{"operator": "move", "level": "L1", "bindings": {"item": "a"}, "params": {}}],
+    "plan_optimized": None,
     "tree": [{"level": "L0", "step": "make(a)", "bindings": {"item": "a"}, "operator": "make", "params": {},
               "children": [{"level": "L1", "step": "move(a)", "bindings": {}, "children": [], "failed": []}],
               "failed": [{"step": "grab(a)", "level": "L1", "reason": "no grasp",
-                          "partial": [{"level": "L1", "step": "look(a)", "children": [], "failed": []}]}]}],
+                          "partial": [{"level": "L1", "step": "look(a)", "bindings": {}, "children": [],
+                                       "failed": []}]}]}],
 }
 DEEP_MARK = "<deep tree here>"
 VALUES = [None, True, 0, -1, 10**30, 1e308, float("inf"), float("nan"), "", "x" * 1000, "\U0001F600",

@@ -60,7 +60,7 @@ def _without(key):
     ("  \n", "is empty"),
     (GOOD_TEXT[:200], "looks truncated"),
     ("[1, 2]", "a list"),
-    ("null", "NoneType"),
+    ("null", "this one null"),
     ('"plan"', "a str"),
     ("{}", "missing success"),
     (_without("tree"), "missing tree"),

@@ -1,90 +1,149 @@
-"""Reading a plan file (`setplan plan --json FILE`) back, for `setplan explain` and other readers.
+"""Plan files (`setplan plan --json FILE`): written versioned and whole, read back checked.
 
-A plan file on disk may be empty, truncated, not JSON, JSON of another kind, or a plan of
-another product: every such case is one PlanFileError that names the file and says what is
-wrong, so commands answer with a message instead of a traceback or a silent "None".
+The format is published as a JSON Schema (docs/schema/plan.schema.json, shipped with the
+kernel as setplan/plan.schema.json). Every plan file a command writes carries
+`schema_version` and goes through `write_plan_json` (strict JSON, written atomically).
+Every reader goes through `load_plan_json`, which checks the file (a regular file within
+MAX_PLAN_BYTES), parses it as strict JSON and validates it against the schema before any
+work, so that a malformed file is one PlanFileError naming the file and the first bad field
+instead of a traceback, a hang or a silent "None" later on.
 """
 from __future__ import annotations
 
+import functools
 import json
 import math
+import re
 from pathlib import Path
 from typing import Any
 
+from .files import ReadError, read_checked, write_atomic
+from .json_schema import Schema
+
+SCHEMA_VERSION = 1
+SCHEMA_FILE = Path(__file__).with_name("plan.schema.json")
 MAX_PLAN_BYTES = 512 * 1024 * 1024   # a 60-part geometric plan with trajectories is ~50 MB
 MAX_TREE_DEPTH = 64                  # plan trees are as deep as the number of levels (+ failures)
-REQUIRED = {"success": bool, "status": str, "domain": str, "plan_length": int, "backtracks": int,
-            "planning_time_s": (int, float), "levels": dict, "tree": list}
 
 
-class PlanFileError(ValueError):
-    """A plan file that cannot be read as a plan: `path: message`."""
-
-    def __init__(self, path: str | Path, message: str) -> None:
-        self.path, self.problem = str(path), message
-        super().__init__(f"{path}: {message}")
-
-    def __reduce__(self):           # crosses process pools intact
-        return type(self), (self.path, self.problem)
+class PlanFileError(ReadError):
+    """A plan file that cannot be read as a plan: `path: message` (exit code 2)."""
 
 
-def _is(value: Any, kind: type | tuple) -> bool:
-    if isinstance(value, bool) and kind is not bool:
-        return False
-    if not isinstance(value, kind):
-        return False
-    return not isinstance(value, float) or math.isfinite(value)
+@functools.cache
+def plan_schema() -> Schema:
+    """The published plan schema, loaded once."""
+    return Schema(json.loads(SCHEMA_FILE.read_text(encoding="utf-8")))
 
 
-def _check_nodes(path: Path, nodes: Any, where: str, depth: int) -> None:
-    """Each node needs what a reader prints: its level and step; children and failures nest."""
-    if depth > MAX_TREE_DEPTH:
-        raise PlanFileError(path, f"{where}: the plan tree is nested deeper than {MAX_TREE_DEPTH}")
-    if not isinstance(nodes, list):
-        raise PlanFileError(path, f"{where} must be a list, got {type(nodes).__name__}")
-    for k, node in enumerate(nodes):
-        here = f"{where}[{k}]"
-        if not isinstance(node, dict):
-            raise PlanFileError(path, f"{here} must be an object, got {type(node).__name__}")
-        for key in ("level", "step"):
-            if not isinstance(node.get(key), str):
-                raise PlanFileError(path, f"{here}.{key} must be a string")
-        _check_nodes(path, node.get("children", []), f"{here}.children", depth + 1)
-        failed = node.get("failed", [])
-        if not isinstance(failed, list):
-            raise PlanFileError(path, f"{here}.failed must be a list")
-        for j, fail in enumerate(failed):
-            if not isinstance(fail, dict) or not all(isinstance(fail.get(x), str) for x in ("step", "level", "reason")):
-                raise PlanFileError(path, f"{here}.failed[{j}] needs step, level and reason strings")
-            _check_nodes(path, fail.get("partial", []), f"{here}.failed[{j}].partial", depth + 1)
+# --------------------------------------------------------------------------- writing
+def plan_document(data: dict) -> dict:
+    """`data` (a PlanResult's to_json()) as the plan file holds it: versioned."""
+    return {"schema_version": SCHEMA_VERSION, **{k: v for k, v in data.items() if k != "schema_version"}}
+
+
+def _finite(value: Any) -> Any:
+    """`value` with every NaN or infinity replaced by None (strict JSON has neither)."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite(v) for v in value]
+    return value
+
+
+def write_plan_json(path: str | Path, data: dict) -> Path:
+    """Write a plan file: `schema_version` first, strict JSON, all at once (files.write_atomic:
+    a failed write leaves no partial file and raises WriteError naming the file)."""
+    doc = plan_document(data)
+    try:
+        text = json.dumps(doc, indent=1, default=str, allow_nan=False)
+    except ValueError:                              # a NaN somewhere in what a plugin added
+        text = json.dumps(_finite(json.loads(json.dumps(doc, default=str))), indent=1, allow_nan=False)
+    return write_atomic(path, text + "\n")
+
+
+# --------------------------------------------------------------------------- reading
+class _NotFinite(ValueError):
+    """NaN, Infinity or a float literal out of range: strict JSON has no such numbers."""
+
+    def __init__(self, token: str) -> None:
+        self.token = token
+        super().__init__(token)
+
+
+def _no_constant(token: str) -> float:
+    raise _NotFinite(token)
+
+
+def _finite_float(text: str) -> float:
+    value = float(text)
+    if not math.isfinite(value):
+        raise _NotFinite(text)
+    return value
+
+
+def _where(text: str, token: str) -> str:
+    """`field 'key' (line N)` of the first value `token` in `text` (or just the line)."""
+    value = re.search(r'"((?:[^"\\]|\\.)*)"\s*:\s*' + re.escape(token) + r"(?![\w.])", text)
+    at = value.start() if value else text.find(token)
+    line = f"line {text.count(chr(10), 0, max(at, 0)) + 1}"
+    return f"field {value.group(1)!r} ({line})" if value else line
+
+
+def _tree_depth(nodes: Any) -> int:
+    """How deep the plan tree nests (children and failed partial plans), without recursion."""
+    deepest, todo = 0, [(nodes, 1)]
+    while todo:
+        items, depth = todo.pop()
+        if not isinstance(items, list):
+            continue
+        deepest = max(deepest, depth) if items else deepest
+        if depth > MAX_TREE_DEPTH:
+            break
+        for node in items:
+            if isinstance(node, dict):
+                todo.append((node.get("children"), depth + 1))
+                for fail in node.get("failed") if isinstance(node.get("failed"), list) else ():
+                    if isinstance(fail, dict):
+                        todo.append((fail.get("partial"), depth + 1))
+    return deepest
+
+
+def _upgrade(data: dict) -> dict:
+    """A file written before the format was versioned, read as version 1: the same fields,
+    less `plan_optimized` (then null) and the levels' `reused` (then 0)."""
+    data = dict(data, schema_version=SCHEMA_VERSION)
+    data.setdefault("plan_optimized", None)
+    if isinstance(data.get("levels"), dict):
+        data["levels"] = {name: dict({"reused": 0}, **stats) if isinstance(stats, dict) else stats
+                          for name, stats in data["levels"].items()}
+    return data
 
 
 def check_plan_data(data: Any, path: str | Path = "<plan>") -> dict:
-    """`data` if it has the shape `setplan plan --json` writes; else PlanFileError."""
-    path = Path(path)
+    """`data` if it is a plan as the schema describes it; else PlanFileError naming the first
+    bad field. A plan without `schema_version` is read as version 1 (see `_upgrade`)."""
     if not isinstance(data, dict):
-        raise PlanFileError(path, f"is not a plan: a plan file holds a JSON object, this one a "
-                                  f"{type(data).__name__} (write one with `setplan plan --json FILE`)")
-    missing = [k for k in REQUIRED if k not in data]
-    if missing:
-        raise PlanFileError(path, f"is not a plan written by `setplan plan --json`: missing "
-                                  f"{', '.join(missing)}")
-    for key, kind in REQUIRED.items():
-        if not _is(data[key], kind):
-            raise PlanFileError(path, f"field {key!r} has the wrong type ({type(data[key]).__name__})")
-    for name, stats in data["levels"].items():
-        if not isinstance(stats, dict) or not all(_is(stats.get(k), (int, float)) for k in ("steps", "backtracks", "time_s")):
-            raise PlanFileError(path, f"levels.{name} needs numbers steps, backtracks and time_s")
-    _check_nodes(path, data["tree"], "tree", 0)
-    for key in ("plan", "plan_optimized"):          # flat bottom-level plans, when present
-        steps = data.get(key)
-        if steps is None:                           # absent, or an original run's plan_optimized
-            continue
-        if not isinstance(steps, list):
-            raise PlanFileError(path, f"field {key!r} must be a list of steps")
-        for k, step in enumerate(steps):
-            if not isinstance(step, dict) or not all(isinstance(step.get(x, {}), dict) for x in ("bindings", "params")):
-                raise PlanFileError(path, f"{key}[{k}] must be a step object (bindings and params objects)")
+        raise PlanFileError(path, f"is not a plan: a plan file holds a JSON object, this one "
+                                  f"{'null' if data is None else 'a ' + type(data).__name__} "
+                                  f"(write one with `setplan plan --json FILE`)")
+    version = data.get("schema_version")
+    if version is None and "schema_version" not in data:
+        data = _upgrade(data)
+    elif isinstance(version, int) and not isinstance(version, bool) and version > SCHEMA_VERSION:
+        raise PlanFileError(path, f"is a plan file of format version {version}; this setplan reads "
+                                  f"version {SCHEMA_VERSION} (update setplan)")
+    depth = _tree_depth(data.get("tree"))
+    if depth > MAX_TREE_DEPTH:
+        raise PlanFileError(path, f"field 'tree': the plan tree is nested deeper than {MAX_TREE_DEPTH}")
+    problem = plan_schema().first_error(data)
+    if problem is not None:
+        field, what = problem
+        if not field and what.startswith("missing"):
+            raise PlanFileError(path, f"is not a plan written by `setplan plan --json`: {what}")
+        raise PlanFileError(path, f"field {field!r} {what}")
     return data
 
 
@@ -92,23 +151,14 @@ def load_plan_json(path: str | Path, product: str | None = None) -> dict:
     """Read and check a plan file; raise PlanFileError naming the file on any problem.
 
     With `product`, a plan of another product (its domain is `product@cell`) is refused."""
-    path = Path(path)
     try:
-        size = path.stat().st_size
-        if size > MAX_PLAN_BYTES:
-            raise PlanFileError(path, f"is {size / 2**20:.0f} MiB, more than a plan file can be "
-                                      f"({MAX_PLAN_BYTES // 2**20} MiB)")
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise PlanFileError(path, "no such file") from None
-    except IsADirectoryError:
-        raise PlanFileError(path, "is a directory, not a plan file") from None
-    except OSError as exc:
-        raise PlanFileError(path, f"cannot be read: {exc.strerror or exc}") from None
+        raw = read_checked(path, "plan file", MAX_PLAN_BYTES)
+    except ReadError as exc:
+        raise PlanFileError(exc.path, exc.problem) from None
     if not raw.strip():
         raise PlanFileError(path, "is empty (write a plan with `setplan plan --json FILE`)")
     try:
-        data = json.loads(raw.decode("utf-8"))
+        data = json.loads(raw.decode("utf-8"), parse_constant=_no_constant, parse_float=_finite_float)
     except UnicodeDecodeError as exc:
         raise PlanFileError(path, f"is not UTF-8 text (byte {exc.start})") from None
     except json.JSONDecodeError as exc:
@@ -116,11 +166,14 @@ def load_plan_json(path: str | Path, product: str | None = None) -> dict:
         cut = exc.pos >= len(raw.rstrip()) - 1 or exc.msg.startswith("Unterminated") or opened > 0
         raise PlanFileError(path, f"is not valid JSON{' (it looks truncated)' if cut else ''}: "
                                   f"{exc.msg} (line {exc.lineno}, column {exc.colno})") from None
-    except ValueError as exc:                 # e.g. an integer of 10^5 digits
+    except _NotFinite as exc:
+        raise PlanFileError(path, f"{_where(raw.decode('utf-8'), exc.token)}: {exc.token[:20]} is not a "
+                                  f"finite number (a plan file holds finite numbers only)") from None
+    except ValueError as exc:                 # an integer of 10^5 digits
         raise PlanFileError(path, f"is not a plan: unreadable value ({exc})") from None
     except RecursionError:
         raise PlanFileError(path, "is not a plan: JSON nested too deeply") from None
-    check_plan_data(data, path)
+    data = check_plan_data(data, path)
     if product is not None:
         planned = data["domain"].split("@", 1)[0]
         if planned != product:
