@@ -6,6 +6,9 @@ import sys
 import time
 from pathlib import Path
 
+from .files import write_atomic
+from .plan_file import load_plan_json, write_plan_json
+
 
 def _scenario(kernel, product: str, params: dict, cell: str | None = None) -> tuple[list[str], int]:
     """The levels the composed domain has operators on (the demo grows with the cell;
@@ -44,7 +47,7 @@ def _view_page(kernel, plan_path: Path, folder: Path) -> Path | None:
     """The plan inspector page (`setplan view`) of a plan file, where a viewer is installed."""
     if "plan-view" not in kernel.registered("exporter"):
         return None
-    return kernel.exporter("plan-view")(json.loads(plan_path.read_text()), folder, kernel=kernel)
+    return kernel.exporter("plan-view")(load_plan_json(plan_path), folder, kernel=kernel)
 
 
 def run_demo(kernel, args) -> int:
@@ -75,9 +78,9 @@ def run_demo(kernel, args) -> int:
         record = str(out / f"execution_{label}.mp4") if execute else None     # 640x480 video
         domain, result, report = plan_once(kernel, product, params, optimize, levels, args.seed,
                                            execute=execute, record=record, cell=args.cell)
-        (out / f"plan_{label}.json").write_text(json.dumps(
-            result.to_json(valid=None if report is None else report.valid,
-                           validation="" if report is None else report.problem), indent=1, default=str))
+        write_plan_json(out / f"plan_{label}.json",            # versioned, written atomically
+                        result.to_json(valid=None if report is None else report.valid,
+                                       validation="" if report is None else report.problem))
         rows.append({"domain": label, "status": result.status, "plan_length": result.plan_length,
                      "backtracks": result.backtracks, "planning_time_s": round(result.planning_time_s, 3),
                      "execution_time_s": round(result.execution_time_s, 2),
@@ -111,6 +114,6 @@ def run_demo(kernel, args) -> int:
     for r in rows:
         if r["view"]:
             print(f"plan inspector of the {r['domain']} plan (open in a browser): {r['view']}")
-    (out / "summary.json").write_text(json.dumps(rows, indent=1, default=str))
+    write_atomic(out / "summary.json", json.dumps(rows, indent=1, default=str))
     print(f"\nwrote {out}/summary.json and plan_*.json; `setplan explain {out}/plan_optimized.json` shows the tree")
     return 0 if all(r["status"] == "success" for r in rows) else 1

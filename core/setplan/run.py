@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Any
 
 from .domain import Domain
 from .operators import FORMULA
+from .plan_file import plan_document
 from .planning import PlanResult, plan, validate_plan, validate_tree
 from .planning.validator import ValidationReport
 
@@ -38,8 +39,8 @@ class RunResult:
 
     def to_json(self) -> dict:
         """The plan file: what `setplan plan --json` writes."""
-        return self.result.to_json(valid=self.valid,
-                                   validation="" if self.report is None else self.report.problem)
+        return plan_document(                         # versioned: docs/schema/plan.schema.json
+            self.result.to_json(valid=self.valid, validation="" if self.report is None else self.report.problem))
 
     def __iter__(self):             # `domain, result, report = plan_once(...)` keeps working
         return iter((self.domain, self.result, self.report))
