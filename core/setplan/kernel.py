@@ -7,13 +7,10 @@ each error carries the plugin's name and distribution.
 from __future__ import annotations
 
 import os
-import re
-import sys
 import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
-from importlib import import_module
-from importlib.machinery import PathFinder
+from importlib import metadata
 from types import ModuleType
 from typing import Any
 
@@ -35,130 +32,10 @@ RUN_PARAMS = {"seed": Param(int, 0, "the run's random seed", min=0, name="seed",
 
 
 # ------------------------------------------------------------------ entry points
-# Discovery reads the distributions' entry_points.txt itself: importlib.metadata costs a plain
-# run tens of milliseconds of imports (email, zipfile, csv, socket) for the same answer. It
-# follows importlib.metadata.entry_points(group=...): the distributions (*.dist-info,
-# *.egg-info) of the sys.path folders in order, the first of a (normalized) name only. Where
-# only importlib.metadata knows how to read something (a zip or .egg on sys.path, a finder
-# of distributions of its own), it asks importlib.metadata.
-class _Dist:
-    """A distribution's name and version (METADATA's Name and Version headers)."""
-
-    __slots__ = ("name", "version")       # plain classes: a dataclass costs start-up time
-
-    def __init__(self, name: str | None, version: str | None) -> None:
-        self.name, self.version = name, version
-
-
-# importlib.metadata's form of an entry point's value; the plain `module` or `module:attr`
-# (dotted identifiers) is told without it, so that a run compiles no regular expression
-_VALUE = r"(?P<module>[\w.]+)\s*(:\s*(?P<attr>[\w.]+)\s*)?((?P<extras>\[.*\])\s*)?$"
-
-
-def _dotted(text: str) -> bool:
-    return all(part.isidentifier() for part in text.split("."))
-
-
-class _EntryPoint:
-    """What discovery uses of an importlib.metadata.EntryPoint: name, dist, load()."""
-
-    __slots__ = ("dist", "name", "value")
-
-    def __init__(self, name: str, value: str, dist: _Dist) -> None:
-        self.name, self.value, self.dist = name, value, dist
-
-    def __repr__(self) -> str:
-        return f"EntryPoint(name={self.name!r}, value={self.value!r})"
-
-    def load(self) -> Any:
-        """The object `module:attr` names, imported as importlib.metadata's EntryPoint does."""
-        module, sep, attrs = self.value.partition(":")
-        if not (_dotted(module) and (not sep or _dotted(attrs))):
-            match = re.match(_VALUE, self.value)
-            if match is None:
-                raise ValueError(f"entry point {self.value!r} is not 'module' or 'module:attribute'")
-            module, attrs = match.group("module"), match.group("attr") or ""
-        found: Any = import_module(module)
-        for attr in filter(None, attrs.split(".")):
-            found = getattr(found, attr)
-        return found
-
-
-def _read(path: str) -> str | None:
-    try:
-        with open(path, encoding="utf-8") as f:
-            return f.read()
-    except (FileNotFoundError, IsADirectoryError, NotADirectoryError, PermissionError):
-        return None
-
-
-def _headers(text: str | None, wanted: tuple[str, ...]) -> dict[str, str]:
-    """The first value of each wanted header (lower-case names) of a METADATA/PKG-INFO text."""
-    found: dict[str, str] = {}
-    for line in (text or "").splitlines():
-        if not line.strip():
-            break                         # the headers end at the first blank line
-        key, sep, value = line.partition(":")
-        key = key.strip().lower()
-        if sep and key in wanted and key not in found and not line[:1].isspace():
-            found[key] = value.strip()
-    return found
-
-
-def _group_entries(text: str | None, group: str) -> list[tuple[str, str]]:
-    """(name, value) pairs of one [group] of an entry_points.txt (comments: '#')."""
-    pairs, section = [], None
-    for line in (text or "").splitlines():
-        line = line.strip()
-        if not line or line.startswith("#"):
-            continue
-        if line.startswith("[") and line.endswith("]"):
-            section = line.strip("[]")
-        elif section == group and "=" in line:
-            name, value = (part.strip() for part in line.split("=", 1))
-            pairs.append((name, value))
-    return pairs
-
-
-def _normalized(name: str) -> str:
-    """importlib.metadata's normalized name: runs of '-', '_', '.' become one '_', lower case."""
-    name = name.lower().replace("-", "_").replace(".", "_")
-    while "__" in name:
-        name = name.replace("__", "_")
-    return name
-
-
-def entry_points(group: str) -> list:
-    """The entry points of `group` in the installed distributions, as
-    importlib.metadata.entry_points(group=group) finds them."""
-    finders = [f for f in sys.meta_path if f is not PathFinder and hasattr(f, "find_distributions")]
-    folders = [os.fspath(p) or "." for p in sys.path if isinstance(p, (str, os.PathLike))]
-    if finders or any(p.lower().endswith(".egg") or os.path.isfile(p) for p in folders):
-        from importlib import metadata
-        return list(metadata.entry_points(group=group))
-    found, seen = [], set()
-    for folder in folders:
-        try:
-            children = os.listdir(folder)
-        except OSError:
-            continue
-        for child in children:
-            stem, dot, ext = child.rpartition(".")
-            if not dot or ext.lower() not in ("dist-info", "egg-info"):
-                continue
-            key = _normalized(stem.partition("-")[0])
-            if key in seen:
-                continue
-            seen.add(key)
-            path = os.path.join(folder, child)
-            pairs = _group_entries(_read(os.path.join(path, "entry_points.txt")), group)
-            if not pairs:
-                continue
-            meta = _read(os.path.join(path, "METADATA")) or _read(os.path.join(path, "PKG-INFO"))
-            heads = _headers(meta, ("name", "version"))
-            dist = _Dist(heads.get("name"), heads.get("version"))
-            found.extend(_EntryPoint(name, value, dist) for name, value in pairs)
-    return found
+def entry_points(group: str) -> list[metadata.EntryPoint]:
+    """The entry points of `group` in the installed distributions: the one discovery channel
+    for every part (plugins; arms and other parts register through their plugin's hooks)."""
+    return list(metadata.entry_points(group=group))
 
 
 @dataclass

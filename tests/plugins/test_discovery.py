@@ -158,15 +158,3 @@ def test_duplicates_are_rejected_but_identical_bases_deduplicated():
     assert len(kernel.errors) == 1
     assert "operator 'good-op' is already registered by plugin 'good'" in str(kernel.errors[0])
     assert "base 'Thing'" not in str(kernel.errors[0])
-
-
-@pytest.mark.parametrize("group", ["setplan", "console_scripts", "pytest11"])
-def test_entry_points_read_as_importlib_metadata_reads_them(group):
-    """Discovery reads entry_points.txt itself (no importlib.metadata at start-up): the same
-    entry points, in the same order, from the same distributions."""
-    from importlib import metadata
-
-    from setplan.kernel import entry_points
-    ours = [(e.name, e.value, e.dist.name if e.dist else None) for e in entry_points(group)]
-    theirs = [(e.name, e.value, e.dist.name if e.dist else None) for e in metadata.entry_points(group=group)]
-    assert ours == theirs
