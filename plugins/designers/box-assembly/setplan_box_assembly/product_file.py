@@ -20,6 +20,8 @@ from typing import Annotated, Any, Literal
 
 import yaml
 
+from setplan.files import ReadError, read_checked
+
 DEFAULT_FILE = Path(__file__).with_name("box-assembly.yaml")
 MAX_FILE_BYTES = 64 * 1024          # the shipped file is 400 bytes
 MAX_DEPTH = 8                       # nesting the schema needs: 4
@@ -281,14 +283,10 @@ def load_product_file(path: str | Path = DEFAULT_FILE, expected_name: str | None
     `expected_name` is the product the file is given for: a file that describes another
     product is refused rather than silently built under the wrong name."""
     path = Path(path)
-    try:
-        with path.open("rb") as fh:
-            raw = fh.read(MAX_FILE_BYTES + 1)
-    except OSError as exc:
-        raise ProductFileError(str(path), None, "<file>", f"cannot be read: {exc.strerror or exc}") from None
-    if len(raw) > MAX_FILE_BYTES:
-        raise ProductFileError(str(path), None, "<file>", f"is larger than {MAX_FILE_BYTES // 1024} KiB; "
-                               "a product file is a few hundred bytes")
+    try:                                  # a regular file within the limit (a FIFO would block)
+        raw = read_checked(path, "product file", MAX_FILE_BYTES)
+    except ReadError as exc:
+        raise ProductFileError(str(path), None, "<file>", exc.problem) from None
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:

@@ -1,5 +1,8 @@
 """The designer's product file: the embedded default loads; bad, hostile or mistaken files are
 one ProductFileError naming file, line and field; what the file says is what is built."""
+import os
+from pathlib import Path
+
 import pytest
 from setplan_box_assembly.model import product_model, screw_id
 from setplan_box_assembly.product_file import (
@@ -134,7 +137,16 @@ def test_a_file_over_the_size_limit_is_not_parsed(tmp_path):
 
 def test_a_missing_file_is_a_product_file_error(tmp_path):
     err = _error(tmp_path / "nothere.yaml")
-    assert "cannot be read" in str(err)
+    assert "no such file" in str(err)
+
+
+def test_a_fifo_a_device_or_a_directory_is_refused_before_it_is_opened(tmp_path):
+    """A FIFO would block the reader until someone writes into it; /dev/zero never ends."""
+    fifo = tmp_path / "product.yaml"
+    os.mkfifo(fifo)
+    for path, words in ((fifo, "FIFO"), (Path("/dev/zero"), "character device"), (tmp_path, "directory")):
+        err = _error(path)
+        assert err.field == "<file>" and words in str(err) and str(path) in str(err)
 
 
 def test_the_error_is_a_value_error_with_its_parts(tmp_path):
