@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from setplan import inputs
+from setplan.files import FileProblem
 from setplan.plan_file import PlanFileError, load_plan_json
 
 
@@ -27,6 +28,9 @@ def run(args: argparse.Namespace, kernel) -> int:
         return 2
     try:
         page = write_view(data, Path(args.out), kernel=kernel, open_browser=args.open)
+    except FileProblem as exc:               # a page or asset not written (1), a URDF unreadable (2)
+        print(f"setplan view: error: {exc}", file=sys.stderr)
+        return exc.exit_code
     except Exception as exc:  # noqa: BLE001 - a scene the viewer cannot draw: say which file and why
         print(f"setplan view: error: {args.file}: {exc}", file=sys.stderr)
         return 2

@@ -4,12 +4,13 @@ server, no network, no ES modules (Chromium refuses module scripts from file://)
 from __future__ import annotations
 
 import json
-import shutil
 import webbrowser
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
+
+from setplan.files import WriteError, write_atomic
 
 from .robot import asset_script
 from .scene import resolve_scene
@@ -64,7 +65,7 @@ def _view3d(scene: dict, replay, assets_dir: Path, scripts: list[str]) -> dict:
         key, text = asset_script(a["urdf"], tuple(a.get("package_dirs", ())))
         path = assets_dir / f"{key}.js"
         if not path.exists():
-            path.write_text(text, encoding="utf-8")
+            write_atomic(path, text)
         scripts.append(f"assets/{key}.js")
         arms.append({"name": a["name"], "asset": key, "base": a.get("base"), "joints": a["joints"],
                      "tcp": a["tcp"], "fixed": a.get("fixed") or {}})
@@ -108,7 +109,10 @@ def build_page(plan: dict, out: Path, kernel=None) -> tuple[str, list[str]]:
         try:
             view3d = _view3d(scene, replay, assets_dir, scripts)
             view3d["scene_source"] = scene_source
-        except (OSError, KeyError, ValueError) as exc:    # a URDF gone, a joint renamed: page without 3D
+        except WriteError:                     # an asset not written is the command's error, not the plan's
+            raise
+        except (OSError, KeyError, ValueError, TypeError, IndexError) as exc:   # a URDF gone, a joint
+            # renamed, values of the wrong shape in a plan file the schema lets through: page without 3D
             scripts.clear()
             scene_source = f"3D replay unavailable ({type(exc).__name__}: {exc}); scene from {scene_source}"
     report, report_source = harmonizer_report(plan, kernel)
@@ -147,11 +151,10 @@ def write_view(plan: dict, out, kernel=None, open_browser: bool = False) -> Path
     out.mkdir(parents=True, exist_ok=True)
     html, _ = build_page(plan, out, kernel)
     static = resources.files("setplan_viewer") / "static"
-    for name in STATIC:
-        with resources.as_file(static / name) as src:
-            shutil.copyfile(src, out / "assets" / name)
+    for name in STATIC:                        # each written whole (files.write_atomic) or not at all
+        write_atomic(out / "assets" / name, (static / name).read_bytes())
     page = out / "index.html"
-    page.write_text(html, encoding="utf-8")
+    write_atomic(page, html)
     if open_browser:
         webbrowser.open(page.resolve().as_uri())
     return page

@@ -17,7 +17,10 @@ from functools import lru_cache
 import numpy as np
 import pinocchio as pin
 
+from setplan.files import check_readable
+
 MAX_TRIANGLES = 2500        # per visual mesh: enough to recognise the arm, small to ship
+MAX_URDF_BYTES = 16 * 2**20  # the Panda's URDF is 12 KB
 
 
 @dataclass(frozen=True)
@@ -43,6 +46,7 @@ class ArmSpec:
 def _models(urdf: str, package_dirs: tuple[str, ...]):
     if not os.path.exists(urdf):
         raise FileNotFoundError(f"setplan view: the scene's URDF {urdf!r} does not exist")
+    check_readable(urdf, "URDF", MAX_URDF_BYTES)   # a FIFO or device named by a plan file: refused
     model = pin.buildModelFromUrdf(urdf)
     geom = pin.buildGeomFromUrdf(model, urdf, pin.GeometryType.VISUAL, package_dirs=list(package_dirs))
     return model, geom
