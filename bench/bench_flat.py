@@ -29,7 +29,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from setplan_dualarm_cell.pddl import (
+from setplan_pddl import (
     build,
     export_pddl,
     pddl_from_steps,

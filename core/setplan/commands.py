@@ -15,9 +15,13 @@ BUILTIN_COMMANDS = frozenset({"plugins", "products", "plan", "demo", "explain", 
 @dataclass(frozen=True)
 class Command:
     """A plugin's subcommand: `arguments(parser)` declares its options; `run(args, kernel)`
-    does the work and returns the exit status (0 ok, 1 a failed result, 2 bad input)."""
+    does the work and returns the exit status (0 ok, 1 a failed result, 2 bad input).
+    `composes`: it composes a domain, so the CLI gives it the product's arguments as it gives
+    `plan` (--product, --cell, --param and one flag per declared product or cell parameter;
+    `setplan.arguments.product_params(args)` reads them back)."""
 
     name: str
     run: Callable[[argparse.Namespace, Any], int]
     arguments: Callable[[argparse.ArgumentParser], None] | None = None
     help: str = ""
+    composes: bool = False

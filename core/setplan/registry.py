@@ -155,16 +155,17 @@ class Registrar:
         self._add("heuristic", name, function)
 
     def command(self, name: str, run: Callable[..., int], arguments: Callable[..., None] | None = None,
-                help: str = "") -> None:
+                help: str = "", composes: bool = False) -> None:
         """A subcommand `setplan NAME`: `arguments(parser)` adds its options to its argparse
         parser, `run(args, kernel)` runs it and returns the exit status. Any role may add one;
-        the built-in commands' names are taken."""
+        the built-in commands' names are taken. `composes=True`: it composes a domain and gets
+        the product's arguments (--product, --cell, --param, the declared parameters' flags)."""
         from .commands import BUILTIN_COMMANDS, Command
         if name in BUILTIN_COMMANDS:
             raise PluginError(self.origin, f"command {name!r} is a built-in setplan command", name)
         if not callable(run) or (arguments is not None and not callable(arguments)):
             raise PluginError(self.origin, "a command needs a callable run (and arguments, if given)", name)
-        self._add("command", name, Command(name, run, arguments, help))
+        self._add("command", name, Command(name, run, arguments, help, bool(composes)))
 
 
 def concept_bases(concept: Concept) -> set[str]:

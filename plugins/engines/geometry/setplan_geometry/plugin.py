@@ -1,29 +1,27 @@
-"""Entry point of the geometry engine: the level ladder its twins refine, and its base.
+"""Entry point of the geometry engine: the geometric level L2 its twins refine, and its base.
 
-The kernel refuses a level registered by two plugins, so the levels every cell plans on are
-registered here, once, and not by each cell: L0 (product-centric, the designer's steps), L1
-(robot-centric skills of suppliers and cells) and L2 (this engine's geometric twins). The
-simulation engine adds L3.
+The discrete levels L0 and L1 are the cells' (the dual-arm cell registers them: its
+composition and rules are what they plan on, and they must exist where this engine is not
+installed); this engine adds only L2, the level its geometric twins live on, so a level
+exists exactly where the code that refines it is installed. The simulation engine adds L3.
 """
 from __future__ import annotations
 
 import setplan
 
-from .twin import GEOMETRY, describe
+from .twin import GEOMETRY, LEVEL, describe
 
-LEVELS = (("L0", "product-centric steps (designer)", {}),
-          ("L1", "robot-centric skills: who holds what, grasps, localization", {}),
-          # an L1 skill refines into its network of geometric steps (network.py: a reach for a
-          # choice of grasp, pose or view, then the contact phases); a short search over the
-          # choices bounds how long the planner looks before it backtracks on L1
-          ("L2", "geometry: joint configurations, grasps, collision-free motions",
-           {"max_expansions": 40, "max_depth": 6, "max_time_s": 120.0}))
+# an L1 skill refines into its network of geometric steps (network.py: a reach for a choice
+# of grasp, pose or view, then the contact phases); a short search over the choices bounds
+# how long the planner looks before it backtracks on L1
+ORDER = 2
+DESCRIPTION = "geometry: joint configurations, grasps, collision-free motions"
+LIMITS = {"max_expansions": 40, "max_depth": 6, "max_time_s": 120.0}
 
 
 @setplan.hookimpl
 def setplan_integrator_register(register) -> None:
-    for order, (name, text, limits) in enumerate(LEVELS):
-        register.level(name, order, text, **limits)
+    register.level(LEVEL, ORDER, DESCRIPTION, **LIMITS)
     register.base(GEOMETRY, "a cell's geometric world state (joint configurations, poses)")
     register.exporter("scene", scene_of)
 

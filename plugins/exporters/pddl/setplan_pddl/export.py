@@ -1,11 +1,13 @@
-"""The PDDL export of level L1: domain, problem and the name map, from the composed domain.
+"""The PDDL export of a discrete level: domain, problem and the name map, from the composed domain.
 
 Objects are the model's identities (nested ones included), typed by their concept base;
 init and goal are the initial state and the goal concepts read through the encoding; the
-actions are schemas.py's, for the representation the domain is in: the harmonized one when
+actions are the cell's schemas (`CellSchemas`, which the cell registers as the service
+`pddl-schemas/<cell>`), for the representation the domain is in: the harmonized one when
 the domain was optimized (`--optimize`), else the original. `names.json` maps every PDDL
 object back to its model identity and every action to its operator and roles, so plans
-translate both ways without guessing.
+translate both ways without guessing. Nothing here names a cell, an operator or a role:
+what a cell's operators mean in STRIPS is the cell's to say.
 """
 from __future__ import annotations
 
@@ -26,20 +28,44 @@ from .encoding import (
     integer_name,
     pddl_name,
 )
-from .schemas import (
-    HARMONIZED,
-    HOLDER_STATIC,
-    ORIGINAL,
-    harmonized_schemas,
-    original_schemas,
-)
 from .strips import Schema, check_arity, domain_text, problem_text
 
 LEVEL = "L1"
 EMPTY_OF = "empty-of"
-# the one reformulation the harmonized schemas are written for: arms re-expressed by what
-# their gripper holds (rules_l1 and the suppliers' concepts make the harmonizer choose it)
-HARMONIZED_AS = {"holder_base": "Manipulator", "role": "holds", "element": "Object"}
+SERVICE = "pddl-schemas/{cell}"      # the service a cell registers its CellSchemas under
+
+
+@dataclass(frozen=True)
+class CellSchemas:
+    """A cell's STRIPS translation of its level's operators, handed to the exporter through
+    a registration (`register.service(SERVICE.format(cell=NAME), factory)`), so that the
+    exporter never imports a cell and a cell without this distribution still plans.
+
+    `harmonized_as` is the one reformulation the harmonized schemas are written for (the
+    harmonizer's report must name exactly it); `holder_static` are roles of a holder no
+    operator changes (in the harmonized domain: facts of the holder's identity)."""
+
+    original: Encoding
+    original_schemas: list[Schema]
+    harmonized: Encoding
+    harmonized_schemas: list[Schema]
+    harmonized_as: dict[str, str]
+    holder_static: tuple[str, ...] = ()
+    level: str = LEVEL
+
+
+def cell_schemas(domain) -> CellSchemas:
+    """The schemas the domain's cell registered, or an ExportError that says how to add them."""
+    cell = domain.notes.get("cell")
+    service = domain.services.get(SERVICE.format(cell=cell)) if cell else None
+    if service is None:
+        raise ExportError(f"the cell {cell!r} registers no PDDL schemas (a service "
+                          f"{SERVICE.format(cell=cell)!r} returning setplan_pddl.CellSchemas)")
+    found = service.get() if hasattr(service, "get") else service
+    if not isinstance(found, CellSchemas):
+        raise ExportError(f"the service {SERVICE.format(cell=cell)!r} gave a {type(found).__name__}, "
+                          f"not setplan_pddl.CellSchemas")
+    return found
 
 
 @dataclass
@@ -91,7 +117,7 @@ def _walk(inst: Instance, encoding: Encoding) -> Iterator[Instance]:
                 yield from _walk(e, encoding)
 
 
-def _reformulation(domain) -> dict | None:
+def _reformulation(domain, harmonized_as: dict[str, str]) -> dict | None:
     """The harmonizer's reformulation if the domain is harmonized; refuse one the schemas
     were not written for, saying what it is."""
     report = domain.notes.get("harmonizer") or {}
@@ -104,41 +130,44 @@ def _reformulation(domain) -> dict | None:
     found = [{"holder_base": r.get("holder_base"), "role": r.get("role"),
               "element": r.get("element_base") or r.get("target"),
               "inherits": tuple(r.get("inherits") or ())} for r in refs]
-    if len(found) != 1 or {k: found[0][k] for k in HARMONIZED_AS} != HARMONIZED_AS or found[0]["inherits"]:
+    if len(found) != 1 or {k: found[0][k] for k in harmonized_as} != harmonized_as or found[0]["inherits"]:
         raise ExportError(f"the harmonized domain re-expresses {found}; this cell's PDDL schemas are "
-                          f"written for {HARMONIZED_AS} only: export with --no-optimize")
+                          f"written for {harmonized_as} only: export with --no-optimize")
     return refs[0]
 
 
-def _check_operators(domain, schemas: list[Schema]) -> None:
-    """Every L1 operator has schemas, and every rule folded into it is one they encode."""
+def _check_operators(domain, schemas: list[Schema], level: str = LEVEL) -> None:
+    """Every operator of the level has schemas, and every rule folded into it is one they encode."""
     by_op: dict[str, set[str]] = {}
     for s in schemas:
         by_op.setdefault(s.operator, set()).update(s.covers)
-    for op in domain.operators_at(LEVEL):
-        where = f"L1 operator {op.name!r}" + (f" from {op.origin}" if op.origin else "")
+    for op in domain.operators_at(level):
+        where = f"{level} operator {op.name!r}" + (f" from {op.origin}" if op.origin else "")
         if op.name not in by_op:
             raise ExportError(f"{where} has no PDDL translation in this cell's exporter")
-        ruled = getattr(op, "wrapped_from", op)
+        ruled = op.wraps or op
         missing = [r for r in getattr(ruled, "rules", []) if r not in by_op[op.name]]
         if missing:
             raise ExportError(f"{where} carries rules {missing} that the PDDL translation does not encode")
-    present = {op.name for op in domain.operators_at(LEVEL)}
+    present = {op.name for op in domain.operators_at(level)}
     for s in schemas:
         if s.operator not in present:
             raise ExportError(f"the PDDL translation has action {s.name!r} for operator {s.operator!r}, "
-                              f"which the composed domain lacks at L1")
+                              f"which the composed domain lacks at {level}")
 
 
 def build(domain, level: str = LEVEL) -> Export:
-    if level != LEVEL:
-        raise ExportError(f"PDDL export covers the discrete level L1 of this cell, not {level!r}")
-    if LEVEL not in domain.levels:
-        raise ExportError(f"the domain has no level L1 (levels: {domain.levels})")
-    ref = _reformulation(domain)
+    """The export of `level` of `domain` with its cell's schemas (see CellSchemas)."""
+    cell = cell_schemas(domain)
+    if level != cell.level:
+        raise ExportError(f"PDDL export covers the discrete level {cell.level} of this cell, not {level!r}")
+    if cell.level not in domain.levels:
+        raise ExportError(f"the domain has no level {cell.level} (levels: {domain.levels})")
+    ref = _reformulation(domain, cell.harmonized_as)
     representation = "original" if ref is None else "harmonized"
-    base_encoding, schemas = (ORIGINAL, original_schemas()) if ref is None else (HARMONIZED, harmonized_schemas())
-    _check_operators(domain, schemas)
+    base_encoding, schemas = ((cell.original, list(cell.original_schemas)) if ref is None
+                              else (cell.harmonized, list(cell.harmonized_schemas)))
+    _check_operators(domain, schemas, cell.level)
     instances = [i for top in domain.initial for i in _walk(top, base_encoding)]
     encoding = base_encoding.with_universe(domain.initial)
 
@@ -156,8 +185,8 @@ def build(domain, level: str = LEVEL) -> Export:
             typed.setdefault(empty, ref.get("element_base") or ref.get("target"))
             typed.setdefault(holder.id, holder.base)
             static.add((EMPTY_OF, pddl_name(empty), pddl_name(holder.id)))
-            for role in HOLDER_STATIC:
-                static.update(ORIGINAL.role_facts(pddl_name(holder.id), role, holder.get(role)))
+            for role in cell.holder_static:
+                static.update(cell.original.role_facts(pddl_name(holder.id), role, holder.get(role)))
     for k in encoding.universe:
         typed[integer_name(k)] = INTEGER_TYPE
     types = {base: pddl_name(base) + "-base" for base in sorted(set(typed.values()) |

@@ -11,8 +11,8 @@ import re
 
 import pytest
 from pddl import parse_domain, parse_problem
-from setplan_dualarm_cell.pddl import ExportError, build
-from setplan_dualarm_cell.pddl.strips import apply, ground
+from setplan_pddl import ExportError, build
+from setplan_pddl.strips import apply, ground
 
 from setplan import Kernel
 from setplan.operators import Operator

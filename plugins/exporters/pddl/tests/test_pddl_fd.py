@@ -12,7 +12,7 @@ import pytest
 up = pytest.importorskip("unified_planning")
 pytest.importorskip("up_fast_downward")
 
-from setplan_dualarm_cell.pddl import build, pddl_from_steps, steps_from_pddl
+from setplan_pddl import build, pddl_from_steps, steps_from_pddl
 from unified_planning.io import PDDLReader
 from unified_planning.plans import ActionInstance, SequentialPlan
 from unified_planning.shortcuts import OneshotPlanner, PlanValidator, get_environment

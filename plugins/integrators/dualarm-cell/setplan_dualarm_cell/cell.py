@@ -1,9 +1,14 @@
-"""The cell's composition: which components stand where, and the parts' initial situation."""
+"""The cell's composition: which components stand where, and the parts' initial situation.
+
+Discrete: it imports no geometry, so that L0-L1 plan with the discrete distributions alone;
+the L2 world instance is built only where L2 is asked for, which the kernel allows only
+where the geometry engine registered that level (the `[geometry]` extra).
+"""
 from __future__ import annotations
 
 from setplan import CellModel, Instance, ProductModel
 
-from .layout import ARM_NAMES, part_sizes
+from . import ARM_NAMES, CELL
 
 FIXTURE = "Fixture"
 
@@ -38,7 +43,9 @@ def build_cell(product: ProductModel, components, levels=(), noise: float = 0.0,
         elif kind == "screw":
             instances.append(part.with_roles(location="magazine", slot=part["hole"]))
     if "L2" in levels:
+        # imported here, not above: these need setplan-geometry, which the discrete levels lack
+        from .layout import part_sizes
         from .operators_l2 import world_instance
         instances.append(world_instance(n, part_sizes(product), noise, seed))
-    return CellModel("dualarm-cell", tuple(instances), ("franka-panda", "wrist-camera", "screwdriver"),
+    return CellModel(CELL, tuple(instances), ("franka-panda", "wrist-camera", "screwdriver"),
                      {"screws": n})

@@ -11,7 +11,8 @@ from dataclasses import dataclass, field
 from setplan_geometry.layouts import centred_grid, face_grid
 from setplan_geometry.layouts import part_sizes as sizes_from
 
-ARM_NAMES = ("left", "right")
+from . import ARM_NAMES  # noqa: F401  (the discrete composition's arms; L.ARM_NAMES for L2/L3)
+
 # Two Franka Panda arms 0.6 m apart, both facing +x (recipes 09/10 verified this layout).
 ARM_BASE_XYZ = {"left": (0.0, 0.30, 0.0), "right": (0.0, -0.30, 0.0)}
 

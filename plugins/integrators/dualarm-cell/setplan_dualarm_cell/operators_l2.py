@@ -10,7 +10,7 @@ from setplan_geometry.twin import LEVEL, GeoHandle, geometric_twin, skill_result
 
 from setplan import Instance
 
-CELL = "dualarm-cell"
+from . import CELL
 
 
 def world_instance(n_screws: int, sizes: dict | None = None, noise: float = 0.0, seed: int = 0) -> Instance:

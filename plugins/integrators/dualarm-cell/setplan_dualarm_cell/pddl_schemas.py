@@ -12,11 +12,17 @@ the giver; `place` has one per grasp, the one from below only for an arm without
 The harmonized domain re-expresses an arm by what it holds: a held object carries the arm's
 roles as `holder.*`, a free arm is its ∅ element. Its schemas bind roles as the harmonized
 operators bind them (`pick(arm=∅.left.holds, object=box)`, `place(arm=box)`).
+
+The generic export (encoding, STRIPS text, plans both ways) is the setplan-pddl
+distribution's; the cell hands it these schemas as the service `pddl-schemas/dualarm-cell`
+(plugin.py), so this module is imported only where setplan-pddl is installed (the cell's
+`pddl` extra) and the exporter never imports the cell.
 """
 from __future__ import annotations
 
-from .encoding import IDENTITY, INSTANCES, INTEGER, INTEGERS, SYMBOL, Encoding
-from .strips import schema
+from setplan_pddl.encoding import IDENTITY, INSTANCES, INTEGER, INTEGERS, SYMBOL, Encoding
+from setplan_pddl.export import CellSchemas
+from setplan_pddl.strips import schema
 
 # the rules of rules_l1.register_rules, by description; a rule the schemas do not cover
 # makes the export refuse
@@ -29,6 +35,9 @@ UPRIGHT = "a box held from below cannot be set down upright by that arm"
 _COMMON_ROLES = {"location": SYMBOL, "localized": SYMBOL, "kind": SYMBOL, "lid": IDENTITY,
                  "bit": IDENTITY, "filled": INTEGERS, "hole": INTEGER, "slot": INTEGER,
                  "next_slot": INTEGER}
+# the one reformulation the harmonized schemas are written for: arms re-expressed by what
+# their gripper holds (rules_l1 and the suppliers' concepts make the harmonizer choose it)
+HARMONIZED_AS = {"holder_base": "Manipulator", "role": "holds", "element": "Object"}
 # l1_shortcuts: the cell option that makes the upright rule bind (arms carry it, or not)
 ORIGINAL = Encoding({**_COMMON_ROLES, "holds": INSTANCES, "tool": INSTANCES, "grasp": SYMBOL,
                      "l1_shortcuts": SYMBOL}, absent_as_none=(("l1_shortcuts", "Manipulator"),))
@@ -175,3 +184,9 @@ def harmonized_schemas() -> list:
         f"top-level ?b, kind-box ?b, holder-grasp-bottom ?b, lid-none ?b, {_LID}, holder-id-none ?l",
         add="lid ?b ?l", delete=f"lid-none ?b, {_LID}, holder-id-none ?l"))
     return out
+
+
+def cell_schemas() -> CellSchemas:
+    """What the PDDL exporter reads for this cell's domains (the registered service)."""
+    return CellSchemas(ORIGINAL, original_schemas(), HARMONIZED, harmonized_schemas(), HARMONIZED_AS,
+                       HOLDER_STATIC, level="L1")
