@@ -17,10 +17,12 @@ from typing import Any
 import pluggy
 
 from . import hookspecs
+from .conflicts import PluginConflict, contested, dissenters, key_of, own_problems
 from .domain import BUILTIN_BASES, CellModel, Domain, DomainError, ProductModel
 from .operators import Operator
 from .params import Param, ParamError, ParamSet, accepted
-from .registry import Item, Origin, PluginError, Registrar, validate_items
+from .planning.executor import Executor
+from .registry import Item, Origin, PluginError, Registrar, concept_bases, validate_items
 from .state import State
 
 ENTRY_POINT_GROUP = "setplan"
@@ -45,11 +47,13 @@ class PluginInfo:
     version: str
     roles: list[str] = field(default_factory=list)
     registered: dict[str, list[str]] = field(default_factory=dict)
-    error: str = ""
+    error: str = ""                    # why the plugin was rejected (nothing it registered is used)
+    conflicts: list[str] = field(default_factory=list)   # its items another plugin contests (not used)
 
     def to_json(self) -> dict:
         return {"name": self.name, "distribution": self.distribution, "version": self.version,
-                "roles": self.roles, "registered": self.registered, "error": self.error or None}
+                "roles": self.roles, "registered": self.registered, "error": self.error or None,
+                "conflicts": list(self.conflicts)}
 
 
 class Kernel:
@@ -62,6 +66,8 @@ class Kernel:
         self.errors: list[PluginError] = []
         self.warnings: list[str] = []            # not errors, but what a user must see
         self.not_allowed: dict[str, str] = {}    # installed plugin -> distribution, left out by the allow-list
+        self.blocked: dict[str, str] = {}        # installed plugin -> distribution, blocked by name
+        self.conflicts: list[PluginConflict] = []   # names several plugins registered differently
         self.load_time_s = 0.0
 
     # ------------------------------------------------------------------ discovery
@@ -81,17 +87,18 @@ class Kernel:
         allowed = None if allow is None else set(allow)
         blocked = set(block)
         installed = sorted(entry_points(ENTRY_POINT_GROUP), key=lambda e: e.name)
-        if allowed:
-            names = {ep.name for ep in installed} | {name for name, _ in extra}
-            for name in sorted(allowed - names):
-                import difflib  # only for this warning's suggestion
-                close = difflib.get_close_matches(name, sorted(names), n=1)
-                kernel.warnings.append(f"{ALLOW_ENV} names {name!r}, which is not an installed plugin"
-                                       + (f" (did you mean {close[0]!r}?)" if close else
-                                          f" (installed: {', '.join(sorted(names))})"))
+        names = {ep.name for ep in installed} | {name for name, _ in extra}
+        for name in sorted((allowed or set()) - names):
+            kernel.warnings.append(f"{ALLOW_ENV} names {name!r}, which is not an installed plugin"
+                                   + _alternatives(name, names))
+        for name in sorted(blocked - names):
+            kernel.warnings.append(f"asked to block plugin {name!r} (-p no:{name}), which is not an installed "
+                                   f"plugin" + _alternatives(name, names))
         for ep in installed:
             if allowed is not None and ep.name not in allowed and ep.name not in blocked:
                 kernel.not_allowed[ep.name] = ep.dist.name if ep.dist else "unknown"
+            if ep.name in blocked:
+                kernel.blocked[ep.name] = ep.dist.name if ep.dist else "unknown"
             if ep.name in blocked or (allowed is not None and ep.name not in allowed):
                 continue
             dist = ep.dist.name if ep.dist else "unknown"
@@ -99,8 +106,10 @@ class Kernel:
             origin = Origin(ep.name, dist, version)
             try:
                 plugin = ep.load()
-            except Exception as exc:  # noqa: BLE001 - a broken plugin must not take the others down
-                kernel._fail(origin, f"cannot be imported: {type(exc).__name__}: {exc}")
+            except KeyboardInterrupt:
+                raise
+            except BaseException as exc:  # noqa: BLE001 - a plugin that exits or breaks at import is isolated
+                kernel._fail(origin, f"cannot be imported: {_raised(exc)}")
                 continue
             kernel.add_plugin(ep.name, plugin, origin)
         for name, plugin in extra:
@@ -113,8 +122,10 @@ class Kernel:
     def add_plugin(self, name: str, plugin: Any, origin: Origin) -> None:
         try:
             self.pm.register(plugin, name=name)
-        except Exception as exc:  # noqa: BLE001 - pluggy's refusal, attributed to the plugin
-            self._fail(origin, f"cannot be registered with pluggy: {exc}")
+        except KeyboardInterrupt:
+            raise
+        except BaseException as exc:  # noqa: BLE001 - pluggy's refusal, attributed to the plugin
+            self._fail(origin, f"cannot be registered with pluggy: {_raised(exc)}")
             return
         self._origins[name] = origin
         self.infos[name] = PluginInfo(name, origin.distribution, origin.version)
@@ -140,9 +151,10 @@ class Kernel:
                 except PluginError as exc:
                     self._reject(staged, name, exc)
                     continue
-                except Exception as exc:  # noqa: BLE001 - any error of a plugin's hook rejects that plugin only
-                    self._reject(staged, name, PluginError(origin, f"hook {hook_name} raised "
-                                                                   f"{type(exc).__name__}: {exc}"))
+                except KeyboardInterrupt:
+                    raise
+                except BaseException as exc:  # noqa: BLE001 - any error of a plugin's hook rejects that plugin only
+                    self._reject(staged, name, PluginError(origin, f"hook {hook_name} raised {_raised(exc)}"))
                     continue
                 if returned is not None:
                     self._reject(staged, name, PluginError(
@@ -151,15 +163,21 @@ class Kernel:
                     continue
                 staged.setdefault(name, []).extend(registrar.items)
                 self.infos[name].roles.append(role)
-        # validate against everything the surviving plugins registered, to a fixed point
+        # validate against everything the surviving plugins registered, to a fixed point: a
+        # plugin whose own items are broken, or that declares a shared word (a base, a level)
+        # otherwise than the others agree on, is rejected; what depended on it goes next
         while True:
             live = {n: items for n, items in staged.items() if items is not None}
+            dissent = dissenters(live)
+            for name, why in sorted(dissent.items()):
+                self._reject(staged, name, PluginError(self._origins[name], why))
+            if dissent:
+                continue
             bases = set(BUILTIN_BASES) | {i.name for items in live.values() for i in items if i.kind == "base"}
             levels = {i.name for items in live.values() for i in items if i.kind == "level"}
             bad = None
             for name, items in live.items():
-                problems = validate_items(items, bases, levels)
-                problems += self._duplicates(name, items, live)
+                problems = validate_items(items, bases, levels) + own_problems(items)
                 if problems:
                     bad = (name, problems)
                     break
@@ -167,12 +185,20 @@ class Kernel:
                 break
             name, problems = bad
             self._reject(staged, name, PluginError(self._origins[name], "; ".join(problems)))
-        for name, items in staged.items():
-            if items is None:
-                continue
-            self.items.extend(items)
+        # names several plugins registered differently: used from none, named under each
+        live = {n: items for n, items in staged.items() if items is not None}
+        self.conflicts = contested(live)
+        withheld = {c.key for c in self.conflicts}
+        for conflict in self.conflicts:
+            self.errors.append(conflict)
+            for origin in dict.fromkeys(conflict.origins):
+                self.infos[origin.plugin].conflicts.append(str(conflict))
+        for name, items in live.items():
             info = self.infos[name]
             for item in items:
+                if key_of(item) in withheld:
+                    continue
+                self.items.append(item)
                 label = f"{item.name}@{item.value.level}" if item.kind == "operator" else item.name
                 info.registered.setdefault(item.kind, []).append(label)
                 if item.kind == "operator" and not item.value.origin:
@@ -183,40 +209,36 @@ class Kernel:
         self.errors.append(error)
         self.infos[name].error = str(error)
 
-    @staticmethod
-    def _duplicates(name: str, items: list[Item], live: dict[str, list[Item]]) -> list[str]:
-        def key_of(item: Item) -> tuple:
-            if item.kind == "operator":        # one name may exist once per level (twins)
-                return (item.kind, item.name, item.value.level)
-            return (item.kind, item.name)
+    def conflict(self, kind: str, name: str) -> PluginConflict | None:
+        """The conflict that withholds the item `name` of `kind` (None when there is none)."""
+        return next((c for c in self.conflicts if (c.kind, c.name) == (kind, name)), None)
 
-        problems, seen = [], {}
-        for item in items:
-            key = key_of(item)
-            if key in seen and item.kind != "base":
-                problems.append(f"{item.kind} {item.name!r} registered twice")
-            seen[key] = item
-        for other, other_items in live.items():
-            if other >= name:
-                continue
-            for item in other_items:
-                mine = seen.get(key_of(item))
-                if mine is None:
-                    continue
-                if item.kind == "base" and (mine.value.name, mine.value.with_empty) == (item.value.name, item.value.with_empty):
-                    continue        # the same base declared by two parties: de-duplicated
-                if item.kind == "rule":
-                    continue        # rules of several integrators on one operator stack
-                problems.append(f"{item.kind} {item.name!r} is already registered by {item.origin}")
-        return problems
+    def _missing(self, kind: str, name: str, plural: str = "") -> KeyError:
+        """The error for an item that is not there: its conflict where plugins contest it, else
+        what is installed instead (and which installed plugins were left out)."""
+        conflict = self.conflict(kind, name)
+        if conflict is not None:
+            return conflict
+        have = sorted(self.registered(kind))
+        return KeyError(f"no {kind} {name!r}; installed {plural or kind + 's'}: {', '.join(have) or 'none'}"
+                        + self.not_allowed_hint())
 
     def not_allowed_hint(self) -> str:
-        """What an error about something missing should add when the allow-list left
-        installed plugins out: they may be what is missing."""
-        if not self.not_allowed:
-            return ""
-        shown = ", ".join(f"{n} ({d})" for n, d in sorted(self.not_allowed.items()))
-        return f"; installed but not allowed by {ALLOW_ENV}: {shown}"
+        """What an error about something missing should add: installed plugins the allow-list
+        or the block list left out, and items several plugins contest (none of them is used):
+        they may be what is missing."""
+        hint = ""
+        if self.not_allowed:
+            shown = ", ".join(f"{n} ({d})" for n, d in sorted(self.not_allowed.items()))
+            hint += f"; installed but not allowed by {ALLOW_ENV}: {shown}"
+        if self.blocked:
+            shown = ", ".join(f"{n} ({d})" for n, d in sorted(self.blocked.items()))
+            hint += f"; installed but blocked: {shown}"
+        if self.conflicts:
+            shown = ", ".join(f"{c.kind} {c.name!r} ({' vs '.join(dict.fromkeys(o.plugin for o in c.origins))})"
+                              for c in self.conflicts)
+            hint += f"; contested by several plugins, so not used: {shown}"
+        return hint
 
     # ------------------------------------------------------------------ listings
     def plugins(self, role: str | None = None) -> list[PluginInfo]:
@@ -240,8 +262,7 @@ class Kernel:
         """The parameters a product declares (its factory's signature and explicit ones)."""
         item = self.registered("product").get(product)
         if item is None:
-            raise KeyError(f"no product {product!r}; registered products: {self.products()}"
-                           + self.not_allowed_hint())
+            raise self._missing("product", product)
         return item.extra.get("params") or ParamSet()
 
     def cell_params(self, cell: str | None) -> ParamSet:
@@ -255,7 +276,7 @@ class Kernel:
         cells = self.cells()
         if cell:
             if cell not in cells:
-                raise KeyError(f"no cell {cell!r}; registered cells: {cells or 'none'}" + self.not_allowed_hint())
+                raise self._missing("cell", cell)
             return cell
         if len(cells) <= 1:
             return cells[0] if cells else None
@@ -297,16 +318,19 @@ class Kernel:
     def exporter(self, name: str):
         item = self.registered("exporter").get(name)
         if item is None:
-            raise KeyError(f"no exporter {name!r}; registered: {sorted(self.registered('exporter'))}"
-                           + self.not_allowed_hint())
+            raise self._missing("exporter", name)
         return item.value
 
-    def executor(self, name: str, domain: Domain, **options: Any):
+    def executor(self, name: str, domain: Domain, **options: Any) -> Executor:
+        """A new executor of the registered factory `name` for `domain`."""
         item = self.registered("executor").get(name)
         if item is None:
-            raise KeyError(f"no executor {name!r}; registered: {sorted(self.registered('executor'))}"
-                           + self.not_allowed_hint())
-        return item.value(domain, **options)
+            raise self._missing("executor", name)
+        executor = _guarded(item, "executor factory", item.value, domain, **options)
+        if not isinstance(executor, Executor):
+            raise PluginError(item.origin, f"executor {name!r} made a {type(executor).__name__}, which is "
+                                           f"not a setplan.Executor (subclass it)", name)
+        return executor
 
     def run(self, product: str, levels: Sequence[str] | None = None, optimize: bool = True,
             seed: int = 0, execute: str | None = None, **params: Any):
@@ -325,17 +349,19 @@ class Kernel:
         the chosen levels, and (when `optimize`) every registered optimizer in order."""
         products = self.registered("product")
         if product not in products:
-            raise KeyError(f"no product {product!r}; registered products: {sorted(products)}"
-                           + self.not_allowed_hint())
+            raise self._missing("product", product)
         cell = self.default_cell(cell, product)
         params = self.check_params(product, cell, dict(params))
         factory = products[product].value
-        model: ProductModel = factory(**accepted(factory, params))
+        model: ProductModel = _guarded(products[product], "product factory", factory, **accepted(factory, params))
         if not isinstance(model, ProductModel):
             raise PluginError(products[product].origin,
                               f"product factory returned {type(model).__name__}, not ProductModel", product)
         bases = {n: i.value for n, i in self.registered("base").items()}
         all_levels = self.levels()
+        for c in self.conflicts:              # a contested level asked for (or all of them)
+            if c.kind == "level" and (levels is None or c.name in levels):
+                raise c
         chosen = list(all_levels) if levels is None else [l for l in all_levels if l in levels]
         if levels is not None and set(levels) - set(all_levels):
             raise ValueError(f"unknown levels {sorted(set(levels) - set(all_levels))}; "
@@ -347,8 +373,8 @@ class Kernel:
             components = {n: i.value for n, i in self.registered("component").items()}
             build = cells[cell].value
             try:
-                cell_model = build(model, **accepted(build, dict(params, components=components,
-                                                                 levels=tuple(chosen))))
+                cell_model = _guarded(cells[cell], "cell factory", build, model,
+                                      **accepted(build, dict(params, components=components, levels=tuple(chosen))))
             except KeyError as exc:
                 raise PluginError(cells[cell].origin, f"cell needs component {exc}, which no loaded "
                                   f"supplier registered (have: {sorted(components)})"
@@ -381,6 +407,7 @@ class Kernel:
                    "optimizers": [],
                    "level_limits": {n: dict(i.extra.get("limits") or {})
                                     for n, i in self.registered("level").items() if n in chosen}})
+        self._check_uncontested(domain, optimize)
         if validate:
             domain.check()
         if optimize and not self.registered("optimizer"):
@@ -402,6 +429,22 @@ class Kernel:
                                     optimizers=list(domain.notes.get("optimizers", [])) + [name])
         return domain
 
+
+    def _check_uncontested(self, domain: Domain, optimize: bool) -> None:
+        """A domain that needs an item several plugins contest is not composed without it:
+        the conflict (naming them all) is the error. Needed: a base the domain's operators,
+        goal or instances use, an operator on one of its levels, any service or component
+        (operators and cells call them by name), an optimizer where optimizing."""
+        if not self.conflicts:
+            return
+        used = {i.base for i in domain.initial}
+        for concept in list(domain.goal) + [r.concept for op in domain.operators
+                                            for r in list(op.inputs) + list(op.outputs)]:
+            used |= concept_bases(concept)
+        for c in self.conflicts:
+            if ((c.kind == "base" and c.name in used) or (c.kind == "operator" and c.key[2] in domain.levels)
+                    or c.kind in ("service", "component") or (c.kind == "optimizer" and optimize)):
+                raise c
 
     def _serves(self, op_item: Item, product_item: Item, product: str) -> bool:
         """A registered operator belongs to every domain, except one registered with
@@ -460,3 +503,29 @@ class _LazyService:
         if self._value is None:
             self._value = self._factory()
         return self._value
+
+
+def _alternatives(name: str, names: set[str]) -> str:
+    """' (did you mean X?)' or ' (installed: ...)': what a mistyped plugin name could be."""
+    import difflib  # only for this message
+    close = difflib.get_close_matches(name, sorted(names), n=1)
+    return f" (did you mean {close[0]!r}?)" if close else f" (installed: {', '.join(sorted(names)) or 'none'})"
+
+
+def _raised(exc: BaseException) -> str:
+    """What a plugin raised, for its error: sys.exit() and other BaseExceptions by name too."""
+    if isinstance(exc, SystemExit):
+        return f"it called sys.exit({exc.code!r})"
+    return f"{type(exc).__name__}: {exc}"
+
+
+def _guarded(item: Item, what: str, call, *args: Any, **kwargs: Any) -> Any:
+    """`call(*args, **kwargs)` for a plugin's factory: its own exceptions pass unchanged (they
+    say what is wrong with the input), but a sys.exit() or another BaseException becomes a
+    PluginError that names the plugin, instead of ending the command without a word."""
+    try:
+        return call(*args, **kwargs)
+    except (Exception, KeyboardInterrupt):
+        raise
+    except BaseException as exc:  # noqa: BLE001 - SystemExit and the like, attributed
+        raise PluginError(item.origin, f"{what} {item.name!r}: {_raised(exc)}", item.name) from None

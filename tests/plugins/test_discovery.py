@@ -148,13 +148,16 @@ def test_plugin_depending_on_a_rejected_plugins_base_is_rejected_too():
     assert kernel.items == []
 
 
-def test_duplicates_are_rejected_but_identical_bases_deduplicated():
+def test_duplicates_are_contested_but_identical_bases_deduplicated():
+    """An operator both register is used from neither (tests/plugins/test_conflicts.py); the
+    base they both declare alike is one item, and neither plugin is rejected."""
     class Twin:
         @setplan.hookimpl
         def setplan_supplier_register(register):
             register.base("Thing")
             register.operator(_op("good-op"))
     kernel = Kernel.discover(allow=[], extra=[("good", Good), ("twin", Twin)])
-    assert len(kernel.errors) == 1
-    assert "operator 'good-op' is already registered by plugin 'good'" in str(kernel.errors[0])
-    assert "base 'Thing'" not in str(kernel.errors[0])
+    assert len(kernel.errors) == 1 and not any(p.error for p in kernel.plugins())
+    assert "operator 'good-op@L0' is registered by plugin 'good'" in str(kernel.errors[0])
+    assert "and by plugin 'twin'" in str(kernel.errors[0])
+    assert "base 'Thing'" not in str(kernel.errors[0]) and "Thing" in kernel.registered("base")
