@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from setplan import OperatorFailure, State
+from setplan import Executor, OperatorFailure, State
 
 from .faults import FaultInjector, FaultTargets, check_kind
 
@@ -112,7 +112,7 @@ class SimSetup:
         return self.perception
 
 
-class SimExecutor:
+class SimExecutor(Executor):
     """Runs bottom-level (L2) steps in the simulated cell.
 
     Args:
