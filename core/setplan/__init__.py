@@ -26,6 +26,7 @@ from .domain import CellModel, Domain, DomainError, DomainProblem, ProductModel,
 from .hookspecs import hookimpl, hookspec
 from .kernel import Kernel
 from .operators import BLACK_BOX, FORMULA, ApplyContext, InputRole, Operator, OperatorFailure, Outcome, OutputRole, Step
+from .planning.executor import Executor
 from .refinement import RefinementVerdict, Signature, check_refinement
 from .registry import PluginError
 from .state import State, match_goal
@@ -48,6 +49,7 @@ __all__ = [
                        "DomainProblem",
                        "EmptyElement",
                        "Everything",
+                       "Executor",
                        "FiniteSet",
                        "InputRole",
                        "Instance",

@@ -106,6 +106,7 @@ def plan_once(kernel: Kernel, product: str, params: dict | None, optimize: bool,
     if execute:
         executor = kernel.executor(execute, domain, seed=seed, noise=noise, record=record,
                                    **({"fault": fault} if fault else {}))
+        executor.start()
     elif fault:
         raise ValueError(f"--fault {fault}: faults are injected into an executed run (give --execute)")
     result = plan(domain, algorithm=algorithm, heuristic=heuristic, executor=executor, progress=progress,
@@ -114,9 +115,7 @@ def plan_once(kernel: Kernel, product: str, params: dict | None, optimize: bool,
     if describe is not None and "scene" not in result.extras:
         result.extras["scene"] = describe.value(domain)
     if executor is not None:
-        finish = getattr(executor, "finish", None) or getattr(executor, "report", None)
-        if finish is not None:
-            result.extras["execution"] = finish()     # timings, localization errors, recordings
+        result.extras["execution"] = executor.finish()     # timings, localization errors, recordings
     return RunResult(domain, result, _validate(domain, result, executed=executor is not None))
 
 

@@ -195,7 +195,7 @@ from __future__ import annotations
 import setplan
 
 
-class Executor:
+class Executor(setplan.Executor):
     """Executes a step by its model (a dry run); a real one drives hardware or a simulation,
     returns the observed state and raises setplan.OperatorFailure(reason, observed=state)."""
 

@@ -15,11 +15,12 @@ from pathlib import Path
 
 from .domain import Domain
 from .operators import Outcome, Step
+from .planning.executor import Executor
 from .state import State
 
 
-class DiscreteTestExecutor:
-    """Implements `setplan.planning.executor.Executor` for formula domains."""
+class DiscreteTestExecutor(Executor):
+    """An `Executor` for formula domains that fails steps at seeded rates."""
 
     def __init__(self, domain: Domain, failure_rates: Mapping[str, float] | None = None,
                  seed: int = 0) -> None:
