@@ -7,6 +7,7 @@ and so cannot meet an Object goal: this is where modeling style matters.
 """
 from __future__ import annotations
 
+from bisect import bisect_left, insort
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 
 from .concepts import Concept, Instance
@@ -16,14 +17,20 @@ class State:
     """An immutable, hashable set of top-level instances, indexed by id and by base.
 
     A search makes one state per generated node from its parent (`replaced`), so what a
-    state costs follows the step's change, not the state's size: the hash is the XOR of the
-    instances' (precomputed) hashes, updated by the instances that left and came; the order
-    by id and the index by base are the parent's, with only what the step touched rebuilt,
-    on first use; `cache()` holds what others derive from the state (pools of a grounding,
-    a translation), never part of its identity.
+    state costs follows the step's change, not the state's size. The instances are kept in
+    a fixed number of buckets by id hash (about sqrt(n), chosen when a state is built
+    whole and inherited), and a child copies only the buckets its step touched and shares
+    the others with its parent: a persistent map, so the states a search keeps alive cost
+    O(change) each instead of O(n) (1000 parts: 3000 states of 1000 entries were the bulk
+    of the memory). The hash is the XOR of the instances' (precomputed) hashes, updated by
+    the instances that left and came; the order by id and the index by base are the
+    parent's, with only what the step touched rebuilt, on first use; `cache()` holds what
+    others derive from the state (pools of a grounding, a translation), never part of its
+    identity.
     """
 
-    __slots__ = ("_by_base", "_by_id", "_cache", "_changed", "_hash", "_order", "_parent")
+    __slots__ = ("_buckets", "_by_base", "_cache", "_changed", "_hash", "_len", "_mask", "_order",
+                 "_parent")
 
     def __init__(self, instances: Iterable[Instance] | Mapping[str, Instance]) -> None:
         if isinstance(instances, Mapping):
@@ -34,11 +41,14 @@ class State:
                 if inst.id in by_id:
                     raise ValueError(f"two top-level instances share the id {inst.id!r}")
                 by_id[inst.id] = inst
-        self._by_id = by_id
+        mask = _bucket_count(len(by_id)) - 1
+        buckets: list[dict[str, Instance]] = [{} for _ in range(mask + 1)]
         h = 0
-        for inst in by_id.values():
+        for ident, inst in by_id.items():
+            buckets[hash(ident) & mask][ident] = inst
             h ^= hash(inst)
-        self._hash = h
+        self._buckets = tuple(buckets)
+        self._mask, self._len, self._hash = mask, len(by_id), h
         self._by_base: dict[str, tuple[Instance, ...]] = {}
         self._order: tuple[str, ...] | None = None
         self._parent: State | None = None       # what the order and index derive from
@@ -46,32 +56,40 @@ class State:
         self._cache: dict | None = None
 
     def __getitem__(self, ident: str) -> Instance:
-        return self._by_id[ident]
+        return self._buckets[hash(ident) & self._mask][ident]
 
     def get(self, ident: str) -> Instance | None:
-        return self._by_id.get(ident)
+        return self._buckets[hash(ident) & self._mask].get(ident)
 
     def __contains__(self, ident: object) -> bool:
-        return ident in self._by_id
+        return isinstance(ident, str) and ident in self._buckets[hash(ident) & self._mask]
 
     def _ids(self) -> tuple[str, ...]:
         order = self._order
         if order is None:
             parent = self._parent
-            if parent is not None and parent._order is not None and \
-                    all(i in parent._by_id and v is not None for i, v in self._changed.items()):
-                order = parent._order             # the same identities: the same order
+            if parent is not None and parent._order is not None:
+                order = parent._order
+                gone = [i for i, v in self._changed.items() if v is None and i in parent]
+                new = [i for i, v in self._changed.items() if v is not None and i not in parent]
+                if gone or new:                   # the parent's order, edited (C-speed copies)
+                    ids = list(order)
+                    for i in gone:
+                        del ids[bisect_left(ids, i)]
+                    for i in new:
+                        insort(ids, i)
+                    order = tuple(ids)
             else:
-                order = tuple(sorted(self._by_id))
+                order = tuple(sorted(i for b in self._buckets for i in b))
             self._order = order
         return order
 
     def __iter__(self) -> Iterator[Instance]:
-        by_id = self._by_id
-        return iter([by_id[i] for i in self._ids()])
+        get = self.get
+        return iter([get(i) for i in self._ids()])
 
     def __len__(self) -> int:
-        return len(self._by_id)
+        return self._len
 
     def ids(self) -> list[str]:
         return list(self._ids())
@@ -88,16 +106,25 @@ class State:
         if parent is not None:
             before = parent._by_base.get(base)
             if before is not None:
-                mine = {i: v for i, v in self._changed.items()
-                        if (v is not None and v.base == base) or ((p := parent._by_id.get(i)) is not None
-                        and p.base == base)}
+                mine = [(i, v) for i, v in self._changed.items()
+                        if (v is not None and v.base == base) or ((p := parent.get(i)) is not None
+                        and p.base == base)]
                 if not mine:
                     return before                     # untouched: the parent's tuple itself
-                if all(v is not None and v.base == base and (p := parent._by_id.get(i)) is not None
-                       and p.base == base for i, v in mine.items()):
-                    return tuple(mine.get(i.id, i) for i in before)   # same ids, new versions
-        by_id = self._by_id
-        return tuple(by_id[i] for i in self._ids() if by_id[i].base == base)
+                out = list(before)                    # the parent's, edited (C-speed copies)
+                for i, v in mine:
+                    pos = bisect_left(out, i, key=_inst_id)
+                    present = pos < len(out) and out[pos].id == i
+                    if v is not None and v.base == base:
+                        if present:
+                            out[pos] = v
+                        else:
+                            out.insert(pos, v)
+                    elif present:
+                        del out[pos]
+                return tuple(out)
+        get = self.get
+        return tuple(inst for i in self._ids() if (inst := get(i)).base == base)
 
     def delta(self) -> tuple[State | None, Mapping[str, Instance | None]]:
         """The state this one was made from by `replaced`, and what changed: id -> the new
@@ -112,23 +139,38 @@ class State:
         return self._cache
 
     def replaced(self, removed: Iterable[str], added: Iterable[Instance]) -> State:
-        by_id = dict(self._by_id)
-        h = self._hash
+        buckets = list(self._buckets)
+        mask = self._mask
+        own: set[int] = set()                     # the buckets copied for this child
+        h, n = self._hash, self._len
         changed: dict[str, Instance | None] = {}
         for ident in removed:
-            old = by_id.pop(ident, None)
-            if old is not None:
-                h ^= hash(old)
-                changed[ident] = None
+            k = hash(ident) & mask
+            if ident not in buckets[k]:
+                continue
+            if k not in own:
+                buckets[k] = dict(buckets[k])
+                own.add(k)
+            h ^= hash(buckets[k].pop(ident))
+            n -= 1
+            changed[ident] = None
         for inst in added:
-            old = by_id.get(inst.id)
+            ident = inst.id
+            k = hash(ident) & mask
+            if k not in own:
+                buckets[k] = dict(buckets[k])
+                own.add(k)
+            old = buckets[k].get(ident)
             if old is not None:
                 h ^= hash(old)
-            by_id[inst.id] = inst
+            else:
+                n += 1
+            buckets[k][ident] = inst
             h ^= hash(inst)
-            changed[inst.id] = inst
+            changed[ident] = inst
         child = State.__new__(State)
-        child._by_id, child._hash, child._by_base, child._order = by_id, h, {}, None
+        child._buckets, child._mask, child._len, child._hash = tuple(buckets), mask, n, h
+        child._by_base, child._order = {}, None
         child._parent, child._changed, child._cache = self, changed, None
         return child
 
@@ -136,13 +178,28 @@ class State:
         return self._hash
 
     def __eq__(self, other: object) -> bool:
-        return isinstance(other, State) and self._hash == other._hash and self._by_id == other._by_id
+        if not isinstance(other, State) or self._hash != other._hash or self._len != other._len:
+            return False
+        if self._mask == other._mask:             # shared buckets compare by identity
+            return all(a is b or a == b for a, b in zip(self._buckets, other._buckets))
+        get = other.get
+        return all(get(i) == v for b in self._buckets for i, v in b.items())
 
     def __repr__(self) -> str:
         return "State(" + ", ".join(repr(i) for i in self) + ")"
 
     def to_json(self) -> list[dict]:
         return [i.to_json() for i in self]
+
+
+def _bucket_count(n: int) -> int:
+    """A power of two near sqrt(n): a child then copies about sqrt(n) bucket references and
+    the few buckets of sqrt(n) entries its step touched."""
+    return 1 << max(0, (n.bit_length() + 1) // 2 - 1)
+
+
+def _inst_id(inst: Instance) -> str:
+    return inst.id
 
 
 def match_goal(state: State, goal: Sequence[Concept]) -> dict[int, str] | None:

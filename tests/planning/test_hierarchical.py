@@ -59,8 +59,17 @@ def test_limits_end_with_no_plan_within_limits():
     result = plan(courier(), limits=Limits(max_expansions=1))
     assert result.status == "limit" and not result.success
     assert "no plan within limits" in result.reason
+    # a wall-clock bound is the caller's timeout: its own status and message, never "limit"
     result = plan(courier(), limits=Limits(max_time_s=0.0))
-    assert result.status == "limit" and "no plan within limits" in result.reason
+    assert result.status == "timeout" and "timeout" in result.reason and not result.success
+
+
+def test_success_does_not_depend_on_the_clock():
+    # no wall-clock bound by default: the same input gives the same plan under any load
+    assert Limits().max_time_s is None
+    first, second = plan(courier()), plan(courier())
+    assert first.success and [s.key() for s in first.plan] == [s.key() for s in second.plan]
+    assert first.to_json()["planning_cpu_s"] >= 0.0
 
 
 def test_unreachable_goal_names_the_goal_concept():

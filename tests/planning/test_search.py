@@ -141,8 +141,8 @@ def test_goal_count_updates_match_full_evaluation():
 
 def test_astar_applies_only_the_successors_it_reaches():
     # five items, one step each: every node has a child per item left, and A* goes straight
-    # down the first one it reaches: 5 applied (eagerly, all 15 would run); the steps of the
-    # other stages are queued too, their preconditions checked only if taken
+    # down the first one it reaches: 5 applied (eagerly, all 15 would run); the steps are
+    # generated lazily too, one queue entry per node and operator: 5 generated, not 15
     domain = workshop(5)
     start = State([i.with_roles(stage="painted") for i in domain.initial])
     applied = []
@@ -154,7 +154,7 @@ def test_astar_applies_only_the_successors_it_reaches():
         ops.append(replace(op, implementation=counted))
     h = goal_count(domain.goal, domain.goal_holds)
     res = search(start, ops, domain.goal_holds, h, "astar")
-    assert res.found and len(res.steps) == 5 and res.generated >= 15
+    assert res.found and len(res.steps) == 5 and res.generated == 5
     assert len(applied) == 5
     applied.clear()
     res = search(start, ops, domain.goal_holds, h, "gbfs")

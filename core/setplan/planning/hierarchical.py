@@ -30,7 +30,6 @@ from .reuse import Experience
 from .search import ALGORITHMS, Grounder, Limits, search
 
 REPLAN_EXPANSIONS = 20_000     # an executed run's re-plan after a failure: a repair, not a new search
-REPLAN_TIME_S = 30.0
 
 
 @dataclass
@@ -76,23 +75,31 @@ class HierarchicalPlanner:
         self._limits = {}
         for lvl in domain.levels:
             own = (domain.notes.get("level_limits") or {}).get(lvl) or {}
+            # a level's own bounds count work; its max_time_s is not applied (the answer must
+            # not depend on the machine's load): only the caller's timeout is a clock
             self._limits[lvl] = Limits(
                 max_expansions=min(limits.max_expansions, int(own.get("max_expansions", limits.max_expansions))),
-                max_time_s=min(limits.max_time_s, float(own.get("max_time_s", limits.max_time_s))),
+                max_time_s=None,
                 max_depth=min(limits.max_depth, int(own.get("max_depth", limits.max_depth))))
+        self.timeout_s = limits.max_time_s     # the caller's wall-clock timeout for the whole plan
+        self._deadline: float | None = None
+        self.execution_cpu_s = 0.0
 
     # ------------------------------------------------------------------ public
     def plan(self, start: State | None = None) -> PlanResult:
         t0 = time.perf_counter()
+        self._cpu0 = time.process_time()
+        self._deadline = None if self.timeout_s is None else t0 + self.timeout_s
         start = self.domain.initial if start is None else start
         unreachable = self._unreachable_goal()
         if unreachable:
             return self._result("unreachable", unreachable, [], start, t0)
         observe = getattr(self.executor, "observe", None)
         if observe is not None:          # the world as sensed, before anything runs
-            t_obs = time.perf_counter()
+            t_obs, c_obs = time.perf_counter(), time.process_time()
             start = observe(start)
             self.execution_time_s += time.perf_counter() - t_obs
+            self.execution_cpu_s += time.process_time() - c_obs
         try:
             solved = self._solve(0, start, None, None)
         except RunBudgetSpent as exc:
@@ -119,6 +126,8 @@ class HierarchicalPlanner:
         failures: list[FailedRefinement] = []
         replans = 0
         start = state
+        trail: list[tuple[State, State]] = []     # per kept node: (the state it was tried in, as predicted)
+        repair: int | None = None               # a repair's bound: the dismissed plan's length
         while True:
             if self.stats[level].backtracks > self.max_backtracks:
                 return _Solved(False, state, nodes, f"more than {self.max_backtracks} backtracks on {level}", "limit")
@@ -158,15 +167,25 @@ class HierarchicalPlanner:
             st.expansions += res.expansions
             st.generated += res.generated
             st.time_s += time.perf_counter() - t_search
+            if repair is not None:
+                if res.status != "timeout" and (not res.found or len(nodes) + len(res.steps) > repair):
+                    # no repair from the failure's state as short as the dismissed plan: re-plan
+                    # from the start of the sub-problem, the bans kept (the search as before)
+                    failures[-1].partial[:0] = [n.dismissed() for n in nodes]
+                    state, nodes, trail, repair = start, [], [], None
+                    continue
+                repair = None
             if not res.found:
                 reason = f"{level}: {res.reason}"
                 if failures:
                     reason += f"; after failed refinements: {failures[-1].step}: {failures[-1].reason}"
                 self._attach_failures(nodes, failures)
-                return _Solved(False, state, nodes, reason, "limit" if res.status == "limit" else "no-plan")
+                return _Solved(False, state, nodes, reason,
+                               res.status if res.status in ("limit", "timeout") else "no-plan")
             if self.progress:
                 self.progress(f"{level}: plan of {len(res.steps)} steps")
             failed_at = None
+            kept = len(nodes)                   # the plan so far, before this search's steps
             predicted = state                   # the situation as this level's search saw it
             for sstep in res.steps:
                 pre = state                     # the situation the step is tried in
@@ -190,6 +209,7 @@ class HierarchicalPlanner:
                         break
                     state = new_state
                     nodes.append(node)
+                    trail.append((pre, predicted))
                     predicted = sstep.state
                     continue
                 sub = self._refine(k + 1, state, node.goal, step)
@@ -203,6 +223,7 @@ class HierarchicalPlanner:
                     break
                 node.children = sub.nodes
                 nodes.append(node)
+                trail.append((pre, predicted))
                 state = sub.state
                 predicted = sstep.state
             if failed_at is None:
@@ -223,9 +244,17 @@ class HierarchicalPlanner:
                     nodes.append(closing)
                     self._attach_failures(nodes, failures)
                     return _Solved(True, sub.state, nodes)
-                self._attach_failures(nodes, failures)
-                return _Solved(False, start if self.executor is None else sub.state, nodes,
-                               f"{level}: cannot close the goal: {sub.reason}", sub.status)
+                if self.executor is not None or not nodes or sub.status in ("limit", "timeout"):
+                    self._attach_failures(nodes, failures)
+                    return _Solved(False, start if self.executor is None else sub.state, nodes,
+                                   f"{level}: cannot close the goal: {sub.reason}", sub.status)
+                # the goal-closing step is a failed refinement like any other: the last step
+                # is banned where it was taken and the plan repaired from there
+                last = nodes.pop()
+                pre, predicted = trail.pop()
+                state = pre
+                failed_at = (last.step, f"cannot close the goal after it: {sub.reason}",
+                             [last] + list(sub.nodes))
             step, why, partial = failed_at
             # never the same choice in the same situation: as refined, and as this level's
             # search predicted it (where an earlier refinement left more detail behind)
@@ -236,10 +265,12 @@ class HierarchicalPlanner:
                                              situation=self._situation(level, predicted)))
             replans += 1
             if self.executor is None:
-                # nothing ran: dismiss the whole abstract plan and re-plan from the start of
-                # this sub-problem; the failed step stays forbidden in the situation it failed in
-                failures[-1].partial = [n.dismissed() for n in nodes + list(partial)]
-                state, nodes = start, []
+                # nothing ran: keep the plan so far (and, with reuse, every refinement found)
+                # and repair it from the state the step failed in, the step banned there; a
+                # repair longer than the dismissed plan, or none, re-plans from the start
+                failures[-1].partial = [n.dismissed() for n in partial]
+                repair = kept + len(res.steps)
+                state = pre
             if replans > self.max_replans:
                 self._attach_failures(nodes, failures)
                 return _Solved(False, state, nodes, f"{level}: gave up after {replans} failed refinements; "
@@ -255,14 +286,16 @@ class HierarchicalPlanner:
         if refused:                     # not again in the same way: choose differently, or above
             return False, state, f"not retried: {refused}"
         self.retry.started(key, step.label())
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         try:
             observed = self.executor.execute(step, state, outcome)
         except OperatorFailure as exc:
+            self.execution_cpu_s += time.process_time() - c0
             self.execution_time_s += time.perf_counter() - t0
             self.retry.finished(key, time.perf_counter() - t0, exc.reason)
             return False, exc.observed if exc.observed is not None else state, f"execution failed: {exc.reason}"
         ran_s = time.perf_counter() - t0
+        self.execution_cpu_s += time.process_time() - c0
         self.execution_time_s += ran_s
         node.executed = True
         if match_goal(observed, node.goal) is None:
@@ -297,10 +330,11 @@ class HierarchicalPlanner:
         state: bounded, so a step without an alternative does not become a search over the
         whole product (the failure goes up instead)."""
         lim = self._limits[level]
+        left = None if self._deadline is None else max(self._deadline - time.perf_counter(), 0.0)
         if self.executor is None or not failures:
-            return lim
-        return Limits(max_expansions=min(lim.max_expansions, REPLAN_EXPANSIONS),
-                      max_time_s=min(lim.max_time_s, REPLAN_TIME_S), max_depth=lim.max_depth)
+            return lim if left is None else Limits(lim.max_expansions, left, lim.max_depth)
+        return Limits(max_expansions=min(lim.max_expansions, REPLAN_EXPANSIONS), max_time_s=left,
+                      max_depth=lim.max_depth)
 
     def _situation(self, level: str, state: State) -> int:
         """The whole state, also what this level's operators never mention: a step that
@@ -365,11 +399,16 @@ class HierarchicalPlanner:
 
     def _unreachable_goal(self) -> str:
         """Name a goal concept that no operator of any level can produce and the start lacks."""
-        produced = [r.concept for op in self.domain.operators for r in op.outputs]
+        # indexed by base: a base some operator produces needs no look at the start at all,
+        # so the check costs the goal's size, not goal x start ((N+1)(N+4) tests at N parts)
+        produced = {r.concept.base for op in self.domain.operators for r in op.outputs}
+        initial = self.domain.initial
         for concept in self.domain.goal:
-            if any(concept.contains(i) for i in self.domain.initial.of_base(concept.base)):
+            if concept.base in produced:
                 continue
-            if not any(c.base == concept.base for c in produced):
+            ids = getattr(concept, "ids", None)
+            pool = [initial.get(i) for i in sorted(ids)] if ids else initial.of_base(concept.base)
+            if not any(i is not None and i.base == concept.base and concept.contains(i) for i in pool):
                 return (f"unreachable goal: no operator produces instances of {concept.base!r} "
                         f"for goal concept {concept.describe()}")
         return ""
@@ -393,9 +432,11 @@ class HierarchicalPlanner:
                 count(n.children)
         count(nodes)
         total = time.perf_counter() - t0
+        cpu = time.process_time() - getattr(self, "_cpu0", time.process_time())
         return PlanResult(status, reason, nodes, flat, bottom, self.stats,
                           total - self.execution_time_s, self.execution_time_s, state,
-                          self.domain.name, bool(self.domain.notes.get("optimized")))
+                          self.domain.name, bool(self.domain.notes.get("optimized")),
+                          planning_cpu_s=max(cpu - self.execution_cpu_s, 0.0))
 
 
 def _on_ids(op, ids: frozenset):

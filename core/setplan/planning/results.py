@@ -98,6 +98,9 @@ class PlanResult:
     # the flat plan read in the original domain (StepRefs), where the domain was harmonized:
     # what the validator replays; set by whoever knows the translation (the CLI's plan_once)
     original_plan: list[Any] | None = None
+    # CPU seconds of the planning (execution excluded): what load on a shared machine does
+    # not distort, unlike planning_time_s
+    planning_cpu_s: float = 0.0
 
     @property
     def success(self) -> bool:
@@ -152,6 +155,7 @@ class PlanResult:
             "domain": self.domain_name, "optimized": self.optimized,
             "plan_length": self.plan_length, "backtracks": self.backtracks,
             "planning_time_s": round(self.planning_time_s, 6),
+            "planning_cpu_s": round(self.planning_cpu_s, 6),
             "execution_time_s": round(self.execution_time_s, 6),
             "bottom_level": self.bottom_level,
             "levels": {k: v.to_json() for k, v in self.levels.items()},

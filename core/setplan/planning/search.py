@@ -3,13 +3,18 @@
 A* (the planner's default), greedy best-first (`gbfs`) or uniform cost (`ucs`: A* with a
 zero heuristic, the one that proves plans shortest), with a pluggable heuristic (goal count
 by default), duplicate detection on hashable states, partial-order reduction for groups of
-instances that no operator binds together (`reduction.py`) and limits on nodes, time and
-depth. A heuristic may offer `update(parent, child, changed_ids)` to be evaluated from its
+instances that no operator binds together (`reduction.py`) and limits on expansions and
+depth (a wall-clock timeout only where the caller sets one). A heuristic may offer `update(parent, child, changed_ids)` to be evaluated from its
 parent's value and the identities a step changed, instead of from the whole state.
 Successors are evaluated lazily where the order allows it: under A* every successor is queued
 unapplied under a lower bound of its priority (the parent's f, exact for consistent
 heuristics and for ucs) and applied when taken from the queue - of the n children of a node
-on a plateau, A* then applies the one it follows, not all n. Black-box operators (solvers,
+on a plateau, A* then applies the one it follows, not all n. They are also generated lazily:
+outside a focused or twin-preferring search, a node queues one entry per operator, and
+taking it grounds that operator's next step (`_Successors`); the pop order is the one that
+queueing every step would give (same priority, same tie), but a node with n children costs
+what the search takes of them, not n - with 1000 parts the L0 search went from 10^6
+generated steps to 2000. Black-box operators (solvers,
 simulations) are queued with their parent's heuristic under every algorithm, so expensive
 calls happen for the successors the search actually pursues. Grounding remembers concept
 membership per instance (`Grounder`).
@@ -18,8 +23,9 @@ from __future__ import annotations
 
 import heapq
 import itertools
+from bisect import bisect_left, insort
 import time
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -35,10 +41,15 @@ GoalCheck = Callable[[State], bool]
 
 @dataclass(frozen=True)
 class Limits:
-    """Bounds on one search. A search that reaches one ends with status "limit"."""
+    """Bounds on one search. A search that reaches one ends with status "limit".
+
+    The bounds that decide success count work (expansions, depth), so the same input gives
+    the same answer on any machine and under any load. `max_time_s` is only a caller's
+    wall-clock timeout (None: none); a search it stops ends with its own status, "timeout".
+    """
 
     max_expansions: int = 200_000
-    max_time_s: float = 120.0
+    max_time_s: float | None = None
     max_depth: int = 5_000
 
 
@@ -51,7 +62,7 @@ class SearchStep:
 
 @dataclass
 class SearchResult:
-    status: str             # "found", "exhausted" (no plan exists), "limit"
+    status: str             # "found", "exhausted" (no plan exists), "limit", "timeout" (the caller's clock)
     steps: list[SearchStep]
     expansions: int = 0
     generated: int = 0
@@ -100,8 +111,8 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
     def unrestricted(first: SearchResult, t0: float) -> SearchResult:
         """The full search in what the restricted first try left of the limits, its counts added."""
         spent = time.perf_counter() - t0
-        rest = Limits(max(limits.max_expansions - first.expansions, 1), max(limits.max_time_s - spent, 0.0),
-                      limits.max_depth)
+        left = None if limits.max_time_s is None else max(limits.max_time_s - spent, 0.0)
+        rest = Limits(max(limits.max_expansions - first.expansions, 1), left, limits.max_depth)
         full = _search(start, operators, is_goal, heuristic, algorithm, rest, forbidden, services,
                        preferred, situation, None, grounder, allows)
         full.expansions += first.expansions
@@ -121,7 +132,7 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
                           services, preferred, situation, reduction, grounder, allows)
         except ReductionBroken as exc:
             res = SearchResult("broken", [], reason=str(exc))
-        return res if res.status in ("found", "limit") else unrestricted(res, t0)
+        return res if res.status in ("found", "limit", "timeout") else unrestricted(res, t0)
     return _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, services,
                    preferred, situation, None, grounder, allows)
 
@@ -182,7 +193,15 @@ def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, 
         return child_of(parent, step, after, outcome, g)
 
     while open_list:
-        prio, _, node, pending, bonus, unchecked = heapq.heappop(open_list)
+        prio, t, node, pending, bonus, unchecked = heapq.heappop(open_list)
+        if type(pending) is _Successors:             # a node's successors, generated on demand
+            step = next(pending, None)
+            if step is None:
+                continue
+            generated += 1
+            # the rest keep their place: the same priority and tie as this entry
+            heapq.heappush(open_list, (prio, t, node, pending, bonus, False))
+            pending, unchecked = step, False
         if pending is not None:                       # a successor queued unevaluated
             op = pending.operator
             if unchecked and not op.precondition(pending.binding, node.state):
@@ -204,8 +223,9 @@ def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, 
             return result("found", node)
         if expansions >= limits.max_expansions:
             return result("limit", reason=f"no plan within limits: {limits.max_expansions} expansions")
-        if time.perf_counter() - t0 > limits.max_time_s:
-            return result("limit", reason=f"no plan within limits: {limits.max_time_s:g} s")
+        if limits.max_time_s is not None and time.perf_counter() - t0 > limits.max_time_s:
+            return result("timeout", reason=f"stopped by the timeout of {limits.max_time_s:g} s (a wall-clock "
+                                            f"limit the caller set; the search limits were not reached)")
         if node.depth >= limits.max_depth:
             pruned = True
             continue
@@ -215,6 +235,25 @@ def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, 
         h_parent = node.h
         key = situation(node.state) if banned else 0
         group = node.group if reduction is not None else -1
+        if lazy and focus is None and preferred is None:
+            # one queue entry per operator, not per successor: its steps are grounded when
+            # the entry is taken, one at a time, so a node with n children costs what the
+            # search takes of them (all share the entry's priority and keep its tie order)
+            for op in operators:
+                if op.kind == BLACK_BOX:
+                    for step in _filtered(grounder.ground(op, node.state), banned, key, group, reduction,
+                                          allows, None, node.state):
+                        generated += 1
+                        prio = _priority(algorithm, node.g + op.cost, h_parent, node.depth + 1)
+                        heapq.heappush(open_list, (prio, next(tie), node, step, 0.0, False))
+                    continue
+                defer = op.parameters is None and op.precondition is not None
+                steps = _Successors(_filtered(grounder.ground(op, node.state, defer), banned, key, group,
+                                              reduction, allows, op.precondition if defer else None,
+                                              node.state))
+                heapq.heappush(open_list, (_lower_bound(node.g, h_parent, op.cost, 0.0), next(tie), node,
+                                           steps, 0.0, False))
+            continue
         candidates = []
         for op in operators:
             # under A*, a formula step without parameter choices is queued before its
@@ -253,6 +292,37 @@ def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, 
     if pruned:
         return result("limit", reason=f"no plan within limits: depth {limits.max_depth}")
     return result("exhausted", reason="no plan: every reachable state was explored")
+
+
+class _Successors:
+    """A node's steps of one operator, grounded as the search takes them (a queue entry)."""
+
+    __slots__ = ("_it",)
+
+    def __init__(self, steps: Iterator[Step]) -> None:
+        self._it = steps
+
+    def __iter__(self) -> _Successors:
+        return self
+
+    def __next__(self) -> Step:
+        return next(self._it)
+
+
+def _filtered(steps: Iterable[Step], banned: set, key: int, group: int, reduction: Reduction | None,
+              allows: Callable[[Step], bool] | None, precondition, state: State) -> Iterator[Step]:
+    """The steps a node may take: not banned in its situation, in the reduction's active
+    group, within the frame and (where it was deferred) meeting the precondition."""
+    for step in steps:
+        if banned and (key, step.key()) in banned:
+            continue
+        if group >= 0 and not reduction.allows(step, group):
+            continue
+        if allows is not None and not allows(step):
+            continue
+        if precondition is not None and not precondition(step.binding, state):
+            continue
+        yield step
 
 
 def _lower_bound(g: float, h: float, cost: float, bonus: float) -> tuple:
@@ -306,19 +376,18 @@ class Grounder:
         hit = pools.get(id(before)) if before is not None else None
         if hit is None or hit[0] is not before:
             return None
-        out = [i for i in hit[1] if i.id not in changed]
-        added = False
-        for inst in changed.values():
+        out = list(hit[1])                          # the parent's pool, edited where the step changed it
+        for ident, inst in changed.items():
+            pos = bisect_left(out, ident, key=_by_id)
+            if pos < len(out) and out[pos].id == ident:
+                del out[pos]
             if inst is None or inst.base != concept.base:
                 continue
             inside = memo.get(inst)
             if inside is None:
                 inside = memo[inst] = concept.contains(inst)
             if inside:
-                out.append(inst)
-                added = True
-        if added:
-            out.sort(key=_by_id)
+                insort(out, inst, key=_by_id)
         return out
 
     def ground(self, op: Operator, state: State, defer: bool = False):

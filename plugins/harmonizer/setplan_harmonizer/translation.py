@@ -278,59 +278,109 @@ class Translator:
         return entry[0]
 
     def _whole(self, state: State) -> tuple[State, dict[str, tuple[str, ...]]]:
-        """The translation of a whole state, and its top-level groups: the id of each
-        original top-level instance -> the ids of the harmonized instances it collapses from."""
+        """The translation of a whole state, and its held groups: the id of each original
+        top-level instance that holds something -> the ids of the harmonized instances it
+        collapses from (a free instance is its own group and is not listed: the map stays
+        as small as what is held, so a child copies it cheaply)."""
         groups: dict[str, list[str]] = {}
         for inst in state:
-            groups.setdefault(_outermost(inst), []).append(inst.id)
+            if H_ID in inst.roles:
+                groups.setdefault(_outermost(inst), []).append(inst.id)
         return State(self.back_instances(state)), {k: tuple(v) for k, v in groups.items()}
 
     def _derived(self, state: State, parent: State, changed, before) -> tuple | None:
         """The translation of `state` from its parent's (`before`), or None where the change
         does not collapse group by group (the whole translation then decides, or raises)."""
         parent_back, parent_groups = before
-        groups = dict(parent_groups)
-        touched: set[str] = set()
+        local: dict[str, tuple[str, ...]] = {}
+
+        def members(key: str) -> tuple[str, ...]:
+            if key in local:
+                return local[key]
+            held = parent_groups.get(key)
+            if held is not None:
+                return held
+            free = parent.get(key)
+            return (key,) if free is not None and H_ID not in free.roles else ()
+
         for ident, new in changed.items():
             old = parent.get(ident)
             if old is not None:
                 key = _outermost(old)
-                members = groups.get(key, ())
-                groups[key] = tuple(i for i in members if i != ident)
-                touched.add(key)
+                local[key] = tuple(i for i in members(key) if i != ident)
             if new is not None:
                 key = _outermost(new)
-                groups[key] = groups.get(key, ()) + (ident,)
-                touched.add(key)
+                local[key] = members(key) + (ident,)
         removed: list[str] = []
         added: list[Instance] = []
-        for key in sorted(touched):
-            ids = groups[key]
+        groups = None
+        for key in sorted(local):
+            ids = tuple(sorted(local[key]))                 # the whole translation's order
+            members_now = [state[i] for i in ids]
+            free = len(members_now) == 1 and H_ID not in members_now[0].roles
+            if groups is None and (key in parent_groups or (ids and not free)):
+                groups = dict(parent_groups)                # copied only where a held group changed
+            if groups is not None:
+                if ids and not free:
+                    groups[key] = ids
+                else:
+                    groups.pop(key, None)
             if not ids:
-                del groups[key]
                 removed.append(key)
                 continue
-            ids = groups[key] = tuple(sorted(ids))         # the whole translation's order
-            members = [state[i] for i in ids]
-            if len(members) == 1 and H_ID not in members[0].roles:
-                back = members                              # a free instance is itself
-            else:
-                back = self.back_instances(members)
+            back = members_now if free else self.back_instances(members_now)
             if len(back) != 1 or back[0].id != key:
                 return None
             added.append(back[0])
-        return parent_back.replaced(removed, added), groups
+        return parent_back.replaced(removed, added), parent_groups if groups is None else groups
 
     def group(self, state: State, holder_id: str) -> list[Instance]:
         """Every harmonized instance in `state` nested (at any depth) in `holder_id`."""
+        return list(self._group_index(state).get(holder_id, ()))
+
+    def _group_index(self, state: State, depth: int = 0) -> dict[str, tuple[Instance, ...]]:
+        """holder id -> its nested instances (ordered by base, then id), remembered on the
+        state and derived from the parent's by what the step changed: the index is as large
+        as what is held, and building it anew walks every instance of the element bases."""
         cache = state.cache()
-        index = cache.get((self, "group"))
-        if index is None:
-            index = {}
+        key = (self, "group")
+        index = cache.get(key)
+        if index is not None:
+            return index
+        parent, changed = state.delta()
+        if parent is not None and depth < 16:
+            before = self._group_index(parent, depth + 1)
+            touched: dict[str, list[Instance]] = {}
+            for ident, new in changed.items():
+                for inst in (parent.get(ident), new):
+                    if inst is not None and inst.base in self.element_bases and H_ID in inst.roles:
+                        for link in chain(inst):
+                            touched.setdefault(link[0], [])
+            if touched:
+                index = dict(before)
+                for hid in touched:
+                    kept = [i for i in index.get(hid, ()) if i.id not in changed]
+                    index[hid] = kept
+                for ident, new in changed.items():
+                    if new is not None and new.base in self.element_bases and H_ID in new.roles:
+                        for link in chain(new):
+                            index[link[0]].append(new)
+                order = {b: k for k, b in enumerate(sorted(self.element_bases))}
+                for hid in touched:
+                    members = sorted(index[hid], key=lambda i: (order[i.base], i.id))
+                    if members:
+                        index[hid] = tuple(members)
+                    else:
+                        del index[hid]
+            else:
+                index = before
+        else:
+            built: dict[str, list[Instance]] = {}
             for base in sorted(self.element_bases):
                 for inst in state.of_base(base):
                     if H_ID in inst.roles:
                         for link in chain(inst):
-                            index.setdefault(link[0], []).append(inst)
-            cache[(self, "group")] = index
-        return list(index.get(holder_id, ()))
+                            built.setdefault(link[0], []).append(inst)
+            index = {k: tuple(v) for k, v in built.items()}
+        cache[key] = index
+        return index

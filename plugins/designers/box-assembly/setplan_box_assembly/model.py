@@ -57,6 +57,14 @@ def _insert(inputs, ctx):
     return {"box": box.with_roles(filled=filled), "screw": screw.with_roles(location="hole")}
 
 
+# what insert_screw takes: a screw still in the magazine. Said by the role's concept, not only
+# by the precondition, so that grounding (which indexes states by concept membership) offers
+# the screws left, not every screw - with the precondition alone, the k-th insertion of N
+# tested the k screws already in their holes again (N^2/2 tests at N screws)
+SCREW_IN_MAGAZINE = Composite(OBJECT, {"kind": FiniteSet("Symbol", ["screw"]),
+                                       "location": FiniteSet("Symbol", ["magazine"])}, name="Screw")
+
+
 def l0_operators() -> list[Operator]:
     assemble = Operator(
         "assemble_lid", LEVEL,
@@ -66,7 +74,7 @@ def l0_operators() -> list[Operator]:
         description="attach the lid to the box")
     insert = Operator(
         "insert_screw", LEVEL,
-        [InputRole("box", BOX), InputRole("screw", SCREW)],
+        [InputRole("box", BOX), InputRole("screw", SCREW_IN_MAGAZINE)],
         [OutputRole("box", Composite(OBJECT, {"lid": Everything("Symbol"), "filled": Everything("Vector")})),
          OutputRole("screw", Composite(OBJECT, {"location": Everything("Symbol")}))],
         _insert,
