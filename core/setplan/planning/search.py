@@ -23,8 +23,8 @@ from __future__ import annotations
 
 import heapq
 import itertools
-from bisect import bisect_left, insort
 import time
+from bisect import bisect_left, insort
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any

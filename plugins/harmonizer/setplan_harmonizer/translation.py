@@ -361,7 +361,7 @@ class Translator:
                 for hid in touched:
                     kept = [i for i in index.get(hid, ()) if i.id not in changed]
                     index[hid] = kept
-                for ident, new in changed.items():
+                for new in changed.values():
                     if new is not None and new.base in self.element_bases and H_ID in new.roles:
                         for link in chain(new):
                             index[link[0]].append(new)
