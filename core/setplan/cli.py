@@ -36,9 +36,11 @@ def _kernel(args):
 
 
 def _report_plugin_errors(kernel, errors: bool = True) -> None:
-    """Plugin errors and kernel warnings on stderr, each once (call again after composing)."""
+    """Plugin errors and kernel warnings on stderr, each once (call again after composing);
+    conflicts between plugins always (every command may be missing what they withhold)."""
     shown = kernel.__dict__.setdefault("_shown", set())
-    for message in [str(e) for e in kernel.errors if errors] + list(getattr(kernel, "warnings", [])):
+    conflicts = [str(c) for c in getattr(kernel, "conflicts", [])]
+    for message in ([str(e) for e in kernel.errors] if errors else conflicts) + list(getattr(kernel, "warnings", [])):
         if message not in shown:
             shown.add(message)
             print(f"setplan: warning: {message}", file=sys.stderr)
@@ -60,6 +62,8 @@ def cmd_plugins(args) -> int:
             print(f"    {kind:<10} {shown}")
         if info.error:
             print(f"    ERROR: {info.error}")
+        for conflict in getattr(info, "conflicts", []):
+            print(f"    CONFLICT: {conflict}")
     return 1 if kernel.errors and args.strict else 0
 
 
@@ -417,8 +421,29 @@ def _declared_for(argv: Sequence[str]) -> dict:
             cell = None                # reported when the domain is composed
         from .kernel import RUN_PARAMS
         return {n: p for n, p in kernel.parameters(product, cell).items() if n not in RUN_PARAMS}
-    except Exception:  # noqa: BLE001 - no flags then; the command reports the problem itself
+    except Exception as exc:  # noqa: BLE001 - no flags then; the command reports the problem itself
+        _UNDECLARED.append(_message(exc))
         return {}
+
+
+_UNDECLARED: list[str] = []     # why the product's parameters could not be offered as flags
+
+
+def _parse(argv: Sequence[str]):
+    """The command line, parsed with the product's declared parameters as flags. Where they
+    could not be declared (an unknown or contested product, none installed or allowed), an
+    argument only a product would take is reported with that reason, not as argparse's
+    bare 'unrecognized arguments: --screws 1'."""
+    _UNDECLARED.clear()
+    parser = build_parser(_declared_for(argv), _plugin_commands(argv))
+    args, rest = parser.parse_known_args(argv)
+    if rest and _UNDECLARED:
+        for kernel in list(_KERNELS.values()):
+            _report_plugin_errors(kernel, errors=False)     # e.g. an allow-list naming no plugin
+        print(f"{_who(args)}: error: {_UNDECLARED[0]} (so {rest[0]} is not known: a product's parameters "
+              f"are offered as flags only for an installed product)", file=sys.stderr)
+        raise SystemExit(2)
+    return parser.parse_args(argv) if rest else args     # argparse's own message for the rest
 
 
 def _who(args) -> str:
@@ -432,7 +457,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     from .files import FileProblem
     args = None
     try:                                            # plugin loading included: Ctrl-C is one line
-        args = build_parser(_declared_for(argv), _plugin_commands(argv)).parse_args(argv)
+        args = _parse(argv)
         code = int(args.func(args) or 0)
         sys.stdout.flush()                          # a closed pipe shows here, not at exit
         return code
