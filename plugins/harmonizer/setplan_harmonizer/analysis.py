@@ -14,38 +14,8 @@ from dataclasses import dataclass, field
 from setplan.concepts import ArrayOf, Composite, Concept, Everything, Instance, Union
 from setplan.domain import BUILTIN_BASES, Domain
 
-HOLDER_PREFIX = "holder."
-
-
-@dataclass(frozen=True)
-class Reformulation:
-    holder_base: str
-    role: str
-    element_base: str
-    array: bool                 # ArrayOf role (else a direct role)
-    may_be_empty: bool          # the goal base gets extended with ∅
-    sources: tuple[str, ...] = ()
-    inherits: tuple[str, ...] = ()      # holder roles an element takes while held
-    target_base: str = ""               # the goal base the chain ends in ("": element_base)
-
-    @property
-    def target(self) -> str:
-        return self.target_base or self.element_base
-
-    def empty_id(self, holder_id: str) -> str:
-        return f"∅.{holder_id}.{self.role}"
-
-    def to_json(self) -> dict:
-        return {"holder_base": self.holder_base, "role": self.role,
-                "element_base": self.element_base, "array": self.array,
-                "may_be_empty": self.may_be_empty, "sources": list(self.sources),
-                "inherits": list(self.inherits), "target_base": self.target}
-
-    @staticmethod
-    def from_json(data: dict) -> Reformulation:
-        return Reformulation(data["holder_base"], data["role"], data["element_base"], data["array"],
-                             data["may_be_empty"], tuple(data.get("sources", ())),
-                             tuple(data.get("inherits", ())), data.get("target_base", ""))
+from .reformulation import Reformulation
+from .translation import NotTranslatable, Translator, chain
 
 
 @dataclass
@@ -250,7 +220,6 @@ def _select(found: dict, goal: set, bases: dict, skipped: list, dropped: set) ->
 
 def _initial_problems(domain: Domain, refs: list[Reformulation]) -> dict[str, str]:
     """Holder bases whose initial instances cannot be re-expressed, with the reason."""
-    from .translation import NotTranslatable, Translator
     tr = Translator(refs)
     bad: dict[str, str] = {}
     images: list[Instance] = []
@@ -272,7 +241,6 @@ def _initial_problems(domain: Domain, refs: list[Reformulation]) -> dict[str, st
 
 
 def _chain_of(inst: Instance):
-    from .translation import chain
     return chain(inst)
 
 
@@ -301,13 +269,3 @@ def analyze(domain: Domain) -> Analysis:
     for ref, reason in reasons:
         _skip(skipped, ref.holder_base, ref.role, ref.element_base, reason)
     return Analysis(sorted(goal), refs, skipped)
-
-
-def translatable(inst: Instance, ref: Reformulation) -> bool:
-    """Can this holder-base instance be re-expressed (and exactly back) under `ref` alone?"""
-    from .translation import NotTranslatable, Translator
-    try:
-        Translator([ref]).forward_instance(inst)
-    except NotTranslatable:
-        return False
-    return inst.base == ref.holder_base

@@ -24,8 +24,8 @@ from setplan.concepts import (
     more_detailed,
 )
 
-from .analysis import Reformulation
-from .translation import H_BASE, H_ID, H_ROLE, HOLDER, Translator
+from .reformulation import Reformulation
+from .translation import H_BASE, H_ID, H_ROLE, HOLDER, Translator, depth
 
 SYMBOL = "Symbol"
 
@@ -187,7 +187,6 @@ def held_depth_goal_count(goal, goal_holds):
     several elements); it keeps A* from expanding every order of the releases."""
     from setplan.planning.heuristics import GoalCount
 
-    from .translation import depth
     base = GoalCount(goal, goal_holds)
     firm = [c for c in goal or () if isinstance(c, Unheld) and c.ids and len(c.ids) == 1]
 

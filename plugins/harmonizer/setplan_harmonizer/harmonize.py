@@ -11,7 +11,7 @@ from setplan.concepts import Composite, ConceptBase
 from setplan.domain import Domain, Translation
 from setplan.state import State
 
-from .analysis import HOLDER_PREFIX, Reformulation, analyze
+from .analysis import analyze
 from .concepts import (
     held_depth_goal_count,
     translate_concept,
@@ -19,6 +19,7 @@ from .concepts import (
     union_members,
 )
 from .plan_translation import translate_plan
+from .reformulation import HOLDER_PREFIX, Reformulation
 from .translation import Translator
 from .wrapping import holder_aware_levels, is_affected, role_kind, wrap
 

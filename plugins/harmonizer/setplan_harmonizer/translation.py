@@ -18,7 +18,7 @@ from collections.abc import Iterable, Sequence
 from setplan.concepts import Instance
 from setplan.state import State
 
-from .analysis import HOLDER_PREFIX, Reformulation
+from .reformulation import HOLDER_PREFIX, Reformulation
 
 HOLDER = HOLDER_PREFIX
 H_ID, H_BASE, H_ROLE, H_INDEX, H_OWN = (HOLDER + k for k in ("id", "base", "role", "index", "own"))
@@ -169,13 +169,6 @@ class Translator:
             self._stands.clear()
         self._stands[key] = found
         return found
-
-    def is_canonical(self, inst: Instance, holder_base: str | None = None) -> bool:
-        """The one instance per holder that stands for it in a binding (∅ or index 0)."""
-        if not inst.has(H_ID):
-            return False
-        base = holder_base or inst[H_BASE]
-        return self.stands_for(inst, base) is not None
 
     def as_element(self, inst: Instance) -> Instance:
         """A held element as a level that does not model holders sees it: its own roles,
