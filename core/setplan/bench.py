@@ -575,6 +575,12 @@ def run_bench(kernel, args) -> int:
     if faults and not getattr(args, "execute", None):
         print("setplan bench: error: --faults needs --execute", file=sys.stderr)
         return 2
+    try:                          # what the executor cannot take is refused before the first run
+        for fault in faults:
+            kernel.check_executor(args.execute, fault=fault)
+    except (KeyError, ValueError) as exc:
+        print(f"setplan bench: error: --faults: {str(exc).strip(chr(34))}", file=sys.stderr)
+        return 2
     out = Path(args.out)
     try:
         rows, summary, folder = sweep(kernel, product=args.product, values=values, runs=args.runs,
@@ -605,4 +611,15 @@ def run_bench(kernel, args) -> int:
               f"against the original domain", file=sys.stderr)
     for p in [out / "runs.csv", out / "summary.csv", *paths]:
         print(p)
-    return 0
+    return _exit_status(rows)
+
+
+def _exit_status(rows: Sequence[dict]) -> int:
+    """1 when a run errored (an exception instead of a result: an unknown fault kind, a broken
+    plugin) or a successful plan did not validate; a plan that was not found is a result."""
+    errored = [r for r in rows if str(r.get("status", "")).startswith("error")]
+    invalid = [r for r in rows if r.get("valid") is False]
+    if errored:
+        print(f"setplan bench: {len(errored)} of {len(rows)} runs errored; the first: {errored[0]['status']}",
+              file=sys.stderr)
+    return 1 if errored or invalid else 0

@@ -321,6 +321,16 @@ class Kernel:
             raise self._missing("exporter", name)
         return item.value
 
+    def check_executor(self, name: str, **options: Any) -> None:
+        """Refuse, before any work, options the executor `name` declares it cannot take
+        (its registered `check`): ValueError with its reason; KeyError for no such executor."""
+        item = self.registered("executor").get(name)
+        if item is None:
+            raise self._missing("executor", name)
+        check = item.extra.get("check")
+        if check is not None:
+            _guarded(item, "executor check", check, **options)
+
     def executor(self, name: str, domain: Domain, **options: Any) -> Executor:
         """A new executor of the registered factory `name` for `domain`."""
         item = self.registered("executor").get(name)

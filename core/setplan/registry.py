@@ -142,8 +142,15 @@ class Registrar:
     def optimizer(self, name: str, transform: Callable[..., Any], order: int = 0) -> None:
         self._add("optimizer", name, transform, order=order)
 
-    def executor(self, name: str, factory: Callable[..., Any]) -> None:
-        self._add("executor", name, factory)
+    def executor(self, name: str, factory: Callable[..., Any], check: Callable[..., Any] | None = None,
+                 levels: tuple[str, ...] | None = None) -> None:
+        """An executor: `factory(domain, **options)`. `check(**options)` raises ValueError for
+        options it cannot take (an unknown fault kind, a recording type it cannot write), so
+        that a command refuses them before any work; `levels`: the levels an executed run
+        plans on when none are given."""
+        if check is not None and not callable(check):
+            raise PluginError(self.origin, "an executor's check must be callable", name)
+        self._add("executor", name, factory, check=check, levels=tuple(levels) if levels else None)
 
     def sensor(self, name: str, factory: Callable[..., Any]) -> None:
         self._add("sensor", name, factory)

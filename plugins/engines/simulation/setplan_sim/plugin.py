@@ -13,6 +13,18 @@ def _executor(domain, **options):
     return SimExecutor(domain, **options)
 
 
+def _check(fault: str | None = None, record: str | None = None, **_options) -> None:
+    """What SimExecutor refuses, told before any work: an unknown fault kind, a recording
+    that is neither .gif nor .mp4 (setplan bench and callers ask before their first run)."""
+    from pathlib import Path
+
+    from .faults import check_kind
+    if fault:
+        check_kind(fault)
+    if record and Path(record).suffix.lower() not in (".gif", ".mp4"):
+        raise ValueError(f"sim executor: cannot record to {record}: a recording is a .gif or .mp4 file")
+
+
 @setplan.hookimpl
 def setplan_integrator_register(register) -> None:
     register.level("L3", 3, "execution in the simulated cell")
@@ -20,4 +32,4 @@ def setplan_integrator_register(register) -> None:
 
 @setplan.hookimpl
 def setplan_executor_register(register) -> None:
-    register.executor("sim", _executor)
+    register.executor("sim", _executor, check=_check)
