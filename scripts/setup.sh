@@ -48,6 +48,22 @@ install_apt() {
 
 plugin_dirs() { find plugins -name pyproject.toml -not -path '*/node_modules/*' -printf '%h\n' | sort; }
 
+# Each distribution folder as pip names it with every extra its pyproject.toml declares
+# ("plugins/x[geometry,sim]"): the discrete distributions leave geometry, simulation and
+# perception to extras, and everything is installed here, so a new plugin or extra needs no
+# edit of this script.
+with_extras() {
+  .venv/bin/python - "$@" <<'PY'
+import sys
+import tomllib
+from pathlib import Path
+
+for d in sys.argv[1:]:
+    extras = sorted(tomllib.loads((Path(d) / "pyproject.toml").read_text())["project"].get("optional-dependencies", {}))
+    print(d + (f"[{','.join(extras)}]" if extras else ""))
+PY
+}
+
 install_python() {
   local stamp=.venv/.setplan-stamp want
   want="$( (cat pyproject.toml; for d in $(plugin_dirs); do cat "$d/pyproject.toml"; done) | sha256sum | cut -c1-16)"
@@ -56,8 +72,8 @@ install_python() {
   fi
   [ -x .venv/bin/python ] || { log "creating .venv"; "$PY" -m venv .venv; }
   log "installing the kernel and plugins into .venv (first run downloads ~1.5 GB)"
-  local args=(-e ".[dev,bench]")
-  for d in $(plugin_dirs); do args+=(-e "$d"); done
+  local args=() line
+  while IFS= read -r line; do args+=(-e "$line"); done < <(with_extras . $(plugin_dirs))
   .venv/bin/python -m pip install -q --upgrade pip >/dev/null
   local pip_log; pip_log="$(mktemp)"
   if ! .venv/bin/python -m pip install -q "${args[@]}" >"$pip_log" 2>&1; then

@@ -19,9 +19,9 @@ from .rules_l1 import l1_operators, register_rules
 # The discrete levels are this cell's: its composition (cell.py) and rules (rules_l1.py) are
 # what L0 and L1 plan on, and they must exist where no geometry is installed, so the geometry
 # engine, which registered the whole ladder before, adds only L2 (and the simulation engine
-# L3). The kernel takes a level's name from one plugin only: another cell installed beside
-# this one plans on these (the fixture cell does). Names, orders, descriptions and limits are
-# those the plans were made with.
+# L3). A level is a shared word: the kernel keeps one where plugins declare it alike, so the
+# fixture cell declares the same two. Names, orders, descriptions and limits are those the
+# plans were made with.
 LEVELS = (("L0", "product-centric steps (designer)", {}),
           ("L1", "robot-centric skills: who holds what, grasps, localization", {}))
 
