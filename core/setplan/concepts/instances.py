@@ -19,7 +19,10 @@ def freeze(value: Value) -> Value:
     """Turn lists and dicts into tuples so that a value can live in a hashable instance."""
     if type(value) is tuple:
         # already frozen (the common case: with_roles re-freezes unchanged roles): keep it,
-        # instead of copying a holder's array of instances on every change of the holder
+        # instead of copying a holder's array of instances on every change of the holder;
+        # a tuple of atoms (a box's filled holes, 1000 long) is told at C speed
+        if set(map(type, value)) <= _ATOMS:
+            return value
         for v in value:
             if isinstance(v, (list, tuple, dict)):
                 break
@@ -170,3 +173,6 @@ def value_from_json(data: Any) -> Value:
             return Pose(p["frame"], tuple(p["position"]), tuple(p["quaternion"]))
         raise ValueError(f"unknown value form: {sorted(data)}")
     return data
+
+
+_ATOMS = frozenset({int, float, str, bool, type(None), Instance})   # exact types that need no freezing

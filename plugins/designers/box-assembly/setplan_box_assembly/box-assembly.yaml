@@ -11,7 +11,7 @@ parts:
 screws:
   default: 4
   min: 1
-  max: 60
+  max: 1000
 goal:
   lid_attached: true
   screws_inserted: all

@@ -25,7 +25,8 @@ from setplan.files import ReadError, read_checked
 DEFAULT_FILE = Path(__file__).with_name("box-assembly.yaml")
 MAX_FILE_BYTES = 64 * 1024          # the shipped file is 400 bytes
 MAX_DEPTH = 8                       # nesting the schema needs: 4
-MAX_SCREWS = 500                    # a bound on what a file may ask for (the hole list is O(n))
+MAX_SCREWS = 100_000                # a bound on what a file may ask for (the L0-L1 model is O(n);
+                                    # the geometric level's hole layout has its own, smaller limit)
 MAX_SIDE_M = 0.5                    # no part of this product is larger than half a metre
 MIN_SIDE_M = 0.001                  # nor smaller than a millimetre
 
@@ -47,7 +48,7 @@ class ProductFileError(ValueError):
 # both): a file with exactly these bytes is read without building the schema, so discovery
 # does not import pydantic (a large share of start-up); any other file - the embedded one
 # edited included - is validated in full
-SHIPPED_SHA256 = "d1235c7b98424c8429ccaa311878bd64afaca55e28c21d1ebface1a611c3de40"
+SHIPPED_SHA256 = "a07e8bf4b15143ffd62a5e5246d5092fc97d106f2b73c2f3abe85726b5377ecf"
 PART_NAMES = ("box", "lid", "screw")     # PartsSchema's fields, in order
 
 

@@ -38,12 +38,12 @@ def _error(path) -> ProductFileError:
 
 def test_default_file_loads():
     spec = load_product_file()
-    assert spec.name == "box-assembly" and spec.max_screws == 60 and spec.part_sizes["box"][2] == 0.05
+    assert spec.name == "box-assembly" and spec.max_screws == 1000 and spec.part_sizes["box"][2] == 0.05
 
 
 @pytest.mark.parametrize("old,new,field,line", [
     ("size: [0.10, 0.06, 0.05]", "size: [0.10, -1, 0.05]", "parts.box.size", 7),
-    ("max: 60", "max: sixty", "screws.max", 16),
+    ("max: 1000", "max: sixty", "screws.max", 16),
     ("  lid:\n    size: [0.10, 0.06, 0.012]\n", "", "parts.lid", 5),
     ("lid_attached: true", "lid_attached: 3", "goal.lid_attached", 18),
 ])
@@ -66,9 +66,9 @@ def test_malformed_file_names_file_line_and_field(tmp_path, old, new, field, lin
     (GOOD.replace("[0.10, 0.06, 0.05]", "[.nan, 0.06, 0.05]"), "parts.box.size[0]", ["finite"]),
     (GOOD.replace("[0.10, 0.06, 0.05]", "[0.1, 0.06]"), "parts.box.size", ["at least 3"]),
     (GOOD.replace("[0.10, 0.06, 0.05]", "[true, 0.06, 0.05]"), "parts.box.size[0]", ["number"]),
-    (GOOD.replace("default: 4", "default: 1000000").replace("max: 60", "max: 1000000"), "screws.",
+    (GOOD.replace("default: 4", "default: 1000000").replace("max: 1000", "max: 1000000"), "screws.",
      [f"less than or equal to {MAX_SCREWS}"]),
-    (GOOD.replace("default: 4", "default: 99"), "screws", ["min <= default <= max"]),
+    (GOOD.replace("default: 4", "default: 1001"), "screws", ["min <= default <= max"]),
     (GOOD.replace("lid_attached: true", "lid_attached: false"), "goal.lid_attached", ["cannot be built"]),
     (GOOD.replace("screws_inserted: all", "screws_inserted: some"), "goal.screws_inserted", ["'all'"]),
     (GOOD.replace("product: box-assembly", "product: something-else"), "product", ["something-else", "box-assembly"]),
@@ -115,7 +115,7 @@ def test_a_bomb_of_any_size_costs_no_memory(tmp_path):
 
 def test_errors_survive_pickling_for_process_pools(tmp_path):
     import pickle
-    err = _error(_file(tmp_path, GOOD.replace("max: 60", "max: sixty")))
+    err = _error(_file(tmp_path, GOOD.replace("max: 1000", "max: sixty")))
     back = pickle.loads(pickle.dumps(err))
     assert (back.path, back.line, back.field, str(back)) == (err.path, err.line, err.field, str(err))
 
@@ -150,12 +150,12 @@ def test_a_fifo_a_device_or_a_directory_is_refused_before_it_is_opened(tmp_path)
 
 
 def test_the_error_is_a_value_error_with_its_parts(tmp_path):
-    err = _error(_file(tmp_path, GOOD.replace("max: 60", "max: sixty")))
+    err = _error(_file(tmp_path, GOOD.replace("max: 1000", "max: sixty")))
     assert isinstance(err, ValueError) and err.path.endswith("bad.yaml") and err.problem in str(err)
 
 
 def test_a_bad_product_file_registers_nothing_and_plans_nothing(tmp_path, kernel):
-    path = _file(tmp_path, GOOD.replace("max: 60", "max: 0"))
+    path = _file(tmp_path, GOOD.replace("max: 1000", "max: 0"))
     with pytest.raises(ProductFileError):
         kernel.compose("box-assembly", levels=["L0", "L1"], screws=2, product_file=str(path))
 
@@ -167,8 +167,15 @@ def test_a_file_of_another_product_is_refused_by_the_factory(tmp_path, kernel):
 
 
 def test_screw_count_out_of_range_is_rejected(kernel):
-    with pytest.raises(ValueError, match="1..60"):
-        kernel.compose("box-assembly", levels=["L0", "L1"], screws=61)
+    with pytest.raises(ValueError, match="1..1000"):
+        kernel.compose("box-assembly", levels=["L0", "L1"], screws=1001)
+
+
+def test_the_embedded_file_asks_for_1000_screws_at_l0_l1(kernel):
+    from setplan.planning import plan
+    domain = kernel.compose("box-assembly", levels=["L0", "L1"], screws=1000)
+    result = plan(domain)
+    assert result.success and result.plan_length == 8 + 3 * 1000 and result.backtracks == 0
 
 
 def test_the_file_sizes_are_carried_by_the_part_instances(tmp_path):
@@ -188,7 +195,7 @@ def test_screw_ids_sort_as_their_numbers(n):
 
 def test_100_screws_plan_where_the_file_allows_them(tmp_path, kernel):
     from setplan.planning import plan
-    path = _file(tmp_path, GOOD.replace("max: 60", "max: 120"), "big.yaml")
+    path = _file(tmp_path, GOOD.replace("max: 1000", "max: 120"), "big.yaml")
     domain = kernel.compose("box-assembly", levels=["L0", "L1"], screws=100, product_file=str(path))
     result = plan(domain)
     assert result.success and result.backtracks == 0
@@ -198,7 +205,7 @@ def test_100_screws_plan_where_the_file_allows_them(tmp_path, kernel):
 
 def test_cli_reports_a_bad_product_file_with_its_line(tmp_path, capsys):
     from setplan.cli import main
-    path = _file(tmp_path, GOOD.replace("max: 60", "max: sixty"))
+    path = _file(tmp_path, GOOD.replace("max: 1000", "max: sixty"))
     assert main(["plan", "--product-file", str(path), "--screws", "2"]) == 2
     err = capsys.readouterr().err
     assert f"{path}:" in err and "screws.max" in err and "Traceback" not in err
