@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -22,6 +23,7 @@ from setplan import (
 )
 from setplan.bench import check_settings
 from setplan.cli import main, plan_once
+from setplan.testing import check_plan_file
 
 LAMP = Composite("Lamp", name="Lamp")
 LIT = Composite("Lamp", {"on": FiniteSet("Bool", [True])}, name="lit lamp")
@@ -80,7 +82,81 @@ def test_bad_options_end_at_once_naming_the_option(tmp_path, capsys, argv, words
 def good_plan(tmp_path_factory) -> Path:
     path = tmp_path_factory.mktemp("plan") / "good.json"
     assert main(["plan", "--screws", "1", "--json", str(path)]) == 0
+    check_plan_file(path)
     return path
+
+
+def _one_line_error(capsys, *words) -> str:
+    err = capsys.readouterr().err
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1 and "Traceback" not in err, err
+    for word in words:
+        assert word in lines[0], err
+    return lines[0]
+
+
+@pytest.mark.parametrize("make,words", [
+    (lambda d: Path("/dev/zero"), ["/dev/zero", "character device, not a plan file"]),
+    (lambda d: d, ["is a directory, not a plan file"]),
+    (lambda d: os.mkfifo(d / "plan.json") or d / "plan.json", ["plan.json", "is a FIFO"]),
+])
+def test_explain_refuses_a_special_file_at_once(tmp_path, capsys, make, words):
+    """/dev/zero was read until memory ran out (34 s), a FIFO waited for a writer forever."""
+    assert main(["explain", str(make(tmp_path))]) == 2
+    _one_line_error(capsys, "setplan explain: error:", *words)
+
+
+def test_explain_names_the_first_bad_field(tmp_path, capsys, good_plan):
+    data = json.loads(good_plan.read_text())
+    data["tree"][0]["children"][1]["failed"] = [{"step": "x", "level": "L1"}]
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(data))
+    assert main(["explain", str(path)]) == 2
+    _one_line_error(capsys, str(path), "field 'tree[0].children[1].failed[0]' missing reason, partial")
+
+
+def test_a_plan_file_that_cannot_be_written_is_one_line_and_exit_1(capsys):
+    """/dev/full (a full disk) passes the checks before planning; the write itself fails."""
+    assert main(["plan", "--screws", "1", "--json", "/dev/full"]) == 1
+    _one_line_error(capsys, "setplan plan: error: /dev/full: cannot be written: No space left on device")
+
+
+def _setplan() -> list[str]:
+    return [sys.executable, "-c", "import sys; from setplan_cli import main; sys.exit(main())"]
+
+
+def test_a_file_size_limit_leaves_no_partial_plan_file(tmp_path):
+    """`ulimit -f`: the write fails with 'File too large'; no plan.json, no temporary file."""
+    import resource
+    out = tmp_path / "plan.json"
+    done = subprocess.run([*_setplan(), "plan", "--screws", "1", "--json", str(out)], capture_output=True,
+                          text=True, timeout=120,
+                          preexec_fn=lambda: resource.setrlimit(resource.RLIMIT_FSIZE, (2048, 2048)))
+    assert done.returncode == 1 and "Traceback" not in done.stderr, done.stderr
+    assert f"{out}: cannot be written: File too large (no file was written)" in done.stderr.splitlines()[-1]
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_ctrl_c_while_plugins_load_is_one_line_and_exit_130(monkeypatch, capsys):
+    def interrupted(*_a, **_k):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(Kernel, "discover", interrupted)
+    assert main(["plugins"]) == 130
+    assert capsys.readouterr().err.strip() == "setplan: interrupted"
+
+
+def test_ctrl_c_while_planning_exits_130_with_one_line_and_writes_nothing(tmp_path):
+    import signal
+    out = tmp_path / "plan.json"
+    proc = subprocess.Popen([*_setplan(), "plan", "--screws", "8", "--levels", "L0,L1,L2", "-v",
+                             "--json", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    first = proc.stderr.readline()                 # planning has begun
+    proc.send_signal(signal.SIGINT)
+    _, rest = proc.communicate(timeout=120)
+    assert first.startswith("[") and proc.returncode == 130, (first, rest)
+    assert "Traceback" not in rest and rest.strip().splitlines()[-1] == "setplan plan: interrupted"
+    assert list(tmp_path.iterdir()) == []
 
 
 @pytest.mark.parametrize("content,words", [
@@ -127,7 +203,7 @@ def test_a_missing_optimizer_is_a_warning_and_the_json_says_not_optimized(tmp_pa
     assert main(["plan", "--screws", "1", "--json", str(out)]) == 0
     err = capsys.readouterr().err
     assert "no optimizer plugin is loaded" in err and "harmonizer" in err
-    assert json.loads(out.read_text())["optimized"] is False
+    assert check_plan_file(out)["optimized"] is False
 
 
 def test_a_bench_out_with_other_settings_is_refused_with_the_difference(tmp_path):

@@ -7,6 +7,7 @@ import pytest
 
 from setplan import Kernel
 from setplan.cli import main
+from setplan.testing import check_plan_file
 
 
 def _without_timings(x):
@@ -22,6 +23,7 @@ def test_run_writes_what_the_cli_writes(tmp_path, optimize):
     out = tmp_path / "cli.json"
     args = ["plan", "--screws", "2", "--levels", "L0,L1", "--seed", "3", "--json", str(out)]
     assert main(args + ([] if optimize else ["--no-optimize"])) == 0
+    check_plan_file(out)                       # versioned and valid against docs/schema
     run = Kernel.discover().run("box-assembly", levels=["L0", "L1"], seed=3, optimize=optimize, screws=2)
     assert run.success and run.valid
     from_python = json.loads(json.dumps(run.to_json(), default=str))

@@ -102,7 +102,7 @@ class Schema:
             return self._array(value, sub, at)
         if isinstance(value, str) and len(value) < sub.get("minLength", 0):
             return at, "must not be empty" if sub["minLength"] == 1 else f"must have {sub['minLength']}+ characters"
-        if "minimum" in sub and _is(value, "number") and not value >= sub["minimum"]:
+        if "minimum" in sub and _is(value, "number") and value < sub["minimum"]:
             return at, f"must be >= {sub['minimum']}, got {_shown(value)}"
         return None
 

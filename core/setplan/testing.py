@@ -58,3 +58,21 @@ def pip_install_target(sources: Sequence[Path], target: Path, timeout_s: float =
     done = subprocess.run(cmd, check=False, capture_output=True, text=True, timeout=timeout_s)
     if done.returncode != 0:
         raise RuntimeError(f"pip install into {target} failed:\n{done.stdout}{done.stderr}")
+
+
+def check_plan_file(path: str | Path) -> dict:
+    """The plan file at `path`, asserted to be what the format promises: `schema_version`, valid
+    against the published schema (docs/schema/plan.schema.json) by the reference validator
+    (`jsonschema`, a dev dependency) and readable by the kernel's own reader. For every test
+    that writes a plan file."""
+    import json
+
+    import jsonschema
+
+    from .plan_file import SCHEMA_FILE, SCHEMA_VERSION, load_plan_json
+    data = json.loads(Path(path).read_text(encoding="utf-8"))
+    assert data.get("schema_version") == SCHEMA_VERSION, f"{path}: schema_version {data.get('schema_version')!r}"
+    schema = json.loads(SCHEMA_FILE.read_text(encoding="utf-8"))
+    error = jsonschema.exceptions.best_match(jsonschema.Draft7Validator(schema).iter_errors(data))
+    assert error is None, f"{path}: {error.json_path}: {error.message[:300]}"
+    return load_plan_json(path)

@@ -20,7 +20,7 @@ import pytest
 from setplan import Kernel
 from setplan.planning import Limits, plan, search, validate_plan, validate_tree
 from setplan.planning.heuristics import blind
-from setplan.testing import pip_install_target
+from setplan.testing import check_plan_file, pip_install_target
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "docs" / "examples" / "warehouse"
@@ -182,7 +182,7 @@ def test_the_tutorial_commands(site_dir, tmp_path):
     out = tmp_path / "plan.json"
     planned = setplan("plan", "--product", "shipment", "--json", str(out))
     assert planned.returncode == 0, planned.stdout + planned.stderr
-    data = json.loads(out.read_text())
+    data = check_plan_file(out)
     assert data["success"] and data["valid"] and data["domain"] == "shipment@warehouse"
     explained = setplan("explain", str(out))
     assert explained.returncode == 0 and "scan-truck" in explained.stdout

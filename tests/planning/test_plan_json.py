@@ -2,19 +2,18 @@
 replays), `plan_optimized` in the harmonized ones; `setplan explain` and `-v` show both."""
 from __future__ import annotations
 
-import json
-
 from setplan import Kernel
 from setplan.cli import main
 from setplan.explain import explain_plan_json
 from setplan.planning import StepRef, validate_plan
+from setplan.testing import check_plan_file
 
 
 def test_plan_is_in_original_ids_and_plan_optimized_in_harmonized_ids(tmp_path, capsys):
     out = tmp_path / "plan.json"
     assert main(["plan", "--screws", "1", "--json", str(out), "-v"]) == 0
     printed = capsys.readouterr().out
-    data = json.loads(out.read_text())
+    data = check_plan_file(out)
     assert data["optimized"] and len(data["plan"]) == len(data["plan_optimized"]) == data["plan_length"]
     original_ids = {i for s in data["plan"] for i in s["bindings"].values()}
     harmonized_ids = {i for s in data["plan_optimized"] for i in s["bindings"].values()}
@@ -31,6 +30,6 @@ def test_plan_is_in_original_ids_and_plan_optimized_in_harmonized_ids(tmp_path, 
 def test_an_original_run_has_no_plan_optimized(tmp_path):
     out = tmp_path / "plan.json"
     assert main(["plan", "--screws", "1", "--no-optimize", "--json", str(out)]) == 0
-    data = json.loads(out.read_text())
+    data = check_plan_file(out)
     assert data["plan_optimized"] is None and data["plan"]
     assert "<-" not in explain_plan_json(data)
