@@ -1,7 +1,6 @@
 """Readable rendering of the harmonizer's report (for `setplan explain --domain FILE`)."""
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 from .harmonize import REPORT_KEY
@@ -56,5 +55,7 @@ def explain_domain(domain) -> str:
 
 def explain_file(path: str | Path) -> str:
     """Render a file written by `setplan_harmonizer.io.save` (JSON only)."""
-    data = json.loads(Path(path).read_text(encoding="utf-8"))
-    return explain_report(data.get("report", {}), title=data.get("name", ""))
+    from .io import read_description
+    data = read_description(path)             # checked: a FIFO, /dev/zero or a plan file is one error
+    report = data.get("report")
+    return explain_report(report if isinstance(report, dict) else {}, title=str(data.get("name", "")))

@@ -12,6 +12,7 @@ from typing import Any
 
 from setplan.concepts import Instance
 from setplan.domain import Domain
+from setplan.files import ReadError, read_checked, write_atomic
 from setplan.state import State
 
 from .harmonize import REPORT_KEY
@@ -41,10 +42,27 @@ def describe(domain: Domain) -> dict:
     }
 
 
+MAX_FILE_BYTES = 256 * 2**20       # a 60-part domain's description is a few MB
+
+
 def save(domain: Domain, path: str | Path) -> Path:
-    path = Path(path)
-    path.write_text(json.dumps(describe(domain), indent=2, ensure_ascii=False), encoding="utf-8")
-    return path
+    """Write the description whole or not at all (setplan.files.write_atomic)."""
+    return write_atomic(path, json.dumps(describe(domain), indent=2, ensure_ascii=False))
+
+
+def read_description(path: str | Path) -> dict:
+    """The JSON object of a file `save` wrote; ReadError naming the file on anything else (a FIFO,
+    a device, a file too large, not JSON, not a harmonized domain description)."""
+    raw = read_checked(path, "harmonized domain file", MAX_FILE_BYTES)
+    try:
+        data = json.loads(raw.decode("utf-8"))
+    except (ValueError, RecursionError) as exc:
+        raise ReadError(path, f"is not JSON: {str(exc)[:120]}") from None
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        found = data.get("format") if isinstance(data, dict) else type(data).__name__
+        raise ReadError(path, f"is not a harmonized domain description (format {found!r}; "
+                              f"`setplan optimize --out FILE` writes one)")
+    return data
 
 
 @dataclass
@@ -71,9 +89,7 @@ class HarmonizedDescription:
 
 
 def load(path: str | Path) -> HarmonizedDescription:
-    data: dict[str, Any] = json.loads(Path(path).read_text(encoding="utf-8"))
-    if data.get("format") != FORMAT:
-        raise ValueError(f"{path}: not a harmonized domain description (format {data.get('format')!r})")
+    data: dict[str, Any] = read_description(path)
 
     def state(items):
         return None if items is None else State([Instance.from_json(i) for i in items])

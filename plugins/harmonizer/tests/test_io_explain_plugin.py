@@ -33,6 +33,26 @@ def test_explain_names_everything(tmp_path):
     assert "nothing changed" in explain_domain(harmonize(fleet.domain()))
 
 
+def test_what_is_not_a_description_is_one_error_naming_the_file(tmp_path):
+    """A device, a FIFO, a plan file or broken JSON: setplan explain --domain answers at once."""
+    import os
+
+    import pytest
+
+    from setplan.files import ReadError
+    fifo = tmp_path / "fifo.json"
+    os.mkfifo(fifo)
+    (tmp_path / "plan.json").write_text('{"success": true}')
+    (tmp_path / "cut.json").write_text('{"format": ')
+    for path, words in (("/dev/zero", "character device"), (fifo, "FIFO"), (tmp_path / "plan.json", "format None"),
+                        (tmp_path / "cut.json", "is not JSON")):
+        with pytest.raises(ReadError, match=words) as err:
+            explain_file(path)
+        assert str(path) in str(err.value)
+        with pytest.raises(ReadError):
+            io.load(path)
+
+
 def test_registered_as_optimizer():
     from setplan_harmonizer import plugin
     kernel = Kernel.discover(allow=[], extra=[("harmonizer-test", plugin)])
