@@ -24,7 +24,7 @@ from dataclasses import replace
 
 from setplan import BLACK_BOX, InputRole, Operator, OperatorFailure, Outcome, OutputRole
 
-from .twin import LEVEL, WORLD
+from .level import LEVEL, WORLD
 
 REACH = "reach"
 MAX_CHOICES = 8                  # candidates tried per skill (the cell orders them)

@@ -15,7 +15,6 @@ from dataclasses import replace
 
 from setplan import (
     BLACK_BOX,
-    Composite,
     InputRole,
     Instance,
     Operator,
@@ -24,9 +23,11 @@ from setplan import (
     OutputRole,
 )
 
-GEOMETRY = "Geometry"
-WORLD = Composite(GEOMETRY, {}, ids=["world"], name="GeometricWorld")
-LEVEL = "L2"
+from .level import GEOMETRY, LEVEL, WORLD
+from .network import network
+
+__all__ = ["GEOMETRY", "LEVEL", "WORLD", "GeoHandle", "describe", "geometric_twin", "register_twins",
+           "skill_result", "world_instance"]
 
 
 class GeoHandle:
@@ -107,7 +108,6 @@ def register_twins(register, operators, **scope) -> None:
     """Register the geometric operators of each discrete operator, its network (network.py:
     `X.reach`, the free-space motion for a choice of candidate, and `X`, the contact phases),
     and the Geometry base they use; `scope` (e.g. cell=NAME) is passed on to register.operator."""
-    from .network import network
     register.base(GEOMETRY, "a cell's geometric world state (joint configurations, poses)")
     for op in operators:
         for geo in network(op):
