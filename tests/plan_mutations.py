@@ -44,10 +44,14 @@ def _paths(node, prefix=()):
             yield from _paths(v, prefix + (i,))
 
 
-def mutate(rnd: random.Random) -> bytes:
-    data = copy.deepcopy(GOOD_PLAN)
+def mutate(rnd: random.Random, base: dict | None = None) -> bytes:
+    """The bytes of a mutated plan file: `base` (default GOOD_PLAN; a real plan file's data for the
+    benchmark) with 1-3 structure-aware changes, then perhaps truncated or with a stray byte."""
+    data = copy.deepcopy(GOOD_PLAN if base is None else base)
     for _ in range(rnd.randint(1, 3)):
         paths = [p for p in _paths(data) if p]
+        if rnd.random() < 0.5:                 # joint values are most of a real plan: not only them
+            paths = [p for p in paths if "q" not in p] or paths
         if not paths:
             break
         path = rnd.choice(paths)
@@ -96,3 +100,22 @@ def check(raw: bytes, directory: Path | None = None) -> tuple[str, float]:
     finally:
         path.unlink()
     return outcome, time.perf_counter() - t0
+
+
+def special_file(rnd: random.Random, directory: Path) -> Path:
+    """A path that is not a plan file a reader may open and read: a FIFO (no writer), a device,
+    a directory, a sparse file over the size limit, a missing file."""
+    import os
+    kind = rnd.choice(["fifo", "zero", "dir", "huge", "missing", "urandom"])
+    path = directory / f"special-{kind}-{rnd.randrange(10**9)}.json"
+    if kind == "fifo":
+        os.mkfifo(path)
+    elif kind == "dir":
+        path.mkdir()
+    elif kind == "huge":
+        from setplan.plan_file import MAX_PLAN_BYTES
+        with open(path, "wb") as fh:
+            fh.truncate(MAX_PLAN_BYTES + 1)   # sparse: no disk used
+    elif kind in ("zero", "urandom"):
+        return Path(f"/dev/{kind}")
+    return path
