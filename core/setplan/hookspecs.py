@@ -2,7 +2,9 @@
 
 Every registration hook receives a `register` object bound to the calling plugin: what a
 plugin registers is recorded with its plugin name and distribution, de-duplicated and
-validated by the kernel. Hooks must return None; they communicate only through `register`.
+validated by the kernel. No name belongs to the plugin that loads first: a name another
+plugin registers differently is settled by `setplan.conflicts` (a shared word keeps the
+declaration most plugins agree on; anything else is contested and used from neither). Hooks must return None; they communicate only through `register`.
 Implementations may accept fewer arguments than the spec (pluggy), so new parameters added
 in later versions break no plugin.
 """
