@@ -60,6 +60,7 @@ def planned_world(world) -> dict[str, np.ndarray] | None:
 
 VIDEO_SIZE = (640, 480)     # an MP4 recording (record="*.mp4") is rendered at this size
 RECORDINGS = (".gif", ".mp4")
+PERCEPTION = "perception"   # the service the parts are localized with (a sensor supplier registers it)
 
 
 def _sensor_error(exc: Exception) -> str:
@@ -98,17 +99,17 @@ class SimSetup:
             takes = False
         return self.build(noise, seed, initial=initial) if takes else self.build(noise, seed)
 
-    def vision(self):
+    def vision(self, services: Mapping | None = None):
         """The perception functions (localize, refine_with_wrist, Estimate, ObjectSpec,
-        symmetric_pose_error); default: the vision supplier's."""
+        symmetric_pose_error): the cell's own, else the domain's registered service
+        "perception" (the vision supplier's, with setplan-vision[perception]). The engine
+        reaches a sensor through the registry and imports no supplier."""
         if self.perception is None:
-            from types import SimpleNamespace
-
-            from setplan_vision import localizer
-            from setplan_vision import pointcloud_localization as pc
-            self.perception = SimpleNamespace(localize=localizer.localize, refine_with_wrist=localizer.refine_with_wrist,
-                                              Estimate=pc.Estimate, ObjectSpec=pc.ObjectSpec,
-                                              symmetric_pose_error=pc.symmetric_pose_error)
+            service = (services or {}).get(PERCEPTION)
+            if service is None:
+                raise RuntimeError(f"sim executor: no {PERCEPTION!r} service is registered to localize the "
+                                   f"parts with (install setplan-vision[perception])")
+            self.perception = service.get()
         return self.perception
 
 
@@ -178,7 +179,7 @@ class SimExecutor(Executor):
             video = str(record).lower().endswith(".mp4")
             cell.start_recording(fps, size=VIDEO_SIZE if video else None)
             atexit.register(self.finish)
-        self.vision = self.setup.vision()
+        self.vision = self.setup.vision(domain.services)
         self.objects = tuple(self.setup.localizable)
         self.specs = {n: self.vision.ObjectSpec(n, size, color) for n, (size, color) in self.setup.localizable.items()}
         self.fault = None if fault is None else FaultInjector(fault, seed, self.setup.fault_targets,
