@@ -137,7 +137,9 @@ class Kernel:
         info.error = str(err)
 
     def collect(self) -> None:
-        """Call every registration hook of every plugin; keep only fully valid plugins."""
+        """Call every registration hook of every plugin; keep only fully valid plugins, and
+        settle every name several plugins register (setplan.conflicts): alike, one item; a
+        shared word declared otherwise, the dissenter rejected; anything else, contested."""
         staged: dict[str, list[Item]] = {}
         for role, hook_name in hookspecs.ROLE_HOOKS.items():
             for impl in getattr(self.pm.hook, hook_name).get_hookimpls():
