@@ -12,7 +12,6 @@ import setplan
 from .cell import NAME, build_cell
 from .skills import l1_operators, register_rules
 
-
 # L0 and L1 as the dual-arm cell declares them: a level is a shared word, which the kernel
 # keeps once where the cells declare it alike, so each cell declares the ladder it plans on
 # and none depends on another being installed (the geometry engine adds only L2)
