@@ -59,7 +59,9 @@ def _execution_fields(result) -> dict:
 
 
 def summary_columns(swept: str = POINT) -> list[str]:
-    cols = ["parts", swept, "domain", "runs", "successes", "success_rate", "valid_rate"]
+    """summary.csv's header: counts first (a failed run is counted as a failure, here only),
+    then the statistics over the successful runs."""
+    cols = ["parts", swept, "domain", "runs", "successes", "failures", "success_rate", "valid_rate"]
     for stat in SUMMARY_STATS:
         cols += [f"{stat}_{agg}" for agg in ("mean", "std", "min", "max")]
     return cols
@@ -253,8 +255,10 @@ def domains_of(rows: Iterable[dict], first: Sequence[str]) -> list[str]:
 
 
 def summarize(rows: Iterable[dict], domains: Sequence[str], swept: str = POINT) -> list[dict]:
-    """Per swept value x domain: runs, success rate, mean/std/min/max of plan length
-    (successful runs), backtracks and planning time (all runs)."""
+    """Per swept value x domain: runs, successes, failures, success rate, and the mean, std,
+    min and max of plan length, backtracks and planning time over the successful runs only
+    (a failed run's backtracks - a search that gave up after hundreds - and its time are
+    not a plan's: mixed in, they made "3.2 +- 2.0, max 25" of a point whose every plan had 3)."""
     groups: dict[tuple[int, str], list[dict]] = {}
     for r in rows:
         groups.setdefault((int(r[swept]), r["domain"]), []).append(r)
@@ -264,10 +268,10 @@ def summarize(rows: Iterable[dict], domains: Sequence[str], swept: str = POINT) 
         ok = [r for r in rs if r["success"]]
         checked = [r for r in rs if r["valid"] is not None]
         s = {"parts": int(rs[0]["parts"]), swept: value, "domain": domain, "runs": len(rs),
-             "successes": len(ok), "success_rate": round(len(ok) / len(rs), 4),
+             "successes": len(ok), "failures": len(rs) - len(ok), "success_rate": round(len(ok) / len(rs), 4),
              "valid_rate": round(sum(bool(r["valid"]) for r in checked) / len(checked), 4) if checked else ""}
         for stat in SUMMARY_STATS:
-            vals = [float(r[stat]) for r in (ok if stat == "plan_length" else rs)]
+            vals = [float(r[stat]) for r in ok]
             if vals:
                 s[f"{stat}_mean"] = round(statistics.fmean(vals), 6)
                 s[f"{stat}_std"] = round(statistics.stdev(vals), 6) if len(vals) > 1 else 0.0
@@ -288,7 +292,9 @@ def write_summary(path: Path, summary: list[dict], swept: str = POINT) -> None:
 
 
 def format_table(summary: list[dict]) -> str:
-    head = f"{'parts':>5} {'domain':<10} {'runs':>4} {'success':>7} {'valid':>5} " \
+    """The summary for a terminal: the statistics are those of the successful runs; the
+    failed ones are counted in their own column."""
+    head = f"{'parts':>5} {'domain':<10} {'runs':>4} {'failed':>6} {'success':>7} {'valid':>5} " \
            f"{'plan length':>17} {'backtracks':>14} {'planning [s]':>17}"
     lines = [head, "-" * len(head)]
 
@@ -297,9 +303,11 @@ def format_table(summary: list[dict]) -> str:
         return "-" if m == "" else f"{m:{fmt}} ± {sd:{fmt}}"
     for s in summary:
         valid = "-" if s["valid_rate"] == "" else f"{s['valid_rate']:.0%}"
-        lines.append(f"{s['parts']:>5} {s['domain']:<10} {s['runs']:>4} {s['success_rate']:>7.0%} {valid:>5} "
+        failed = s.get("failures", s["runs"] - s["successes"])
+        lines.append(f"{s['parts']:>5} {s['domain']:<10} {s['runs']:>4} {failed:>6} {s['success_rate']:>7.0%} {valid:>5} "
                      f"{ms(s, 'plan_length', '7.1f'):>17} {ms(s, 'backtracks', '5.1f'):>14} "
                      f"{ms(s, 'planning_time_s', '7.3f'):>17}")
+    lines.append("(mean ± std over the successful runs; a failed run counts under 'failed' only)")
     return "\n".join(lines)
 
 
@@ -312,17 +320,28 @@ def _series(summary, domain, stat):
     pts = [s for s in summary if s["domain"] == domain and s[f"{stat}_mean"] != ""]
     xs = [s["parts"] for s in pts]
     return (xs, [s[f"{stat}_mean"] for s in pts], [s[f"{stat}_std"] for s in pts],
-            [s[f"{stat}_min"] for s in pts], [s[f"{stat}_max"] for s in pts])
+            [s[f"{stat}_min"] for s in pts], [s[f"{stat}_max"] for s in pts],
+            [(int(s["successes"]), int(s["runs"])) for s in pts])
 
 
 def _panel(ax, summary, domains, stat, ylabel, title):
+    """One statistic against parts per domain: mean ± std and the min-max band over the
+    successful runs, each point labelled with its count of successful / all runs (red where
+    runs failed); a point without one successful run is left out and said so."""
     for d in domains:
-        xs, mean, std, lo, hi = _series(summary, d, stat)
-        if not xs:
+        xs, mean, std, lo, hi, counts = _series(summary, d, stat)
+        none = [s["parts"] for s in summary if s["domain"] == d and s[f"{stat}_mean"] == ""]
+        if not xs and not none:
             continue
         style = _STYLE.get(d, {})
-        ax.fill_between(xs, lo, hi, alpha=0.15, color=style.get("color"), linewidth=0)
-        ax.errorbar(xs, mean, yerr=std, capsize=3, label=f"{d} (mean ± std, band: min-max)", **style)
+        if xs:
+            ax.fill_between(xs, lo, hi, alpha=0.15, color=style.get("color"), linewidth=0)
+            ax.errorbar(xs, mean, yerr=std, capsize=3, label=f"{d} (mean ± std, band: min-max)", **style)
+        for x, y, (ok, n) in zip(xs, hi, counts):
+            ax.annotate(f"{ok}/{n}", (x, y), textcoords="offset points", xytext=(0, 4), ha="center",
+                        fontsize=6, color="tab:red" if ok < n else style.get("color", "black"))
+        if none:
+            ax.plot([], [], " ", label=f"{d}: no successful run at {', '.join(map(str, none))} parts")
     ax.set_xlabel("number of parts")
     ax.set_ylabel(ylabel)
     ax.set_title(title)
@@ -330,7 +349,7 @@ def _panel(ax, summary, domains, stat, ylabel, title):
     ax.set_ylim(bottom=0)
     if ax.get_ylim()[1] <= 0:                      # all zero (no backtracking): keep a readable axis
         ax.set_ylim(0, 1)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, title="over successful runs; labels: successful/all runs", title_fontsize=7)
 
 
 def plot(summary: list[dict], domains: Sequence[str], out: Path, caption: str = "") -> list[Path]:
@@ -460,13 +479,21 @@ def sweep(kernel, *, product: str, values: Sequence[int], runs: int, domains: Se
           f"{len(todo)} to go on {where}", file=sys.stderr)
     writer = RunsWriter(runs_path, columns)
     it = _iter_dask(todo, scheduler, submit_args) if scheduler else _iter_local(todo, workers, submit_args, fresh)
+    # a bar on a terminal; in a log (CI) one plain line per finished run instead
+    from .progress import for_command
+    tty = sys.stderr.isatty()
     bar = tqdm(total=len(wanted), initial=len(wanted) - len(todo), unit="run", desc="bench",
-               disable=not progress, file=sys.stderr)
+               disable=not progress or not tty, file=sys.stderr)
+    lines = for_command(quiet=not progress or tty, delay_s=0.0)
+    finished = len(wanted) - len(todo)
     try:
         for row in it:
             writer.write(row)
+            finished += 1
             bar.set_postfix_str(f"{swept} {row[swept]} {row['domain']}", refresh=False)
             bar.update(1)
+            lines.note(f"run {finished} of {len(wanted)}: {swept} {row[swept]}, {row['domain']}, seed {row['seed']}: "
+                       f"{str(row.get('status', ''))[:80]}, plan length {row.get('plan_length')}")
     finally:
         bar.close()
         writer.close()

@@ -81,9 +81,15 @@ def cmd_products(args) -> int:
     def entry(kind: str, name: str) -> dict:
         item = kernel.registered(kind)[name]
         pset = kernel.product_params(name) if kind == "product" else kernel.cell_params(name)
+        from .kernel import RUN_PARAMS
+        params = [p.to_json() for p in pset.params.values()]
+        for p in params:               # seed and noise come from the run: its defaults are the true ones
+            run = RUN_PARAMS.get(p["name"])
+            if run is not None:
+                p.update(default=run.default, help=(p["help"] or run.help) + f" (set by the run: --{p['name']})")
         out = {"name": name, "description": item.extra.get("description", ""),
                "plugin": item.origin.plugin, "distribution": item.origin.distribution,
-               "params": [p.to_json() for p in pset.params.values()]}
+               "params": params}
         if kind == "product":
             out["cell"] = item.extra.get("cell")          # its cell where several are installed
         else:
@@ -125,13 +131,16 @@ def cmd_plan(args) -> int:
         product = default_product(kernel, args.product)
         levels = _levels(args.levels) or (executor_levels(kernel, product, product_params(args), args.execute, args.cell)
                                           if args.execute else DEFAULT_LEVELS)
-        domain, result, report = plan_once(kernel, product,
-                                           product_params(args), args.optimize,
-                                           levels, args.seed, args.algorithm,
-                                           args.execute, args.noise, args.record,
-                                           progress=progress if args.verbose else None,
-                                           heuristic=args.heuristic, reduction=args.reduction,
-                                           reuse=args.reuse, cell=args.cell, fault=args.fault)
+        from .progress import for_command, reporting  # a status line, or lines in a log
+        reporter = for_command(quiet=args.quiet, levels=levels, delay_s=0.0 if args.verbose else 2.0)
+        with reporting(reporter):
+            domain, result, report = plan_once(kernel, product,
+                                               product_params(args), args.optimize,
+                                               levels, args.seed, args.algorithm,
+                                               args.execute, args.noise, args.record,
+                                               progress=progress if args.verbose else reporter,
+                                               heuristic=args.heuristic, reduction=args.reduction,
+                                               reuse=args.reuse, cell=args.cell, fault=args.fault)
     except Exception as exc:  # noqa: BLE001 - a bad product file, a broken plugin: say where
         _report_plugin_errors(kernel)
         print(f"setplan plan: error: {_message(exc)}", file=sys.stderr)
@@ -154,6 +163,8 @@ def cmd_plan(args) -> int:
                            f"recovered {f.get('recovered')}" for f in ex.get("faults") or [])
         print(f"  goal in the executed world: {ex['goal_in_sim']}, most retries of one step: "
               f"{ex.get('max_step_retries')}" + (f", fault: {faults}" if faults else ""))
+    for what, path in (ex.get("files") or {}).items():        # what the executor wrote, by name
+        print(f"  wrote {what}: {path}")
     for name, st in result.levels.items():
         print(f"  {name}: {st.steps} steps, {st.searches} searches, {st.expansions} expansions, "
               f"{st.backtracks} backtracks, {st.time_s:.3f} s")
@@ -231,7 +242,9 @@ def cmd_bench(args) -> int:
 def _product_args(p, declared) -> None:
     """--product, --cell, --param NAME=VALUE and one flag per declared parameter."""
     p.add_argument("--product", default=None, help="default: the only installed product")
-    p.add_argument("--cell", default=None, help="default: the only installed cell")
+    p.add_argument("--cell", default=None,
+                   help="default: the product's own cell where several are installed (`setplan products` "
+                        "names it), else the only installed one")
     p.add_argument("--param", action="append", metavar="NAME=VALUE", default=[],
                    help="a product or cell parameter (repeatable; `setplan products` lists them)")
     group = p.add_argument_group("parameters of the product and cell") if declared else None
@@ -257,22 +270,25 @@ def build_parser(declared: dict | None = None, commands: dict | None = None) -> 
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("plugins", help="list discovered plugins by role")
-    p.add_argument("--json", action="store_true")
-    p.add_argument("--role", choices=["designer", "supplier", "integrator", "optimizer", "executor", "sensor"])
+    p.add_argument("--json", action="store_true", help="print the list as JSON")
+    p.add_argument("--role", choices=["designer", "supplier", "integrator", "optimizer", "executor", "sensor"],
+                   help="only the plugins of this role")
     p.add_argument("--strict", action="store_true", help="exit 1 when a plugin failed to load")
     p.set_defaults(func=cmd_plugins)
 
     p = sub.add_parser("products", help="list products and cells with their parameters")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print the list as JSON")
     p.set_defaults(func=cmd_products)
 
     def planning_args(p):
         p.add_argument("--optimize", dest="optimize", action="store_true", default=True,
                        help="harmonize the domain before planning (default)")
-        p.add_argument("--no-optimize", dest="optimize", action="store_false")
+        p.add_argument("--no-optimize", dest="optimize", action="store_false",
+                       help="plan in the suppliers' domain as it is (the 'original' domain)")
         p.add_argument("--levels", default=None, help="comma-separated levels (default L0,L1; with "
                        "--execute, the levels the executor needs)")
-        p.add_argument("--seed", type=inputs.seed, default=0)
+        p.add_argument("--seed", type=inputs.seed, default=0,
+                       help="the run's seed: the sampled world of a noisy cell, the executor's noise (default 0)")
         p.add_argument("--algorithm", choices=["astar", "gbfs", "ucs"], default="astar",
                        help="astar (default), gbfs (greedy), ucs (uniform cost: shortest plans)")
         p.add_argument("--heuristic", default="goal-count",
@@ -284,27 +300,36 @@ def build_parser(declared: dict | None = None, commands: dict | None = None) -> 
 
     p = sub.add_parser("plan", help="plan (and optionally execute) a product in the cell")
     planning_args(p)
-    p.add_argument("--json", metavar="FILE", type=inputs.output_file, help="write the result as JSON")
+    p.add_argument("--json", metavar="FILE", type=inputs.output_file,
+                   help="write the plan file (plan tree, levels, failures; docs/schema/plan.schema.json) to FILE")
     p.add_argument("--execute", metavar="EXECUTOR", default=None,
                    help="run the plan with this registered executor (`setplan plugins` lists them; "
                         "sim: the simulated cell)")
     p.add_argument("--noise", type=inputs.noise_m, default=0.05,
-                   help=f"initial object position noise [m], 0..{inputs.MAX_NOISE_M}")
+                   help=f"initial object position noise [m], 0..{inputs.MAX_NOISE_M} (default 0.05)")
     p.add_argument("--record", metavar="FILE", type=inputs.output_file,
-                   help="with --execute: write a GIF of the execution")
+                   help="with --execute sim: record the execution to FILE, an .mp4 (H.264, 320x240, a 4x "
+                        "time-lapse) or a .gif (160x120); the execution report goes beside it as "
+                        "<stem>.execution.json (both printed)")
     p.add_argument("--fault", metavar="KIND", default=None,
                    help="with --execute: inject one fault of this kind at a step drawn from --seed "
                         "(the executor names its kinds; docs/execution.md)")
-    p.add_argument("-v", "--verbose", action="store_true", help="print the bottom-level plan")
+    p.add_argument("-v", "--verbose", action="store_true",
+                   help="print every plan found while planning (timestamped, on stderr) and the bottom-level plan")
+    p.add_argument("-q", "--quiet", action="store_true",
+                   help="no progress (by default a run longer than 2 s shows it on stderr: a status line "
+                        "on a terminal, lines in a log)")
     _product_args(p, declared)
     p.set_defaults(func=cmd_plan)
 
     p = sub.add_parser("demo", help="the dual-arm demo on the embedded default scenario")
     _product_args(p, declared)
-    p.add_argument("--levels", default=None, help="default: the deepest levels available")
-    p.add_argument("--out", default="out/demo", type=inputs.output_dir)
-    p.add_argument("--seed", type=inputs.seed, default=0)
+    p.add_argument("--levels", default=None, help="default: every level the product's cell has operators on")
+    p.add_argument("--out", default="out/demo", type=inputs.output_dir,
+                   help="folder for the plan files, videos, plan inspector pages and summary.json (default out/demo)")
+    p.add_argument("--seed", type=inputs.seed, default=0, help="the run's seed (default 0)")
     p.add_argument("--no-execute", action="store_true", help="plan only, do not run the simulation")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress lines, only the summary")
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser("explain", help="print a plan tree (or an optimized domain) readably")
@@ -314,8 +339,8 @@ def build_parser(declared: dict | None = None, commands: dict | None = None) -> 
     p.set_defaults(func=cmd_explain)
 
     p = sub.add_parser("optimize", help="harmonize offline and write the optimized domain to a file")
-    p.add_argument("--levels", default="L0,L1")
-    p.add_argument("--out", required=True, type=inputs.output_file)
+    p.add_argument("--levels", default="L0,L1", help="comma-separated levels to compose (default L0,L1)")
+    p.add_argument("--out", required=True, type=inputs.output_file, help="the file the optimized domain goes to")
     _product_args(p, declared)
     p.set_defaults(func=cmd_optimize)
 
@@ -323,13 +348,18 @@ def build_parser(declared: dict | None = None, commands: dict | None = None) -> 
     p.add_argument("--sweep", metavar="NAME=V1,V2,...", default=None,
                    help="the integer parameter to sweep and its values (a declared parameter's own "
                         "flag with a comma list does the same)")
-    p.add_argument("--runs", type=inputs.count, default=3)
-    p.add_argument("--noise", type=inputs.noise_m, default=0.05)
-    p.add_argument("--domains", default="original,optimized")
-    p.add_argument("--levels", default="L0,L1")
-    p.add_argument("--out", default="out/bench", type=inputs.output_dir)
-    p.add_argument("--workers", type=inputs.count, default=2)
-    p.add_argument("--scheduler", default=None, help="a Dask distributed scheduler address")
+    p.add_argument("--runs", type=inputs.count, default=3, help="runs per point and domain, seeds --seed.. (default 3)")
+    p.add_argument("--noise", type=inputs.noise_m, default=0.05,
+                   help=f"initial object position noise [m], 0..{inputs.MAX_NOISE_M} (default 0.05)")
+    p.add_argument("--domains", default="original,optimized",
+                   help="comma-separated: original, optimized (default both)")
+    p.add_argument("--levels", default="L0,L1", help="comma-separated levels (default L0,L1)")
+    p.add_argument("--out", default="out/bench", type=inputs.output_dir,
+                   help="folder for runs.csv, summary.csv, settings.json and the figures; a folder with "
+                        "runs of the same settings is continued (default out/bench)")
+    p.add_argument("--workers", type=inputs.count, default=2, help="local worker processes (default 2)")
+    p.add_argument("--scheduler", default=None, help="a Dask distributed scheduler address (instead of local workers)")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.add_argument("--seed", type=inputs.seed, default=0, help="base seed: run k uses seed + k")
     p.add_argument("--execute", metavar="EXECUTOR", default=None,
                    help="also execute every plan with this registered executor (sim: the simulated "

@@ -162,8 +162,18 @@ def _docstring_help(doc: str) -> dict[str, str]:
         helps[m.group(1)] = m.group(2).strip()
     section = re.search(r"^(?:Args|Arguments|Parameters):\s*\n((?:[ \t]+.*\n?)+)", doc, re.MULTILINE)
     if section:
-        for m in re.finditer(r"^[ \t]+(\w+)(?:\s*\([^)]*\))?:\s*(.+)$", section.group(1), re.MULTILINE):
-            helps.setdefault(m.group(1), m.group(2).strip())
+        name, indent, text = None, 0, []
+        entries: list[tuple[str, list[str]]] = []
+        for line in section.group(1).splitlines():
+            m = re.match(r"^([ \t]+)(\w+)(?:\s*\([^)]*\))?:\s*(.*)$", line)
+            depth = len(line) - len(line.lstrip())
+            if m and (name is None or depth <= indent):
+                name, indent, text = m.group(2), len(m.group(1)), [m.group(3).strip()]
+                entries.append((name, text))
+            elif name is not None and line.strip():
+                text.append(line.strip())          # an entry's continuation lines: the whole sentence
+        for key, words in entries:
+            helps.setdefault(key, " ".join(w for w in words if w))
     return helps
 
 

@@ -186,3 +186,43 @@ def test_the_tutorial_commands(site_dir, tmp_path):
     assert data["success"] and data["valid"] and data["domain"] == "shipment@warehouse"
     explained = setplan("explain", str(out))
     assert explained.returncode == 0 and "scan-truck" in explained.stdout
+
+
+def _transcripts(text: str) -> list[list[tuple[str, list[str]]]]:
+    """The tutorial's shell blocks of `setplan plan` and `setplan explain`: per block, each
+    `$ setplan ...` line with the output lines after it (a block cut with '...' is left out)."""
+    out = []
+    for block in re.findall(r"```\n(\$ setplan .*?)```", text, flags=re.DOTALL):
+        lines = block.rstrip("\n").splitlines()
+        if any(line.strip() == "..." for line in lines) or not lines[0].startswith(("$ setplan plan", "$ setplan explain")):
+            continue
+        runs: list[tuple[str, list[str]]] = []
+        for line in lines:
+            if line.startswith("$ "):
+                runs.append((line[2:], []))
+            else:
+                runs[-1][1].append(line)
+        out.append(runs)
+    return out
+
+
+def _timeless(lines: list[str]) -> list[str]:
+    """Output with its times masked: timestamps and seconds vary, counts do not."""
+    return [re.sub(r"\d+\.\d+ s\b", "T s", line).rstrip() for line in lines]
+
+
+def test_the_tutorials_transcripts_are_what_the_commands_print(site_dir, tmp_path):
+    """Every count in the tutorial's `setplan plan` and `setplan explain` transcripts (steps,
+    searches, expansions, backtracks, the plans) is what the command prints today."""
+    env = dict(os.environ, SETPLAN_PLUGINS=",".join(PLUGINS),
+               PYTHONPATH=os.pathsep.join([str(site_dir), os.environ.get("PYTHONPATH", "")]))
+    blocks = _transcripts((ROOT / "docs" / "tutorial.md").read_text())
+    assert len(blocks) >= 4
+    for runs in blocks:
+        for command, expected in runs:
+            argv = command.split()[1:]
+            done = subprocess.run([sys.executable, "-m", "setplan.cli", *argv], check=False, capture_output=True,
+                                  text=True, env=env, timeout=120, cwd=tmp_path)
+            printed = done.stderr.splitlines() + done.stdout.splitlines()
+            assert _timeless(printed) == _timeless(expected), f"docs/tutorial.md: `{command}` now prints:\n" \
+                                                               + "\n".join(printed)

@@ -1,5 +1,5 @@
-"""Cameras of a scene: a stationary depth camera, an RGB camera on each arm's hand, and a
-small overview camera whose frames make a GIF of the execution. Where they stand is the
+"""Cameras of a scene: a stationary depth camera, an RGB camera on each arm's hand, and an
+overview camera whose frames make a GIF or an MP4 of the execution. Where they stand is the
 cell's (`CameraSetup`).
 
 Images stay small (lavapipe renders on the CPU). Poses returned to callers use the OpenCV /
@@ -22,8 +22,8 @@ class CameraSetup:
 
     static_eye: tuple
     static_target: tuple
-    overview_eye: tuple = (1.35, -0.55, 0.95)
-    overview_target: tuple = (0.40, 0.0, 0.30)
+    overview_eye: tuple = (1.5, -0.68, 1.2)         # both arms whole, the table in front
+    overview_target: tuple = (0.36, 0.0, 0.42)
     static_fovy: float = np.radians(45.0)
     wrist_fovy: float = np.radians(60.0)
     wrist_in_hand: np.ndarray = field(default_factory=lambda: make_T(
@@ -77,6 +77,7 @@ class RenderMixin:
         self.overview_cam = self.scene.add_camera("overview", w, h, np.radians(50.0), 0.05, 4.0)
         self.overview_cam.entity.set_pose(_cam_pose(cams.overview_eye, cams.overview_target))
         self.frames: list[np.ndarray] = []
+        self.n_frames = 0
         self._record_every = 0
         self.render_time, self.n_renders = 0.0, 0
         self._step_hooks.append(self._record_hook)
@@ -127,21 +128,75 @@ class RenderMixin:
         """EVALUATION ONLY: per-pixel entity ids of the last wrist picture."""
         return self.wrist_cams[arm].get_picture("Segmentation")[..., 1]
 
-    # ------------------------------------------------------------------ GIF frames
+    # ------------------------------------------------------------------ recordings
     def render_overview(self) -> np.ndarray:
-        self._update_render()
-        self.overview_cam.take_picture()
-        return (np.clip(self.overview_cam.get_picture("Color")[..., :3], 0, 1) * 255).astype(np.uint8)
+        """One overview frame. The arms are drawn with coarse copies of their meshes: the full
+        ones cost most of a frame on a CPU renderer, and no sensor sees these pictures."""
+        full, coarse = self._video_arms()
+        for body in full:
+            body.visibility = 0.0
+        for body in coarse:
+            body.visibility = 1.0
+        try:
+            self._update_render()
+            self.overview_cam.take_picture()
+            rgb = self.overview_cam.get_picture("Color")
+        finally:
+            for body in coarse:
+                body.visibility = 0.0
+            for body in full:
+                body.visibility = 1.0
+        return (np.clip(rgb[..., :3], 0, 1) * 255).astype(np.uint8)
 
-    def start_recording(self, fps: float = 10.0, size: tuple[int, int] | None = None) -> None:
-        """Capture an overview frame every 1/fps simulated seconds while stepping. `size`
-        (w, h) records through an overview camera of that resolution (a video wants 640x480;
-        the default small camera keeps GIFs cheap on a CPU renderer)."""
+    def _video_arms(self) -> tuple[list, list]:
+        """(the arms' render bodies, their coarse copies), made on first use: each link gets a
+        hidden copy of its meshes with the vertices merged on a VIDEO_CELL_M grid."""
+        made = self.__dict__.get("_coarse_arms")
+        if made is not None:
+            return made
+        import sapien
+        full, coarse = [], []
+        for arm in self.arms.values():
+            for link in arm.robot.get_links():
+                for body in [c for c in link.entity.components if isinstance(c, sapien.render.RenderBodyComponent)]:
+                    copy = sapien.render.RenderBodyComponent()
+                    for shape in body.render_shapes:
+                        for part in getattr(shape, "parts", ()):
+                            mesh = _coarse_mesh(part.get_vertices(), part.get_triangles())
+                            if mesh is None:
+                                continue
+                            v, f, n = mesh
+                            new = sapien.render.RenderShapeTriangleMesh(v, f, n, np.zeros((len(v), 2), np.float32),
+                                                                        part.material)
+                            new.local_pose = shape.local_pose
+                            new.scale = shape.scale
+                            copy.attach(new)
+                    if not copy.render_shapes:
+                        continue
+                    link.entity.add_component(copy)
+                    copy.visibility = 0.0
+                    full.append(body)
+                    coarse.append(copy)
+        self._coarse_arms = (full, coarse)
+        return self._coarse_arms
+
+    def start_recording(self, fps: float = 10.0, size: tuple[int, int] | None = None, speed: float = 1.0,
+                        path: str | None = None) -> None:
+        """Capture an overview frame every speed/fps simulated seconds while stepping; the
+        recording plays at `fps`, `speed` times faster than simulated time. `size` (w, h)
+        records through an overview camera of that resolution (the default small camera
+        keeps GIFs cheap). With an .mp4 `path` each frame goes to the encoder as it is taken
+        and none is kept (a long run's memory does not grow); else they are kept for
+        save_gif()."""
         if size is not None:
             self.overview_cam = self._overview_of_size(int(size[0]), int(size[1]))
+        self._close_writer(None)
         self.frames = []
-        self._record_every = max(1, int(round(1.0 / (fps * self.timestep))))
+        self.n_frames = 0
+        self._record_every = max(1, int(round(speed / (fps * self.timestep))))
         self.record_fps = fps
+        if path is not None and str(path).lower().endswith(".mp4"):
+            self._writer = _VideoWriter(str(path), fps)
 
     def _overview_of_size(self, w: int, h: int):
         """The overview camera at (w, h), added once per size (a reused scene keeps it)."""
@@ -153,14 +208,25 @@ class RenderMixin:
         return cams[(w, h)]
 
     def save_recording(self, path: str) -> str:
-        """The recorded frames as an H.264 MP4 (imageio-ffmpeg) when `path` ends in .mp4,
-        else as a GIF."""
+        """The recording as an H.264 MP4 when `path` ends in .mp4 (the streamed one is
+        finished there; kept frames are encoded), else as a GIF."""
         if str(path).lower().endswith(".mp4"):
-            import imageio.v2 as imageio
-            imageio.mimsave(path, self.frames, fps=getattr(self, "record_fps", 10.0), codec="libx264",
-                            quality=7, macro_block_size=16)
+            writer = self.__dict__.get("_writer")
+            if writer is not None and writer.path == str(path):
+                self._close_writer(path)
+                return path
+            writer = _VideoWriter(str(path), getattr(self, "record_fps", 10.0))
+            for frame in self.frames:
+                writer.write(frame)
+            writer.close()
             return path
         return self.save_gif(path)
+
+    def _close_writer(self, path: str | None) -> None:
+        """Finish the streamed video (into `path`), or drop it (None: a new recording starts)."""
+        writer = self.__dict__.pop("_writer", None)
+        if writer is not None:
+            writer.close(keep=path is not None)
 
     def stop_recording(self) -> list[np.ndarray]:
         self._record_every = 0
@@ -168,9 +234,82 @@ class RenderMixin:
 
     def _record_hook(self) -> None:
         if self._record_every and self.n_steps % self._record_every == 0:
-            self.frames.append(self.render_overview())
+            frame = self.render_overview()
+            self.n_frames += 1
+            writer = self.__dict__.get("_writer")
+            if writer is not None:
+                writer.write(frame)
+            else:
+                self.frames.append(frame)
 
     def save_gif(self, path: str) -> str:
         import imageio.v2 as imageio
         imageio.mimsave(path, self.frames, duration=1.0 / getattr(self, "record_fps", 10.0), loop=0)
         return path
+
+
+VIDEO_CELL_M = 0.015        # [m] the video's arms: vertices merged on this grid (a 320x240 frame
+                            # shows about 5 mm per pixel; 135k triangles per Panda become ~8k)
+_COARSE: dict[tuple, tuple | None] = {}     # one coarse copy per mesh, shared by arms and scenes
+
+
+def _coarse_mesh(vertices: np.ndarray, triangles: np.ndarray, cell: float = VIDEO_CELL_M):
+    """The mesh with its vertices clustered on a `cell` grid (mean position per cell),
+    degenerate triangles dropped, smooth normals: (vertices, triangles, normals) as SAPIEN
+    takes them, or None where nothing is left."""
+    v = np.asarray(vertices, np.float64).reshape(-1, 3)
+    f = np.asarray(triangles, np.int64).reshape(-1, 3)
+    key = (v.shape[0], f.shape[0], float(v.sum()), float(np.abs(v).sum()), cell)
+    if key in _COARSE:
+        return _COARSE[key]
+    out = None
+    if len(v) and len(f):
+        _, inverse = np.unique(np.floor(v / cell).astype(np.int64), axis=0, return_inverse=True)
+        inverse = inverse.ravel()
+        count = np.bincount(inverse).astype(float)
+        nv = np.zeros((len(count), 3))
+        np.add.at(nv, inverse, v)
+        nv /= count[:, None]
+        nf = inverse[f]
+        nf = nf[(nf[:, 0] != nf[:, 1]) & (nf[:, 1] != nf[:, 2]) & (nf[:, 0] != nf[:, 2])]
+        if len(nf):
+            face_n = np.cross(nv[nf[:, 1]] - nv[nf[:, 0]], nv[nf[:, 2]] - nv[nf[:, 0]])
+            normals = np.zeros_like(nv)
+            for k in range(3):
+                np.add.at(normals, nf[:, k], face_n)
+            normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)
+            out = (nv.astype(np.float32), nf.astype(np.uint32), normals.astype(np.float32))
+    _COARSE[key] = out
+    return out
+
+
+class _VideoWriter:
+    """H.264 frames into an MP4 as they come (imageio-ffmpeg, one ffmpeg process); written
+    to `<path>.part` and renamed on close, so an existing file is replaced only by a whole
+    video and a killed run leaves no half file under the name asked for."""
+
+    def __init__(self, path: str, fps: float):
+        self.path, self.fps = path, fps
+        self._gen = None
+
+    def write(self, frame: np.ndarray) -> None:
+        if self._gen is None:
+            import imageio_ffmpeg
+            h, w = frame.shape[:2]
+            self._gen = imageio_ffmpeg.write_frames(self.path + ".part", (w, h), fps=self.fps, codec="libx264",
+                                                    quality=7, macro_block_size=16, pix_fmt_out="yuv420p",
+                                                    output_params=["-f", "mp4", "-preset", "veryfast"],
+                                                    ffmpeg_log_level="error")
+            self._gen.send(None)
+        self._gen.send(np.ascontiguousarray(frame))
+
+    def close(self, keep: bool = True) -> None:
+        import os
+        if self._gen is None:
+            return
+        self._gen.close()
+        self._gen = None
+        if keep:
+            os.replace(self.path + ".part", self.path)
+        else:
+            os.remove(self.path + ".part")

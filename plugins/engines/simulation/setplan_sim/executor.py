@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from setplan import Executor, OperatorFailure, State
+from setplan.progress import current as progress
 
 from .faults import FaultInjector, FaultTargets, check_kind
 
@@ -58,9 +59,28 @@ def planned_world(world) -> dict[str, np.ndarray] | None:
     return true_poses(world)
 
 
-VIDEO_SIZE = (640, 480)     # an MP4 recording (record="*.mp4") is rendered at this size
+VIDEO_SIZE = (320, 240)     # an MP4 recording (record="*.mp4") is rendered at this size,
+VIDEO_FPS = 10.0            # plays at this rate and
+VIDEO_SPEED = 4.0           # this many times faster than simulated time (a frame per 0.4 s):
+                            # every frame is a CPU render, and a demo's runs simulate ~10 minutes
+REPORT_SUFFIX = ".execution.json"    # the report beside a recording: run.mp4 -> run.execution.json
 RECORDINGS = (".gif", ".mp4")
 PERCEPTION = "perception"   # the service the parts are localized with (a sensor supplier registers it)
+
+
+def _refuse_foreign_file(path: Path) -> None:
+    """The report is rewritten after every step: refuse to start where `path` holds something
+    else than an earlier execution report (a plan file, anything a user named so)."""
+    if not path.exists():
+        return
+    try:
+        data = json.loads(path.read_text())
+        ours = isinstance(data, dict) and {"steps", "render", "goal_check"} <= set(data)
+    except (OSError, ValueError):
+        ours = False
+    if not ours:
+        raise ValueError(f"sim executor: {path} exists and is not an execution report; it is not overwritten "
+                         f"(move it, or record to another name)")
 
 
 def _sensor_error(exc: Exception) -> str:
@@ -119,10 +139,11 @@ class SimExecutor(Executor):
     Args:
         domain: the composed domain (its "world" instance gives the screw count).
         seed, noise: the cell's initial-placement noise (seeded) [m].
-        record: GIF path, or an .mp4 path for a VIDEO_SIZE H.264 video. The report (`report()`)
-            is written next to it as JSON (same stem, ".json") after every executed step; the
-            recording when the goal holds in the observed
-            state, on `finish()`, or at process exit.
+        record: GIF path, or an .mp4 path for a VIDEO_SIZE H.264 video (VIDEO_FPS, a time-lapse
+            at VIDEO_SPEED; streamed, so memory does not grow). The report (`report()`) is
+            written next to it after every executed step (same stem, REPORT_SUFFIX: never the
+            plan file's `run.json`); the recording when the goal holds in the observed state,
+            on `finish()`, or at process exit.
         cell: an existing SimCell to reuse (tests); it is reset with `seed`.
         wrist: what the wrist camera (pycolmap absolute pose) does at localize steps: "verify"
             (default: an independent check of the depth estimate before the interaction,
@@ -130,7 +151,7 @@ class SimExecutor(Executor):
             not find the target), "always" (replace the depth estimate), or False. Seen
             straight down from the L2 view pose the wrist estimate is worse than the depth one
             (3-8 mm against < 1 mm in the runs measured), so it checks rather than replaces.
-        fps: GIF frames per simulated second.
+        fps: GIF frames per simulated second (an MP4 takes VIDEO_FPS and VIDEO_SPEED).
         fault: inject one fault of this kind (faults.KINDS) at an opportunity drawn from `seed`.
     """
 
@@ -141,6 +162,8 @@ class SimExecutor(Executor):
         if record and Path(record).suffix.lower() not in RECORDINGS:
             raise ValueError(f"sim executor: cannot record to {record}: a recording is a "
                              f"{' or '.join(RECORDINGS)} file")
+        if record:
+            _refuse_foreign_file(Path(record).with_suffix(REPORT_SUFFIX))
         world = domain.initial.get("world")
         if world is None:
             raise ValueError("the sim executor needs the geometric level L2 (no 'world' instance)")
@@ -177,7 +200,8 @@ class SimExecutor(Executor):
         self._frame0 = 0
         if record:
             video = str(record).lower().endswith(".mp4")
-            cell.start_recording(fps, size=VIDEO_SIZE if video else None)
+            cell.start_recording(VIDEO_FPS if video else fps, size=VIDEO_SIZE if video else None,
+                                 speed=VIDEO_SPEED if video else 1.0, path=record if video else None)
             atexit.register(self.finish)
         self.vision = self.setup.vision(domain.services)
         self.objects = tuple(self.setup.localizable)
@@ -523,6 +547,7 @@ class SimExecutor(Executor):
         missing = [n for n in self.objects if n not in est]
         if missing:
             self.events.append(f"observe: kept the nominal pose of {missing}")
+        progress().note(f"sensed the cell: {len(est)} of {len(self.objects)} bodies localized in the depth picture")
         return self._with_geo(state, self._poses_with(geo, est))
 
     # ------------------------------------------------------------------ execution
@@ -587,7 +612,7 @@ class SimExecutor(Executor):
             return after
         t0 = time.perf_counter()
         c = self.cell
-        sim0, frames0 = c.n_steps, len(c.frames)
+        sim0, frames0 = c.n_steps, c.n_frames
         name, b = step.operator.name, step.binding
         trajs = list(predicted.info.get("trajectories", []))
         geo_after = self._geo(after)
@@ -602,9 +627,11 @@ class SimExecutor(Executor):
             raise
         finally:
             rec.update(wall_s=round(time.perf_counter() - t0, 3), sim_s=round((c.n_steps - sim0) * c.timestep, 2),
-                       physics_steps=c.n_steps - sim0, frames=len(c.frames) - frames0)
+                       physics_steps=c.n_steps - sim0, frames=c.n_frames - frames0)
             self.steps.append(rec)
             self._write_report()
+            progress().step(rec["step"], ok="failure" not in rec,
+                            detail=f"{rec['sim_s']:.1f} s simulated" + (f"; {rec['failure']}" if "failure" in rec else ""))
         rec["ok"] = True
         changed = [i.id for i in predicted.instances() if i.id != "world"]
         for part in self._attached_now:
@@ -882,7 +909,7 @@ class SimExecutor(Executor):
     # ------------------------------------------------------------------ report
     def report(self) -> dict:
         c = self.cell
-        n_frames = len(c.frames)
+        n_frames = c.n_frames
         errs = [r for r in self.localization]
         check = self.check_goal()
         goal = self._goal_in_sim(check)
@@ -912,6 +939,7 @@ class SimExecutor(Executor):
             "faults": [] if self.fault is None else [self.fault.record(goal)],
             "max_step_retries": self.max_step_retries(),
             "summary": self.summary_lines(errs),
+            "files": self.files(),
         }
 
     def max_step_retries(self) -> int:
@@ -964,8 +992,15 @@ class SimExecutor(Executor):
         return out
 
     def report_path(self) -> Path | None:
-        """Where the report goes: next to the GIF, same stem, ".json" (None without `record`)."""
-        return Path(self.record).with_suffix(".json") if self.record else None
+        """Where the report goes: next to the recording, same stem, REPORT_SUFFIX (None
+        without `record`)."""
+        return Path(self.record).with_suffix(REPORT_SUFFIX) if self.record else None
+
+    def files(self) -> dict[str, str]:
+        """The files this executor writes ({what: path}), for the command to print."""
+        if not self.record:
+            return {}
+        return {"recording": str(self.record), "execution report": str(self.report_path())}
 
     def _write_report(self, rep: dict | None = None) -> None:
         if self.record:
@@ -978,7 +1013,7 @@ class SimExecutor(Executor):
             self._finished = True
             self.cell.stop_recording()
             t0 = time.perf_counter()
-            if self.cell.frames:
+            if self.cell.n_frames:
                 self.cell.save_recording(self.record)
             rep["gif_s"] = round(time.perf_counter() - t0, 2)
             self._write_report(rep)
