@@ -12,18 +12,30 @@ the wall time of the whole solve call (process start-up, unified-planning's PDDL
 is in flat_detail.csv. Every plan is checked by unified-planning's validator on the export of
 its domain and by setplan's validator.
 
-Run:  .venv/bin/python bench/bench_flat.py --screws 1,2,4,8,16,32,60 --out docs/results/flat
-Writes DIR/flat.csv (screws, planner, plan_length, time_s, valid), DIR/flat_detail.csv and
-DIR/flat.png. Not a test.
+CPU time, paired in the same run (what load on a shared machine does not distort): `cpu_s` is
+the whole process - setplan: a `setplan plan --levels L0,L1 --json` subprocess (start-up,
+composition, planning, validation, the JSON); Fast Downward: the solve's driver, translator
+and search processes, as the OS counts its children - and `search_cpu_s` the search alone -
+setplan: the plan JSON's planning_cpu_s; Fast Downward: its search component's "Total time"
+(its set-up and search; the search proper, "Search time", is fd_search_time_s in
+flat_detail.csv). A Fast Downward configuration that finds no plan within --timeout at one
+point is not run at larger ones.
+
+Run:  .venv/bin/python bench/bench_flat.py --screws 1,2,4,8,16,32,60,120,250,500,1000 --out docs/results/flat
+Writes DIR/flat.csv (screws, planner, plan_length, time_s, valid, cpu_s, search_cpu_s),
+DIR/flat_detail.csv (after every point) and DIR/flat.png. Not a test.
 """
 from __future__ import annotations
 
 import argparse
 import csv
+import json
 import os
 import platform
 import re
+import resource
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -44,8 +56,9 @@ from setplan.planning import StepRef, plan, validate_plan, validate_tree
 
 PLANNERS = ("setplan-opt", "setplan-orig", "fd-lama", "fd-lmcut")
 FD_ALIASES = {"fd-lama": "lama-first", "fd-lmcut": "seq-opt-lmcut"}
-COLUMNS = ["screws", "planner", "plan_length", "time_s", "valid"]
-DETAIL = COLUMNS + ["export", "status", "wall_s", "translate_s", "search_s", "expansions", "runs"]
+COLUMNS = ["screws", "planner", "plan_length", "time_s", "valid", "cpu_s", "search_cpu_s"]
+DETAIL = COLUMNS + ["export", "status", "wall_s", "translate_s", "search_s", "fd_search_time_s", "expansions",
+                    "runs"]
 FLAT_EXPORT = "original"        # the export whose Fast Downward rows go into flat.csv
 
 
@@ -54,6 +67,19 @@ def fd_times(log: str) -> tuple[float | None, float | None]:
     done = re.findall(r"Done! \[[\d.]+s CPU, ([\d.]+)s wall-clock\]", log)
     total = re.findall(r"\] Total time: ([\d.]+)s", log)
     return (float(done[-1]) if done else None, float(total[-1]) if total else None)
+
+
+def fd_search_time(log: str) -> float | None:
+    """The search component's own "Search time" (the search proper, without its set-up)."""
+    found = re.findall(r"\] Search time: ([\d.]+)s", log)
+    return float(found[-1]) if found else None
+
+
+def children_cpu() -> float:
+    """CPU seconds (user + system) of this process's finished children: what a solve's or a
+    `setplan plan` subprocess's whole process cost, whatever the machine's load."""
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
 
 
 def fd_expansions(log: str) -> int | None:
@@ -92,8 +118,9 @@ class Bench:
             result = plan(domain)
             walls.append(time.perf_counter() - t0)
             times.append(result.planning_time_s)
+        cpu, search_cpu = self.setplan_process(n, optimize)
         row = {"status": result.status, "runs": self.runs, "wall_s": statistics.median(walls),
-               "time_s": statistics.median(times),
+               "time_s": statistics.median(times), "cpu_s": cpu, "search_cpu_s": search_cpu,
                "expansions": sum(s.expansions for s in result.levels.values())}
         if not result.success:
             return dict(row, plan_length="", valid=False)
@@ -106,21 +133,38 @@ class Bench:
         return dict(row, plan_length=len(result.plan), valid=ours and theirs,
                     export="optimized" if optimize else "original")
 
+    def setplan_process(self, n: int, optimize: bool) -> tuple[float | str, float | str]:
+        """(CPU of the whole `setplan plan` process, its planning_cpu_s): median of the runs.
+        The whole process is what a user runs - start-up, composition, planning, validation
+        and the plan JSON - as Fast Downward's is its translator and search processes."""
+        exe = Path(sys.executable).with_name("setplan")
+        out = self.workdir / f"setplan-{n}-{optimize}.json"
+        cpus, planning = [], []
+        for _ in range(self.runs):
+            c0 = children_cpu()
+            done = subprocess.run([str(exe), "plan", "--screws", str(n), "--levels", "L0,L1", "--json", str(out)]
+                                  + ([] if optimize else ["--no-optimize"]), capture_output=True, text=True)
+            cpus.append(children_cpu() - c0)
+            if done.returncode != 0 or not out.exists():
+                return "", ""
+            planning.append(json.loads(out.read_text()).get("planning_cpu_s", float("nan")))
+        return statistics.median(cpus), statistics.median(planning)
+
     def fast_downward(self, n: int, alias: str, optimize: bool) -> dict:
         domain = self.compose(n, optimize)
         problem = self.problem(domain, f"{n}-{optimize}")
         rows = []
         for _ in range(self.lmcut_runs if alias == FD_ALIASES["fd-lmcut"] else self.runs):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), children_cpu()
             with OneshotPlanner(name="fast-downward", params={"fast_downward_alias": alias}) as planner:
                 res = planner.solve(problem, timeout=self.timeout)
-            wall = time.perf_counter() - t0
+            wall, cpu = time.perf_counter() - t0, children_cpu() - c0
             log = "\n".join(m.message for m in res.log_messages or ())
             translate, search = fd_times(log)
-            rows.append((res, wall, translate, search, fd_expansions(log)))
+            rows.append((res, wall, translate, search, fd_expansions(log), cpu, fd_search_time(log)))
             if res.plan is None:
                 break                               # a timeout is not worth repeating
-        res, wall, translate, search, expansions = rows[-1]
+        res, wall, translate, search, expansions, _cpu, _search_time = rows[-1]
         row = {"status": res.status.name.lower(), "runs": len(rows),
                "export": "harmonized" if optimize else "original",
                "wall_s": statistics.median(r[1] for r in rows), "expansions": expansions}
@@ -130,10 +174,17 @@ class Bench:
         actions = [(a.action.name, tuple(str(p) for p in a.actual_parameters)) for a in res.plan.actions]
         ours = validate_plan(domain, steps_from_pddl(actions, build(domain).names()), level="L1").valid
         theirs = self.up_valid(problem, actions)
+        searched = [r[3] for r in rows if r[3] is not None]
+        proper = [r[6] for r in rows if r[6] is not None]
         return dict(row, plan_length=len(actions), valid=ours and theirs,
                     time_s=statistics.median(totals) if totals else "",
                     translate_s=statistics.median(r[2] for r in rows if r[2] is not None),
-                    search_s=statistics.median(r[3] for r in rows if r[3] is not None))
+                    search_s=statistics.median(searched) if searched else "",
+                    # the whole process (driver, translator, search) as the OS counted it,
+                    # and the search component's own CPU ("Total time": its set-up and search)
+                    cpu_s=statistics.median(r[5] for r in rows),
+                    search_cpu_s=statistics.median(searched) if searched else "",
+                    fd_search_time_s=statistics.median(proper) if proper else "")
 
     def run(self, n: int, planner: str, exports: list[str]) -> list[dict]:
         if planner == "setplan-opt":
@@ -188,9 +239,24 @@ def redraw(out: Path) -> None:
     figure(rows, out / "flat.png")
 
 
+def write(detail: list[dict], out: Path) -> list[dict]:
+    """flat.csv (both setplan domains, Fast Downward on the original export) and
+    flat_detail.csv; returns flat.csv's rows."""
+    rows = [r for r in detail if not r["planner"].startswith("fd") or r["export"] == FLAT_EXPORT]
+    with open(out / "flat.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, COLUMNS, extrasaction="ignore")
+        w.writeheader()
+        w.writerows({k: _fmt(r.get(k, "")) for k in COLUMNS} for r in rows)
+    with open(out / "flat_detail.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, DETAIL, extrasaction="ignore")
+        w.writeheader()
+        w.writerows({k: _fmt(r.get(k, "")) for k in DETAIL} for r in detail)
+    return rows
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--screws", default="1,2,4,8,16,32,60")
+    ap.add_argument("--screws", default="1,2,4,8,16,32,60,120,250,500,1000")
     ap.add_argument("--out", required=True, type=Path)
     ap.add_argument("--runs", type=int, default=3, help="runs per point; the median time is reported")
     ap.add_argument("--lmcut-runs", type=int, default=1, help="runs per point of seq-opt-lmcut")
@@ -220,21 +286,19 @@ def main() -> int:
         for planner in planners:                    # warm-up, untimed: imports, first process
             bench.run(1, planner, [FLAT_EXPORT])
         detail = []
+        gave_up: set[tuple[str, str]] = set()      # (planner, export) that ran out of time at a smaller N
         for n in screws:
             for planner in planners:
-                for row in bench.run(n, planner, exports):
+                todo = [e for e in exports if (planner, e) not in gave_up]
+                if planner.startswith("fd") and not todo:
+                    continue
+                for row in bench.run(n, planner, todo if planner.startswith("fd") else exports):
                     detail.append(row)
+                    if row["planner"].startswith("fd") and row["plan_length"] == "":
+                        gave_up.add((planner, row["export"]))
                     print(" ".join(f"{k}={_fmt(row.get(k, ''))}" for k in DETAIL), flush=True)
-    # flat.csv: both setplan domains, Fast Downward on the original export
-    rows = [r for r in detail if not r["planner"].startswith("fd") or r["export"] == FLAT_EXPORT]
-    with open(args.out / "flat.csv", "w", newline="") as fh:
-        w = csv.DictWriter(fh, COLUMNS, extrasaction="ignore")
-        w.writeheader()
-        w.writerows({k: _fmt(r.get(k, "")) for k in COLUMNS} for r in rows)
-    with open(args.out / "flat_detail.csv", "w", newline="") as fh:
-        w = csv.DictWriter(fh, DETAIL, extrasaction="ignore")
-        w.writeheader()
-        w.writerows({k: _fmt(r.get(k, "")) for k in DETAIL} for r in detail)
+            write(detail, args.out)                 # after every point: a cut-short run keeps its rows
+    rows = write(detail, args.out)
     figure(rows, args.out / "flat.png")
     print(f"wrote {args.out / 'flat.csv'}, {args.out / 'flat_detail.csv'}, {args.out / 'flat.png'}")
     by = {(r["screws"], r["planner"]): r for r in rows}
@@ -243,6 +307,11 @@ def main() -> int:
         if opt and lama and opt["time_s"] not in ("", None) and lama["time_s"] not in ("", None):
             print(f"{n} screws: setplan-opt / fd-lama time = {opt['time_s'] / max(lama['time_s'], 1e-6):.2f}, "
                   f"lengths {opt['plan_length']} / {lama['plan_length']}")
+        if opt and lama and "" not in (opt.get("cpu_s", ""), lama.get("cpu_s", ""), opt.get("search_cpu_s", ""),
+                                       lama.get("search_cpu_s", "")):
+            print(f"{n} screws: CPU, whole process setplan-opt / fd-lama = "
+                  f"{opt['cpu_s'] / max(lama['cpu_s'], 1e-6):.2f}, search (planning / FD's search component) = "
+                  f"{opt['search_cpu_s'] / max(lama['search_cpu_s'], 1e-6):.2f}")
     return 0 if all(r["valid"] in (True, "") for r in detail) else 1
 
 

@@ -13,8 +13,6 @@ are free.
 """
 from __future__ import annotations
 
-from collections.abc import Callable
-
 from ..operators import Step
 from ..state import State
 
@@ -27,7 +25,34 @@ def _view(step: Step, role: str, inst) -> tuple[str, str]:
     return base, ident
 
 
-def frame(parent: Step, start: State) -> Callable[[Step], bool] | None:
+class Frame:
+    """The test of one refinement's steps. It is a conjunction over the bound instances, so
+    `admits` tells it per (operator, role, instance): grounding filters each role's pool
+    with it instead of building every binding the frame then refuses (a sub-problem of one
+    parcel among N: N^2 packings of other parcels into other crates, each refused)."""
+
+    def __init__(self, own: set[tuple[str, str]], classes: set[str], start: State) -> None:
+        self.own, self.classes, self.start = own, classes, start
+
+    def admits(self, operator, role: str, inst) -> bool:
+        view = operator.binding_view
+        if view is None:
+            key = (inst.base, inst.id)
+        else:
+            base, ident, _links = view(role, inst)
+            key = (base, ident)
+        if key[0] not in self.classes or key in self.own:
+            return True
+        if inst.empty and key == (inst.base, inst.id):
+            return True                       # the ∅ extension, not an input of its class
+        return inst.id not in self.start      # made within the refinement
+
+    def __call__(self, step: Step) -> bool:
+        admits, op = self.admits, step.operator
+        return all(admits(op, role, inst) for role, inst in step.binding.items())
+
+
+def frame(parent: Step, start: State) -> Frame | None:
     """A test of the steps that may refine `parent` from `start` (None: no restriction)."""
     own: set[tuple[str, str]] = set()
     for role, inst in parent.binding.items():
@@ -38,16 +63,4 @@ def frame(parent: Step, start: State) -> Callable[[Step], bool] | None:
     classes = {b for b, _ in own}
     if not classes:
         return None
-
-    def allows(step: Step) -> bool:
-        for role, inst in step.binding.items():
-            key = _view(step, role, inst)
-            if key[0] not in classes or key in own:
-                continue
-            if inst.empty and key == (inst.base, inst.id):
-                continue                      # the ∅ extension, not an input of its class
-            if inst.id not in start:
-                continue                      # made within the refinement
-            return False
-        return True
-    return allows
+    return Frame(own, classes, start)

@@ -464,6 +464,7 @@ def _twin_of(parent: Step | None):
 
     def preferred(step: Step) -> bool:
         return step.operator.name == name and ids <= {i.id for i in step.binding.values()}
+    preferred.operator_name = name        # type: ignore[attr-defined]  # only its steps: the search asks
     return preferred
 
 

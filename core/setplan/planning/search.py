@@ -10,7 +10,8 @@ Successors are evaluated lazily where the order allows it: under A* every succes
 unapplied under a lower bound of its priority (the parent's f, exact for consistent
 heuristics and for ucs) and applied when taken from the queue - of the n children of a node
 on a plateau, A* then applies the one it follows, not all n. They are also generated lazily:
-outside a focused or twin-preferring search, a node queues one entry per operator, and
+outside a focused search, a node queues one entry per operator (two where some of its steps
+are preferred: those and the others), and
 taking it grounds that operator's next step (`_Successors`); the pop order is the one that
 queueing every step would give (same priority, same tie), but a node with n children costs
 what the search takes of them, not n - with 1000 parts the L0 search went from 10^6
@@ -158,6 +159,7 @@ def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, 
     # a lower bound of its priority (exact where h is consistent): of a node's many children
     # only those the search reaches are applied (`_lower_bound`)
     lazy = algorithm == "astar"
+    kept: dict = {}                     # the frame-filtered pools (`Grounder.ground`)
 
     def result(status: str, node: _Node | None = None, reason: str = "") -> SearchResult:
         if status != "found" and failures:
@@ -235,24 +237,33 @@ def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, 
         h_parent = node.h
         key = situation(node.state) if banned else 0
         group = node.group if reduction is not None else -1
-        if lazy and focus is None and preferred is None:
+        twin = getattr(preferred, "operator_name", None)     # the one operator with preferred steps
+        admit = getattr(allows, "admits", None)             # a frame, tested per bound instance
+        if lazy and focus is None:
             # one queue entry per operator, not per successor: its steps are grounded when
             # the entry is taken, one at a time, so a node with n children costs what the
-            # search takes of them (all share the entry's priority and keep its tie order)
+            # search takes of them (all share the entry's priority and keep its tie order);
+            # where some steps are preferred (their bonus, a better priority), an operator
+            # that may have them gets two entries, the preferred steps' and the others'
             for op in operators:
                 if op.kind == BLACK_BOX:
                     for step in _filtered(grounder.ground(op, node.state), banned, key, group, reduction,
                                           allows, None, node.state):
                         generated += 1
-                        prio = _priority(algorithm, node.g + op.cost, h_parent, node.depth + 1)
-                        heapq.heappush(open_list, (prio, next(tie), node, step, 0.0, False))
+                        bonus = -0.5 if preferred is not None and preferred(step) else 0.0
+                        prio = _priority(algorithm, node.g + op.cost, h_parent + bonus, node.depth + 1)
+                        heapq.heappush(open_list, (prio, next(tie), node, step, bonus, False))
                     continue
                 defer = op.parameters is None and op.precondition is not None
-                steps = _Successors(_filtered(grounder.ground(op, node.state, defer), banned, key, group,
-                                              reduction, allows, op.precondition if defer else None,
-                                              node.state))
-                heapq.heappush(open_list, (_lower_bound(node.g, h_parent, op.cost, 0.0), next(tie), node,
-                                           steps, 0.0, False))
+                split = preferred is not None and (twin is None or op.name == twin)
+                for choice in ((True, False) if split else (None,)):
+                    bonus = -0.5 if choice else 0.0
+                    steps = _Successors(_filtered(grounder.ground(op, node.state, defer, admit, kept), banned,
+                                                  key, group, reduction, None if admit else allows,
+                                                  op.precondition if defer else None, node.state,
+                                                  preferred if split else None, choice))
+                    heapq.heappush(open_list, (_lower_bound(node.g, h_parent, op.cost, bonus), next(tie), node,
+                                               steps, bonus, False))
             continue
         candidates = []
         for op in operators:
@@ -310,10 +321,14 @@ class _Successors:
 
 
 def _filtered(steps: Iterable[Step], banned: set, key: int, group: int, reduction: Reduction | None,
-              allows: Callable[[Step], bool] | None, precondition, state: State) -> Iterator[Step]:
+              allows: Callable[[Step], bool] | None, precondition, state: State,
+              preferred: Callable[[Step], bool] | None = None, choice: bool | None = None) -> Iterator[Step]:
     """The steps a node may take: not banned in its situation, in the reduction's active
-    group, within the frame and (where it was deferred) meeting the precondition."""
+    group, within the frame and (where it was deferred) meeting the precondition; with
+    `preferred`, only those it marks (`choice` True) or only the others."""
     for step in steps:
+        if preferred is not None and bool(preferred(step)) is not choice:
+            continue
         if banned and (key, step.key()) in banned:
             continue
         if group >= 0 and not reduction.allows(step, group):
@@ -390,12 +405,24 @@ class Grounder:
                 insort(out, inst, key=_by_id)
         return out
 
-    def ground(self, op: Operator, state: State, defer: bool = False):
+    def ground(self, op: Operator, state: State, defer: bool = False, admit=None, kept: dict | None = None):
         """The steps `op.ground(state)` yields, in the same order; with `defer`, also those
-        its precondition rejects (the caller checks it before taking one)."""
+        its precondition rejects (the caller checks it before taking one). `admit(op, role,
+        instance)`, where given, filters each role's pool first (a frame's per-instance
+        test); `kept` remembers the filtered pools per (operator, role, pool)."""
         pools = []
         for role in op.inputs:
             pool = self.pool(role.concept, state)
+            if admit is not None and pool:
+                key = (id(op), role.name, id(pool))
+                hit = kept.get(key) if kept is not None else None
+                if hit is None or hit[0] is not pool:
+                    hit = (pool, [i for i in pool if admit(op, role.name, i)])
+                    if kept is not None:
+                        if len(kept) > 4096:
+                            kept.clear()
+                        kept[key] = hit           # the pool is kept alive: its id stays its own
+                pool = hit[1]
             if not pool:
                 return
             pools.append(pool)
