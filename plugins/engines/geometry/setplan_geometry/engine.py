@@ -93,7 +93,7 @@ class GeoEngine:
         self.cache = GeoCache()
         self.seed = seed
         # an RRT query's budget: plan_checks state checks in tries of try_checks (None: time,
-        # plan_time s in tries of try_time s); plan_time is always the wall-clock guard
+        # plan_time s in tries of try_time s); with plan_checks the clock decides nothing
         self.plan_time = plan_time
         self.try_time = try_time
         self.plan_checks, self.try_checks = plan_checks, try_checks

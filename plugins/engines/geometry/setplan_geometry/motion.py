@@ -9,6 +9,7 @@ OMPL objects live only inside `plan()` (module globals leak nanobind instances a
 from __future__ import annotations
 
 import time
+import zlib
 from dataclasses import dataclass
 from functools import lru_cache
 from itertools import pairwise
@@ -26,15 +27,22 @@ CHECK_STEP = 0.01       # rad per joint between checked states while planning
 MAX_JUMP = 0.35         # rad: a larger joint change between tcp-line waypoints = IK branch flip
 
 ou.setLogLevel(ou.LOG_ERROR)
-_SEEDED: list[int] = []
 
 
-def seed_ompl(seed: int) -> None:
-    """OMPL's RNG can be seeded only before its first use in the process; later calls are no-ops
-    (the sequence of queries then fixes the samples, so runs stay reproducible)."""
-    if not _SEEDED:
-        ou.RNG.setSeed(int(seed))
-        _SEEDED.append(int(seed))
+def seed_ompl(seed: int, *identity: np.ndarray) -> None:
+    """Seed OMPL's random streams for one query from the run's seed and the query's identity
+    (start and goal), so that what RRTConnect finds depends on the query alone - not on how
+    many planners this process made before (another run, a validation, a worker's earlier
+    sub-problems). OMPL's seed generator restarts from the seed whenever it is set; it logs an
+    error when samples were drawn before, which is what we want here, so it is silenced."""
+    digest = zlib.crc32(np.asarray(seed, np.int64).tobytes())
+    for part in identity:
+        digest = zlib.crc32(np.round(np.asarray(part, float), 6).tobytes(), digest)
+    ou.setLogLevel(ou.LOG_NONE)
+    try:
+        ou.RNG.setSeed(digest % 2_147_483_647 + 1)     # OMPL takes 0 as "pick a random seed"
+    finally:
+        ou.setLogLevel(ou.LOG_ERROR)
 
 
 @dataclass
@@ -114,8 +122,9 @@ def plan(scene: Scene, q_start, q_goal, time_limit: float = 5.0, seed: int = 1, 
     try) until `time_limit`, the result shortcut greedily. Every returned segment is checked at
     CHECK_STEP rad. simplify_time > 0 adds OMPL's simplifier on top (slower, rarely shorter).
     With `max_checks` the RRT's budget is work, not time: at most that many state checks in
-    all, in tries of `try_checks` (time_limit stays a guard), so that whether a motion is
-    found does not depend on how loaded the machine is (OMPL's RNG is seeded)."""
+    all, in tries of `try_checks` (time_limit is then not used), so that whether a motion is
+    found does not depend on how loaded the machine is; OMPL's streams are seeded from `seed`
+    and the query (`seed_ompl`), so that it does not depend on earlier queries either."""
     qs, qg = np.asarray(q_start, float), np.asarray(q_goal, float)
     t0 = time.perf_counter()
     if not scene.valid(qs):
@@ -134,7 +143,7 @@ def plan(scene: Scene, q_start, q_goal, time_limit: float = 5.0, seed: int = 1, 
             return MotionResult(True, shortcut(scene, cand), "via points", time.perf_counter() - t0)
     lo = np.concatenate([scene.dual.model.lowerPositionLimit[scene.dual.idx_q[a]] for a in scene.moving])
     hi = np.concatenate([scene.dual.model.upperPositionLimit[scene.dual.idx_q[a]] for a in scene.moving])
-    seed_ompl(seed)
+    seed_ompl(seed, qs, qg)
     space = ob.RealVectorStateSpace(n)
     b = ob.RealVectorBounds(n)
     for i in range(n):
@@ -165,7 +174,10 @@ def plan(scene: Scene, q_start, q_goal, time_limit: float = 5.0, seed: int = 1, 
     tries, solved = 0, False
     while not solved:
         left = time_limit - (time.perf_counter() - t0)
-        if left <= 0.02 or (max_checks is not None and checks[0] >= max_checks):
+        if max_checks is not None:          # the budget is work: the clock does not decide
+            if checks[0] >= max_checks:
+                break
+        elif left <= 0.02:
             break
         if tries:
             ss.clear()                       # a fresh tree: a retry, not more of the same
@@ -174,9 +186,7 @@ def plan(scene: Scene, q_start, q_goal, time_limit: float = 5.0, seed: int = 1, 
             status = ss.solve(min(try_time, left))
         else:
             stop_at = min(max_checks, checks[0] + (try_checks or max_checks))
-            deadline = t0 + time_limit
-            status = ss.solve(ob.PlannerTerminationCondition(
-                lambda stop_at=stop_at, deadline=deadline: checks[0] >= stop_at or time.perf_counter() >= deadline))
+            status = ss.solve(ob.PlannerTerminationCondition(lambda stop_at=stop_at: checks[0] >= stop_at))
         solved = status.getStatus() == ob.PlannerStatus.EXACT_SOLUTION
     if not solved:
         budget = f"{max_checks} state checks" if max_checks is not None else f"{time_limit:.1f} s"
