@@ -137,3 +137,26 @@ def workshop(items: int = 2) -> Domain:
     goal = [Composite("Item", {"stage": FiniteSet("Symbol", ["packed"])}, ids=[n], name=f"{n} packed")
             for n in names]
     return Domain("workshop", _bases("Item"), ["L0", "L1"], ops, initial, goal)
+
+
+# ------------------------------------------------------------------ painter
+def painter() -> Domain:
+    """A widget to finish red. L0 `finish_a` and `finish_b` both finish it (and, as L0 sees
+    it, paint it red); on L1, `finish_a` paints it blue and nothing repaints a finished
+    widget. The first abstract plan (finish_a) refines, but the goal cannot be closed after
+    it: only backtracking that last, goal-closing step to finish_b finds the plan."""
+    widget = Composite("Widget", name="widget")
+    done = Composite("Widget", {"done": FiniteSet("Bool", [True])}, name="finished widget")
+
+    def finisher(colour: str):
+        return lambda b, ctx: {"widget": b["widget"].with_roles(done=True, paint=colour)}
+
+    unfinished = lambda b, s: not b["widget"]["done"]  # noqa: E731
+    ops = [Operator(name, level, (InputRole("widget", widget),), (OutputRole("widget", done),),
+                    finisher(colour), precondition=unfinished)
+           for name, level, colour in (("finish_a", "L0", "red"), ("finish_b", "L0", "red"),
+                                       ("finish_a", "L1", "blue"), ("finish_b", "L1", "red"))]
+    initial = State([Instance("Widget", "w", {"done": False, "paint": "none"})])
+    goal = [Composite("Widget", {"done": FiniteSet("Bool", [True]), "paint": FiniteSet("Symbol", ["red"])},
+                      ids=["w"], name="red widget")]
+    return Domain("painter", _bases("Widget"), ["L0", "L1"], ops, initial, goal)

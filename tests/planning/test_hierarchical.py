@@ -234,3 +234,25 @@ def test_a_re_plan_takes_the_refinements_it_found_before_in_the_same_states(reus
     assert result.levels["L1"].searches == searches
     assert [s.params["to"] for s in result.plan] == ["B", "E", "D"]
     assert validate_plan(_detour_domain(), result.plan) and validate_tree(result)
+
+
+def test_a_goal_closing_step_that_fails_is_backtracked():
+    # finish_a refines on L1 (it paints blue) and the goal cannot be closed after it: the
+    # last step is banned where it was taken and the plan repaired with finish_b
+    from domains import painter
+    domain = painter()
+    result = plan(domain)
+    assert result.success, result.reason
+    assert [s.operator.name for s in result.plan] == ["finish_b"]
+    assert result.levels["L0"].backtracks == 1
+    assert validate_plan(domain, result.plan) and validate_tree(result)
+    failed = result.to_json()["tree"][0]["failed"]
+    assert failed and failed[0]["step"].startswith("finish_a") and "close the goal" in failed[0]["reason"]
+
+
+def test_a_failed_refinement_is_repaired_from_where_it_failed():
+    # the routes domain: go-north cannot be refined; the repair searches from the state the
+    # step failed in (here the start) with go-north banned there, and keeps what came before
+    result = plan(routes())
+    assert result.success and result.levels["L0"].backtracks == 1
+    assert [n.step.operator.name for n in result.steps_at("L0")] == ["go-south"]
