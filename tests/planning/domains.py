@@ -151,7 +151,7 @@ def painter() -> Domain:
     def finisher(colour: str):
         return lambda b, ctx: {"widget": b["widget"].with_roles(done=True, paint=colour)}
 
-    unfinished = lambda b, s: not b["widget"]["done"]  # noqa: E731
+    unfinished = lambda b, s: not b["widget"]["done"]
     ops = [Operator(name, level, (InputRole("widget", widget),), (OutputRole("widget", done),),
                     finisher(colour), precondition=unfinished)
            for name, level, colour in (("finish_a", "L0", "red"), ("finish_b", "L0", "red"),
