@@ -41,6 +41,20 @@ def test_what_is_not_a_regular_file_is_refused_naming_it(tmp_path, make, words):
     assert words in str(err.value) and str(path) in str(err.value) and err.value.exit_code == 2
 
 
+def test_reading_allocates_for_the_file_not_for_its_limit(tmp_path):
+    """read(n) allocates n bytes up front: a 2-byte plan file must not cost the 512 MiB limit."""
+    import tracemalloc
+    path = tmp_path / "a.json"
+    path.write_bytes(b"{}")
+    tracemalloc.start()
+    try:
+        assert read_checked(path, "plan file", 512 * 2**20) == b"{}"
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 2**20
+
+
 def test_a_fifo_is_refused_without_waiting_for_a_writer(tmp_path):
     fifo = tmp_path / "plan.json"
     os.mkfifo(fifo)

@@ -97,14 +97,21 @@ def read_checked(path: str | os.PathLike, kind: str, limit: int) -> bytes:
         raise ReadError(path, f"cannot be read: {_reason(exc)}") from None
     with os.fdopen(fd, "rb") as fh:
         try:
-            if not stat.S_ISREG(os.fstat(fd).st_mode):     # swapped for something else since stat()
-                raise ReadError(path, f"is {_kind_of(os.fstat(fd).st_mode)}, not a {kind}")
-            raw = fh.read(limit + 1)
+            st = os.fstat(fd)
+            if not stat.S_ISREG(st.st_mode):               # swapped for something else since stat()
+                raise ReadError(path, f"is {_kind_of(st.st_mode)}, not a {kind}")
+            chunks, total, want = [], 0, st.st_size + 1    # read(n) allocates n bytes: ask for the size
+            while total <= limit:
+                chunk = fh.read(min(want, limit + 1 - total))
+                if not chunk:
+                    break
+                chunks.append(chunk)
+                total, want = total + len(chunk), 1 << 20  # grown since fstat(): on in 1 MiB pieces
         except OSError as exc:
             raise ReadError(path, f"cannot be read: {_reason(exc)}") from None
-    if len(raw) > limit:
+    if total > limit:
         raise ReadError(path, f"is more than a {kind} can be ({_size(limit)})")
-    return raw
+    return b"".join(chunks)
 
 
 def write_atomic(path: str | os.PathLike, data: bytes | str) -> Path:
