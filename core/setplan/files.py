@@ -102,11 +102,12 @@ def read_checked(path: str | os.PathLike, kind: str, limit: int) -> bytes:
                 raise ReadError(path, f"is {_kind_of(st.st_mode)}, not a {kind}")
             chunks, total, want = [], 0, st.st_size + 1    # read(n) allocates n bytes: ask for the size
             while total <= limit:
-                chunk = fh.read(min(want, limit + 1 - total))
-                if not chunk:
-                    break
+                asked = min(want, limit + 1 - total)
+                chunk = fh.read(asked)
                 chunks.append(chunk)
                 total, want = total + len(chunk), 1 << 20  # grown since fstat(): on in 1 MiB pieces
+                if len(chunk) < asked:                     # the end of the file
+                    break
         except OSError as exc:
             raise ReadError(path, f"cannot be read: {_reason(exc)}") from None
     if total > limit:
