@@ -15,7 +15,7 @@ from setplan.files import WriteError, write_atomic
 from .robot import asset_script
 from .scene import resolve_scene
 from .timeline import build_timeline
-from .tree import annotate_execution, failure_count, page_tree
+from .tree import annotate_execution, annotate_original_ids, failure_count, page_tree
 
 STATIC = ("three.min.js", "OrbitControls.js", "viewer.js", "viewer.css", "LICENSE-three.txt")
 
@@ -101,6 +101,7 @@ def build_page(plan: dict, out: Path, kernel=None) -> tuple[str, list[str]]:
     """(index.html text, asset files it needs); writes the model assets into out/assets."""
     tree, replay = page_tree(plan)
     annotate_execution(tree, ((plan.get("extras") or {}).get("execution") or {}).get("steps") or [])
+    annotate_original_ids(tree, plan)
     scene, scene_source = resolve_scene(plan) if replay else (None, "the plan has no trajectories")
     assets_dir = out / "assets"
     assets_dir.mkdir(parents=True, exist_ok=True)

@@ -38,9 +38,37 @@ def page_tree(plan: dict) -> tuple[list[dict], list[tuple[str, dict]]]:
     return tree, replay
 
 
-def _label(step: dict) -> str:
+def _label(step: dict, params: bool = False) -> str:
     args = ", ".join(f"{k}={v}" for k, v in (step.get("bindings") or {}).items())
-    return f"{step.get('operator', '?')}({args})"
+    extra = ", ".join(f"{k}={v}" for k, v in (step.get("params") or {}).items()) if params else ""
+    return f"{step.get('operator', '?')}({args}{'; ' + extra if extra else ''})"
+
+
+def annotate_original_ids(tree: list[dict], plan: dict) -> int:
+    """Give each bottom-level node of the plan the step in the original domain's ids
+    (`original`) where the harmonizer renamed it: the plan file's `plan` (original ids) and
+    `plan_optimized` (harmonized) list the bottom level in plan order, as the tree does.
+    Returns how many nodes got one."""
+    original, harmonized = plan.get("plan") or [], plan.get("plan_optimized") or []
+    if not original or len(original) != len(harmonized):
+        return 0
+    bottom = plan.get("bottom_level")
+    nodes: list[dict] = []
+
+    def walk(ns):
+        for n in ns:
+            if n["level"] == bottom and n.get("operator"):
+                nodes.append(n)
+            walk(n["children"])
+    walk(tree)
+    if len(nodes) != len(original):
+        return 0
+    named = 0
+    for n, o, h in zip(nodes, original, harmonized):
+        if isinstance(o, dict) and isinstance(h, dict) and o.get("bindings") != h.get("bindings"):
+            n["original"] = _label(o, params=True)
+            named += 1
+    return named
 
 
 def failure_count(tree: list[dict]) -> int:

@@ -178,3 +178,73 @@ def test_tree_collapses_per_level(planned):
     page.click("text=failures only")
     assert page.locator("#tree .failed").first.is_visible()
     page.click("text=expand to L2")
+
+
+def test_a_failed_refinement_is_shown_in_3d_with_the_colliding_pair_in_red(browser, plan_json, tmp_path):
+    """'show in 3D' on a failed refinement: the replay goes to the state it was tried in and
+    the bodies its reason names (an arm's link against the table) turn red."""
+    import json
+
+    from setplan_viewer.page import write_view
+    plan = json.loads(json.dumps(plan_json))
+    node = plan["tree"][0]["children"][-1]
+    node.setdefault("failed", []).append({
+        "step": "place(arm=right)", "level": "L1", "partial": [],
+        "reason": "L2: no plan: place: phase 'release', arm right: every placement failed: "
+                  "{\"release pose in collision ([('right_panda_link5_0', 'table')])\": 1}"})
+    page, errors = _open(browser, write_view(plan, tmp_path / "v"))
+    try:
+        before = _canvas(page)
+        button = page.locator("#tree .failed button.show3d").last
+        button.scroll_into_view_if_needed()
+        button.click()
+        page.wait_for_timeout(200)
+        red = page.evaluate("window.setplanView.highlighted()")
+        assert "table" in red and any(n.startswith("right/panda_link5") for n in red), red
+        assert "right_panda_link5_0, table" in page.locator("#failure-note").inner_text()
+        assert np.mean(np.abs(_canvas(page) - before) > 8) > 0.005
+        assert errors == []
+    finally:
+        page.close()
+
+
+def test_reset_view_labels_and_a_framing_with_both_arms(planned):
+    page, _ = planned
+    home = page.evaluate("window.setplanView.cameraPosition()")
+    page.mouse.move(900, 300)
+    page.mouse.down()
+    page.mouse.move(1000, 360)                               # orbit away
+    page.mouse.up()
+    assert page.evaluate("window.setplanView.cameraPosition()") != home
+    page.click("#reset-view")
+    assert np.allclose(page.evaluate("window.setplanView.cameraPosition()"), home)
+    assert page.evaluate("window.setplanView.labels()").count("arm") == 2
+    assert {"box", "lid", "screwdriver"} <= set(page.evaluate("window.setplanView.labels()"))
+    # both arms' bases and their ready height are in the camera's view at the default framing
+    inside = page.evaluate("""(() => {
+        const V = JSON.parse(document.getElementById('plan-data').textContent).view3d;
+        return V.arms.map(a => [0, 1.0].map(dz => {
+          const p = new THREE.Vector3(a.base[0][3], a.base[1][3], a.base[2][3] + dz);
+          return window.setplanView.project(p);
+        }));
+      })()""")
+    for arm in inside:
+        for x, y, z in arm:
+            assert -1 <= x <= 1 and -1 <= y <= 1 and z < 1, arm
+
+
+def test_bottom_level_steps_show_their_original_ids(browser, plan_json, tmp_path):
+    """A harmonized plan's L2 steps carry the original domain's ids beside the harmonized ones."""
+    import json
+
+    from setplan_viewer.page import write_view
+    plan = json.loads(json.dumps(plan_json))
+    plan["plan_optimized"] = json.loads(json.dumps(plan["plan"]))
+    plan["plan"][0]["bindings"] = dict(plan["plan"][0]["bindings"], arm="left-original")
+    page, errors = _open(browser, write_view(plan, tmp_path / "v"))
+    try:
+        origs = page.locator("#tree .orig")
+        assert origs.count() == 1 and "arm=left-original" in origs.first.inner_text()
+        assert errors == []
+    finally:
+        page.close()

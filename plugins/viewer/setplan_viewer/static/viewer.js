@@ -172,6 +172,11 @@
     const label = el("span", "label");
     label.appendChild(el("span", "lvl lvl-" + n.level, n.level));
     label.appendChild(el("span", "step", n.step || "(meet the goal on this level)"));
+    if (n.original) {
+      const o = el("span", "orig", "original: " + n.original);
+      o.title = "the same step in the original domain's ids (the harmonizer renamed it)";
+      label.appendChild(o);
+    }
     if (n.executed) {
       const ex = n.exec || {};
       const failedInCell = ex.ok === false;
@@ -215,6 +220,12 @@
       const fd = el("div", "failed");
       fd.appendChild(el("div", "failed-head", `✗ failed refinement (${f.level}) ${f.step}`));
       fd.appendChild(el("div", "reason", f.reason));
+      if (!discarded && V && V.timeline && V.timeline.times.length) {
+        const b = el("button", "show3d", "show in 3D");
+        b.title = "replay the state this refinement was tried in, the bodies its reason names in red";
+        b.addEventListener("click", ev => { ev.preventDefault(); ev.stopPropagation(); showFailure(f, n); });
+        fd.appendChild(b);
+      }
       if (f.partial.length) {
         const pd = el("details", "partial");
         pd.appendChild(el("summary", "", `discarded partial refinement: ${f.partial.length} step${f.partial.length > 1 ? "s" : ""}`));
@@ -259,6 +270,7 @@
   const V = D.view3d;
   let T = null, renderer, scene3, camera, controls, armsState = [], objectMeshes = {}, ghosts = [];
   let playing = false, speed = 1, t = 0, tEnd = 0, lastStep = -1, dirty = true, lastClock = null;
+  let labels = [], highlighted = [];
 
   function m4(flat) { const m = new THREE.Matrix4(); m.set(...flat); return m; }
   function m4rows(rows) { return m4(rows.flat ? rows.flat() : rows); }
@@ -359,6 +371,7 @@
       objectMeshes[o.name] = { mesh: m, pose0: m4rows(o.pose) };
     }
     ghostBoxes();
+    buildLabels();
     window.addEventListener("resize", () => {
       renderer.setSize(stage.clientWidth, stage.clientHeight);
       camera.aspect = stage.clientWidth / Math.max(1, stage.clientHeight);
@@ -373,13 +386,20 @@
     // look at the middle of the arms' bases and the objects, from the front right, far enough
     // to see all of them (the dual-arm cell: about 1.7 m away)
     const pts = V.objects.map(o => { const p = o.pose; return [p[0][3], p[1][3], p[2][3]]; });
-    for (const a of V.arms) if (a.base) pts.push([a.base[0][3], a.base[1][3], a.base[2][3] + 0.4]);
+    // every arm whole: its base and the height it stands up to at its ready posture (~1 m)
+    for (const a of V.arms) if (a.base) {
+      pts.push([a.base[0][3], a.base[1][3], a.base[2][3]]);
+      pts.push([a.base[0][3], a.base[1][3], a.base[2][3] + 1.0]);
+    }
     const lo = [0, 1, 2].map(i => Math.min(...pts.map(p => p[i]))), hi = [0, 1, 2].map(i => Math.max(...pts.map(p => p[i])));
     const c = lo.map((v, i) => (v + hi[i]) / 2), size = Math.max(0.5, ...hi.map((v, i) => v - lo[i]));
-    const d = 2.4 * size;
+    const d = 2.1 * size;
     controls.target.set(c[0], c[1], c[2]);
-    camera.position.set(c[0] + 0.62 * d, c[1] - 0.55 * d, c[2] + 0.38 * d);
+    camera.position.set(c[0] + 0.70 * d, c[1] - 0.62 * d, c[2] + 0.42 * d);
+    camera.near = 0.02; camera.far = 20;
+    camera.updateProjectionMatrix();
     controls.update();
+    dirty = true;
   }
 
   function ghostBoxes() {
@@ -453,6 +473,10 @@
         if (objectMeshes[name] && tcp[armName]) objectMeshes[name].mesh.matrix.multiplyMatrices(tcp[armName], m4(rel));
       }
     }
+    for (const lab of labels) if (lab.object) {
+      const e = objectMeshes[lab.object].mesh.matrix.elements;
+      lab.sprite.position.set(e[12], e[13], e[14] + lab.lift);
+    }
     const k = stepOf(s);
     if (k !== lastStep) { highlight(k); lastStep = k; }
     const seg = T.segments[s];
@@ -481,6 +505,89 @@
     renderNow();
   }
 
+  function textSprite(text, color) {
+    const c = document.createElement("canvas"), g = c.getContext("2d");
+    const px = 28;
+    g.font = `${px}px sans-serif`;
+    c.width = Math.ceil(g.measureText(text).width) + 16; c.height = px + 14;
+    g.font = `${px}px sans-serif`;
+    g.fillStyle = "rgba(255,255,255,0.82)"; g.fillRect(0, 0, c.width, c.height);
+    g.fillStyle = color || "#222"; g.textBaseline = "middle"; g.fillText(text, 8, c.height / 2);
+    const tex = new THREE.CanvasTexture(c);
+    const sp = new THREE.Sprite(new THREE.SpriteMaterial({ map: tex, depthTest: false, transparent: true }));
+    const h = 0.045;
+    sp.scale.set(h * c.width / c.height, h, 1);
+    sp.renderOrder = 10;
+    return sp;
+  }
+
+  function buildLabels() {
+    // the arms by name above their bases, every loose part above itself (following it)
+    for (const a of V.arms) if (a.base) {
+      const sp = textSprite(a.name + " arm", "#1a3d7a");
+      sp.position.set(a.base[0][3], a.base[1][3], a.base[2][3] + 1.08);
+      scene3.add(sp);
+      labels.push({ sprite: sp });
+    }
+    const largest = Math.max(...V.objects.map(o => Math.max(...(o.size || [0]))));
+    for (const o of V.objects) {
+      const size = Math.max(...(o.size || [0]));
+      if (size >= largest || (size < 0.03 && !/magazine|tray/.test(o.name))) continue;   // the table; single screws
+      const sp = textSprite(o.name, "#333");
+      scene3.add(sp);
+      labels.push({ sprite: sp, object: o.name, lift: (o.size ? o.size[2] / 2 : 0.03) + 0.05 });
+    }
+  }
+
+  function collidingNames(reason) {
+    // "('right_panda_link5_0', 'table')" pairs and "left_panda_hand - right_panda_link7" pairs
+    const names = [];
+    for (const m of String(reason).matchAll(/\('([\w.-]+)', '([\w.-]+)'\)/g)) names.push(m[1], m[2]);
+    for (const m of String(reason).matchAll(/([A-Za-z][\w.]*) - ([A-Za-z][\w.]*)/g)) names.push(m[1], m[2]);
+    return [...new Set(names)];
+  }
+
+  function meshesNamed(name) {
+    if (objectMeshes[name]) return [objectMeshes[name].mesh];
+    const out = [];
+    for (const arm of armsState) {
+      const prefix = arm.spec.name + "_";
+      if (!name.startsWith(prefix)) continue;
+      const rest = name.slice(prefix.length), link = rest.replace(/_\d+$/, "");
+      for (const vis of arm.visuals) {
+        const vn = vis.v.name;
+        if (vn === rest || vn.replace(/_\d+$/, "") === link) out.push(vis.mesh);
+      }
+    }
+    return out;
+  }
+
+  function clearHighlight() {
+    for (const h of highlighted) h.mesh.material.emissive.setHex(h.emissive);
+    highlighted = [];
+  }
+
+  function showFailure(f, node) {
+    // the state the refinement was tried in: the replay at the node that carries it; the
+    // bodies its reason names (a colliding pair, a link and the table) drawn in red
+    clearHighlight();
+    const names = collidingNames(f.reason);
+    for (const name of names) for (const mesh of meshesNamed(name)) {
+      if (!mesh.material.emissive) continue;
+      highlighted.push({ mesh: mesh, emissive: mesh.material.emissive.getHex() });
+      mesh.material.emissive.setHex(0xdd0000);
+    }
+    const k = firstReplayed(node);
+    if (k !== undefined) seekStep(k);
+    const note = document.getElementById("failure-note");
+    if (note) note.textContent = `✗ ${f.step} (${f.level}): ` +
+      (names.length ? "in collision: " + names.join(", ") + " (red)" : "no colliding bodies named") +
+      " · shown at the state it was tried in";
+    dirty = true;
+    renderNow();
+    return names;
+  }
+
   function controlsBar() {
     const bar = document.getElementById("controls");
     const play = el("button", "", "▶ play");
@@ -496,8 +603,19 @@
     const prev = el("button", "", "◀ step"), next = el("button", "", "step ▶");
     prev.addEventListener("click", () => seekStep(Math.max(0, lastStep - 1)));
     next.addEventListener("click", () => seekStep(Math.min(T.steps.length - 1, lastStep + 1)));
-    bar.append(play, prev, next, sp, scrub, el("span", "now", ""));
+    const reset = el("button", "", "⟲ reset view");
+    reset.id = "reset-view";
+    reset.title = "back to the default framing (both arms and the table)";
+    reset.addEventListener("click", () => { frameScene(); renderNow(); });
+    const lab = el("label", "labels"), cb = el("input");
+    cb.type = "checkbox"; cb.id = "labels"; cb.checked = true;
+    cb.addEventListener("change", () => { labels.forEach(l => { l.sprite.visible = cb.checked; }); dirty = true; });
+    lab.append(cb, document.createTextNode(" labels"));
+    bar.append(play, prev, next, sp, scrub, reset, lab, el("span", "now", ""));
     bar.lastChild.id = "now";
+    const why = el("div", "failure-note", "");
+    why.id = "failure-note";
+    bar.appendChild(why);
     const src = el("div", "source", `scene: ${V.scene_source} · held objects: ${T.held_source}`);
     bar.appendChild(src);
   }
@@ -536,5 +654,10 @@
     steps: () => (T ? T.steps.length : 0), currentStep: () => lastStep,
     tcp: (arm, row) => { const a = armsState.find(x => x.spec.name === arm); return a ? armFK(a, row).elements.slice() : null; },
     objectMatrix: name => (objectMeshes[name] ? objectMeshes[name].mesh.matrix.elements.slice() : null),
+    highlighted: () => highlighted.map(h => h.mesh.name),
+    labels: () => labels.map(l => l.object || "arm"),
+    cameraPosition: () => camera.position.toArray(),
+    resetView: () => { frameScene(); renderNow(); return camera.position.toArray(); },
+    project: p => { camera.updateMatrixWorld(); const v = p.clone().project(camera); return [v.x, v.y, v.z]; },
   };
 })();
