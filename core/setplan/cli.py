@@ -10,6 +10,7 @@ from pathlib import Path
 
 from . import __version__, inputs
 from .arguments import PARAM_DEST, parse_levels, product_params
+from .files import FileProblem
 from .run import DEFAULT_LEVELS, default_product, executor_levels, plan_once
 
 _KERNELS: dict[tuple, object] = {}
@@ -396,8 +397,8 @@ def _plugin_command(command):
         kernel = _kernel(args)
         try:
             return int(command.run(args, kernel) or 0)
-        except (KeyboardInterrupt, BrokenPipeError):
-            raise
+        except (KeyboardInterrupt, BrokenPipeError, FileProblem):
+            raise                     # main() answers these the same for every command
         except Exception as exc:  # noqa: BLE001 - a plugin's command failed: say which and why
             print(f"setplan {command.name}: error: {type(exc).__name__}: {exc}", file=sys.stderr)
             return 2
@@ -484,7 +485,6 @@ def _who(args) -> str:
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     _KERNELS.clear()
-    from .files import FileProblem
     args = None
     try:                                            # plugin loading included: Ctrl-C is one line
         args = _parse(argv)
