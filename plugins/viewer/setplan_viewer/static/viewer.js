@@ -473,9 +473,9 @@
         if (objectMeshes[name] && tcp[armName]) objectMeshes[name].mesh.matrix.multiplyMatrices(tcp[armName], m4(rel));
       }
     }
-    for (const lab of labels) if (lab.object) {
-      const e = objectMeshes[lab.object].mesh.matrix.elements;
-      lab.sprite.position.set(e[12], e[13], e[14] + lab.lift);
+    for (const lab of labels) {
+      const e = lab.object ? objectMeshes[lab.object].mesh.matrix.elements : (tcp[lab.arm] || {}).elements;
+      if (e) lab.sprite.position.set(e[12], e[13], e[14] + (lab.object ? lab.lift : 0.16));
     }
     const k = stepOf(s);
     if (k !== lastStep) { highlight(k); lastStep = k; }
@@ -523,11 +523,10 @@
 
   function buildLabels() {
     // the arms by name above their bases, every loose part above itself (following it)
-    for (const a of V.arms) if (a.base) {
+    for (const a of V.arms) {
       const sp = textSprite(a.name + " arm", "#1a3d7a");
-      sp.position.set(a.base[0][3], a.base[1][3], a.base[2][3] + 1.08);
       scene3.add(sp);
-      labels.push({ sprite: sp });
+      labels.push({ sprite: sp, arm: a.name });         // placed above its hand, following it
     }
     const largest = Math.max(...V.objects.map(o => Math.max(...(o.size || [0]))));
     for (const o of V.objects) {
