@@ -16,12 +16,15 @@ manner of the paper's figures 6 and 7, and prints the summary table.
 from __future__ import annotations
 
 import csv
+import io
 import os
 import statistics
 import sys
 import threading
 from collections.abc import Iterable, Sequence
 from pathlib import Path
+
+from .files import read_checked, write_atomic
 
 DOMAINS = ("original", "optimized")
 POINT = "point"            # the key column when no parameter is swept
@@ -169,7 +172,7 @@ def load_runs(path: Path, columns: Sequence[str] | None = None) -> list[dict]:
     text = path.read_text()
     if not text.endswith("\n"):                   # a row cut off mid-write: drop it on disk too
         text = text[: text.rfind("\n") + 1]
-        path.write_text(text)
+        write_atomic(path, text)
     lines = text.splitlines()
     if not lines:
         return []
@@ -221,8 +224,8 @@ def check_settings(path: Path, settings: dict, has_rows: bool) -> None:
     import json
     if path.exists():
         try:
-            before = json.loads(path.read_text())
-        except (OSError, ValueError) as exc:
+            before = json.loads(read_checked(path, "settings file", 2**20))
+        except (OSError, ValueError) as exc:          # ReadError (a FIFO, too large) included
             raise ValueError(f"{path}: unreadable settings of an earlier sweep ({exc}); use another --out") from None
         differ = [f"{k}: {before.get(k)!r} there, {v!r} here" for k, v in settings.items() if before.get(k) != v]
         if differ:
@@ -232,7 +235,7 @@ def check_settings(path: Path, settings: dict, has_rows: bool) -> None:
     if has_rows:
         print(f"setplan bench: note: {path.parent} has runs but no settings.json (an older sweep); "
               "continuing it with these settings", file=sys.stderr)
-    path.write_text(json.dumps(settings, indent=1, sort_keys=True) + "\n")
+    write_atomic(path, json.dumps(settings, indent=1, sort_keys=True) + "\n")
 
 
 def _rewrite_sorted(path: Path, columns: Sequence[str], rows: list[dict], order) -> None:
@@ -285,10 +288,11 @@ def summarize(rows: Iterable[dict], domains: Sequence[str], swept: str = POINT) 
 
 
 def write_summary(path: Path, summary: list[dict], swept: str = POINT) -> None:
-    with open(path, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=summary_columns(swept))
-        w.writeheader()
-        w.writerows(summary)
+    text = io.StringIO(newline="")
+    w = csv.DictWriter(text, fieldnames=summary_columns(swept))
+    w.writeheader()
+    w.writerows(summary)
+    write_atomic(path, text.getvalue())           # whole or not at all
 
 
 def format_table(summary: list[dict]) -> str:
