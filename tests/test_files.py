@@ -180,6 +180,16 @@ def test_a_device_is_written_through(tmp_path):
         write_atomic("/dev/full", "x")
 
 
+def test_dev_stdout_redirected_to_a_file_is_written_on_in_order_not_replaced(tmp_path):
+    code = ("import sys; from setplan.files import write_atomic\n"
+            "print('before'); write_atomic('/dev/stdout', 'JSON\\n'); print('after')\n")
+    out = tmp_path / "out.txt"
+    with open(out, "w") as fh:
+        subprocess.run([sys.executable, "-c", code], stdout=fh, check=True, timeout=60)
+    assert out.read_text() == "before\nJSON\nafter\n"
+    assert _leftovers(tmp_path) == []
+
+
 def test_a_fifo_nobody_reads_is_refused_instead_of_waiting(tmp_path):
     fifo = tmp_path / "out.json"
     os.mkfifo(fifo)

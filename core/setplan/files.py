@@ -21,8 +21,10 @@ from __future__ import annotations
 import contextlib
 import errno
 import os
+import re
 import secrets
 import stat
+import sys
 from pathlib import Path
 
 
@@ -128,8 +130,8 @@ def write_atomic(path: str | os.PathLike, data: bytes | str) -> Path:
         raise WriteError(path, f"cannot be written: {_reason(exc)}") from None
     if st is not None and stat.S_ISDIR(st.st_mode):
         raise WriteError(path, "cannot be written: it is a directory")
-    if st is not None and not stat.S_ISREG(st.st_mode):
-        _write_through(path, raw)
+    if st is not None and (not stat.S_ISREG(st.st_mode) or path.absolute().parts[1:2] in (("dev",), ("proc",))):
+        _write_through(path, raw)                  # /dev/stdout redirected to a file: into it, not over it
         return path
     target = Path(os.path.realpath(path))          # a symlink stays, its target is replaced
     tmp = target.with_name(f".{target.name}.{secrets.token_hex(4)}.tmp")
@@ -156,14 +158,31 @@ def write_atomic(path: str | os.PathLike, data: bytes | str) -> Path:
     return path
 
 
+_OWN_FD = re.compile(r"/dev/(stdout|stderr|fd/(\d+))|/proc/self/fd/(\d+)")
+
+
 def _write_through(path: Path, raw: bytes) -> None:
     """Write to an existing special file (device, pipe, /dev/stdout), which cannot be renamed
-    over; a FIFO nobody reads is refused instead of waiting for a reader."""
+    over; a FIFO nobody reads is refused instead of waiting for a reader. The process's own
+    descriptors (/dev/stdout, /dev/fd/N) are written on, at their offset, after what Python
+    buffered for them."""
+    own = _OWN_FD.fullmatch(str(path))
+    if own:
+        fd = {"stdout": 1, "stderr": 2}.get(own.group(1)) or int(own.group(2) or own.group(3))
+        for stream in (sys.stdout, sys.stderr):
+            with contextlib.suppress(Exception):
+                stream.flush()
+        _write_all(path, os.dup(fd), raw)
+        return
     try:
         fd = os.open(path, os.O_WRONLY | os.O_NONBLOCK | os.O_NOCTTY | getattr(os, "O_CLOEXEC", 0))
     except OSError as exc:
         why = "a FIFO that nobody reads" if exc.errno == errno.ENXIO else _reason(exc)
         raise WriteError(path, f"cannot be written: {why}") from None
+    _write_all(path, fd, raw)
+
+
+def _write_all(path: Path, fd: int, raw: bytes) -> None:
     try:
         os.set_blocking(fd, True)
         view = memoryview(raw)
