@@ -151,6 +151,61 @@ class Domain:
         for level in self.levels:
             if not self.operators_at(level):
                 problems.append(DomainProblem("warning", f"level {level!r}", "has no operators"))
+        problems += self._inherit_problems()
+        return problems
+
+    def _inherit_problems(self) -> list[DomainProblem]:
+        """An `inherits` that names no role of the holder is a typo, not a declaration: an
+        optimizer would silently read nothing from it (ArrayOf(inherits=...) names roles of
+        the composite holding the array; ConceptBase(inherits=...) roles of some holder of
+        the base's instances)."""
+        from .concepts.array import ArrayOf
+        from .concepts.composite import Composite
+        from .concepts.union import Union
+        problems: list[DomainProblem] = []
+        holders: dict[str, dict[str, set[str]]] = {}       # element base -> {holder base: its roles}
+        seen: set[int] = set()
+
+        def walk(c, where: str) -> None:
+            if id(c) in seen:
+                return
+            seen.add(id(c))
+            if isinstance(c, Composite):
+                for role, sub in c.roles.items():
+                    inner = sub.element if isinstance(sub, ArrayOf) else sub
+                    holders.setdefault(inner.base, {}).setdefault(c.base, set()).update(c.roles)
+                    if isinstance(sub, ArrayOf):
+                        bad = [r for r in sub.inherits if r not in c.roles]
+                        if bad:
+                            problems.append(DomainProblem(
+                                "error", where, f"{c.base}.{role} inherits {', '.join(map(repr, bad))}: "
+                                f"not a role of {c.base} (its roles: {', '.join(sorted(c.roles))})"))
+                    walk(sub, where)
+            elif isinstance(c, ArrayOf):
+                walk(c.element, where)
+            elif isinstance(c, Union):
+                for m in c.members:
+                    walk(m, where)
+
+        for name, concept in self.concepts.items():
+            walk(concept, f"concept {name!r}")
+        for op in self.operators:
+            for role in list(op.inputs) + list(op.outputs):
+                walk(role.concept, f"operator {op.name!r}" + (f" from {op.origin}" if op.origin else ""))
+        for k, concept in enumerate(self.goal):
+            walk(concept, f"goal concept {k}")
+        for name, base in self.bases.items():
+            wanted = tuple(getattr(base, "inherits", ()) or ())
+            held_by = holders.get(name)
+            if not wanted or not held_by:
+                continue
+            roles = set().union(*held_by.values())
+            bad = [r for r in wanted if r not in roles]
+            if bad:
+                problems.append(DomainProblem(
+                    "error", f"concept base {name!r}", f"inherits {', '.join(map(repr, bad))}: no holder of "
+                    f"{name} has such a role (holders: " + "; ".join(
+                        f"{h}: {', '.join(sorted(r))}" for h, r in sorted(held_by.items())) + ")"))
         return problems
 
     def check(self) -> Domain:

@@ -132,17 +132,42 @@ class Operator:
                 yield Step(self, binding, dict(params))
 
     def apply(self, step: Step, state: State, services: Mapping[str, Any] | None = None) -> tuple[State, Outcome]:
-        """Run the implementation; raise OperatorFailure when it fails."""
+        """Run the implementation; raise OperatorFailure when it fails, OperatorError (naming
+        this operator and the plugin that registered it) when it breaks its contract or raises
+        anything else: a plugin's bug is reported where it is, not as a bare AttributeError."""
         ctx = ApplyContext(state, step.params, self.level, services or {})
-        result = self.implementation(step.binding, ctx)
+        try:
+            result = self.implementation(step.binding, ctx)
+        except (OperatorFailure, OperatorError):
+            raise
+        except Exception as exc:
+            raise OperatorError(self, f"{type(exc).__name__}: {exc}") from exc
         if result is None:
             raise OperatorFailure(f"{self.name}: implementation returned no outputs")
+        if not isinstance(result, (Outcome, Mapping)):
+            raise OperatorError(self, f"implementation returned {type(result).__name__}, not an Outcome or a "
+                                      f"mapping of output role -> Instance")
         outcome = result if isinstance(result, Outcome) else Outcome(dict(result))
+        wrong = {r: type(v).__name__ for r, v in outcome.outputs.items()
+                 if not all(isinstance(i, Instance) for i in (v if isinstance(v, tuple) else (v,)))}
+        if wrong:
+            raise OperatorError(self, "output roles must hold Instances (or tuples of them); got "
+                                + ", ".join(f"{r}: {t}" for r, t in sorted(wrong.items())))
         missing = [r.name for r in self.outputs if r.name not in outcome.outputs]
         if missing:
             raise OperatorFailure(f"{self.name}: no value for output roles {missing}")
         consumed = [step.binding[r.name].id for r in self.inputs if r.consumed]
         return state.replaced(list(consumed) + list(outcome.removed), outcome.instances()), outcome
+
+
+class OperatorError(RuntimeError):
+    """An operator's implementation broke its contract or raised: names the operator, its
+    level and the plugin that registered it (`origin`)."""
+
+    def __init__(self, op: Operator, message: str) -> None:
+        self.operator = op.name
+        where = f" from {op.origin}" if op.origin else ""
+        super().__init__(f"operator {op.name!r} (level {op.level}){where}: {message}")
 
 
 @dataclass(frozen=True, eq=False)
