@@ -130,3 +130,36 @@ def test_any_json_value_is_a_plan_or_one_error(data):
 
 def test_the_mutator_is_deterministic_for_a_seed():
     assert mutate(random.Random(3)) == mutate(random.Random(3))
+
+
+def test_a_plan_file_is_written_versioned_strict_and_whole(tmp_path):
+    """write_plan_json: schema_version first, NaN/inf (strict JSON has none) as null, valid
+    against the published schema with jsonschema, read back by the kernel's reader."""
+    from setplan.plan_file import SCHEMA_VERSION, write_plan_json
+    from setplan.testing import check_plan_file
+    data = {k: v for k, v in copy.deepcopy(GOOD_PLAN).items() if k != "schema_version"}
+    data["extras"] = {"from_a_plugin": {"error": float("nan"), "limit": float("inf")}}
+    path = write_plan_json(tmp_path / "plan.json", data)
+    text = path.read_text()
+    assert text.startswith('{\n "schema_version": 1') and "NaN" not in text and "Infinity" not in text
+    loaded = check_plan_file(path)
+    assert loaded["schema_version"] == SCHEMA_VERSION and loaded["extras"]["from_a_plugin"] == {
+        "error": None, "limit": None}
+    assert [p.name for p in tmp_path.iterdir()] == ["plan.json"]
+
+
+def test_a_newer_format_is_refused_and_an_unversioned_one_read_as_version_1(tmp_path):
+    newer = dict(copy.deepcopy(GOOD_PLAN), schema_version=2)
+    assert "format version 2; this setplan reads version 1" in str(_refused(_file(tmp_path, json.dumps(newer))))
+    old = {k: v for k, v in copy.deepcopy(GOOD_PLAN).items() if k not in ("schema_version", "plan_optimized")}
+    for stats in old["levels"].values():
+        del stats["reused"]                   # written before the levels counted reused refinements
+    data = load_plan_json(_file(tmp_path, json.dumps(old), "old.json"))
+    assert data["schema_version"] == 1 and data["plan_optimized"] is None and data["levels"]["L0"]["reused"] == 0
+    assert "schema_version" in str(_refused(_file(tmp_path, json.dumps(dict(newer, schema_version="1")), "s.json")))
+
+
+def test_a_non_finite_number_names_its_field_and_line(tmp_path):
+    text = GOOD_TEXT.replace('"execution_time_s": 0.0', '"execution_time_s": -Infinity')
+    message = str(_refused(_file(tmp_path, text)))
+    assert "field 'execution_time_s' (line" in message and "not a finite number" in message
