@@ -68,3 +68,19 @@ def test_results_md_states_the_l1_lines_and_the_62_part_lengths():
         base = lengths[(1, domain)] - steps[domain]
         assert f"{base} + {steps[domain]}N ({domain})" in text, (domain, base, steps[domain])
     assert f"L0-L1: {lengths[(60, 'original')]} (original) / {lengths[(60, 'optimized')]} (optimized)" in text
+
+
+def test_results_md_states_the_demos_measured_run():
+    import json
+    demo = json.loads((tables.RESULTS / "demo" / "summary.json").read_text())
+    text = " ".join(tables.DOC.read_text().split())
+    t = demo["timing"]
+    runs = {r["domain"]: r for r in demo["runs"]}
+    assert f"**{round(t['user_s'] + t['sys_s'])} s of CPU** ({t['user_s']:.1f} s user, {t['sys_s']:.1f} s sys" in text
+    assert f"peak RSS {t['max_rss_kb'] / 1024 ** 2:.2f} GiB" in text
+    o, g = runs["optimized"], runs["original"]
+    assert (f"optimized {o['plan_length']} L2 steps ({o['backtracks']} backtracks), original {g['plan_length']} "
+            f"({g['backtracks']})") in text
+    assert f"{o['video_frames'] + g['video_frames']} video frames" in text
+    assert f"({t['lines_before_table']} lines before its table)" in text
+    assert all(r["status"] == "success" and r["valid"] and r["goal_in_sim"] for r in runs.values())
