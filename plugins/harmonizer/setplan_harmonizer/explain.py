@@ -1,8 +1,6 @@
 """Readable rendering of the harmonizer's report (for `setplan explain --domain FILE`)."""
 from __future__ import annotations
 
-from pathlib import Path
-
 from .harmonize import REPORT_KEY
 
 
@@ -51,11 +49,3 @@ def explain_report(report: dict, title: str = "") -> str:
 def explain_domain(domain) -> str:
     return explain_report(domain.notes.get(REPORT_KEY, {"changed": False, "reason": "not harmonized"}),
                           title=domain.name)
-
-
-def explain_file(path: str | Path) -> str:
-    """Render a file written by `setplan_harmonizer.io.save` (JSON only)."""
-    from .io import read_description
-    data = read_description(path)             # checked: a FIFO, /dev/zero or a plan file is one error
-    report = data.get("report")
-    return explain_report(report if isinstance(report, dict) else {}, title=str(data.get("name", "")))

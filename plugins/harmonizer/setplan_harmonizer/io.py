@@ -15,6 +15,7 @@ from setplan.domain import Domain
 from setplan.files import ReadError, read_checked, write_atomic
 from setplan.state import State
 
+from .explain import explain_report
 from .harmonize import REPORT_KEY
 
 FORMAT = "setplan-harmonized-domain/1"
@@ -84,7 +85,6 @@ class HarmonizedDescription:
         return bool(self.report.get("changed"))
 
     def explain(self) -> str:
-        from .explain import explain_report
         return explain_report(self.report, title=self.name)
 
 
@@ -97,3 +97,11 @@ def load(path: str | Path) -> HarmonizedDescription:
     return HarmonizedDescription(data["name"], data["levels"], data["bases"], data["goal"],
                                  data["operators"], data["report"], state(data["initial"]),
                                  state(data.get("original_initial")), data)
+
+
+def explain_file(path: str | Path) -> str:
+    """Render a file written by `save` (JSON only). Here, not in explain.py: reading files is
+    this module's, and explain.py renders reports without importing it (no import cycle)."""
+    data = read_description(path)             # checked: a FIFO, /dev/zero or a plan file is one error
+    report = data.get("report")
+    return explain_report(report if isinstance(report, dict) else {}, title=str(data.get("name", "")))

@@ -1,9 +1,8 @@
 """Registers the harmonizer as a setplan optimizer, with its offline file format."""
 import setplan
 
-from .explain import explain_file
 from .harmonize import harmonize
-from .io import save
+from .io import explain_file, save
 
 
 @setplan.hookimpl

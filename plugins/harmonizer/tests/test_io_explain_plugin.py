@@ -4,8 +4,9 @@ from __future__ import annotations
 import json
 
 from setplan_harmonizer import harmonize, io
-from setplan_harmonizer.explain import explain_domain, explain_file
+from setplan_harmonizer.explain import explain_domain
 from setplan_harmonizer.harmonize import translator_of
+from setplan_harmonizer.io import explain_file
 
 from setplan import Kernel
 
