@@ -71,6 +71,10 @@ class HierarchicalPlanner:
         self._grounder = Grounder()         # membership remembered across sub-problems
         self._ops = {lvl: domain.operators_at(lvl) for lvl in domain.levels}
         self._formula = {lvl: all(op.kind == FORMULA for op in ops) for lvl, ops in self._ops.items()}
+        # a failed refinement is repaired where every level below is formulas (discrete and
+        # exact); below a black box it re-plans from the sub-problem's start, as measured
+        self._repairs = [all(self._formula[lvl] for lvl in domain.levels[k + 1:])
+                         for k in range(len(domain.levels))]
         self._networks: dict[tuple, list] = {}
         self._limits = {}
         for lvl in domain.levels:
@@ -264,13 +268,19 @@ class HierarchicalPlanner:
             failures.append(FailedRefinement(step.label(), level, why, partial,
                                              situation=self._situation(level, predicted)))
             replans += 1
-            if self.executor is None:
+            if self.executor is None and self._repairs[k]:
                 # nothing ran: keep the plan so far (and, with reuse, every refinement found)
                 # and repair it from the state the step failed in, the step banned there; a
                 # repair longer than the dismissed plan, or none, re-plans from the start
                 failures[-1].partial = [n.dismissed() for n in partial]
                 repair = kept + len(res.steps)
                 state = pre
+            elif self.executor is None:
+                # below a black-box level (geometry): dismiss the whole abstract plan and
+                # re-plan from the start of this sub-problem, the failed step banned where it
+                # failed - which alternative the black box then sees decides what it finds
+                failures[-1].partial = [n.dismissed() for n in nodes + list(partial)]
+                state, nodes, trail = start, [], []
             if replans > self.max_replans:
                 self._attach_failures(nodes, failures)
                 return _Solved(False, state, nodes, f"{level}: gave up after {replans} failed refinements; "
