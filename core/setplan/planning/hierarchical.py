@@ -2,11 +2,14 @@
 
 Plan on level k; each step of the found plan becomes a sub-problem on level k+1 whose start
 is the current (more detailed) state and whose goal is the step's pinned outputs; recurse to
-the bottom level, where an executor (if any) runs each step. A refinement that fails
-dismisses the rest of the abstract plan: level k is re-planned from the current state with
-the failed (situation, step) remembered so it is not retried, and the event is counted as a
-backtracking step of level k. After every step of a level-k plan is refined, a goal the
-detailed state does not yet meet is handed to level k+1 as a closing sub-problem.
+the bottom level, where an executor (if any) runs each step. A refinement that fails is
+banned in its situation (counted as a backtracking step of level k) and, where every level
+below is formulas, the plan is repaired from where it failed (the plan so far and its
+refinements kept); below a black-box level, or where no repair is as short as the dismissed
+plan, level k is re-planned from the sub-problem's start with the bans kept. After every
+step of a level-k plan is refined, a goal the detailed state does not yet meet is handed to
+level k+1 as a closing sub-problem; if that fails, the last step is banned and backtracked
+like any other failed refinement.
 """
 from __future__ import annotations
 
