@@ -1,0 +1,108 @@
+"""Benchmark: a third-party nested domain at scale, original and harmonized (issue 24).
+
+The docs' warehouse example (docs/examples/warehouse: parcels packed into crates loaded onto
+a truck, written from the docs alone), with the truck's capacity (1 crate) below the item
+count, for 8/16/32/64 parcels. Each point plans L0-L1 with A* and goal count, original and
+harmonized, and reports plan length, expansions and generated successors per level, CPU
+seconds of `plan()` (time.process_time: a shared machine's load does not distort it) and
+whether the plan is valid in the ORIGINAL domain (replay: `validate_plan`; refinement
+relation: `validate_tree`). The example's five plugins are loaded from their source folders
+(Kernel.discover(extra=...)), so nothing is installed.
+
+    .venv/bin/python bench/bench_nested_scale.py --items 8,16,32,64 --out docs/results/nested
+
+Writes DIR/nested.csv and DIR/nested.md (the table, the command and the machine). Not a test.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import importlib
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLE = ROOT / "docs" / "examples" / "warehouse"
+PLUGINS = ("parcels", "truck", "packer", "scanner", "site")
+COLUMNS = ["items", "domain", "status", "plan_length", "backtracks", "L0_expansions", "L1_expansions",
+           "L0_generated", "L1_generated", "cpu_s", "valid"]
+
+
+def kernel():
+    """The kernel with the example's plugins (from source) and the harmonizer."""
+    mods = []
+    for name in PLUGINS:
+        sys.path.insert(0, str(EXAMPLE / name))
+        mods.append((name, importlib.import_module(f"warehouse_{name}")))
+    from setplan import Kernel
+    return Kernel.discover(allow=["harmonizer"], extra=mods)
+
+
+def point(k, items: int, optimize: bool) -> dict:
+    from setplan.planning import plan, validate_plan, validate_tree
+    domain = k.compose("shipment", optimize=optimize, parcels=items)
+    c0 = time.process_time()
+    result = plan(domain)
+    cpu = time.process_time() - c0
+    valid = False
+    if result.success:
+        translate = domain.translation.plan if domain.translation else None
+        steps = translate(result.plan) if translate else result.plan
+        valid = validate_plan(domain.original or domain, steps).valid and validate_tree(result).valid
+    lv = result.levels
+    return {"items": items, "domain": "harmonized" if optimize else "original", "status": result.status,
+            "plan_length": result.plan_length, "backtracks": result.backtracks,
+            "L0_expansions": lv["L0"].expansions, "L1_expansions": lv["L1"].expansions,
+            "L0_generated": lv["L0"].generated, "L1_generated": lv["L1"].generated,
+            "cpu_s": round(cpu, 3), "valid": valid}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--items", default="8,16,32,64")
+    ap.add_argument("--out", type=Path, default=None, help="write nested.csv and nested.md here")
+    args = ap.parse_args(argv)
+    command = " ".join([Path(sys.executable).name] + sys.argv)
+    machine = (f"{platform.machine()} {os.cpu_count()} cpus, {platform.system()} {platform.release()}, "
+               f"Python {platform.python_version()}")
+    print("command:", command)
+    print("machine:", machine)
+    k = kernel()
+    if k.errors:
+        print("plugin errors:", k.errors)
+        return 2
+    rows = []
+    for n in [int(x) for x in args.items.split(",") if x.strip()]:
+        for optimize in (False, True):
+            row = point(k, n, optimize)
+            rows.append(row)
+            print(" ".join(f"{c}={row[c]}" for c in COLUMNS), flush=True)
+    by = {(r["items"], r["domain"]): r for r in rows}
+    lines = [f"Command: `{command}`  ", f"Machine: {machine}; CPU seconds of plan().", "",
+             "| items | domain | status | length | backtracks | expansions L0/L1 | generated L0/L1 | CPU [s] | valid |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['items']} | {r['domain']} | {r['status']} | {r['plan_length']} | {r['backtracks']} "
+                     f"| {r['L0_expansions']}/{r['L1_expansions']} | {r['L0_generated']}/{r['L1_generated']} "
+                     f"| {r['cpu_s']:.3f} | {r['valid']} |")
+    for domain in ("original", "harmonized"):
+        if (8, domain) in by and (32, domain) in by:
+            ratio = by[(32, domain)]["cpu_s"] / max(by[(8, domain)]["cpu_s"], 1e-6)
+            lines.append(f"\n{domain}: CPU at 32 items / CPU at 8 items = {ratio:.1f}")
+    table = "\n".join(lines)
+    print(table)
+    if args.out is not None:
+        args.out.mkdir(parents=True, exist_ok=True)
+        with open(args.out / "nested.csv", "w", newline="") as fh:
+            w = csv.DictWriter(fh, COLUMNS)
+            w.writeheader()
+            w.writerows(rows)
+        (args.out / "nested.md").write_text(table + "\n", encoding="utf-8")
+    return 0 if all(r["valid"] and r["status"] == "success" for r in rows) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
