@@ -43,6 +43,8 @@ def explain_report(report: dict, title: str = "") -> str:
     for s in report.get("skipped", []):
         lines.append(f"  not reformulated: {s['holder_base']}.{s['role']} (holds {s['element_base']}): "
                      f"{s['reason']}")
+    for hint in report.get("inheritance_hints", []):
+        lines.append(f"  warning: likely missing role inheritance: {hint}")
     return "\n".join(lines)
 
 

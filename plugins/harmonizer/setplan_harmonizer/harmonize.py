@@ -43,6 +43,52 @@ def _promoted(concept_base: str, tr) -> str:
 
 
 
+def inheritance_hints(domain: Domain, refs: list[Reformulation]) -> list[str]:
+    """Likely missing role inheritance: the overall goal asks a role r of an element base E,
+    E is held in a holder whose base has r, and neither ArrayOf(inherits=) nor E's
+    ConceptBase(inherits=) declares it. A held E then never meets the goal through its
+    holder (the plan stays long, and nothing else says why); where "held by something at X"
+    really is "at X", the declaration is missing (where it is not, the hint can be ignored)."""
+    from setplan.concepts import ArrayOf, Union
+
+    def composites(c):
+        if isinstance(c, Union):
+            for m in c.members:
+                yield from composites(m)
+        elif isinstance(c, Composite):
+            yield c
+            for sub in c.roles.values():
+                yield from composites(sub.element if isinstance(sub, ArrayOf) else sub)
+        elif isinstance(c, ArrayOf):
+            yield from composites(c.element)
+
+    roles_of: dict[str, set[str]] = {}
+    concepts = list(domain.concepts.values()) + list(domain.goal)
+    concepts += [r.concept for op in domain.operators for r in list(op.inputs) + list(op.outputs)]
+    for c in concepts:
+        for comp in composites(c):
+            roles_of.setdefault(comp.base, set()).update(comp.roles)
+    for inst in domain.initial:
+        roles_of.setdefault(inst.base, set()).update(k for k, _ in inst.role_items())
+    wanted: dict[str, set[str]] = {}
+    for g in domain.goal:
+        for comp in composites(g):
+            wanted.setdefault(comp.base, set()).update(comp.roles)
+    hints = []
+    for ref in refs:
+        declared = set(ref.inherits)
+        for r in sorted((wanted.get(ref.element_base, set()) & roles_of.get(ref.holder_base, set())) - declared):
+            if r == ref.role:
+                continue
+            hints.append(f"the goal asks {ref.element_base}.{r}, and {ref.element_base} is held in "
+                         f"{ref.holder_base}.{ref.role}, whose holder has {r!r}; no inherits declares it, so a "
+                         f"held {ref.element_base} never meets the goal through its holder. If a held "
+                         f"{ref.element_base} is where its {ref.holder_base} is, declare "
+                         f"ArrayOf(..., inherits=({r!r},)) on {ref.holder_base}.{ref.role} or "
+                         f"ConceptBase({ref.element_base!r}, inherits=({r!r},))")
+    return hints
+
+
 def harmonize(domain: Domain) -> Domain:
     analysis = analyze(domain)
     if not analysis.reformulations:
@@ -114,7 +160,8 @@ def harmonize(domain: Domain) -> Domain:
               "concepts": concept_report, "empty_extensions": extensions,
               "wrapped_operators": wrapped_report, "state_view_operators": view_report,
               "skipped": analysis.skipped, "holder_aware_levels": sorted(aware),
-              "initial": {"before": len(domain.initial), "after": len(initial)}}
+              "initial": {"before": len(domain.initial), "after": len(initial)},
+              "inheritance_hints": inheritance_hints(domain, analysis.reformulations)}
     original = domain
 
     def goal_test(state: State) -> bool:
