@@ -100,6 +100,8 @@ def plan_once(kernel: Kernel, product: str, params: dict | None, optimize: bool,
     they declare); the run's seed and noise go along (a cell that samples its geometric world
     with them plans in the world its executor then runs in)."""
     params = dict(params or {}, seed=seed, noise=noise)
+    if execute:                  # the executor's own check of its options, before any work
+        kernel.check_executor(execute, record=record, **({"fault": fault} if fault else {}))
     domain = kernel.compose(product, cell=cell, levels=levels, optimize=optimize, **params)
     check_levels_have_operators(domain)
     executor = None
