@@ -334,7 +334,7 @@ def build_parser(declared: dict | None = None, commands: dict | None = None) -> 
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser("explain", help="print a plan tree (or an optimized domain) readably")
-    p.add_argument("file", nargs="?")
+    p.add_argument("file", nargs="?", help="a plan file written by `setplan plan --json` (or the demo's plan_*.json)")
     p.add_argument("--domain", metavar="FILE", help="an optimized domain written by `setplan optimize`")
     p.add_argument("--product", default=None, help="refuse a plan file of another product")
     p.set_defaults(func=cmd_explain)
