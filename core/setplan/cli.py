@@ -154,6 +154,10 @@ def cmd_plan(args) -> int:
         write_plan_json(args.json, data)           # atomic; a failed write ends the command in main()
     print(f"{domain.name} ({'optimized' if result.optimized else 'original'}), levels {','.join(domain.levels)}: "
           f"{result.status}" + (f" - {result.reason}" if result.reason else ""))
+    if not result.success and result.final_state is not None:     # which goal part, and what blocked it
+        from .diagnose import why_no_plan
+        for line in why_no_plan(domain, result.final_state):
+            print(f"  {line}")
     print(f"  plan length {result.plan_length}, backtracks {result.backtracks}, "
           f"planning {result.planning_time_s:.3f} s" +
           (f", execution {result.execution_time_s:.1f} s" if args.execute else "") +
