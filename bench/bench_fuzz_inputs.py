@@ -63,26 +63,28 @@ def run(name: str, module, runs: int, seed: int, directory: Path) -> bool:
     return not escaped
 
 
-def _command(argv: list[str], path: Path) -> tuple[int | str, float, str]:
-    """(exit code or 'uncaught: ...', seconds, verdict) of one in-process command on `path`."""
+def _command(argv: list[str], path: Path) -> tuple[int | str, float, str, float]:
+    """(exit code or 'uncaught: ...', seconds, verdict, CPU seconds) of one in-process command
+    on `path` (CPU seconds: what the answer costs on a machine shared with other work)."""
     from setplan.cli import main
     out, err = io.StringIO(), io.StringIO()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     try:
         with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
             code: int | str = main(argv)
     except SystemExit as exc:
         code = exc.code if isinstance(exc.code, int) else 2
     except BaseException as exc:   # noqa: BLE001 - what the fuzzer counts
-        return f"uncaught: {type(exc).__name__}: {exc}"[:200], time.perf_counter() - t0, "uncaught"
-    seconds = time.perf_counter() - t0
+        return (f"uncaught: {type(exc).__name__}: {exc}"[:200], time.perf_counter() - t0, "uncaught",
+                time.process_time() - c0)
+    seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
     text = err.getvalue()
     lines = [line for line in text.splitlines() if line.strip()]
     if "Traceback" in text:
-        return code, seconds, f"traceback: {text[-200:]}"
+        return code, seconds, f"traceback: {text[-200:]}", cpu
     if code != 0 and not (len(lines) == 1 and str(path) in lines[0]):
-        return code, seconds, f"not one line naming the file: {text[:200]!r}"
-    return code, seconds, "ok"
+        return code, seconds, f"not one line naming the file: {text[:200]!r}", cpu
+    return code, seconds, "ok", cpu
 
 
 def _real_plan(directory: Path) -> dict:
@@ -100,6 +102,7 @@ def run_commands(runs: int, seed: int, directory: Path) -> bool:
     codes = {c: collections.Counter() for c in ("explain", "view")}
     times: dict[tuple[str, bool], list[float]] = collections.defaultdict(list)
     slowest: tuple[float, str, int] = (0.0, "", -1)
+    slowest_cpu: tuple[float, str, int] = (0.0, "", -1)
     wrong, specials = [], 0
     for cmd in ("explain", "view"):                 # warm imports and mesh assets: not a case
         _command([cmd, str(directory / "base.json")] + (["--out", str(view_dir)] if cmd == "view" else []),
@@ -114,11 +117,13 @@ def run_commands(runs: int, seed: int, directory: Path) -> bool:
             path.write_bytes(plan_mutations.mutate(rnd, base))
         for cmd in ("explain", "view"):
             argv = [cmd, str(path)] + (["--out", str(view_dir)] if cmd == "view" else [])
-            code, seconds, verdict = _command(argv, path)
+            code, seconds, verdict, cpu = _command(argv, path)
             codes[cmd][code if isinstance(code, int) else "uncaught"] += 1
             times[(cmd, code == 0)].append(seconds)
             if seconds > slowest[0]:
                 slowest = (seconds, cmd, k)
+            if cpu > slowest_cpu[0]:
+                slowest_cpu = (cpu, cmd, k)
             if verdict != "ok":
                 wrong.append((k, cmd, code, verdict))
         if path.is_file() and path.parent == directory:
@@ -135,8 +140,10 @@ def run_commands(runs: int, seed: int, directory: Path) -> bool:
                 line += f"; {label} median {statistics.median(ts) * 1e3:.0f} ms, max {max(ts) * 1e3:.0f} ms"
         print(line)
     over = sum(t > SLOW_S for ts in times.values() for t in ts)
-    print(f"  slowest answer {slowest[0]:.2f} s (setplan {slowest[1]}, case {slowest[2]}); "
-          f"over {SLOW_S:.0f} s: {over}; wrong answers (uncaught, traceback, not one line naming the file): "
+    over_refused = sum(t > SLOW_S for (_, ok), ts in times.items() if not ok for t in ts)
+    print(f"  slowest answer {slowest[0]:.2f} s wall (setplan {slowest[1]}, case {slowest[2]}), "
+          f"{slowest_cpu[0]:.2f} s CPU (setplan {slowest_cpu[1]}, case {slowest_cpu[2]}); "
+          f"over {SLOW_S:.0f} s: {over} (of them refusals: {over_refused}); wrong answers (uncaught, traceback, not one line naming the file): "
           f"{len(wrong)}")
     for k, cmd, code, verdict in wrong[:10]:
         print(f"  case {k} setplan {cmd} -> {code}: {verdict}")
