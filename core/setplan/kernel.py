@@ -422,6 +422,10 @@ class Kernel:
         self._check_uncontested(domain, optimize)
         if validate:
             domain.check()
+            for problem in domain.validate():     # warnings a user must see: a level without operators
+                note = f"{domain.name}: {problem.where} {problem.message}"
+                if problem.severity == "warning" and note not in self.warnings:
+                    self.warnings.append(note)
         if optimize and not self.registered("optimizer"):
             note = ("an optimized domain was asked for, but no optimizer plugin is loaded: planning "
                     "the original domain (optimized: false)" + self.not_allowed_hint())
