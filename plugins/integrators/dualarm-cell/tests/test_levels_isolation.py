@@ -85,5 +85,6 @@ def test_who_registers_which_level():
     from setplan import Kernel
     kernel = Kernel.discover()
     owners = {n: {p.name for p in kernel.plugins() if n in p.registered.get("level", [])} for n in kernel.levels()}
-    assert owners["L0"] >= {"dualarm-cell"} and owners["L1"] >= {"dualarm-cell"}
+    # both cells declare L0-L1 alike (a shared word, kept once): neither needs the other installed
+    assert owners["L0"] == owners["L1"] == {"dualarm-cell", "fixture-cell"}
     assert owners["L2"] == {"geometry"} and owners["L3"] == {"sim"}
