@@ -84,3 +84,11 @@ def test_results_md_states_the_demos_measured_run():
     assert f"{o['video_frames'] + g['video_frames']} video frames" in text
     assert f"({t['lines_before_table']} lines before its table)" in text
     assert all(r["status"] == "success" and r["valid"] and r["goal_in_sim"] for r in runs.values())
+
+
+def test_results_md_quotes_the_paper_sweeps_backtracks_as_its_table_has_them():
+    rows = {(int(s["screws"]), s["domain"]): s for s in tables.summary("l2/paper")}
+    text = " ".join(tables.DOC.read_text().split())
+    lo, hi = rows[(1, "original")], rows[(6, "original")]
+    assert (f"({lo['backtracks_mean']:.1f} ± {lo['backtracks_std']:.1f} at N = 1 to {hi['backtracks_mean']:.1f} ± "
+            f"{hi['backtracks_std']:.1f} at N = 6 over 100 runs each") in text
