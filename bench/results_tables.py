@@ -103,7 +103,27 @@ def _l2_table(parts: list[tuple[str, str, set | None]]) -> str:
     return "\n".join(lines)
 
 
+def l3_table() -> str:
+    """The executed sweep: per point and domain, from runs.csv (goal judged in the cell, retries)."""
+    from setplan.bench import load_runs
+    rows = load_runs(RESULTS / "l3" / "runs.csv")
+    head = ("| parts | domain | runs | success | goal_in_sim | valid | plan length | backtracks | planning [s] (mean) | "
+            "execution [s] (mean) | max retries |\n|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    lines = [head]
+    for s in sorted(summary("l3"), key=lambda s: (int(s["parts"]), 0 if s["domain"] == "optimized" else 1)):
+        rs = [r for r in rows if int(r["parts"]) == int(s["parts"]) and r["domain"] == s["domain"]]
+        ok = [r for r in rs if r["success"]]
+        goal = sum(bool(r["goal_in_sim"]) for r in rs) / len(rs)
+        ex = sum(float(r["execution_time_s"]) for r in ok) / len(ok) if ok else float("nan")
+        retries = max(int(r["max_step_retries"] or 0) for r in rs)
+        lines.append(f"| {s['parts']} | {s['domain']} | {s['runs']} | {_pct(s['success_rate'])} | {_pct(goal)} | "
+                     f"{_pct(s['valid_rate'])} | {_ms(s, 'plan_length', 1)} | {_ms(s, 'backtracks', 1)} | "
+                     f"{float(s['planning_time_s_mean']):.1f} | {ex:.1f} | {retries} |")
+    return "\n".join(lines)
+
+
 TABLES = {
+    "l3": l3_table,
     "l1": l1_table,
     "l2-paper": lambda: _l2_table([("l2/paper", "as shipped", None), ("l2/shortcuts", "shortcut", None)]),
     "l2-larger": lambda: _l2_table([("l2/mid10", "as shipped", None),
