@@ -42,7 +42,7 @@ def test_every_plan_is_valid_for_the_original_domain(results, n, optimize):
 
 @pytest.mark.parametrize("n", range(1, 9))
 def test_optimized_plan_is_never_longer(results, n):
-    assert results[n, True][1].plan_length <= results[n, False][1].plan_length
+    assert results[n, True].result.plan_length <= results[n, False].result.plan_length
 
 
 def _loop(result, screw_index: int) -> Counter:
@@ -56,22 +56,22 @@ def _loop(result, screw_index: int) -> Counter:
 
 @pytest.mark.parametrize("n", range(2, 9))
 def test_each_further_screw_adds_only_the_small_loop_when_optimized(results, n):
-    result = results[n, True][1]
+    result = results[n, True].result
     for i in range(2, n + 1):
         assert _loop(result, i) == OPTIMIZED_LOOP
-    assert result.plan_length - results[n - 1, True][1].plan_length == sum(OPTIMIZED_LOOP.values())
+    assert result.plan_length - results[n - 1, True].result.plan_length == sum(OPTIMIZED_LOOP.values())
 
 
 @pytest.mark.parametrize("n", range(2, 9))
 def test_the_original_domain_repeats_the_large_loop(results, n):
-    result = results[n, False][1]
+    result = results[n, False].result
     for i in range(2, n + 1):
         assert _loop(result, i) == ORIGINAL_LOOP
-    assert result.plan_length - results[n - 1, False][1].plan_length == sum(ORIGINAL_LOOP.values())
+    assert result.plan_length - results[n - 1, False].result.plan_length == sum(ORIGINAL_LOOP.values())
 
 
 def test_the_optimized_plan_puts_the_box_down_only_at_the_end(results):
-    result = results[4, True][1]
+    result = results[4, True].result
     names = [s.operator.name for s in result.plan]
     assert names.count("place") == 1 and names[-1] == "place"
     closing = [n for n in result.tree if n.step is None and n.label == "close goal"]
@@ -96,5 +96,5 @@ def test_optimized_plan_is_as_short_as_the_shortest_flat_plan(kernel, results, n
     flat = plan(kernel.compose("box-assembly", cell="dualarm-cell", levels=["L1"], screws=n, optimize=False,
                                 l1_shortcuts=True), heuristic="blind")
     assert flat.success
-    assert results[n, True][1].plan_length == flat.plan_length
-    assert results[n, False][1].plan_length > flat.plan_length
+    assert results[n, True].result.plan_length == flat.plan_length
+    assert results[n, False].result.plan_length > flat.plan_length
