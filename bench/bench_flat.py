@@ -18,8 +18,10 @@ composition, planning, validation, the JSON); Fast Downward: the solve's driver,
 and search processes, as the OS counts its children - and `search_cpu_s` the search alone -
 setplan: the plan JSON's planning_cpu_s; Fast Downward: its search component's "Total time"
 (its set-up and search; the search proper, "Search time", is fd_search_time_s in
-flat_detail.csv). A Fast Downward configuration that finds no plan within --timeout at one
-point is not run at larger ones.
+flat_detail.csv). A Fast Downward configuration that finds no plan within its timeout at one
+point is not run at larger ones; a solve that took more than 30 s of CPU is not repeated.
+By default Fast Downward solves the original export only (`--exports original,harmonized`
+adds the other encoding to flat_detail.csv).
 
 Run:  .venv/bin/python bench/bench_flat.py --screws 1,2,4,8,16,32,60,120,250,500,1000 --out docs/results/flat
 Writes DIR/flat.csv (screws, planner, plan_length, time_s, valid, cpu_s, search_cpu_s),
@@ -60,6 +62,7 @@ COLUMNS = ["screws", "planner", "plan_length", "time_s", "valid", "cpu_s", "sear
 DETAIL = COLUMNS + ["export", "status", "wall_s", "translate_s", "search_s", "fd_search_time_s", "expansions",
                     "runs"]
 FLAT_EXPORT = "original"        # the export whose Fast Downward rows go into flat.csv
+LONG_SOLVE_S = 30.0             # a solve that took this much CPU is not repeated (its spread is small beside it)
 
 
 def fd_times(log: str) -> tuple[float | None, float | None]:
@@ -88,7 +91,9 @@ def fd_expansions(log: str) -> int | None:
 
 
 class Bench:
-    def __init__(self, runs: int, lmcut_runs: int, timeout: float, workdir: Path) -> None:
+    def __init__(self, runs: int, lmcut_runs: int, timeout: float, workdir: Path,
+                 lmcut_timeout: float | None = None) -> None:
+        self.lmcut_timeout = timeout if lmcut_timeout is None else lmcut_timeout
         self.kernel = Kernel.discover()
         self.runs, self.lmcut_runs, self.timeout, self.workdir = runs, lmcut_runs, timeout, workdir
         get_environment().credits_stream = None
@@ -157,13 +162,14 @@ class Bench:
         for _ in range(self.lmcut_runs if alias == FD_ALIASES["fd-lmcut"] else self.runs):
             t0, c0 = time.perf_counter(), children_cpu()
             with OneshotPlanner(name="fast-downward", params={"fast_downward_alias": alias}) as planner:
-                res = planner.solve(problem, timeout=self.timeout)
+                res = planner.solve(problem, timeout=self.lmcut_timeout if alias == FD_ALIASES["fd-lmcut"]
+                                    else self.timeout)
             wall, cpu = time.perf_counter() - t0, children_cpu() - c0
             log = "\n".join(m.message for m in res.log_messages or ())
             translate, search = fd_times(log)
             rows.append((res, wall, translate, search, fd_expansions(log), cpu, fd_search_time(log)))
-            if res.plan is None:
-                break                               # a timeout is not worth repeating
+            if res.plan is None or cpu > LONG_SOLVE_S:
+                break                               # a timeout (or a solve of minutes) is not worth repeating
         res, wall, translate, search, expansions, _cpu, _search_time = rows[-1]
         row = {"status": res.status.name.lower(), "runs": len(rows),
                "export": "harmonized" if optimize else "original",
@@ -260,8 +266,10 @@ def main() -> int:
     ap.add_argument("--out", required=True, type=Path)
     ap.add_argument("--runs", type=int, default=3, help="runs per point; the median time is reported")
     ap.add_argument("--lmcut-runs", type=int, default=1, help="runs per point of seq-opt-lmcut")
-    ap.add_argument("--timeout", type=float, default=120.0, help="Fast Downward time limit per solve [s]")
-    ap.add_argument("--exports", default="original,harmonized",
+    ap.add_argument("--timeout", type=float, default=600.0,
+                    help="lama-first's time limit per solve [s] (250 screws take minutes of wall time)")
+    ap.add_argument("--lmcut-timeout", type=float, default=120.0, help="seq-opt-lmcut's time limit per solve [s]")
+    ap.add_argument("--exports", default="original",
                     help="the exports Fast Downward solves (flat.csv takes the original's)")
     ap.add_argument("--planners", default=",".join(PLANNERS))
     ap.add_argument("--redraw", action="store_true", help="only redraw DIR/flat.png from DIR/flat.csv")
@@ -282,7 +290,7 @@ def main() -> int:
           f"{platform.system()} {platform.release()}, Python {platform.python_version()}")
     args.out.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="bench-flat-") as tmp:
-        bench = Bench(args.runs, args.lmcut_runs, args.timeout, Path(tmp))
+        bench = Bench(args.runs, args.lmcut_runs, args.timeout, Path(tmp), args.lmcut_timeout)
         for planner in planners:                    # warm-up, untimed: imports, first process
             bench.run(1, planner, [FLAT_EXPORT])
         detail = []
