@@ -630,7 +630,7 @@ class SimExecutor(Executor):
                        physics_steps=c.n_steps - sim0, frames=c.n_frames - frames0)
             self.steps.append(rec)
             self._write_report()
-            progress().step(rec["step"], ok="failure" not in rec,
+            progress().step(self._shown(step), ok="failure" not in rec,
                             detail=f"{rec['sim_s']:.1f} s simulated" + (f"; {rec['failure']}" if "failure" in rec else ""))
         rec["ok"] = True
         changed = [i.id for i in predicted.instances() if i.id != "world"]
@@ -640,6 +640,22 @@ class SimExecutor(Executor):
         if self.domain.goal_holds(observed):
             self.finish()
         return observed
+
+    def _shown(self, step) -> str:
+        """A step as a person reads it: in the original domain's ids where the domain was
+        harmonized (`pick(arm=left, ...)`, not `arm=∅.left.holds`), without the geometric world
+        every L2 step binds."""
+        op, binding, params = step.operator.name, {r: i.id for r, i in step.binding.items()}, dict(step.params)
+        translation = getattr(self.domain, "translation", None)
+        if translation is not None:
+            try:
+                ref = translation.plan([step])[0]
+                op, binding, params = ref.operator, dict(ref.bindings), dict(ref.params)
+            except Exception:  # noqa: BLE001 - only a progress label: the harmonized one stands
+                pass
+        args = ", ".join(f"{r}={v}" for r, v in binding.items() if r != "world")
+        extra = ", ".join(f"{k}={v}" for k, v in params.items())
+        return f"{op}({args}{'; ' + extra if extra else ''})"
 
     def _execute(self, name, b, state, geo_after, trajs, done):
         """Run the step's trajectories, doing what their events say before, during, after."""
