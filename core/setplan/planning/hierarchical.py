@@ -13,8 +13,10 @@ like any other failed refinement.
 """
 from __future__ import annotations
 
+import gc
 import time
 from collections.abc import Callable
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
@@ -94,6 +96,10 @@ class HierarchicalPlanner:
 
     # ------------------------------------------------------------------ public
     def plan(self, start: State | None = None) -> PlanResult:
+        with _rare_full_collections():
+            return self._plan(start)
+
+    def _plan(self, start: State | None) -> PlanResult:
         t0 = time.perf_counter()
         self._cpu0 = time.process_time()
         self._deadline = None if self.timeout_s is None else t0 + self.timeout_s
@@ -450,6 +456,25 @@ class HierarchicalPlanner:
                           total - self.execution_time_s, self.execution_time_s, state,
                           self.domain.name, bool(self.domain.notes.get("optimized")),
                           planning_cpu_s=max(cpu - self.execution_cpu_s, 0.0))
+
+
+@contextmanager
+def _rare_full_collections():
+    """Python's cyclic collector with its oldest generation collected rarely while planning.
+
+    A plan keeps its states, instances and steps alive until it is done: long-lived and
+    acyclic, yet every full collection walks all of them, and the default threshold runs one
+    whenever the old generation has grown by a quarter - at 1000 parts that was about a fifth
+    of the planning CPU, growing faster than the plan (1000 screws: 1.7-2.2 s, 1.3-1.7 s with
+    threshold2 1000; 100 screws unchanged). The young generations, where cyclic garbage
+    (tracebacks, generators) is found, are collected as before; the caller's thresholds come
+    back afterwards."""
+    t0, t1, t2 = gc.get_threshold()
+    gc.set_threshold(t0, t1, max(t2, 1000))
+    try:
+        yield
+    finally:
+        gc.set_threshold(t0, t1, t2)
 
 
 def _on_ids(op, ids: frozenset):
