@@ -19,6 +19,7 @@ put it, which contacts are allowed are the caller's (a cell's geometric operator
 """
 from __future__ import annotations
 
+import itertools
 from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import replace
@@ -101,6 +102,7 @@ class GeoEngine:
         self.ik_memory: dict[str, list[np.ndarray]] = {a: [] for a in self.mounts}
         self.experience: dict = {}          # (arm, phase, held) -> recent interior waypoints
         self.results: dict = {}             # output state key -> SkillResult (filled by the twins)
+        self._steps = itertools.count(1)    # the salts of the L2 steps' keys in `results` (never reused)
         self.choice: tuple | None = None    # (kind or None, index): the L2 search's choice (choose)
         self.direct_first = False           # the next motion only as a straight joint line (move)
         self.motion_log: list = []          # (tag, how solved, seconds) per computed motion
@@ -116,8 +118,9 @@ class GeoEngine:
 
     def start_run(self) -> None:
         """What a new domain's planning starts from: no cached IK solutions or motions, no
-        experience, the IK restarts' and the networks' memories afresh, so that it plans as a
-        fresh process would. The SkillResults behind earlier plans' worlds stay readable."""
+        experience, the IK restarts afresh, so that it plans as a fresh process would (the L2
+        networks' memory belongs to the run's world instance: network.NetworkMemory). The
+        SkillResults behind earlier plans' worlds stay readable."""
         self.cache.clear()
         self.experience.clear()
         self.motion_log.clear()
@@ -127,9 +130,11 @@ class GeoEngine:
             ik = dict.get(self.ik, name)
             if ik is not None and hasattr(ik, "rng"):
                 ik.rng = np.random.default_rng(self.seed + k)
-        from .network import MEMORY
-        MEMORY.rest.clear()
-        MEMORY.hopeless.clear()
+
+    def next_step(self) -> int:
+        """A new salt for an L2 step's record in `results`: unique for this engine's lifetime,
+        so that runs sharing the (cached) engine never overwrite each other's records."""
+        return next(self._steps)
 
     def retreat_dir(self, arm: str, T_obj_tcp: np.ndarray) -> np.ndarray:
         """Where the open hand backs off a grasp (object frame): the supplier's rule, else -z."""

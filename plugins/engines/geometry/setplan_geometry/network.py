@@ -18,7 +18,6 @@ poses through the localizer's error model (sampling.py).
 """
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import replace
 
@@ -34,21 +33,20 @@ VIEW_RANGE = (0.10, 0.60)            # [m] and at this distance
 STILL = 1e-3                         # [rad] a motion shorter than this is no motion
 
 
-class _Memory:
-    """What the network learned about a skill from running it: which candidate set its
-    choice selects (None: the skill has no choice), whether it localizes; and the whole
-    result of a reach's run, by the world it leads to, so that the contact phases that
-    follow are that run's rest and not computed again."""
+class NetworkMemory:
+    """What one run's geometric search learned about its skills from running them: which
+    candidate set a skill's choice selects (None: the skill has no choice), whether it
+    localizes, and which (state, skill, binding, choice) fail before any motion (no via point
+    helps them). The world instance a cell makes for a run owns one (its GeoHandle passes it
+    on to every handle derived from it), so two domains or runs in one process never share it.
+    A reach's rest of the skill travels with the reach's own output handle (`GeoHandle.rest`)."""
+
+    __slots__ = ("hopeless", "kind", "views")
 
     def __init__(self) -> None:
         self.kind: dict[str, str | None] = {}
         self.views: dict[str, bool] = {}
-        self.rest: dict = {}             # staged world's state key -> the reach run's SkillResult
-        self.hopeless: set = set()       # (state key, skill, ids, choice): fails before any motion
-
-
-MEMORY = _Memory()
-_SALT = itertools.count(1)
+        self.hopeless: set = set()
 
 
 def _ids(discrete) -> tuple:
@@ -75,12 +73,13 @@ def _run(handle, skill: str, discrete, outcome, state, choice, direct: bool = Fa
         untouched = eng.direct_first       # the run ended before its first motion
     finally:
         eng.choice, eng.direct_first = before, False
+    memory = handle.memory
     if direct and untouched and not geo.ok and choice is not None:
-        MEMORY.hopeless.add((state.key(), skill, _ids(discrete), choice[1]))
+        memory.hopeless.add((state.key(), skill, _ids(discrete), choice[1]))
     if choice is not None:
-        MEMORY.kind.setdefault(skill, resolved[0] if resolved else None)
-    MEMORY.views[skill] = any(e.get("kind") == "localize" for t in geo.trajectories for e in t.events) \
-        or MEMORY.views.get(skill, False)
+        memory.kind.setdefault(skill, resolved[0] if resolved else None)
+    memory.views[skill] = any(e.get("kind") == "localize" for t in geo.trajectories for e in t.events) \
+        or memory.views.get(skill, False)
     return geo, resolved
 
 
@@ -162,7 +161,7 @@ def reach_operator(l1: Operator, level: str = LEVEL) -> Operator:
         return _l1.precondition is None or _l1.precondition(discrete, s)
 
     def parameters(b, s, _l1=l1):
-        kind = MEMORY.kind.get(_l1.name, "?")
+        kind = b["world"]["geo"].memory.kind.get(_l1.name, "?")
         n = 1 if kind is None else MAX_CHOICES
         # per candidate: straight there, else to the first via point of a planned motion
         return ({"choice": k, "via": via} for k in range(n) for via in (False, True))
@@ -174,10 +173,10 @@ def reach_operator(l1: Operator, level: str = LEVEL) -> Operator:
         world = binding["world"]
         discrete = {k: v for k, v in binding.items() if k != "world"}
         k, via = int(ctx.params.get("choice", 0)), bool(ctx.params.get("via", False))
-        if k > 0 and MEMORY.kind.get(_l1.name, "?") is None:
-            raise OperatorFailure(f"{name} ({level}): the skill has no other candidate")
         h = world["geo"]
-        if via and (h.state.key(), _l1.name, _ids(discrete), k) in MEMORY.hopeless:
+        if k > 0 and h.memory.kind.get(_l1.name, "?") is None:
+            raise OperatorFailure(f"{name} ({level}): the skill has no other candidate")
+        if via and (h.state.key(), _l1.name, _ids(discrete), k) in h.memory.hopeless:
             raise OperatorFailure(f"{name} ({level}) choice {k}: fails before any motion (no via helps)")
         geo, resolved = _run(h, _l1.name, discrete, _discrete_outcome(_l1, discrete, ctx), h.state, (None, k),
                              direct=not via)
@@ -192,20 +191,16 @@ def reach_operator(l1: Operator, level: str = LEVEL) -> Operator:
                 raise OperatorFailure(f"{name} ({level}) choice {k}: a straight joint line reaches it (no via)")
             t = replace(t, q=np.asarray(t.q[:2]), phase="via")
         s1 = eng.with_arm(h.state, t.arm, t.q[-1])
-        new = h.with_state(s1, next(_SALT))      # its own record: another step may end in this state
-        eng.results[new._key] = SkillResult(True, f"{t.phase} for {geo.reason}", [t], s1)
+        rest = None             # the skill's contact phases: the contact step's, carried by this step's world
         if not via:
-            if len(MEMORY.rest) > 50_000:       # a long sweep in one process: keep memory bounded
-                MEMORY.rest.clear()
-                MEMORY.hopeless.clear()
-            rest = list(geo.trajectories[1:])
+            after = list(geo.trajectories[1:])
             if t.events:    # what happens around the motion (a localize) belongs to the skill's step
                 q = np.asarray(t.q[-1], float)
-                rest.insert(0, replace(t, q=np.stack([q, q]), phase="view" if t.phase == "view" else t.phase,
-                                       events=tuple(dict(e, when="before") for e in t.events)))
+                after.insert(0, replace(t, q=np.stack([q, q]), events=tuple(dict(e, when="before") for e in t.events)))
                 t = replace(t, events=())
-                eng.results[new._key] = SkillResult(True, f"{t.phase} for {geo.reason}", [t], s1)
-            MEMORY.rest[(new._key, _l1.name, _ids(discrete))] = replace(geo, trajectories=rest)
+            rest = replace(geo, trajectories=after)
+        new = h.with_state(s1, eng.next_step(), rest=rest)   # its own record: another step may end in this state
+        eng.results[new._key] = SkillResult(True, f"{t.phase} for {geo.reason}", [t], s1)
         stage = None if via else (_l1.name, _ids(discrete), resolved[0] if resolved else None, k)
         out = world.with_roles(geo=new, stage=stage)
         return Outcome({"world": out}, (), {"trajectories": [trajectory_json(t)],
@@ -222,7 +217,7 @@ def final_operator(l1: Operator, level: str = LEVEL) -> Operator:
     def precondition(b, s, _l1=l1):
         stage = b["world"].get("stage")
         if stage is None:       # without a reach: only a skill that may need no motion (a view)
-            return MEMORY.views.get(_l1.name, True)
+            return b["world"]["geo"].memory.views.get(_l1.name, True)
         discrete = {k: v for k, v in b.items() if k != "world"}
         return stage[0] == _l1.name and stage[1] == _ids(discrete)
 
@@ -234,11 +229,11 @@ def final_operator(l1: Operator, level: str = LEVEL) -> Operator:
         h = world["geo"]
         stage = world.get("stage")
         if stage is not None:
-            geo = MEMORY.rest.get((h._key, _l1.name, _ids(discrete)))
+            geo = h.rest     # the reach's run of the whole skill; recomputed where a step came between
             if geo is None:
                 geo, _ = _run(h, _l1.name, discrete, outcome, h.state, (stage[2], stage[3]) if stage[2] else None)
         else:
-            looker = _looker(h, discrete, h.state) if MEMORY.views.get(_l1.name) else None
+            looker = _looker(h, discrete, h.state) if h.memory.views.get(_l1.name) else None
             if looker is not None:
                 if not sees(h.model.engine, h.state, *looker):
                     raise OperatorFailure(f"{_l1.name} ({level}): {looker[1]} not in view, needs its reach first")
@@ -252,7 +247,7 @@ def final_operator(l1: Operator, level: str = LEVEL) -> Operator:
         if not geo.ok:
             raise OperatorFailure(f"{_l1.name} ({level}): {geo.reason}")
         state, looks = _revealed(world, geo, geo.state)
-        new = h.with_state(state, next(_SALT))
+        new = h.with_state(state, h.model.engine.next_step())
         h.model.engine.results[new._key] = replace(geo, state=state) if state is not geo.state else geo
         outputs = dict(outcome.outputs)
         outputs["world"] = world.with_roles(geo=new, stage=None, looks=looks)

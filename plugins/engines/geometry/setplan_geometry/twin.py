@@ -24,25 +24,33 @@ from setplan import (
 )
 
 from .level import GEOMETRY, LEVEL, WORLD
-from .network import network
+from .network import NetworkMemory, network
 
 __all__ = ["GEOMETRY", "LEVEL", "WORLD", "GeoHandle", "describe", "geometric_twin", "register_twins",
            "skill_result", "world_instance"]
 
 
 class GeoHandle:
-    """A hashable wrapper so the geometric state (and its cell's model) can live in a role."""
+    """A hashable wrapper so the geometric state (and its cell's model) can live in a role.
 
-    __slots__ = ("_key", "model", "state")
+    It also carries what one run's geometric search knows beyond the state: the run's
+    `memory` (network.NetworkMemory, shared by every handle derived from the run's world) and,
+    on a reach step's output, the `rest` of the skill that reach computed (the SkillResult of
+    its contact phases, which the skill's contact step takes instead of computing it again)."""
 
-    def __init__(self, state, model, salt: int = 0) -> None:
+    __slots__ = ("_key", "memory", "model", "rest", "state")
+
+    def __init__(self, state, model, salt: int = 0, memory: NetworkMemory | None = None, rest=None) -> None:
         self.state, self.model = state, model
+        self.memory = memory if memory is not None else NetworkMemory()
+        self.rest = rest
         # the geometric level's steps salt their handles: each step's record (engine.results)
         # is its own, also where two steps end in the same geometric state
         self._key = state.key() if not salt else (state.key(), salt)
 
-    def with_state(self, state, salt: int = 0) -> GeoHandle:
-        return GeoHandle(state, self.model, salt)
+    def with_state(self, state, salt: int = 0, rest=None) -> GeoHandle:
+        """The handle of a later state of the same run (its memory; `rest`: see the class)."""
+        return GeoHandle(state, self.model, salt, self.memory, rest)
 
     def __hash__(self) -> int:
         return hash(self._key)
