@@ -11,6 +11,7 @@ from pathlib import Path
 from . import __version__, inputs
 from .arguments import PARAM_DEST, parse_levels, product_params
 from .files import FileProblem
+from .hookspecs import ROLE_HOOKS
 from .run import DEFAULT_LEVELS, default_product, executor_levels, plan_once
 
 _KERNELS: dict[tuple, object] = {}
@@ -276,8 +277,7 @@ def build_parser(declared: dict | None = None, commands: dict | None = None) -> 
 
     p = sub.add_parser("plugins", help="list discovered plugins by role")
     p.add_argument("--json", action="store_true", help="print the list as JSON")
-    p.add_argument("--role", choices=["designer", "supplier", "integrator", "optimizer", "executor", "sensor"],
-                   help="only the plugins of this role")
+    p.add_argument("--role", choices=list(ROLE_HOOKS), help="only the plugins of this role")
     p.add_argument("--strict", action="store_true", help="exit 1 when a plugin failed to load")
     p.set_defaults(func=cmd_plugins)
 

@@ -1,6 +1,7 @@
 """What plugins registered, with provenance, staged per plugin and validated together.
 
-A plugin's hook writes into a `Registrar` bound to it. Nothing it registered reaches the
+A plugin's hook writes into a `Registrar` bound to it and to the hook's role, which offers
+only what that role brings (`hookspecs.ROLE_KINDS`). Nothing it registered reaches the
 registry unless the whole hook call succeeded and every item validated; a failing plugin
 is reported by name and distribution and the other plugins are unaffected.
 """
@@ -11,6 +12,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from .concepts import ArrayOf, Composite, Concept, ConceptBase, PoseRegion, Union
+from .hookspecs import EVERY_ROLE, ROLE_HOOKS, ROLE_KINDS, roles_for
 from .operators import Operator
 
 
@@ -42,13 +44,36 @@ class PluginError(Exception):
         super().__init__(f"{origin}{where}: {message}")
 
 
+def _article(word: str) -> str:
+    return ("an " if word[:1] in "aeiou" else "a ") + word
+
+
+def _joined(words: list[str]) -> str:
+    return words[0] if len(words) == 1 else ", ".join(words[:-1]) + " and " + words[-1]
+
+
 class Registrar:
-    """The `register` object a plugin's hook receives."""
+    """The `register` object a plugin's hook receives: bound to the plugin and the hook's
+    role, whose methods only it may call (`hookspecs.ROLE_KINDS`); a registrar of no role
+    (`role=""`, a tool's or a test's) may call them all."""
 
     def __init__(self, origin: Origin, role: str = "") -> None:
+        if role and role not in ROLE_HOOKS:
+            raise ValueError(f"unknown role {role!r}; roles: {', '.join(ROLE_HOOKS)}")
         self.origin = origin
         self.role = role              # the hook's role: a designer's operators belong to its products
         self.items: list[Item] = []
+
+    def _may(self, kind: str, name: object = "") -> None:
+        """Refuse a registration this registrar's role does not bring, naming who does: the
+        plugin learns which hook to move it to instead of a generic failure."""
+        if not self.role or kind in EVERY_ROLE or kind in ROLE_KINDS[self.role]:
+            return
+        roles = roles_for(kind)
+        what = f"{_article(kind)} ({name!r})" if isinstance(name, str) and name else _article(kind)
+        hooks = ", ".join(ROLE_HOOKS[r] for r in roles)
+        raise PluginError(self.origin, f"{_article(self.role)} cannot register {what}; {kind}s come from "
+                                       f"{_joined([r + 's' for r in roles])} ({hooks})")
 
     def _add(self, kind: str, name: str, value: Any, **extra: Any) -> None:
         if not isinstance(name, str) or not name:
@@ -56,6 +81,7 @@ class Registrar:
         self.items.append(Item(kind, name, value, self.origin, dict(extra, role=self.role)))
 
     def base(self, base: ConceptBase | str, description: str = "") -> None:
+        self._may("base", base if isinstance(base, str) else getattr(base, "name", ""))
         if isinstance(base, str):
             base = ConceptBase(base, description)
         if not isinstance(base, ConceptBase):
@@ -63,12 +89,14 @@ class Registrar:
         self._add("base", base.name, base)
 
     def concept(self, name: str, concept: Concept) -> None:
+        self._may("concept", name)
         self._add("concept", name, concept)
 
     def operator(self, operator: Operator, product: str | None = None, cell: str | None = None) -> None:
         """An operator for every composed domain - or, registered by a designer (or with
         `product=`), only for that plugin's products (or the named one); with `cell=`, only
         for domains composed in that cell (a cell's own skills)."""
+        self._may("operator", getattr(operator, "name", ""))
         if not isinstance(operator, Operator):
             raise PluginError(self.origin, f"operator must be an Operator, got {type(operator).__name__}")
         self._add("operator", operator.name, operator, product=product, cell=cell)
@@ -79,6 +107,7 @@ class Registrar:
         `(binding, state) -> bool` and/or an effect `(binding, outcome) -> outcome`, on the
         operators of that name on `level` (all levels when None); with `cell=`, only in
         domains composed in that cell."""
+        self._may("rule", operator)
         if precondition is None and effect is None:
             raise PluginError(self.origin, "a rule needs a precondition or an effect", operator)
         same = sum(1 for i in self.items if i.kind == "rule" and i.extra.get("operator") == operator
@@ -90,6 +119,7 @@ class Registrar:
     def level(self, name: str, order: int, description: str = "", **limits: float) -> None:
         """A planning level; `limits` (max_expansions, max_time_s, max_depth) bound every
         search on it: an expensive geometric level refines one step with a short search."""
+        self._may("level", name)
         unknown = set(limits) - {"max_expansions", "max_time_s", "max_depth"}
         if unknown:
             raise PluginError(self.origin, f"unknown level limits {sorted(unknown)}", name)
@@ -103,10 +133,12 @@ class Registrar:
         fields) that win; the command line offers each as `--param NAME=VALUE` and `--NAME`.
         `cell` names the cell the product is planned in when several are installed and none
         is chosen (its showcase); any installed cell can still be chosen."""
+        self._may("product", name)
         self._add("product", name, factory, description=description, cell=cell,
                   params=self._params(factory, params, f"product {name!r}", name))
 
     def component(self, name: str, factory: Callable[..., Any], description: str = "") -> None:
+        self._may("component", name)
         self._add("component", name, factory, description=description)
 
     def cell(self, name: str, factory: Callable[..., Any], description: str = "",
@@ -115,6 +147,7 @@ class Registrar:
         (the kernel passes only the keywords the factory accepts); parameters as for products,
         without the first positional one and the keywords the kernel passes. `default=True`:
         the cell used when several are installed and neither the run nor the product names one."""
+        self._may("cell", name)
         self._add("cell", name, factory, description=description, default=bool(default),
                   params=self._params(factory, params, f"cell {name!r}", name, cell=True))
 
@@ -137,9 +170,11 @@ class Registrar:
             raise PluginError(self.origin, f"bad parameter declaration: {exc}", name) from exc
 
     def service(self, name: str, factory: Callable[..., Any]) -> None:
+        self._may("service", name)
         self._add("service", name, factory)
 
     def optimizer(self, name: str, transform: Callable[..., Any], order: int = 0) -> None:
+        self._may("optimizer", name)
         self._add("optimizer", name, transform, order=order)
 
     def executor(self, name: str, factory: Callable[..., Any], check: Callable[..., Any] | None = None,
@@ -148,17 +183,21 @@ class Registrar:
         options it cannot take (an unknown fault kind, a recording type it cannot write), so
         that a command refuses them before any work; `levels`: the levels an executed run
         plans on when none are given."""
+        self._may("executor", name)
         if check is not None and not callable(check):
             raise PluginError(self.origin, "an executor's check must be callable", name)
         self._add("executor", name, factory, check=check, levels=tuple(levels) if levels else None)
 
     def sensor(self, name: str, factory: Callable[..., Any]) -> None:
+        self._may("sensor", name)
         self._add("sensor", name, factory)
 
     def exporter(self, name: str, function: Callable[..., Any]) -> None:
+        self._may("exporter", name)
         self._add("exporter", name, function)
 
     def heuristic(self, name: str, function: Callable[..., Any]) -> None:
+        self._may("heuristic", name)
         self._add("heuristic", name, function)
 
     def command(self, name: str, run: Callable[..., int], arguments: Callable[..., None] | None = None,

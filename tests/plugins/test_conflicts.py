@@ -28,21 +28,29 @@ def _product(name: str):
 
 
 def _plugin(*, base=None, product=None, operator=None, level=None, service=None):
-    """A plugin object registering what it is given (one hook, supplier role)."""
-    class P:
-        @setplan.hookimpl
-        def setplan_supplier_register(self, register):
-            if base is not None:
-                register.base(base)
-            if product is not None:
-                register.product(product, _product(product))
-            if operator is not None:
-                register.operator(operator)
-            if level is not None:
-                register.level(*level)
-            if service is not None:
-                register.service(service, dict)
-    return P()
+    """A plugin object registering what it is given, each through the hook of a role that may:
+    a product as a designer, a level as an integrator, the rest as a supplier (whose
+    operators, unlike a designer's, serve every product)."""
+    def supplier(self, register):
+        if base is not None:
+            register.base(base)
+        if operator is not None:
+            register.operator(operator)
+        if service is not None:
+            register.service(service, dict)
+
+    def designer(self, register):
+        register.product(product, _product(product))
+
+    def integrator(self, register):
+        register.level(*level)
+
+    hooks = {"setplan_supplier_register": supplier}
+    if product is not None:
+        hooks["setplan_designer_register"] = designer
+    if level is not None:
+        hooks["setplan_integrator_register"] = integrator
+    return type("P", (), {name: setplan.hookimpl(hook) for name, hook in hooks.items()})()
 
 
 REAL = [("designer", _plugin(base="Thing", product="widget")),

@@ -58,9 +58,12 @@ def gadgets(size: int | None = None, *, label=""):
 
 class Designers:
     @setplan.hookimpl
+    def setplan_integrator_register(self, register):
+        register.level("L0", 0)               # a level is an integrator's (or an engine's)
+
+    @setplan.hookimpl
     def setplan_designer_register(self, register):
         register.base("Thing")
-        register.level("L0", 0)
         register.product("widgets", widgets, params={"count": Param(int, 2, min=1, max=9)})
         register.product("gadgets", gadgets, params={"label": {"type": "str", "choices": ["a", "b"]}})
         register.operator(_op("finish"))

@@ -1,8 +1,6 @@
 """Entry point: registers the page generator as the exporter "plan-view" and the command
-`setplan view`.
-
-The kernel has no viewer role; the viewer replays plans, so it registers through the
-executor role's hook (like the harmonizer registers its file writers as an optimizer)."""
+`setplan view`, through the exporter role's hook: the viewer writes a plan in another form
+(a static browser page), which is what an exporter does."""
 from __future__ import annotations
 
 import setplan
@@ -14,7 +12,7 @@ def _plan_view(plan: dict, out, kernel=None, open_browser: bool = False):
 
 
 @setplan.hookimpl
-def setplan_executor_register(register) -> None:
+def setplan_exporter_register(register) -> None:
     from . import command
     register.exporter("plan-view", _plan_view)
     register.command("view", command.run, command.arguments,

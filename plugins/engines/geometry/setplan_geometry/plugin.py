@@ -4,6 +4,8 @@ The discrete levels L0 and L1 are the cells' (the dual-arm cell registers them: 
 composition and rules are what they plan on, and they must exist where this engine is not
 installed); this engine adds only L2, the level its geometric twins live on, so a level
 exists exactly where the code that refines it is installed. The simulation engine adds L3.
+A level, a base and an exporter of its world are an engine's to register (its hook is the
+engine role's).
 """
 from __future__ import annotations
 
@@ -20,7 +22,7 @@ LIMITS = {"max_expansions": 40, "max_depth": 6, "max_time_s": 120.0}
 
 
 @setplan.hookimpl
-def setplan_integrator_register(register) -> None:
+def setplan_engine_register(register) -> None:
     register.level(LEVEL, ORDER, DESCRIPTION, **LIMITS)
     register.base(GEOMETRY, "a cell's geometric world state (joint configurations, poses)")
     register.exporter("scene", scene_of)

@@ -1,7 +1,8 @@
 """Entry point of the simulation engine: the execution level L3 and the "sim" executor.
 
 The executor runs any cell whose geometric model offers `simulation()`; the kernel takes the
-level and the executor name from one plugin only, so no cell registers them itself.
+level and the executor name from one plugin only, so no cell registers them itself. Both are
+an engine's to register, through the engine role's hook.
 """
 from __future__ import annotations
 
@@ -26,10 +27,6 @@ def _check(fault: str | None = None, record: str | None = None, **_options) -> N
 
 
 @setplan.hookimpl
-def setplan_integrator_register(register) -> None:
+def setplan_engine_register(register) -> None:
     register.level("L3", 3, "execution in the simulated cell")
-
-
-@setplan.hookimpl
-def setplan_executor_register(register) -> None:
     register.executor("sim", _executor, check=_check)

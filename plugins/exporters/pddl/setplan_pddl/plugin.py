@@ -1,7 +1,6 @@
 """Entry point: the exporter "pddl" and the command `setplan export-pddl`.
 
-Exporters are an integrator's registrations in the kernel's hook specification (there is no
-exporter role yet), so this plugin registers through the integrator hook; it registers no
+It registers through the exporter role's hook, which offers exporters (and commands) only: no
 level, cell or operator. Which cells it can export is what they register (`CellSchemas`)."""
 from __future__ import annotations
 
@@ -12,7 +11,7 @@ from .export import export_pddl
 
 
 @setplan.hookimpl
-def setplan_integrator_register(register) -> None:
+def setplan_exporter_register(register) -> None:
     register.exporter("pddl", export_pddl)
     register.command("export-pddl", command.run, command.arguments, composes=True,
                      help="export a discrete level as PDDL domain and problem")
