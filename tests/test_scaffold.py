@@ -1,6 +1,6 @@
 """`setplan new-plugin`: each role's package installs, is discovered and passes its own test.
 
-All five packages are written by the command line, installed with one
+All eight packages (one per role) are written by the command line, installed with one
 `pip install --no-deps --target` into a temporary folder (the main environment stays
 untouched) and found by the kernel through their entry points.
 """

@@ -14,7 +14,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from string import Template
 
-ROLES = ("designer", "supplier", "integrator", "optimizer", "executor")
+from .hookspecs import ROLE_HOOKS
+
+ROLES = tuple(ROLE_HOOKS)            # every role the kernel has a hook for
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9]*(?:[-_][A-Za-z0-9]+)*$")
 
 
@@ -215,6 +217,110 @@ class Executor(setplan.Executor):
 def setplan_executor_register(register):
     register.executor("$name", Executor)
 ''',
+    "sensor": '''\
+"""Sensor plugin $name: estimates where objects are, for executors and localization operators."""
+from __future__ import annotations
+
+import random
+
+import setplan
+from setplan import Instance
+
+
+class Sensor:
+    """Reads a position with seeded noise; a real one measures (a camera, a laser) and
+    estimates the instances it sees."""
+
+    def __init__(self, noise: float = 0.01, seed: int = 0):
+        self.noise, self.rng = noise, random.Random(seed)
+
+    def estimate(self, instance: Instance) -> Instance:
+        x, y, z = instance["position"]
+        return instance.with_roles(position=tuple(v + self.rng.gauss(0.0, self.noise) for v in (x, y, z)))
+
+
+@setplan.hookimpl
+def setplan_sensor_register(register):
+    register.base("$camel", "what $name measures")
+    register.sensor("$name", Sensor)
+''',
+    "engine": '''\
+"""Engine plugin $name: the level it refines the discrete plan on, the service its operators
+call and an executor that runs that level (an engine names no product part and no cell)."""
+from __future__ import annotations
+
+import setplan
+
+LEVEL = "L2"
+
+
+class Solver:
+    """What the level's operators call (a motion planner, a simulator); here it counts."""
+
+    def __init__(self):
+        self.calls = 0
+
+    def solve(self, request):
+        self.calls += 1
+        return {"request": request, "call": self.calls}
+
+
+class Executor(setplan.Executor):
+    """Runs a step of the engine's level by its model; a real one drives the simulation."""
+
+    def __init__(self, domain, **options):
+        self.domain, self.steps = domain, 0
+
+    def execute(self, step, state, predicted):
+        after, _ = step.operator.apply(step, state, getattr(self.domain, "services", {}))
+        self.steps += 1
+        return after
+
+    def finish(self) -> dict:
+        return {"steps": self.steps}
+
+
+@setplan.hookimpl
+def setplan_engine_register(register):
+    register.level(LEVEL, 2, "$name: one short search per refined step", max_expansions=40, max_depth=6)
+    register.base("${camel}World", "the world state $name refines on")
+    register.service("$name-solver", Solver)
+    register.executor("$name", Executor)
+''',
+    "exporter": '''\
+"""Exporter plugin $name: writes a plan file's steps as text, with the command that does it."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import setplan
+
+
+def export(plan: dict, out) -> Path:
+    """One `operator(role=id, ...)` line per bottom-level step of a plan file."""
+    lines = [f"{s['operator']}({', '.join(f'{r}={i}' for r, i in s['bindings'].items())})"
+             for s in plan["plan"]]
+    Path(out).write_text("\\n".join(lines) + "\\n")
+    return Path(out)
+
+
+def arguments(parser):
+    parser.add_argument("file", help="a plan file (setplan plan --json FILE)")
+    parser.add_argument("--out", default="steps.txt", help="the text file to write")
+
+
+def run(args, kernel) -> int:
+    kernel.exporter("$name")(json.loads(Path(args.file).read_text()), args.out)
+    print(f"wrote {args.out}")
+    return 0
+
+
+@setplan.hookimpl
+def setplan_exporter_register(register):
+    register.exporter("$name", export)
+    register.command("export-$name", run, arguments, help="write a plan file's steps, one per line")
+''',
 }
 
 TESTS = {
@@ -299,6 +405,59 @@ def test_discovered_and_executes():
     (step,) = TOUCH.ground(state)
     observed = executor.execute(step, state, None)
     assert observed["t1"]["touched"] is True and executor.finish() == {"steps": 1}
+''',
+    "sensor": '''\
+"""Installed, discovered by its entry point; its estimate lies near the truth."""
+from setplan import Instance, Kernel
+
+
+def test_discovered_and_estimates():
+    kernel = Kernel.discover(allow=["$name"], extra=[])
+    assert kernel.errors == [] and kernel.plugins()[0].roles == ["sensor"]
+    sensor = kernel.registered("sensor")["$name"].value(noise=0.01, seed=1)
+    seen = sensor.estimate(Instance("$camel", "part1", {"position": (0.5, 0.0, 0.1)}))
+    assert seen.id == "part1" and abs(seen["position"][0] - 0.5) < 0.1
+''',
+    "engine": '''\
+"""Installed, discovered by its entry point; its level, service and executor registered."""
+from setplan import Composite, InputRole, Instance, Kernel, Operator, OutputRole, State
+
+THING = Composite("Thing")
+MOVE = Operator("move", "L2", (InputRole("x", THING),), (OutputRole("x", THING),),
+                lambda binding, ctx: {"x": binding["x"].with_roles(moved=True)})
+
+
+def test_discovered_with_level_service_and_executor():
+    kernel = Kernel.discover(allow=["$name"], extra=[])
+    assert kernel.errors == [] and kernel.plugins()[0].roles == ["engine"]
+    assert kernel.levels() == ["L2"] and kernel.registered("level")["L2"].extra["limits"]["max_expansions"] == 40
+    solver = kernel.registered("service")["$name-solver"].value()
+    assert solver.solve("reach")["call"] == 1
+    executor = kernel.executor("$name", domain=None)
+    state = State([Instance("Thing", "t1")])
+    (step,) = MOVE.ground(state)
+    assert executor.execute(step, state, None)["t1"]["moved"] is True and executor.finish() == {"steps": 1}
+''',
+    "exporter": '''\
+"""Installed, discovered by its entry point; its command writes a plan file's steps."""
+import argparse
+import json
+
+from setplan import Kernel
+
+PLAN = {"plan": [{"operator": "pick", "level": "L1", "bindings": {"arm": "left", "object": "box"}, "params": {}}]}
+
+
+def test_discovered_and_its_command_exports(tmp_path):
+    kernel = Kernel.discover(allow=["$name"], extra=[])
+    assert kernel.errors == [] and kernel.plugins()[0].roles == ["exporter"]
+    command = kernel.registered("command")["export-$name"].value
+    parser = argparse.ArgumentParser()
+    command.arguments(parser)
+    (tmp_path / "plan.json").write_text(json.dumps(PLAN))
+    args = parser.parse_args([str(tmp_path / "plan.json"), "--out", str(tmp_path / "steps.txt")])
+    assert command.run(args, kernel) == 0
+    assert (tmp_path / "steps.txt").read_text() == "pick(arm=left, object=box)\\n"
 ''',
 }
 
