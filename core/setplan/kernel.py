@@ -379,6 +379,9 @@ class Kernel:
             raise ValueError(f"unknown levels {sorted(set(levels) - set(all_levels))}; "
                              f"registered levels: {all_levels}" + self.not_allowed_hint())
         instances = list(model.instances)
+        # the services exist before the cell: a cell factory takes what the suppliers registered
+        # (an arm model) from them, so blocking a plugin blocks its parts; the domain gets the same
+        services = {n: _LazyService(i.value) for n, i in self.registered("service").items()}
         cell_model = None
         if cell is not None:
             cells = self.registered("cell")
@@ -386,7 +389,8 @@ class Kernel:
             build = cells[cell].value
             try:
                 cell_model = _guarded(cells[cell], "cell factory", build, model,
-                                      **accepted(build, dict(params, components=components, levels=tuple(chosen))))
+                                      **accepted(build, dict(params, components=components, services=services,
+                                                                levels=tuple(chosen))))
             except KeyError as exc:
                 raise PluginError(cells[cell].origin, f"cell needs component {exc}, which no loaded "
                                   f"supplier registered (have: {sorted(components)})"
@@ -406,7 +410,6 @@ class Kernel:
         operators = apply_rules(operators, [i for i in self.items if i.kind == "rule"
                                             and i.extra.get("cell") in (None, cell)])
         operators = [op for op in operators if op.level in chosen]
-        services = {n: _LazyService(i.value) for n, i in self.registered("service").items()}
         domain = Domain(
             name=f"{product}" + (f"@{cell}" if cell else ""),
             bases=dict(bases), levels=chosen, operators=operators, initial=State(instances),

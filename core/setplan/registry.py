@@ -143,7 +143,7 @@ class Registrar:
 
     def cell(self, name: str, factory: Callable[..., Any], description: str = "",
              params: Mapping[str, Any] | None = None, default: bool = False) -> None:
-        """A cell: `factory(product_model, components=..., levels=..., **params) -> CellModel`
+        """A cell: `factory(product_model, components=..., services=..., levels=..., **params) -> CellModel`
         (the kernel passes only the keywords the factory accepts); parameters as for products,
         without the first positional one and the keywords the kernel passes. `default=True`:
         the cell used when several are installed and neither the run nor the product names one."""
@@ -155,7 +155,7 @@ class Registrar:
         from .params import declared
         if not callable(factory):
             return None                       # reported by validate_items
-        skip: list[str] = ["components", "levels"] if cell else []
+        skip: list[str] = ["components", "services", "levels"] if cell else []
         if cell:
             import inspect
             try:

@@ -1,25 +1,26 @@
-"""What the engines need to know of an arm, and where they find the arms suppliers registered.
+"""What the engines need to know of an arm, and where a cell finds the arms suppliers registered.
 
 An arm supplier describes its arm once, as an `ArmSpec`: the URDF/SRDF (files for the
 simulator, name-prefixed text for the planner's shared models), its joint and frame names,
-how its links group for collision checking, and factories for its kinematics and IK. The
-engines never name an arm model: a cell asks `arm_model("<model>")`, which loads the spec a
-supplier declared under the entry-point group `setplan.arms`, and mounts it with `ArmMount`.
+how its links group for collision checking, and factories for its kinematics and IK. It
+registers the spec's factory through the kernel as the service `ARM_SERVICE` of its model
+(`register.service(arm_service("franka-panda"), arm_model)`), so that the kernel's allow-list,
+`-p no:NAME` and provenance hold for arms as for every other part. The engines never name an
+arm model: a cell takes the spec from the services the kernel passes its factory
+(`arm_from(services, "<model>")`) and mounts it with `ArmMount`.
 """
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from functools import cache
-from importlib import metadata
 from typing import Any
 
 import numpy as np
 
-ENTRY_POINT_GROUP = "setplan.arms"
+ARM_SERVICE = "arm-model/{model}"     # the service an arm supplier registers its ArmSpec factory under
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ArmSpec:
     """One arm model with its gripper, as a supplier describes it.
 
@@ -30,7 +31,9 @@ class ArmSpec:
     `link_groups` sorts the (unprefixed) links into groups whose inner pairs need no check
     (adjacent or SRDF-disabled); the group named "grip" is the hand with its fingers. `sim`
     holds the simulator's drive gains (see setplan_sim.arm); `retreat(T_obj_tcp)` says in which
-    direction (object frame) the open hand backs off a grasp (default: back along the tool)."""
+    direction (object frame) the open hand backs off a grasp (default: back along the tool).
+    A spec compares and hashes by identity (cells cache their geometric models by it), so a
+    supplier's factory returns the one spec it made."""
 
     model: str
     urdf: str
@@ -80,19 +83,28 @@ class ArmMount:
         return f"{self.name}_"
 
 
-@cache
-def arm_model(model: str) -> ArmSpec:
-    """The ArmSpec a supplier registered as `model` under the `setplan.arms` entry points."""
-    eps = {ep.name: ep for ep in metadata.entry_points(group=ENTRY_POINT_GROUP)}
-    if model not in eps:
-        raise KeyError(f"no arm model {model!r} registered under entry points {ENTRY_POINT_GROUP!r}; "
-                       f"installed: {sorted(eps)}")
-    spec = eps[model].load()()
+def arm_service(model: str) -> str:
+    """The service name under which a supplier registers the arm model `model`."""
+    return ARM_SERVICE.format(model=model)
+
+
+def arm_models(services: Mapping[str, Any]) -> list[str]:
+    """Names of the arm models among the services the kernel composed."""
+    head = ARM_SERVICE.split("{", 1)[0]
+    return sorted(name[len(head):] for name in services if name.startswith(head))
+
+
+def arm_from(services: Mapping[str, Any], model: str, needed_by: str = "the geometric level") -> ArmSpec:
+    """The ArmSpec a supplier registered as `model`, from the services the kernel composed (a
+    domain's, or those the kernel passes a cell factory; a value is the factory itself or a
+    lazy service with `get()`). A missing model is a LookupError naming the installed ones."""
+    service = services.get(arm_service(model))
+    if service is None:
+        installed = arm_models(services)
+        raise LookupError(f"{needed_by} needs the arm model {model!r} (the service {arm_service(model)!r}), "
+                          f"which no loaded supplier registers; installed arm models: "
+                          f"{', '.join(installed) if installed else 'none'}")
+    spec = service.get() if hasattr(service, "get") else service()
     if not isinstance(spec, ArmSpec):
-        raise TypeError(f"{eps[model].value} returned {type(spec).__name__}, not ArmSpec")
+        raise TypeError(f"the service {arm_service(model)!r} gave a {type(spec).__name__}, not ArmSpec")
     return spec
-
-
-def arm_models() -> list[str]:
-    """Names of every arm model the installed suppliers registered."""
-    return sorted(ep.name for ep in metadata.entry_points(group=ENTRY_POINT_GROUP))

@@ -7,12 +7,14 @@ from collections import Counter
 
 import numpy as np
 import pytest
-from setplan_geometry.arms import ArmMount, arm_model, arm_models
+from setplan_geometry.arms import ArmMount, arm_from, arm_models
 from setplan_geometry.checker import TrajectoryChecker
 from setplan_geometry.engine import GeoEngine
 from setplan_geometry.motion import plan
 from setplan_geometry.se3 import T_from_pose, make_T
 from setplan_geometry.world import ObjectSpec
+
+from setplan.kernel import Kernel
 
 TABLE_TOP = 0.20
 BOX = (0.10, 0.06, 0.05)
@@ -29,9 +31,10 @@ class Grasp:
 
 @pytest.fixture(scope="module")
 def world():
-    if not arm_models():
+    services = {n: i.value for n, i in Kernel.discover().registered("service").items()}
+    if not arm_models(services):          # the arms the suppliers registered through the kernel
         pytest.skip("no arm model installed")
-    spec = arm_model(arm_models()[0])
+    spec = arm_from(services, arm_models(services)[0])
     mounts = [ArmMount("a", spec, make_T(None, (0.0, 0.3, 0.0))), ArmMount("b", spec, make_T(None, (0.0, -0.3, 0.0)))]
     objects = {"table": ObjectSpec("table", (0.5, 0.9, 0.2)), "box": ObjectSpec("box", BOX)}
     eng = GeoEngine(mounts, objects, supports=("table",))

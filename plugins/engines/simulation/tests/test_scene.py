@@ -10,11 +10,13 @@ import pytest
 
 os.environ.setdefault("VK_ICD_FILENAMES", "/usr/share/vulkan/icd.d/lvp_icd.json")
 
-from setplan_geometry.arms import ArmMount, arm_model, arm_models
+from setplan_geometry.arms import ArmMount, arm_from, arm_models
 from setplan_sim.camera import CameraSetup
 from setplan_sim.parts import PartSpec, Seat
 from setplan_sim.scene import BodySpec, SimScene, SimWorld
 from setplan_sim.se3 import make_T
+
+from setplan.kernel import Kernel
 
 TOP = 0.20
 BOX, PLATE = (0.10, 0.06, 0.05), (0.10, 0.06, 0.01)
@@ -23,13 +25,14 @@ SEAT = make_T(None, (0, 0, (BOX[2] + PLATE[2]) / 2))
 
 @pytest.fixture(scope="module")
 def scene():
-    if not arm_models():
+    services = {n: i.value for n, i in Kernel.discover().registered("service").items()}
+    if not arm_models(services):          # the arms the suppliers registered through the kernel
         pytest.skip("no arm model installed")
     bodies = [BodySpec("table", (0.5, 0.9, 0.2), (0.5, 0.4, 0.3), None, make_T(None, (0.55, 0.0, 0.10))),
               BodySpec("box", BOX, (0.1, 0.4, 0.8), 0.2, nominal=((0.45, 0.20, TOP + BOX[2] / 2), 0.0)),
               BodySpec("plate", PLATE, (0.9, 0.4, 0.1), 0.05, nominal=((0.50, -0.10, TOP + PLATE[2] / 2), 0.0))]
     parts = [PartSpec("pin", (0.008, 0.008, 0.02), (0.7, 0.7, 0.7), "table", make_T(None, (0.1, 0.3, 0.11)))]
-    world = SimWorld([ArmMount("a", arm_model(arm_models()[0]), np.eye(4))], bodies,
+    world = SimWorld([ArmMount("a", arm_from(services, arm_models(services)[0]), np.eye(4))], bodies,
                      CameraSetup((0.9, 0.0, 1.0), (0.5, 0.0, TOP)), parts=parts, seats=[Seat("plate", "box", SEAT)])
     return SimScene(world, noise=0.02, seed=0)
 

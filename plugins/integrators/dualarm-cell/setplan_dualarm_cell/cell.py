@@ -18,7 +18,7 @@ def magazine_instance(n_screws: int) -> Instance:
                                           "next_slot": 1, "capacity": max(60, n_screws)})
 
 
-def build_cell(product: ProductModel, components, levels=(), noise: float = 0.0, seed: int = 0,
+def build_cell(product: ProductModel, components, services=None, levels=(), noise: float = 0.0, seed: int = 0,
                l1_shortcuts: bool = False) -> CellModel:
     """Two Panda arms with wrist cameras, a screwdriver in its place, a screw feeder loaded in
     the product's screw order, and the product's parts set out on the table.
@@ -29,7 +29,13 @@ def build_cell(product: ProductModel, components, levels=(), noise: float = 0.0,
         seed: the run's seed (the noise sample).
         l1_shortcuts: state at L1 what L2 finds out ("a box held from below cannot be set
             down upright by that arm"); off is the paper's setting.
+        services: what the kernel composed; L2 takes its arm model from there (geo_ops.arm_spec).
     """
+    if "L2" in levels:
+        # imported here, not above: these need setplan-geometry, which the discrete levels lack;
+        # first, so that a missing arm model is what L2's error names
+        from .geo_ops import arm_spec
+        arm_model = arm_spec(services or {})
     arm, camera, driver = components["franka-panda"], components["wrist-camera"], components["screwdriver"]
     n = int(product.params.get("screws", 0))
     instances = [arm(name).with_roles(l1_shortcuts=True) if l1_shortcuts else arm(name) for name in ARM_NAMES]
@@ -43,9 +49,8 @@ def build_cell(product: ProductModel, components, levels=(), noise: float = 0.0,
         elif kind == "screw":
             instances.append(part.with_roles(location="magazine", slot=part["hole"]))
     if "L2" in levels:
-        # imported here, not above: these need setplan-geometry, which the discrete levels lack
         from .layout import part_sizes
         from .operators_l2 import world_instance
-        instances.append(world_instance(n, part_sizes(product), noise, seed))
+        instances.append(world_instance(n, part_sizes(product), noise, seed, arm=arm_model))
     return CellModel(CELL, tuple(instances), ("franka-panda", "wrist-camera", "screwdriver"),
                      {"screws": n})

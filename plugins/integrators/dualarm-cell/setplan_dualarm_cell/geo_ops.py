@@ -13,7 +13,7 @@ from dataclasses import replace
 from functools import lru_cache
 
 import numpy as np
-from setplan_geometry.arms import ArmMount, arm_model
+from setplan_geometry.arms import ArmMount, ArmSpec, arm_from
 from setplan_geometry.engine import APPROACH, GeoEngine
 from setplan_geometry.layouts import lid_fits, refuse_sizes
 from setplan_geometry.se3 import T_from_pose, make_T, rot_x, rot_z
@@ -24,7 +24,7 @@ from setplan_screwdriver.geometry import drive_screw, pick_screw
 
 from . import layout as L
 
-ARM_MODEL = "franka-panda"
+ARM_MODEL = "franka-panda"      # the arm both stations mount (its supplier registers it as a service)
 FIXTURES = ("table", "magazine")
 SCREW_TILTS_DEG = (35.0, 20.0, 50.0)   # box tilt towards the driver while screwing
 
@@ -49,15 +49,14 @@ def _arm(inst) -> str:
 class DualArmGeometry:
     """The cell's geometric model: its engine, initial state and one method per skill."""
 
-    def __init__(self, n_screws: int, sizes: tuple = ()) -> None:
+    def __init__(self, n_screws: int, sizes: tuple, arm: ArmSpec) -> None:
         self.sizes = L.cell_sizes(n_screws, dict(sizes) or L.part_sizes())
         refuse_sizes("dualarm-cell", self.sizes, [ungraspable])
         refuse_sizes("dualarm-cell", {"lid": self.sizes["lid"]}, [lambda k, s: lid_fits(self.sizes["box"], s)])
         if not 1 <= max(1, n_screws) <= 60:
             raise ValueError(f"dualarm-cell lays out at most 60 holes on the lid at L2, got {n_screws} screws")
-        self.n_screws = n_screws
-        spec = arm_model(ARM_MODEL)
-        mounts = [ArmMount(a, spec, make_T(None, L.ARM_BASE_XYZ[a])) for a in L.ARM_NAMES]
+        self.n_screws, self.arm = n_screws, arm
+        mounts = [ArmMount(a, arm, make_T(None, L.ARM_BASE_XYZ[a])) for a in L.ARM_NAMES]
         objects = {n: ObjectSpec(n, self.sizes[n]) for n in ("box", "lid", "screwdriver", "magazine")}
         objects["table"] = ObjectSpec("table", L.TABLE_SIZE)
         objects.update({f"screw_{i}": ObjectSpec(f"screw_{i}", self.sizes["screw"]) for i in range(n_screws)})
@@ -79,7 +78,7 @@ class DualArmGeometry:
     def simulation(self):
         """How the simulation engine runs this cell (setplan_sim.executor.SimSetup)."""
         from .sim import simulation_setup
-        return simulation_setup(self.n_screws, self.sizes)
+        return simulation_setup(self.n_screws, self.sizes, self.arm)
 
     def run(self, skill: str, b, outcome, s: GeoState) -> SkillResult:
         fn = getattr(self, "localize" if skill.startswith("localize") else skill, None)
@@ -226,7 +225,14 @@ class DualArmGeometry:
         return None
 
 
+def arm_spec(services) -> ArmSpec:
+    """The arm model this cell mounts, from the services the kernel composed (LookupError,
+    naming the installed arm models, where its supplier is not loaded)."""
+    return arm_from(services, ARM_MODEL, needed_by="L2 of the dual-arm cell")
+
+
 @lru_cache(maxsize=4)
-def geometry(n_screws: int, sizes: tuple = ()) -> DualArmGeometry:
-    """One geometric model per screw count and part sizes per process (IK, world, cache)."""
-    return DualArmGeometry(n_screws, sizes)
+def geometry(n_screws: int, sizes: tuple, arm: ArmSpec) -> DualArmGeometry:
+    """One geometric model per screw count, part sizes and arm model per process (IK, world,
+    cache)."""
+    return DualArmGeometry(n_screws, sizes, arm)

@@ -13,15 +13,17 @@ from setplan import Instance
 from . import CELL
 
 
-def world_instance(n_screws: int, sizes: dict | None = None, noise: float = 0.0, seed: int = 0) -> Instance:
+def world_instance(n_screws: int, sizes: dict | None = None, noise: float = 0.0, seed: int = 0, *,
+                   arm) -> Instance:
     """The L2 world: the nominal layout as the planner's belief, and the world sampled with
-    `noise` and `seed` that localize steps reveal (setplan_geometry.sampling)."""
+    `noise` and `seed` that localize steps reveal (setplan_geometry.sampling). `arm`: the
+    ArmSpec both stations mount (geo_ops.arm_spec of the services the kernel composed)."""
     from setplan_geometry.sampling import world_roles
     from setplan_geometry.twin import world_instance as make
 
     from . import layout as L
     from .geo_ops import geometry
-    model = geometry(n_screws, tuple(sorted((sizes or {}).items())))
+    model = geometry(n_screws, tuple(sorted((sizes or {}).items())), arm)
     prior = model.initial_state()
     # the screws stand in the magazine's tray (wider than its body for more than 10 screws)
     screws = [n for n in prior.object_pose if n.startswith("screw_")]
@@ -30,10 +32,11 @@ def world_instance(n_screws: int, sizes: dict | None = None, noise: float = 0.0,
     return make(model, prior, screws=n_screws, cell=CELL, **roles)
 
 
-def engine(n_screws: int, sizes: dict | None = None):
-    """The geometric model of this cell for n screws (its `.engine` is the GeoEngine)."""
+def engine(n_screws: int, sizes: dict | None = None, *, arm):
+    """The geometric model of this cell for n screws and the ArmSpec `arm` (its `.engine` is
+    the GeoEngine)."""
     from .geo_ops import geometry
-    return geometry(n_screws, tuple(sorted((sizes or {}).items())))
+    return geometry(n_screws, tuple(sorted((sizes or {}).items())), arm)
 
 
 def l2_operators():

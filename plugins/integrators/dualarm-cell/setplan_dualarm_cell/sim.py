@@ -9,7 +9,7 @@ layout.screw_slots), the lid's seat on the box, the cameras. SimCell adds the ce
 from __future__ import annotations
 
 import numpy as np
-from setplan_geometry.arms import ArmMount, arm_model
+from setplan_geometry.arms import ArmMount, ArmSpec
 from setplan_sim.camera import CameraSetup
 from setplan_sim.executor import SimSetup
 from setplan_sim.faults import FaultTargets
@@ -35,28 +35,30 @@ def lid_in_box(sizes) -> np.ndarray:
     return make_T(None, (0.0, 0.0, sizes["box"][2] / 2 + sizes["lid"][2] / 2))
 
 
-def sim_world(n_screws: int, sizes=None) -> SimWorld:
+def sim_world(n_screws: int, sizes, arm: ArmSpec) -> SimWorld:
+    """The simulated cell for n screws with both stations' arm `arm` (the geometric level's)."""
     sizes = L.cell_sizes(n_screws, sizes or L.part_sizes())
     nominal = L.nominal(sizes, n_screws)
-    spec = arm_model("franka-panda")
     bodies = [BodySpec("table", L.TABLE_SIZE, TABLE_COLOR, None, make_T(None, L.TABLE_CENTER))]
     bodies += [BodySpec(n, sizes[n], OBJECT_COLOR[n], OBJECT_MASS[n], nominal=(nominal[n].xyz, nominal[n].yaw))
                for n in LOOSE]
     parts = [PartSpec(f"screw_{i}", sizes["screw"], SCREW_COLOR, "magazine", make_T(None, p))
              for i, p in enumerate(L.screw_slots(n_screws, sizes))]
-    return SimWorld([ArmMount(a, spec, make_T(None, L.ARM_BASE_XYZ[a])) for a in L.ARM_NAMES], bodies, CAMERAS,
+    return SimWorld([ArmMount(a, arm, make_T(None, L.ARM_BASE_XYZ[a])) for a in L.ARM_NAMES], bodies, CAMERAS,
                     parts=parts, seats=[Seat("lid", "box", lid_in_box(sizes), LID_SYMMETRIES)])
 
 
 class SimCell(SimScene):
-    """The simulated dual-arm cell; holes are HoleLayout.grid(n_screws). See SimScene for the
-    other arguments (noise, seed, image sizes, timestep, noise on yaw and depth)."""
+    """The simulated dual-arm cell; holes are HoleLayout.grid(n_screws); `arm`: the ArmSpec
+    both stations mount. See SimScene for the other arguments (noise, seed, image sizes,
+    timestep, noise on yaw and depth)."""
 
-    def __init__(self, n_screws: int, noise: float = L.DEFAULT_NOISE_M, seed: int = 0, sizes=None, **kw) -> None:
+    def __init__(self, n_screws: int, noise: float = L.DEFAULT_NOISE_M, seed: int = 0, sizes=None, *,
+                 arm: ArmSpec, **kw) -> None:
         self.sizes = L.cell_sizes(n_screws, sizes or L.part_sizes())
         self.n_screws = n_screws
         self.holes = L.HoleLayout.grid(n_screws, self.sizes["box"], self.sizes["lid"])
-        super().__init__(sim_world(n_screws, self.sizes), noise, seed, **kw)
+        super().__init__(sim_world(n_screws, self.sizes, arm), noise, seed, **kw)
 
     @property
     def screw_names(self) -> list[str]:
@@ -104,8 +106,8 @@ class SimCell(SimScene):
         return self.insert_part(screw, "box", make_T(None, self.holes.positions[hole]), needs_seated=(("lid", "box"),))
 
 
-def simulation_setup(n_screws: int, sizes=None) -> SimSetup:
-    """How the engine's executor runs this cell."""
+def simulation_setup(n_screws: int, sizes, arm: ArmSpec) -> SimSetup:
+    """How the engine's executor runs this cell (with the geometric level's arm model)."""
     sizes = sizes or L.part_sizes()
 
     def goal(c: SimCell) -> dict:
@@ -119,6 +121,7 @@ def simulation_setup(n_screws: int, sizes=None) -> SimSetup:
     # faults (setplan_sim.faults): the lid is not moved, as the box hangs over it (held at its
     # view pose) when the lid is next touched and the depth camera sees it only in part
     targets = FaultTargets(movable=("box", "screwdriver"), graspable=("box", "lid"), fixtures=("magazine",))
-    return SimSetup(lambda noise, seed, initial=None: SimCell(max(1, n_screws), noise, seed, sizes, initial=initial),
+    return SimSetup(lambda noise, seed, initial=None: SimCell(max(1, n_screws), noise, seed, sizes, arm=arm,
+                                                              initial=initial),
                     {n: (sizes[n], OBJECT_COLOR[n]) for n in LOOSE}, goal=goal, fault_targets=targets,
                     recheck=("box", "screwdriver"))

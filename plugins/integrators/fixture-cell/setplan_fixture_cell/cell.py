@@ -9,9 +9,14 @@ from .layout import ARM, ARM_MODEL
 NAME = "fixture-cell"
 
 
-def build_cell(product: ProductModel, components, levels=(), noise: float = 0.0, seed: int = 0) -> CellModel:
+def build_cell(product: ProductModel, components, services=None, levels=(), noise: float = 0.0,
+               seed: int = 0) -> CellModel:
     """`noise` [m] and `seed`: the sampled world L2 plans in (the planner's belief is the
-    layout; localize steps reveal the sampled poses, setplan_geometry.sampling)."""
+    layout; localize steps reveal the sampled poses, setplan_geometry.sampling); `services`:
+    what the kernel composed, where L2 takes its arm model from (geometry.arm_spec)."""
+    if "L2" in levels:          # first, so that a missing arm model is what L2's error names
+        from .geometry import arm_spec
+        arm_model = arm_spec(services or {})
     arm, camera, driver = components[ARM_MODEL], components["wrist-camera"], components["screwdriver"]
     n = int(product.params.get("screws", 0))
     instances = [arm(ARM), camera(f"{ARM}_wrist_camera", "wrist-rgb", ARM), driver("screwdriver").with_roles(localized=False),
@@ -29,7 +34,7 @@ def build_cell(product: ProductModel, components, levels=(), noise: float = 0.0,
 
         from .geometry import geometry, part_sizes
         from .layout import START
-        model = geometry(n, tuple(sorted(part_sizes(product).items())))
+        model = geometry(n, tuple(sorted(part_sizes(product).items())), arm_model)
         prior = model.initial_state()
         roles = world_roles(model.engine, prior, tuple(START), "table", noise, seed)
         instances.append(world_instance(model, prior, screws=n, cell=NAME, **roles))

@@ -13,7 +13,7 @@ from dataclasses import replace
 from functools import lru_cache
 
 import numpy as np
-from setplan_geometry.arms import ArmMount, arm_model
+from setplan_geometry.arms import ArmMount, ArmSpec, arm_from
 from setplan_geometry.engine import GeoEngine
 from setplan_geometry.layouts import lid_fits, refuse_sizes
 from setplan_geometry.layouts import part_sizes as sizes_from
@@ -45,7 +45,7 @@ def _held(inst) -> str:
 class FixtureGeometry:
     """Engine, initial state and the per-skill table of the fixture cell."""
 
-    def __init__(self, n_screws: int, sizes: dict) -> None:
+    def __init__(self, n_screws: int, sizes: dict, arm: ArmSpec) -> None:
         self.n, self.sizes = n_screws, sizes
         refuse_sizes("fixture-cell", sizes, [ungraspable, lambda k, s: lid_fits(sizes["box"], s) if k == "lid" else None])
         if n_screws > 60:
@@ -53,7 +53,7 @@ class FixtureGeometry:
         objects = {k: ObjectSpec(k, sizes[k]) for k in ("box", "lid", "screwdriver", "magazine")}
         objects |= {"table": ObjectSpec("table", L.TABLE_SIZE), "fixture": ObjectSpec("fixture", L.FIXTURE_SIZE)}
         objects |= {f"screw_{i}": ObjectSpec(f"screw_{i}", sizes["screw"]) for i in range(n_screws)}
-        self.engine = GeoEngine([ArmMount(L.ARM, arm_model(L.ARM_MODEL), np.eye(4))], objects, SUPPORTS)
+        self.engine = GeoEngine([ArmMount(L.ARM, arm, np.eye(4))], objects, SUPPORTS)
         self.holes = L.holes(max(1, n_screws), sizes)
         e = self.engine
         self.ops = {
@@ -133,7 +133,14 @@ class FixtureGeometry:
         return simulation_setup(self)
 
 
+def arm_spec(services) -> ArmSpec:
+    """The arm model this cell mounts, from the services the kernel composed (LookupError,
+    naming the installed arm models, where its supplier is not loaded)."""
+    return arm_from(services, L.ARM_MODEL, needed_by="L2 of the fixture cell")
+
+
 @lru_cache(maxsize=4)
-def geometry(n_screws: int, sizes: tuple) -> FixtureGeometry:
-    """One geometric model per screw count and part sizes per process (IK, world, cache)."""
-    return FixtureGeometry(n_screws, dict(sizes))
+def geometry(n_screws: int, sizes: tuple, arm: ArmSpec) -> FixtureGeometry:
+    """One geometric model per screw count, part sizes and arm model per process (IK, world,
+    cache)."""
+    return FixtureGeometry(n_screws, dict(sizes), arm)

@@ -1,9 +1,11 @@
 """The Panda as the engines see it: one ArmSpec (URDF, frames, link groups, kinematics, IK).
 
-Registered under the entry-point group `setplan.arms` as "franka-panda"; a cell mounts it with
-`setplan_geometry.arms.ArmMount(name, arm_model("franka-panda"), T_base)`.
+The plugin registers `arm_model` through the kernel as the service `arm_service(MODEL)`; a
+cell mounts it with `ArmMount(name, arm_from(services, "franka-panda"), T_base)`.
 """
 from __future__ import annotations
+
+from functools import cache
 
 from setplan_geometry.arms import ArmSpec
 
@@ -20,6 +22,7 @@ from .kinematics import (
     find_panda,
     prefixed_xml,
 )
+from .skills_l1 import MODEL
 
 # link groups; pairs inside a group are adjacent or SRDF-disabled, "grip" is the hand
 LINK_GROUPS = {"prox": ("panda_link1", "panda_link2"), "mid": ("panda_link3", "panda_link4"),
@@ -38,8 +41,10 @@ def _ik(kin: ArmKinematics, restarts: int = 6, seed: int = 0) -> PandaIK:
     return PandaIK(kin, restarts=restarts, seed=seed)
 
 
+@cache
 def arm_model() -> ArmSpec:
+    """The Panda's spec, made once: a spec is compared by identity (cells cache by it)."""
     a = find_panda()
-    return ArmSpec("franka-panda", a.urdf, a.srdf, a.share, prefixed_xml, ARM_JOINTS, FINGER_JOINTS, FINGER_OPEN,
+    return ArmSpec(MODEL, a.urdf, a.srdf, a.share, prefixed_xml, ARM_JOINTS, FINGER_JOINTS, FINGER_OPEN,
                    TCP_FRAME, HAND_FRAME, ("panda_leftfinger", "panda_rightfinger"), tuple(float(v) for v in Q_READY),
                    LINK_GROUPS, _kinematics, _ik, ik_seeds, SIM, retreat_dir)

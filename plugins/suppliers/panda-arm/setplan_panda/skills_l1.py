@@ -9,6 +9,7 @@ from setplan import ArrayOf, Composite, Everything, FiniteSet, InputRole, Instan
 
 MANIPULATOR, OBJECT, TOOL = "Manipulator", "Object", "Tool"
 LEVEL = "L1"
+MODEL = "franka-panda"      # the arm model: the component's name and the arm-model service's
 
 NOTHING = ArrayOf(Everything(OBJECT), 0, 0)
 NO_TOOL = ArrayOf(Everything(TOOL), 0, 0)
@@ -27,7 +28,7 @@ FLIP = {"top": "bottom", "bottom": "top"}
 
 
 def arm_instance(name: str) -> Instance:
-    return Instance(MANIPULATOR, name, {"model": "franka-panda", "holds": (), "grasp": None, "tool": ()})
+    return Instance(MANIPULATOR, name, {"model": MODEL, "holds": (), "grasp": None, "tool": ()})
 
 
 def _free(arm: Instance) -> Instance:

@@ -9,13 +9,14 @@ from setplan_dualarm_cell.geo_ops import DualArmGeometry
 from setplan_geometry.checker import TrajectoryChecker
 from setplan_geometry.se3 import T_from_pose, make_T, rot_z
 from setplan_geometry.state import SkillResult
+from setplan_panda.model import arm_model
 
 
 class Cell:
     """The cell's operators called by name, as the skills' twins would call them."""
 
     def __init__(self, n: int) -> None:
-        self.model = DualArmGeometry(n)
+        self.model = DualArmGeometry(n, (), arm_model())
         self.engine, self.holes = self.model.engine, self.model.holes
 
     def pick(self, s, arm, obj, mode):
@@ -46,7 +47,7 @@ def sk() -> Cell:
 
 
 def initial_state(n: int = 4):
-    return DualArmGeometry(n).initial_state() if n != 4 else _S0[0]
+    return DualArmGeometry(n, (), arm_model()).initial_state() if n != 4 else _S0[0]
 
 
 @pytest.fixture(scope="session")
@@ -54,7 +55,7 @@ def checker(sk) -> TrajectoryChecker:
     return TrajectoryChecker(list(sk.engine.mounts.values()), sk.engine.world.objects)
 
 
-_S0 = [DualArmGeometry(4).initial_state()]
+_S0 = [DualArmGeometry(4, (), arm_model()).initial_state()]
 Q_READY = np.asarray(_S0[0].arm_q["left"])
 
 

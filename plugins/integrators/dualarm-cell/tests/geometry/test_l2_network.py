@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from setplan_geometry.sampling import LOCALIZER_SIGMA_M, true_poses
 from setplan_geometry.se3 import T_from_pose
+from setplan_panda.model import arm_model
 
 from setplan.cli import plan_once
 from setplan.kernel import Kernel
@@ -119,7 +120,7 @@ def test_failure_memory_tells_geometric_worlds_apart(kernel):
 
 def test_the_engine_restricts_only_the_chosen_candidate_set():
     from setplan_dualarm_cell import operators_l2
-    eng = operators_l2.engine(1).engine
+    eng = operators_l2.engine(1, arm=arm_model()).engine
     try:
         eng.choice = (None, 1)
         assert eng.choose("grasp", ["g0", "g1", "g2"]) == ["g1"]

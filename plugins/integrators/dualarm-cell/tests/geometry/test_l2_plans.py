@@ -13,6 +13,7 @@ from setplan_dualarm_cell import layout as L
 from setplan_dualarm_cell import operators_l2
 from setplan_geometry.checker import TrajectoryChecker
 from setplan_geometry.se3 import make_T, rot_z
+from setplan_panda.model import arm_model
 
 from setplan.cli import plan_once
 from setplan.kernel import Kernel
@@ -28,7 +29,7 @@ def kernel():
 
 @pytest.fixture(scope="module")
 def checker():
-    eng = operators_l2.engine(4).engine
+    eng = operators_l2.engine(4, arm=arm_model()).engine
     return TrajectoryChecker(list(eng.mounts.values()), eng.world.objects)
 
 
@@ -45,7 +46,7 @@ def plans(kernel):
 
 @pytest.fixture(scope="module")
 def limits():
-    kin = operators_l2.engine(1).engine.kin
+    kin = operators_l2.engine(1, arm=arm_model()).engine.kin
     return {a: (k.lower, k.upper) for a, k in kin.items()}
 
 
@@ -108,7 +109,7 @@ def test_one_arm_upright_placement_of_bottom_held_box_fails(plans):
     """Right arm holds the box "bottom" (hand under it): putting it down upright needs the hand
     below the box, i.e. in the table. Nothing at L2 says so; IK + collision find it."""
     from setplan_panda.grasps import handover_pairs
-    model = operators_l2.engine(1)
+    model = operators_l2.engine(1, arm=arm_model())
     sk = model.engine
     s = model.initial_state()
     r = sk.pick(s, "left", "box", "top", model.grasps("box", "top"))

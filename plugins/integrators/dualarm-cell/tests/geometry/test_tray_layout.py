@@ -7,6 +7,7 @@ from setplan_dualarm_cell import layout as L
 from setplan_dualarm_cell.operators_l2 import world_instance
 from setplan_geometry.sampling import footprint_corners, footprints_apart
 from setplan_geometry.se3 import T_from_pose
+from setplan_panda.model import arm_model
 
 
 @pytest.mark.parametrize("n", [1, 10, 11, 16, 32, 60])
@@ -29,7 +30,7 @@ def _quad(T, size):
 
 @pytest.mark.parametrize("seed", range(4))
 def test_sampled_objects_keep_clear_of_the_bolted_tray(seed):
-    w = world_instance(60, noise=0.05, seed=seed)
+    w = world_instance(60, noise=0.05, seed=seed, arm=arm_model())
     truth, prior = w["truth"], w["geo"].state
     assert set(truth.names()) == {"box", "lid", "screwdriver"}          # tray and screws stay put
     tray = _quad(T_from_pose(prior.object_pose["magazine"]), L.magazine_size(60))

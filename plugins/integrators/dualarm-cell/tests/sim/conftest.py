@@ -4,12 +4,13 @@ import numpy as np
 import pytest
 from setplan_dualarm_cell import layout as L
 from setplan_dualarm_cell.sim import SimCell
+from setplan_panda.model import arm_model
 from sim_helpers import nominal_priors, object_specs
 
 
 @pytest.fixture(scope="session")
 def cell():
-    return SimCell(n_screws=8, noise=0.05, seed=0)     # <= 10: the magazine layout L2 plans with
+    return SimCell(n_screws=8, noise=0.05, seed=0, arm=arm_model())     # <= 10: the magazine layout L2 plans with
 
 
 @pytest.fixture(scope="session")

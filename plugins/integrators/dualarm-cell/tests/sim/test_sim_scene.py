@@ -72,8 +72,9 @@ def test_physics_is_fast(cell):
 
 def test_the_scene_starts_in_the_world_the_planner_sampled(cell):
     from setplan_dualarm_cell.operators_l2 import world_instance
+    from setplan_panda.model import arm_model
     from setplan_sim.executor import planned_world
-    world = world_instance(8, noise=0.05, seed=3)
+    world = world_instance(8, noise=0.05, seed=3, arm=arm_model())
     planned = planned_world(world)
     cell.reset(0, initial=planned)
     for n in cell.objects:
