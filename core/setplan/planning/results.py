@@ -3,9 +3,22 @@ plan and per-level figures. A failed plan is a result, not an exception."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from enum import StrEnum
 from typing import Any
 
 from ..operators import Step
+
+
+class PlanStatus(StrEnum):
+    """How a planning run ended. A `str` whose value is the name JSON and the command line
+    use, so `status == "success"`, f-strings and plan files read as before."""
+
+    SUCCESS = "success"            # a plan that meets the goal (in the world, where an executor judged it)
+    NO_PLAN = "no-plan"            # every refinement was tried and failed
+    UNREACHABLE = "unreachable"    # a goal part no operator produces (found before any search)
+    LIMIT = "limit"                # a search limit, the backtrack limit or a spent budget of failures
+    TIMEOUT = "timeout"            # the caller's wall-clock timeout
+    FAILED = "failed"              # planned, but the goal does not hold (the end state, or the executor's check)
 
 
 @dataclass
@@ -83,7 +96,7 @@ class PlanNode:
 
 @dataclass
 class PlanResult:
-    status: str                              # "success", "no-plan", "unreachable", "limit", "failed"
+    status: PlanStatus                       # a str given here becomes its PlanStatus (ValueError if none)
     reason: str = ""
     tree: list[PlanNode] = field(default_factory=list)
     plan: list[Step] = field(default_factory=list)     # the flat bottom-level plan
@@ -102,9 +115,13 @@ class PlanResult:
     # not distort, unlike planning_time_s
     planning_cpu_s: float = 0.0
 
+    def __post_init__(self) -> None:
+        # every producer's status, literal or member, is one of the statuses readers handle
+        self.status = PlanStatus(self.status)
+
     @property
     def success(self) -> bool:
-        return self.status == "success"
+        return self.status == PlanStatus.SUCCESS
 
     @property
     def plan_length(self) -> int:
@@ -150,7 +167,7 @@ class PlanResult:
         translated = self.optimized and self.original_plan is not None \
             and len(self.original_plan) == len(self.plan)
         return {
-            "success": self.success, "status": self.status, "reason": self.reason,
+            "success": self.success, "status": str(self.status), "reason": self.reason,
             "valid": valid, "validation": validation,
             "domain": self.domain_name, "optimized": self.optimized,
             "plan_length": self.plan_length, "backtracks": self.backtracks,
