@@ -20,8 +20,8 @@ from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
 
+from .scene import Scene
 from .se3 import make_T
-from .world import Scene
 
 CHECK_STEP = 0.01       # rad per joint between checked states while planning
 MAX_JUMP = 0.35         # rad: a larger joint change between tcp-line waypoints = IK branch flip
