@@ -1,0 +1,25 @@
+"""The cell's arms come from what the kernel composed: the arm supplier's registered service,
+so blocking that supplier makes L2 unavailable with an error that names the arm model."""
+from __future__ import annotations
+
+import pytest
+from setplan_geometry.arms import arm_service
+
+from setplan.kernel import Kernel
+
+
+def test_the_world_mounts_the_registered_arm_model_and_each_run_has_its_own_memory():
+    kernel = Kernel.discover()
+    d1 = kernel.compose("box-assembly", levels=["L0", "L1", "L2"], optimize=False, screws=1)
+    d2 = kernel.compose("box-assembly", levels=["L0", "L1", "L2"], optimize=False, screws=1)
+    spec = d1.services[arm_service("franka-panda")].get()
+    h1, h2 = d1.initial.get("world")["geo"], d2.initial.get("world")["geo"]
+    assert all(m.spec is spec for m in h1.model.engine.mounts.values())
+    assert h1.memory is not h2.memory
+
+
+@pytest.mark.parametrize("cell", ["dualarm-cell", "fixture-cell"])
+def test_without_the_arm_supplier_l2_names_the_missing_arm_model(cell):
+    kernel = Kernel.discover(block=["panda-arm"])
+    with pytest.raises(LookupError, match=r"arm model 'franka-panda'.*installed arm models: none"):
+        kernel.compose("box-assembly", cell=cell, levels=["L0", "L1", "L2"], screws=1)
