@@ -17,6 +17,7 @@ import time
 import numpy as np
 from setplan_dualarm_cell import layout as L
 from setplan_dualarm_cell.sim import LOOSE, OBJECT_COLOR, SimCell
+from setplan_panda.model import arm_model
 from setplan_sim.se3 import make_T, pose_error, rot_z
 from setplan_vision.localizer import ObjectSpec, localize
 
@@ -36,7 +37,7 @@ def main(n_seeds: int = 5) -> None:
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"python {platform.python_version()}")
     t0 = time.perf_counter()
-    cell = SimCell(n_screws=60, seed=0)
+    cell = SimCell(n_screws=60, seed=0, arm=arm_model())
     print(f"scene build (60 screws, 2 Pandas, incl. 0.3 s settling): {cell.build_time:.2f} s")
     t0 = time.perf_counter()
     cell.render_static()

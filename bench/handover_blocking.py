@@ -19,6 +19,7 @@ import numpy as np
 from setplan_dualarm_cell import layout as L
 from setplan_dualarm_cell.geo_ops import DualArmGeometry
 from setplan_geometry.se3 import make_T, rot_z
+from setplan_panda.model import arm_model
 
 
 class _Inst(dict):
@@ -32,7 +33,7 @@ def main() -> None:
     ap.add_argument("--postures", type=int, default=30, help="right-arm postures per handover choice")
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
-    model = DualArmGeometry(1)
+    model = DualArmGeometry(1, (), arm_model())
     eng = model.engine
     s0 = model.initial_state()
     box = {"holds": [_Inst("box")]}
