@@ -35,7 +35,18 @@ import numpy as np
 from setplan import Executor, OperatorFailure, State
 from setplan.progress import current as progress
 
-from .faults import FaultInjector, FaultTargets, check_kind
+from .faults import (
+    BAD_LOCALIZATION,
+    DROP_GRASP,
+    FIXTURE_MOVE_M,
+    LOSE_SCREW,
+    MOVE_FIXTURE,
+    MOVE_OBJECT,
+    MOVE_RANGE_M,
+    FaultInjector,
+    FaultTargets,
+    check_kind,
+)
 
 L2 = "L2"
 SEAT_WAIT_S = 0.6        # [s] a joined part may take this long to come to rest in its seat
@@ -279,7 +290,7 @@ class SimExecutor(Executor):
         t_loc = (time.perf_counter() - t1) / max(1, len(names))
         if self.fault is not None:
             for n in names:
-                if n in est and self.fault.due("bad-localization"):
+                if n in est and self.fault.due(BAD_LOCALIZATION):
                     e = est[n]
                     est[n] = type(e)(self.fault.bad_estimate(e.pose), e.fitness, e.rmse, e.n_points, e.source)
                     self.fault.injected(phase, f"estimate of {n} shifted by "
@@ -726,8 +737,8 @@ class SimExecutor(Executor):
             fixtures = [self.cell.part_on(e["part"]) for t in trajs for e in t.get("events", ())
                         if e["kind"] == "attach" and e["part"] in self.cell.part_specs]
             for fx in fixtures:
-                if fx in self.fault.targets.fixtures and self.fault.due("move-fixture"):
-                    v = self.fault.clear_shift(self.cell, fx, 0.02)
+                if fx in self.fault.targets.fixtures and self.fault.due(MOVE_FIXTURE):
+                    v = self.fault.clear_shift(self.cell, fx, FIXTURE_MOVE_M)
                     if v is not None:
                         self.cell.move_object(fx, v)
                         self.fault.injected(self._label, f"{fx} moved {1000 * np.linalg.norm(v):.0f} mm")
@@ -814,18 +825,18 @@ class SimExecutor(Executor):
         lose-screw: right after a part was taken onto a tool, it falls off (before insertion)."""
         if self.fault is None:
             return
-        if self.fault.kind == "lose-screw":
+        if self.fault.kind == LOSE_SCREW:
             for part in self._attached_now:
-                if self.fault.due("lose-screw"):
+                if self.fault.due(LOSE_SCREW):
                     where = self.cell.drop_part(part)
                     self.fault.injected(self._label, f"{part} fell off the tool onto the {where} after {name}")
             return
-        if self.fault.kind != "drop-grasp":
+        if self.fault.kind != DROP_GRASP:
             return
         for t in trajs:
             for e in t.get("events", ()):
                 if e["kind"] == "close" and e["object"] in self.fault.targets.graspable \
-                        and self._on_table(geo0, e["object"]) and self.fault.due("drop-grasp"):
+                        and self._on_table(geo0, e["object"]) and self.fault.due(DROP_GRASP):
                     self.cell.open_gripper(e["arm"])          # the fingers lose it; it falls
                     self.cell.step(round(0.5 / self.cell.timestep))
                     self.fault.injected(self._label, f"{e['object']} slipped out of the {e['arm']} gripper")
@@ -836,9 +847,9 @@ class SimExecutor(Executor):
         if self.fault is None or target not in self.fault.targets.movable or not self._on_table(geo0, target) \
                 or name.endswith(".reach"):          # after the localization, not the motion to its view
             return
-        if self.fault.due("move-object"):
-            v = self.fault.clear_shift(self.cell, target, 0.02, 0.09)
-            v = self.fault.clear_shift(self.cell, target, 0.02) if v is None else v
+        if self.fault.due(MOVE_OBJECT):
+            v = self.fault.clear_shift(self.cell, target, *MOVE_RANGE_M)
+            v = self.fault.clear_shift(self.cell, target, MOVE_RANGE_M[0]) if v is None else v
             if v is not None:
                 self.cell.move_object(target, v)
                 self.fault.injected(self._label, f"{target} moved {1000 * np.linalg.norm(v):.0f} mm")

@@ -19,12 +19,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
+# the kinds, by the names --fault and bench's --faults take (the executor counts their
+# opportunities under these names)
+MOVE_OBJECT, DROP_GRASP, LOSE_SCREW = "move-object", "drop-grasp", "lose-screw"
+MOVE_FIXTURE, BAD_LOCALIZATION = "move-fixture", "bad-localization"
 KINDS = {
-    "move-object": "a free object is moved 2-9 cm after its localization",
-    "drop-grasp": "a held object slips out of the gripper after its pick",
-    "lose-screw": "the part taken onto the tool tip (the screw on the bit) falls off before insertion",
-    "move-fixture": "the fixture the parts stand in (the magazine) moves 2 cm",
-    "bad-localization": "one pose estimate is off by 10-40 cm",
+    MOVE_OBJECT: "a free object is moved 2-9 cm after its localization",
+    DROP_GRASP: "a held object slips out of the gripper after its pick",
+    LOSE_SCREW: "the part taken onto the tool tip (the screw on the bit) falls off before insertion",
+    MOVE_FIXTURE: "the fixture the parts stand in (the magazine) moves 2 cm",
+    BAD_LOCALIZATION: "one pose estimate is off by 10-40 cm",
 }
 MOVE_RANGE_M = (0.02, 0.09)
 FIXTURE_MOVE_M = 0.02
@@ -56,8 +60,8 @@ class FaultInjector:
         self.kind = check_kind(kind)
         self.targets = targets
         self.rng = np.random.default_rng([int(seed), 16])
-        n = {"move-object": len(targets.movable), "drop-grasp": 1, "lose-screw": parts,
-             "move-fixture": parts, "bad-localization": estimates}[kind]
+        n = {MOVE_OBJECT: len(targets.movable), DROP_GRASP: 1, LOSE_SCREW: parts,
+             MOVE_FIXTURE: parts, BAD_LOCALIZATION: estimates}[kind]
         self.at = int(self.rng.integers(0, max(1, n)))
         self.seen = 0
         self.step: str | None = None          # where it was injected
