@@ -49,9 +49,6 @@ class PluginConflict(PluginError, KeyError):
     def __str__(self) -> str:            # KeyError's str() would quote the message
         return str(self.args[0])
 
-    def involves(self, plugin: str) -> bool:
-        return any(o.plugin == plugin for o in self.origins)
-
 
 def key_of(item: Item) -> tuple:
     """What one name is, per kind: an operator's name exists once per level (its twins)."""

@@ -7,7 +7,6 @@ each error carries the plugin's name and distribution.
 from __future__ import annotations
 
 import os
-import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
 from importlib import metadata
@@ -68,7 +67,6 @@ class Kernel:
         self.not_allowed: dict[str, str] = {}    # installed plugin -> distribution, left out by the allow-list
         self.blocked: dict[str, str] = {}        # installed plugin -> distribution, blocked by name
         self.conflicts: list[PluginConflict] = []   # names several plugins registered differently
-        self.load_time_s = 0.0
 
     # ------------------------------------------------------------------ discovery
     @classmethod
@@ -80,7 +78,6 @@ class Kernel:
         plugins; `block` skips plugins by name (the CLI's `-p no:NAME`). `extra` adds
         (name, module-or-object) plugins directly, which tests use.
         """
-        t0 = time.perf_counter()
         kernel = cls()
         if allow is None and ALLOW_ENV in os.environ:
             allow = [p.strip() for p in os.environ[ALLOW_ENV].split(",") if p.strip()]
@@ -116,7 +113,6 @@ class Kernel:
             if name not in blocked:
                 kernel.add_plugin(name, plugin, Origin(name, "<direct>", "0"))
         kernel.collect()
-        kernel.load_time_s = time.perf_counter() - t0
         return kernel
 
     def add_plugin(self, name: str, plugin: Any, origin: Origin) -> None:
