@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 ROLES = Path(__file__).resolve().parents[2] / "docs" / "roles"
-PAGES = ["designer", "supplier", "integrator", "optimizer", "executor", "engine", "exporter"]
+PAGES = ["designer", "supplier", "integrator", "optimizer", "executor", "sensor", "engine", "exporter"]
 
 
 def python_blocks(text: str) -> list[str]:

@@ -186,4 +186,4 @@ def test_docs_api_names_the_roles_of_every_register_call():
         assert cells[-1] == want, f"docs/api.md: register.{kind} roles {cells[-1]!r}, the kernel's {want!r}"
     for role, hook in hookspecs.ROLE_HOOKS.items():
         assert f"| `{hook}(register)` | {role} |" in text
-        assert (ROOT / "docs" / "roles" / f"{role}.md").exists() or role == "sensor"
+        assert (ROOT / "docs" / "roles" / f"{role}.md").exists()
