@@ -13,9 +13,10 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import numpy as np
+if TYPE_CHECKING:   # type hints only: a supplier's plugin imports this module at registration,
+    import numpy as np  # where the discrete levels load no numpy
 
 ARM_SERVICE = "arm-model/{model}"     # the service an arm supplier registers its ArmSpec factory under
 
