@@ -27,6 +27,7 @@ from .hookspecs import hookimpl, hookspec
 from .kernel import Kernel
 from .operators import BLACK_BOX, FORMULA, ApplyContext, InputRole, Operator, OperatorFailure, Outcome, OutputRole, Step
 from .planning.executor import Executor
+from .planning.results import PlanStatus
 from .refinement import RefinementVerdict, Signature, check_refinement
 from .registry import PluginError
 from .state import State, match_goal
@@ -59,6 +60,7 @@ __all__ = [
                        "OperatorFailure",
                        "Outcome",
                        "OutputRole",
+                       "PlanStatus",
                        "PluginError",
                        "Pose",
                        "PoseRegion",
