@@ -35,3 +35,12 @@ def test_run_defaults_to_the_clis_levels():
     run = Kernel.discover().run("box-assembly", screws=1)
     assert run.domain.levels == ["L0", "L1"]
     assert run.result.optimized and run.result.original_plan is not None
+
+
+def test_the_plan_file_carries_the_optimizers_report():
+    kernel = Kernel.discover()
+    optimized = kernel.run("box-assembly", levels=["L0", "L1"], screws=1).to_json()
+    report = optimized["extras"]["optimization"]
+    assert report["changed"] and report["reformulations"]          # what was re-expressed, and why
+    original = kernel.run("box-assembly", levels=["L0", "L1"], optimize=False, screws=1).to_json()
+    assert "optimization" not in original["extras"]

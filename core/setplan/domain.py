@@ -66,6 +66,9 @@ class Translation:
 
     state: Callable[[State], State]
     plan: Callable[[Sequence[Any]], list[Any]]
+    # what the optimizer changed and why, JSON-able: the plan file carries it
+    # (`extras.optimization`), so a reader of the plan never recomposes the domain to show it
+    report: Mapping[str, Any] | None = None
 
 
 @dataclass

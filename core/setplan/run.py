@@ -116,6 +116,8 @@ def plan_once(kernel: Kernel, product: str, params: dict | None, optimize: bool,
     describe = kernel.registered("exporter").get("scene")      # the 3D scene `setplan view` draws
     if describe is not None and "scene" not in result.extras:
         result.extras["scene"] = describe.value(domain)
+    if domain.translation is not None and domain.translation.report is not None:
+        result.extras["optimization"] = dict(domain.translation.report)   # what was re-expressed, why
     if executor is not None:
         result.extras["execution"] = executor.finish()     # timings, localization errors, recordings
     return RunResult(domain, result, _validate(domain, result, executed=executor is not None))

@@ -171,7 +171,7 @@ def harmonize(domain: Domain) -> Domain:
     heuristics = dict(domain.heuristics, **{"held-depth": held_depth_goal_count})
     result = replace(domain, bases=bases, operators=operators, initial=initial, heuristics=heuristics,
                      goal=[translate_goal(c, tr) for c in domain.goal], concepts=concepts, goal_test=goal_test,
-                     translation=Translation(state=tr.back_state, plan=translate_plan), original=domain,
+                     translation=Translation(state=tr.back_state, plan=translate_plan, report=report), original=domain,
                      notes=dict(domain.notes, **{REPORT_KEY: report}))
     return result
 

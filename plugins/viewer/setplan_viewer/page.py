@@ -25,7 +25,7 @@ def harmonizer_report(plan: dict, kernel=None) -> tuple[dict | None, str]:
     registered plugins with the product's default parameters (the report lists operator and
     concept changes, which do not depend on part counts)."""
     extras = plan.get("extras") or {}
-    for key in ("harmonizer", "harmonizer_report"):
+    for key in ("optimization", "harmonizer", "harmonizer_report"):
         if isinstance(extras.get(key), dict):
             return extras[key], "plan JSON"
     if not plan.get("optimized"):
