@@ -2,8 +2,9 @@
 for plan files written before the report travelled with the plan."""
 from __future__ import annotations
 
-from setplan import Kernel
 from setplan_viewer.page import harmonizer_report
+
+from setplan import Kernel
 
 
 def test_the_report_comes_from_the_plan_file_without_a_kernel():
