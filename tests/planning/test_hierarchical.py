@@ -195,8 +195,10 @@ def test_a_thrown_away_plan_keeps_its_steps_and_phases_but_not_its_trajectories(
     assert thrown and all("trajectories" not in n for n in thrown)
     assert thrown[0]["phases"] == ["legs:walk to B"]
     kept = [c for n in data["tree"] for c in n["children"]]
-    assert kept and all(n["trajectories"] for n in kept)
-    assert [t["phase"] for n in kept for t in n["trajectories"]] == ["walk to C", "walk to D"]
+    # each trajectory once in the file: in the flat plan, which the kept nodes refer to
+    assert kept and [n["trajectories_at"] for n in kept] == [0, 1]
+    assert all("trajectories" not in n for n in kept)
+    assert [t["phase"] for s in data["plan"] for t in s["trajectories"]] == ["walk to C", "walk to D"]
 
 
 def _detour_domain():

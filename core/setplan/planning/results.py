@@ -2,6 +2,7 @@
 plan and per-level figures. A failed plan is a result, not an exception."""
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from enum import StrEnum
 from typing import Any
@@ -77,17 +78,22 @@ class PlanNode:
         return replace(self, info=info, children=[c.dismissed() for c in self.children],
                        failed=[replace(f, partial=[p.dismissed() for p in f.partial]) for f in self.failed])
 
-    def to_json(self) -> dict:
+    def to_json(self, at: Mapping[int, int] | None = None) -> dict:
+        """The node as the plan file has it; `at` maps a bottom-level node (by id()) to its
+        index in the flat plan, which then holds its trajectories (they appear once in the
+        file: the node refers to them as `trajectories_at`)."""
         data = {"level": self.level, "step": self.label,
                 "bindings": {r: i.id for r, i in self.inputs.items()},
-                "children": [c.to_json() for c in self.children],
+                "children": [c.to_json(at) for c in self.children],
                 "failed": [f.to_json() for f in self.failed]}
         if self.step is not None:
             data["operator"] = self.step.operator.name
             data["params"] = self.step.to_json()["params"]
         if self.executed:
             data["executed"] = True
-        if "trajectories" in self.info:
+        if "trajectories" in self.info and at is not None and id(self) in at:
+            data["trajectories_at"] = at[id(self)]
+        elif "trajectories" in self.info:
             data["trajectories"] = self.info["trajectories"]
         elif "phases" in self.info:
             data["phases"] = self.info["phases"]
@@ -142,17 +148,23 @@ class PlanResult:
         walk(self.tree)
         return out
 
-    def _flat_json(self) -> list[dict]:
+    def _flat_json(self, trajectories: bool = True) -> list[dict]:
         nodes = self.steps_at(self.bottom_level)
         if len(nodes) != len(self.plan):
             return [s.to_json() for s in self.plan]
         out = []
         for node in nodes:
             data = node.step.to_json()
-            if "trajectories" in node.info:
+            if trajectories and "trajectories" in node.info:
                 data["trajectories"] = node.info["trajectories"]
             out.append(data)
         return out
+
+    def _trajectory_index(self) -> dict[int, int] | None:
+        """Bottom-level node (by id()) -> its index in the flat plan, where the plan file keeps
+        its trajectories; None where tree and plan do not line up (then the tree keeps them)."""
+        nodes = self.steps_at(self.bottom_level)
+        return {id(n): k for k, n in enumerate(nodes)} if len(nodes) == len(self.plan) else None
 
     def _original_json(self) -> list[dict]:
         """The flat plan in the original domain's ids (levels, params and trajectories as
@@ -166,6 +178,7 @@ class PlanResult:
     def to_json(self, valid: bool | None = None, validation: str = "") -> dict:
         translated = self.optimized and self.original_plan is not None \
             and len(self.original_plan) == len(self.plan)
+        index = self._trajectory_index()
         return {
             "success": self.success, "status": str(self.status), "reason": self.reason,
             "valid": valid, "validation": validation,
@@ -178,8 +191,9 @@ class PlanResult:
             "levels": {k: v.to_json() for k, v in self.levels.items()},
             # `plan`: the original domain's ids (what the validator replays); `plan_optimized`:
             # the same steps in the harmonized domain's ids (None for an original run)
+            # every trajectory once: in `plan`; the tree's bottom-level nodes refer to it
             "plan": self._original_json() if translated else self._flat_json(),
-            "plan_optimized": self._flat_json() if self.optimized else None,
-            "tree": [n.to_json() for n in self.tree],
+            "plan_optimized": self._flat_json(trajectories=False) if self.optimized else None,
+            "tree": [n.to_json(index) for n in self.tree],
             **({"extras": self.extras} if self.extras else {}),
         }

@@ -4,9 +4,20 @@ nodes that carry trajectories, in plan order, for the replay."""
 from __future__ import annotations
 
 
-def _node(n: dict, ids: list[int], replay: list | None) -> dict:
+def _with_trajectories(n: dict, flat: list | tuple) -> dict:
+    """The node with its trajectories: a tree node refers to its step in the flat plan
+    (`trajectories_at`), where the plan file keeps every trajectory once."""
+    k = n.get("trajectories_at")
+    if n.get("trajectories") or not isinstance(k, int) or isinstance(k, bool) or not 0 <= k < len(flat):
+        return n
+    step = flat[k]
+    return dict(n, trajectories=step.get("trajectories")) if isinstance(step, dict) else n
+
+
+def _node(n: dict, ids: list[int], replay: list | None, flat: list | tuple = ()) -> dict:
     ids[0] += 1
     nid = f"n{ids[0]}"
+    n = _with_trajectories(n, flat)
     out = {"id": nid, "level": n.get("level", ""), "step": n.get("step", ""),
            "operator": n.get("operator"), "executed": bool(n.get("executed")),
            "has_traj": bool(n.get("trajectories")),
@@ -17,7 +28,7 @@ def _node(n: dict, ids: list[int], replay: list | None) -> dict:
     out["failed"] = [{"step": f.get("step", ""), "level": f.get("level", ""), "reason": f.get("reason", ""),
                       "partial": [_node(p, ids, None) for p in f.get("partial", [])]}
                      for f in n.get("failed", [])]
-    out["children"] = [_node(c, ids, replay) for c in n.get("children", [])]
+    out["children"] = [_node(c, ids, replay, flat) for c in n.get("children", [])]
     return out
 
 
@@ -27,7 +38,8 @@ def page_tree(plan: dict) -> tuple[list[dict], list[tuple[str, dict]]]:
     A plan JSON without a tree (or whose tree carries no trajectories) is replayed from its
     flat `plan` list, each step then a root of its own."""
     ids, replay = [0], []
-    tree = [_node(n, ids, replay) for n in plan.get("tree", [])]
+    flat = plan.get("plan") if isinstance(plan.get("plan"), list) else []
+    tree = [_node(n, ids, replay, flat) for n in plan.get("tree", [])]
     if not replay:
         flat = [{"level": s.get("level", plan.get("bottom_level", "")), "step": _label(s),
                  "operator": s.get("operator"), "trajectories": s.get("trajectories"), "children": [],
