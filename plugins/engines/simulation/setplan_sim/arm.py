@@ -10,6 +10,8 @@ from __future__ import annotations
 import numpy as np
 from setplan_geometry.arms import ArmMount
 
+from .se3 import from_pose, to_pose
+
 DEFAULT_SIM = {"arm_kp": 4000.0, "arm_kd": 200.0, "arm_effort": None, "finger_kp": 1000.0, "finger_kd": 50.0,
                "grip_force": 20.0, "friction": 1.0}
 
@@ -18,7 +20,6 @@ class SimArm:
     """An arm loaded into a SAPIEN scene. Holds the commanded arm/finger targets."""
 
     def __init__(self, scene, mount: ArmMount):
-        from .se3 import to_pose
         spec = mount.spec
         g = {**DEFAULT_SIM, **dict(spec.sim)}
         self.name, self.spec = mount.name, spec
@@ -82,9 +83,7 @@ class SimArm:
         return np.asarray(self.robot.get_qpos(), float)[self.finger_idx]
 
     def hand_T(self) -> np.ndarray:
-        from .se3 import from_pose
         return from_pose(self.hand.entity_pose)
 
     def tcp_T(self) -> np.ndarray:
-        from .se3 import from_pose
         return from_pose(self.tcp.entity_pose)

@@ -7,6 +7,8 @@ COLMAP convention (x right, y down, z forward) so that vision code needs no SAPI
 """
 from __future__ import annotations
 
+import os
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -89,7 +91,6 @@ class RenderMixin:
     # ------------------------------------------------------------------ static depth
     def render_static(self) -> StaticCloud:
         """Depth picture -> world points (with Gaussian noise along the rays)."""
-        import time
         t0 = time.perf_counter()
         self._update_render()
         cam = self.static_cam
@@ -304,7 +305,6 @@ class _VideoWriter:
         self._gen.send(np.ascontiguousarray(frame))
 
     def close(self, keep: bool = True) -> None:
-        import os
         if self._gen is None:
             return
         self._gen.close()

@@ -16,8 +16,12 @@ the fault, so a run whose plan has fewer opportunities reports the fault as not 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from .belief import Belief
 
 # the kinds, by the names --fault and bench's --faults take (the executor counts their
 # opportunities under these names)
@@ -37,6 +41,7 @@ CLEARANCE_M = 0.02        # a moved body keeps this gap to the others' footprint
 
 
 def check_kind(kind: str) -> str:
+    """`kind` where it is a fault kind, else ValueError listing them."""
     if kind not in KINDS:
         raise ValueError(f"sim executor: unknown fault {kind!r}; its fault kinds: {', '.join(KINDS)}")
     return kind
@@ -77,9 +82,11 @@ class FaultInjector:
         return hit
 
     def injected(self, step: str, detail: str) -> None:
+        """The fault happened at `step` (what it did: `detail`)."""
         self.step, self.detail = step, detail
 
     def record(self, goal_in_sim: bool | None) -> dict:
+        """The fault's entry in the run report: where, whether sensed, whether recovered from."""
         return {"kind": self.kind, "step": self.step, "detected": bool(self.step and self.detected),
                 "recovered": bool(self.step and self.detected and goal_in_sim),
                 "injected": self.step is not None, "opportunity": self.at, "detail": self.detail}
@@ -115,6 +122,87 @@ class FaultInjector:
         return None
 
     def bad_estimate(self, T: np.ndarray) -> np.ndarray:
+        """`T` shifted by 10-40 cm (BAD_RANGE_M): an estimate that cannot be right."""
         out = np.array(T, float)
         out[:3, 3] += self.shift(*BAD_RANGE_M)
         return out
+
+
+class CellFaults:
+    """The run's fault (`injector`; None: a run without one) acted out in the simulated cell at
+    its opportunities as the executor meets them, and whether sensing noticed it. It acts on the
+    world only: the executor learns of it by sensing, never from here."""
+
+    def __init__(self, injector: FaultInjector | None, cell, belief: Belief) -> None:
+        self.injector, self.cell, self.belief = injector, cell, belief
+
+    def noticed(self) -> None:
+        """Something unexpected was sensed: after an injection, that is the fault detected."""
+        if self.injector is not None and self.injector.step is not None:
+            self.injector.detected = True
+
+    def records(self, goal_in_sim: bool | None) -> list[dict]:
+        """The report's "faults": the one of this run, if any."""
+        return [] if self.injector is None else [self.injector.record(goal_in_sim)]
+
+    def bad_localization(self, phase: str, names, est: dict) -> None:
+        """bad-localization: one depth estimate of a picture (in `est`, replaced there) is off."""
+        fault = self.injector
+        if fault is None:
+            return
+        for n in names:
+            if n in est and fault.due(BAD_LOCALIZATION):
+                e = est[n]
+                est[n] = type(e)(fault.bad_estimate(e.pose), e.fitness, e.rmse, e.n_points, e.source)
+                fault.injected(phase, f"estimate of {n} shifted by "
+                                      f"{1000 * np.linalg.norm(est[n].pose[:3, 3] - e.pose[:3, 3]):.0f} mm")
+
+    def before_step(self, label: str, trajs) -> None:
+        """move-fixture: before a step takes a part from its fixture, the fixture moves."""
+        fault, cell = self.injector, self.cell
+        if fault is None:
+            return
+        fixtures = [cell.part_on(e["part"]) for t in trajs for e in t.get("events", ())
+                    if e["kind"] == "attach" and e["part"] in cell.part_specs]
+        for fx in fixtures:
+            if fx in fault.targets.fixtures and fault.due(MOVE_FIXTURE):
+                v = fault.clear_shift(cell, fx, FIXTURE_MOVE_M)
+                if v is not None:
+                    cell.move_object(fx, v)
+                    fault.injected(label, f"{fx} moved {1000 * np.linalg.norm(v):.0f} mm")
+
+    def after_step(self, label: str, name: str, trajs, geo0, attached_now: list[str]) -> None:
+        """drop-grasp: right after a pick, the object slips out of the hand that closed on it;
+        lose-screw: right after a part was taken onto a tool, it falls off (before insertion)."""
+        fault, cell = self.injector, self.cell
+        if fault is None:
+            return
+        if fault.kind == LOSE_SCREW:
+            for part in attached_now:
+                if fault.due(LOSE_SCREW):
+                    where = cell.drop_part(part)
+                    fault.injected(label, f"{part} fell off the tool onto the {where} after {name}")
+            return
+        if fault.kind != DROP_GRASP:
+            return
+        for t in trajs:
+            for e in t.get("events", ()):
+                if e["kind"] == "close" and e["object"] in fault.targets.graspable \
+                        and self.belief.on_table(geo0, e["object"]) and fault.due(DROP_GRASP):
+                    cell.open_gripper(e["arm"])          # the fingers lose it; it falls
+                    cell.step(round(0.5 / cell.timestep))
+                    fault.injected(label, f"{e['object']} slipped out of the {e['arm']} gripper")
+                    return
+
+    def after_localize(self, label: str, name: str, target: str, geo0) -> None:
+        """move-object: right after its localization, a free body is moved 2-9 cm."""
+        fault, cell = self.injector, self.cell
+        if fault is None or target not in fault.targets.movable or not self.belief.on_table(geo0, target) \
+                or name.endswith(".reach"):          # after the localization, not the motion to its view
+            return
+        if fault.due(MOVE_OBJECT):
+            v = fault.clear_shift(cell, target, *MOVE_RANGE_M)
+            v = fault.clear_shift(cell, target, MOVE_RANGE_M[0]) if v is None else v
+            if v is not None:
+                cell.move_object(target, v)
+                fault.injected(label, f"{target} moved {1000 * np.linalg.norm(v):.0f} mm")

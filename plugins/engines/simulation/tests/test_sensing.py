@@ -1,7 +1,7 @@
 """Sensing that fails is sensed, not raised: a blank or failed depth picture finds nothing; the
 report counts retries as the planner's budget does; a recording's file type is checked first.
 
-No simulator here: the executor's perception methods run against a stand-in cell."""
+No simulator here: the executor's perception runs against a stand-in cell."""
 from __future__ import annotations
 
 from types import SimpleNamespace
@@ -9,7 +9,11 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 from setplan_geometry.se3 import pose_from_T
+from setplan_sim.belief import Belief
 from setplan_sim.executor import SimExecutor
+from setplan_sim.faults import CellFaults
+from setplan_sim.perception import Perception
+from setplan_sim.report import RunLog, max_step_retries
 from setplan_vision import localizer
 from setplan_vision import pointcloud_localization as pc
 
@@ -30,37 +34,34 @@ class _Camera:
         return SimpleNamespace(points=np.zeros((0, 3)), camera_position=np.array([0.0, 0.0, 1.0]))
 
 
-def _executor(cell) -> SimExecutor:
-    ex = SimExecutor.__new__(SimExecutor)
-    ex.cell, ex.fault, ex.noise = cell, None, 0.05
-    ex.vision = SimpleNamespace(localize=localizer.localize, Estimate=pc.Estimate, ObjectSpec=pc.ObjectSpec,
-                                symmetric_pose_error=pc.symmetric_pose_error)
-    ex.specs = {"box": pc.ObjectSpec("box", (0.1, 0.06, 0.05))}
-    ex.events, ex.rejected, ex.localization, ex._static_render_s = [], [], [], []
-    return ex
+def _perception(cell) -> Perception:
+    vision = SimpleNamespace(localize=localizer.localize, Estimate=pc.Estimate, ObjectSpec=pc.ObjectSpec,
+                             symmetric_pose_error=pc.symmetric_pose_error)
+    belief = Belief(("box",), {})
+    return Perception(cell, vision, {"box": pc.ObjectSpec("box", (0.1, 0.06, 0.05))}, belief, 0.05,
+                      CellFaults(None, cell, belief), RunLog())
 
 
 @pytest.mark.parametrize("fails", [False, True], ids=["blank-picture", "failed-picture"])
 def test_a_blank_or_failed_depth_picture_is_an_observation_that_found_nothing(fails):
     cell = _Camera(fails)
-    ex = _executor(cell)
+    look = _perception(cell)
     geo = SimpleNamespace(object_pose={"box": pose_from_T(np.eye(4))})
-    assert ex._localize_static(geo, ["box"], "observe") == {}        # the prior stands; nothing raised
+    assert look.localize_static(geo, ["box"], "observe") == {}       # the prior stands; nothing raised
     assert cell.pictures == 3                                          # looked again, from every picture
-    assert [r["reason"] for r in ex.rejected] == ["not found in the depth picture"] * 3
-    assert ex.events[-1] == "observe: no estimate of box passed the checks; kept its prior"
+    assert [r["reason"] for r in look.log.rejected] == ["not found in the depth picture"] * 3
+    assert look.log.events[-1] == "observe: no estimate of box passed the checks; kept its prior"
     if fails:
-        failed = [e for e in ex.events if "the depth picture failed" in e]
+        failed = [e for e in look.log.events if "the depth picture failed" in e]
         assert len(failed) == 3 and "There must be at least 'ransac_n' points." in failed[0]
         assert "\x1b" not in failed[0] and "Open3D" not in failed[0]
 
 
 def test_max_step_retries_counts_attempts_at_a_step_whatever_its_choice():
-    ex = SimExecutor.__new__(SimExecutor)
-    ex.steps = [{"step": f"pick.reach(arm=left, object=box; q={n})", "ok": False} for n in range(3)]
-    ex.steps += [{"step": "pick.reach(arm=left, object=box; q=9)", "ok": True},
-                 {"step": "pick.reach(arm=left, object=box; q=7)", "ok": True}]
-    assert ex.max_step_retries() == 3
+    steps = [{"step": f"pick.reach(arm=left, object=box; q={n})", "ok": False} for n in range(3)]
+    steps += [{"step": "pick.reach(arm=left, object=box; q=9)", "ok": True},
+              {"step": "pick.reach(arm=left, object=box; q=7)", "ok": True}]
+    assert max_step_retries(steps) == 3
 
 
 def test_a_recording_of_an_unknown_type_is_refused_before_the_cell_is_built():

@@ -1,0 +1,71 @@
+"""How a failed step ends: the arms back off, what lies free is looked at again, and the planner
+gets the observed state (OperatorFailure) to re-plan from.
+
+What ran cannot be undone; the planner re-plans from what the cameras see afterwards, so a
+failure must leave the arms clear of the bodies and the belief fresh.
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from setplan import OperatorFailure, State
+
+from .belief import Belief, Holding, geo_of, with_geo
+from .faults import CellFaults
+from .perception import PRIOR_MARGIN_M, Perception
+
+
+class Recovery:
+    """Stops a failed step in the cell and raises with the state observed after it."""
+
+    def __init__(self, cell, perception: Perception, belief: Belief, faults: CellFaults, holding: Holding) -> None:
+        self.cell, self.perception, self.belief = cell, perception, belief
+        self.faults, self.holding = faults, holding
+
+    def back_off(self, done: list) -> None:
+        """Undo the motions of a failed step, last first (the arms end where the step started)."""
+        for arm, start, q in reversed(done):
+            self.cell.execute(arm, np.vstack([q[::-1], start]))
+
+    def fail(self, state: State, done: list, reason: str, open_arm: str | None = None, back_off: bool = True,
+             geo=None):
+        """Stop the step: the arms back off along what ran (or, where backing off would run
+        into what fell, stay and report their measured joints), what lies free is looked at
+        again (the radius of a disturbed body), and the planner gets the observed state."""
+        self.faults.noticed()
+        if open_arm is not None:
+            self.cell.open_gripper(open_arm)
+            self.holding.grip.pop(open_arm, None)
+        geo = geo_of(state) if geo is None else geo
+        if back_off:
+            self.back_off(done)
+        cleared = self.clear_view({a for a, _, _ in done})
+        geo = self.measured_joints(geo, cleared | (set() if back_off else {a for a, _, _ in done}))
+        arms = [a for a in dict.fromkeys(a for a, _, _ in done) if a not in cleared]
+        look = self.perception
+        est = look.localize_static(geo, self.belief.free_objects(geo), "recover", radius=PRIOR_MARGIN_M,
+                                   wrist_arms=arms)
+        for body in look.resting_assemblies(geo):
+            est.update(look.localize_assembly(geo, body, "recover", radius=PRIOR_MARGIN_M))
+        observed = with_geo(state, self.belief.poses_with(geo, est))
+        raise OperatorFailure(reason, observed=observed)
+
+    def clear_view(self, involved=()) -> set[str]:
+        """Before the world is looked at again, the empty arms and the ones of the failed step
+        (with what they hold) go to their ready pose: an arm at a view or approach pose hangs
+        over what it worked on and hides it from the depth camera in part."""
+        c, moved = self.cell, set()
+        for a, arm in c.arms.items():
+            if (c.held.get(a) is None or a in involved) and np.abs(arm.q_cmd - arm.q_ready).max() > 1e-3:
+                c.execute(a, np.vstack([arm.q_cmd, arm.q_ready]))
+                moved.add(a)
+        return moved
+
+    def measured_joints(self, geo, arms):
+        """GeoState with the joints of `arms` where the cell commands them."""
+        q = dict(geo.arm_q)
+        for a in arms:
+            q[a] = tuple(float(v) for v in self.cell.arms[a].q_cmd)
+        return replace(geo, arm_q=q)
