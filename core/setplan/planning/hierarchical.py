@@ -478,19 +478,14 @@ def _rare_full_collections():
 
 
 def _on_ids(op, ids: frozenset):
-    """`op` restricted to bindings that include every identity in `ids` (what else an
-    optimizer attached to the operator, e.g. how its bindings read, stays with it)."""
-    from dataclasses import fields, replace
+    """`op` restricted to bindings that include every identity in `ids` (its declared
+    fields, e.g. what a wrapper wraps and how its bindings read, stay with it)."""
+    from dataclasses import replace
     base = op.precondition
 
     def precondition(binding, state, _base=base, _ids=ids):
         return _ids <= {i.id for i in binding.values()} and (_base is None or _base(binding, state))
-    out = replace(op, precondition=precondition)
-    declared = {f.name for f in fields(op)}
-    for name, value in vars(op).items():
-        if name not in declared:
-            setattr(out, name, value)
-    return out
+    return replace(op, precondition=precondition)
 
 
 def _twin_of(parent: Step | None):
