@@ -20,12 +20,17 @@ BLACK_BOX = "blackbox"
 
 
 class OperatorFailure(Exception):
-    """A black box could not produce outputs (no solution, no path, a failed execution)."""
+    """A black box could not produce outputs (no solution, no path, a failed execution).
 
-    def __init__(self, reason: str, observed: State | None = None) -> None:
+    `detail`, where given, is a JSON-able dict the black box knows about the failure (a
+    geometric level: the arm and joint values of the refuted pose, the colliding pair); the
+    planner never interprets it, it carries it into the failed refinement it explains."""
+
+    def __init__(self, reason: str, observed: State | None = None, detail: dict | None = None) -> None:
         super().__init__(reason)
         self.reason = reason
         self.observed = observed      # what the world looks like now, for executed steps
+        self.detail = detail          # JSON-able, opaque to the planner
 
 
 @dataclass(frozen=True)

@@ -258,3 +258,37 @@ def test_a_failed_refinement_is_repaired_from_where_it_failed():
     result = plan(routes())
     assert result.success and result.levels["L0"].backtracks == 1
     assert [n.step.operator.name for n in result.steps_at("L0")] == ["go-south"]
+
+
+def test_a_black_box_failures_detail_reaches_the_failed_refinement():
+    """OperatorFailure.detail (opaque to the planner) of the failure that explains a failed
+    refinement is carried by FailedRefinement.detail and written to the plan JSON; the plan
+    is the one found without it."""
+    from dataclasses import replace
+
+    from domains import CORRIDORS
+
+    from setplan import BLACK_BOX, OperatorFailure
+    domain = routes()
+    walk = next(o for o in domain.operators if o.name == "walk")
+
+    def blocked(b, ctx):
+        if b["robot"]["at"] == "N" and ctx.params["to"] == "T":
+            raise OperatorFailure("the corridor N-T is blocked", detail={"corridor": ["N", "T"]})
+        return walk.implementation(b, ctx)
+
+    def parameters(b, s):
+        at = b["robot"]["at"]
+        return [{"to": n} for n in CORRIDORS[at] + (("T",) if at == "N" else ())]
+    domain.operators = [replace(walk, implementation=blocked, parameters=parameters, kind=BLACK_BOX)
+                        if o is walk else o for o in domain.operators]
+    result = plan(domain)
+    assert result.success, result.reason
+    assert [n.step.operator.name for n in result.tree if n.step] == ["go-south"]
+    failed = [f for n in result.tree for f in n.failed]
+    assert failed and failed[0].step.startswith("go-north")
+    assert failed[0].detail == {"corridor": ["N", "T"]} and "N-T is blocked" in failed[0].reason
+    data = json.loads(json.dumps(result.to_json()))
+    assert data["tree"][0]["failed"][0]["detail"] == {"corridor": ["N", "T"]}
+    # without a detail the plan file has none (an optional field)
+    assert "detail" not in plan(routes()).to_json()["tree"][0]["failed"][0]

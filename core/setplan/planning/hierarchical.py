@@ -17,7 +17,7 @@ import gc
 import time
 from collections.abc import Callable
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from ..concepts import Concept
@@ -32,7 +32,7 @@ from .reduction import Focus, Reduction
 from .results import FailedRefinement, LevelStats, PlanNode, PlanResult
 from .retries import RetryBudget, RunBudgetSpent
 from .reuse import Experience
-from .search import ALGORITHMS, Grounder, Limits, search
+from .search import ALGORITHMS, Grounder, Limits, SearchResult, SearchStep, search
 
 REPLAN_EXPANSIONS = 20_000     # an executed run's re-plan after a failure: a repair, not a new search
 
@@ -44,6 +44,42 @@ class _Solved:
     nodes: list[PlanNode]
     reason: str = ""
     status: str = ""
+    detail: dict | None = None      # the black box's detail of the failure that explains it
+
+
+@dataclass
+class _Problem:
+    """One problem being solved on level k: a sub-problem's start and goal (paper, section
+    3.3), and how far its solution has come."""
+    k: int
+    level: str
+    bottom: bool
+    goal: list[Concept] | None
+    parent: Step | None                 # the abstract step it refines
+    is_goal: Callable[[State], bool]
+    h: Callable[[State], float]
+    start: State
+    state: State                        # the current state: the start, moved on by each refined step
+    nodes: list[PlanNode] = field(default_factory=list)    # the plan so far, refinements below
+    failures: list[FailedRefinement] = field(default_factory=list)
+    trail: list[tuple[State, State]] = field(default_factory=list)   # per kept node: (tried in, as predicted)
+    replans: int = 0
+    repair: int | None = None           # a repair's bound: the dismissed plan's length
+
+    def restart(self) -> None:
+        """Back to the start: the plan so far dismissed (the bans stay with the planner)."""
+        self.state, self.nodes, self.trail, self.repair = self.start, [], [], None
+
+
+@dataclass
+class _Failure:
+    """A step of a level's plan whose refinement (or execution) failed."""
+    step: Step
+    why: str
+    partial: list[PlanNode]             # what the refinement had found
+    pre: State                          # the situation it was tried in
+    predicted: State                    # the same, as this level's search predicted it
+    detail: dict | None = None
 
 
 class HierarchicalPlanner:
@@ -132,168 +168,223 @@ class HierarchicalPlanner:
 
     # ------------------------------------------------------------------ recursion
     def _solve(self, k: int, state: State, goal: list[Concept] | None, parent: Step | None) -> _Solved:
-        level = self.domain.levels[k]
-        bottom = k == len(self.domain.levels) - 1
-        is_goal, h = self._goal_functions(goal)
-        nodes: list[PlanNode] = []
-        failures: list[FailedRefinement] = []
-        replans = 0
-        start = state
-        trail: list[tuple[State, State]] = []     # per kept node: (the state it was tried in, as predicted)
-        repair: int | None = None               # a repair's bound: the dismissed plan's length
+        """Solve one problem on level k (paper, section 3.3): plan the level, refine each step
+        of the plan on level k+1 (execute it at the bottom); a failed refinement is banned
+        where it failed and the plan repaired or re-planned; until a plan is refined entirely,
+        or a limit ends it. `goal` None is the domain's goal; `parent` the abstract step this
+        problem refines (None for the overall goal and a closing sub-problem)."""
+        p = self._problem(k, state, goal, parent)
         while True:
-            if self.stats[level].backtracks > self.max_backtracks:
-                return _Solved(False, state, nodes, f"more than {self.max_backtracks} backtracks on {level}", "limit")
-            t_search = time.perf_counter()
-            ops, algorithm = self._network(level, parent)
-            situation = lambda st, _l=level: self._situation(_l, st)
-            reusable = (self.reuse and parent is not None and ops is self._ops[level]
-                        and self._formula[level] and algorithm != "ucs")
-            res = self._experience.replay(level, parent, state, ops, is_goal, self.forbidden[level],
-                                          situation, self.services) if reusable else None
-            if res is not None:
-                self.stats[level].reused += 1
-            else:
-                reduction = Reduction.build(state, ops, self.domain.goal if goal is None else goal) \
-                    if self.reduction and ops is self._ops[level] else None
-                allows = frame(parent, state) if self.frame and parent is not None and self._formula[level] \
-                    else None
-                # several goal concepts met from one state (the overall goal, a closing
-                # sub-problem): finish one goal's part of the steps at hand before the next
-                focus = Focus.build(self.domain.goal if goal is None else goal) \
-                    if self.reduction and reduction is None and parent is None else None
-                res = search(state, ops, is_goal, h, algorithm, self._replan_limits(level, failures),
-                             self.forbidden[level], self.services, _twin_of(parent), situation=situation,
-                             reduction=reduction, grounder=self._grounder, allows=allows, focus=focus)
-                if allows is not None and res.status == "exhausted":
-                    # nothing within the frame: search without it (never a plan lost to it)
-                    wide = search(state, ops, is_goal, h, algorithm, self._replan_limits(level, failures),
-                                  self.forbidden[level], self.services, _twin_of(parent), situation=situation,
-                                  reduction=reduction, grounder=self._grounder)
-                    wide.expansions += res.expansions
-                    wide.generated += res.generated
-                    res = wide
-                if res.found and reusable:
-                    self._experience.remember(level, parent, res.steps)
-            st = self.stats[level]
-            st.searches += 1
-            st.expansions += res.expansions
-            st.generated += res.generated
-            st.time_s += time.perf_counter() - t_search
-            if repair is not None:
-                if res.status != "timeout" and (not res.found or len(nodes) + len(res.steps) > repair):
-                    # no repair from the failure's state as short as the dismissed plan: re-plan
-                    # from the start of the sub-problem, the bans kept (the search as before)
-                    failures[-1].partial[:0] = [n.dismissed() for n in nodes]
-                    state, nodes, trail, repair = start, [], [], None
-                    continue
-                repair = None
+            if self.stats[p.level].backtracks > self.max_backtracks:
+                return _Solved(False, p.state, p.nodes, f"more than {self.max_backtracks} backtracks on {p.level}",
+                               "limit")
+            res = self._plan_level(p)
+            if not self._repair_kept(p, res):
+                continue
             if not res.found:
-                reason = f"{level}: {res.reason}"
-                if failures:
-                    reason += f"; after failed refinements: {failures[-1].step}: {failures[-1].reason}"
-                self._attach_failures(nodes, failures)
-                return _Solved(False, state, nodes, reason,
-                               res.status if res.status in ("limit", "timeout") else "no-plan")
+                return self._no_plan(p, res)
             if self.progress:
-                self.progress(f"{level}: plan of {len(res.steps)} steps")
-            failed_at = None
-            kept = len(nodes)                   # the plan so far, before this search's steps
-            predicted = state                   # the situation as this level's search saw it
-            for sstep in res.steps:
-                pre = state                     # the situation the step is tried in
-                step = self._rebind(sstep.step, state)
-                if step is None:
-                    failed_at = (sstep.step, "inputs changed: the step no longer applies to the refined state", [])
-                    break
-                try:
-                    predicted_state, outcome = (sstep.state, sstep.outcome) if step is sstep.step \
-                        else step.operator.apply(step, state, self.services)
-                except OperatorFailure as exc:
-                    failed_at = (step, exc.reason, [])
-                    break
-                node = PlanNode(level, step, step.label(), dict(step.binding), outcome.instances(),
-                                step_goal(step, outcome), info=dict(outcome.info))
-                if bottom:
-                    ok, new_state, why = self._execute(step, state, predicted_state, outcome, node)
-                    if not ok:
-                        failed_at = (step, why, [])
-                        state = new_state
-                        break
-                    state = new_state
-                    nodes.append(node)
-                    trail.append((pre, predicted))
-                    predicted = sstep.state
-                    continue
-                sub = self._refine(k + 1, state, node.goal, step)
-                if not sub.ok:
-                    failed_at = (step, sub.reason, sub.nodes)
-                    if self.executor is not None and sub.nodes:
-                        # what ran cannot be undone: keep it in the plan, under the step it served
-                        nodes.append(PlanNode(level, None, f"partly executed: {step.label()}",
-                                              dict(step.binding), [], node.goal, sub.nodes))
-                    state = sub.state           # unchanged, unless execution moved the world
-                    break
-                node.children = sub.nodes
-                nodes.append(node)
-                trail.append((pre, predicted))
-                state = sub.state
-                predicted = sstep.state
-            if failed_at is None:
-                if is_goal(state):
-                    self._attach_failures(nodes, failures)
-                    return _Solved(True, state, nodes)
-                if bottom:
-                    replans += 1            # executed, yet the goal is still not met: try again
-                    if replans > self.max_replans:
-                        self._attach_failures(nodes, failures)
-                        return _Solved(False, state, nodes, f"{level}: the goal still does not hold after "
-                                                            f"{replans} executed plans", "no-plan")
-                    continue
-                # the abstract plan is done but the detailed state misses the goal: close it below
-                sub = self._solve(k + 1, state, goal, None)
-                closing = PlanNode(level, None, "close goal", {}, [], list(goal or []), sub.nodes)
-                if sub.ok:
-                    nodes.append(closing)
-                    self._attach_failures(nodes, failures)
-                    return _Solved(True, sub.state, nodes)
-                if self.executor is not None or not nodes or sub.status in ("limit", "timeout"):
-                    self._attach_failures(nodes, failures)
-                    return _Solved(False, start if self.executor is None else sub.state, nodes,
-                                   f"{level}: cannot close the goal: {sub.reason}", sub.status)
-                # the goal-closing step is a failed refinement like any other: the last step
-                # is banned where it was taken and the plan repaired from there
-                last = nodes.pop()
-                pre, predicted = trail.pop()
-                state = pre
-                failed_at = (last.step, f"cannot close the goal after it: {sub.reason}",
-                             [last] + list(sub.nodes))
-            step, why, partial = failed_at
-            # never the same choice in the same situation: as refined, and as this level's
-            # search predicted it (where an earlier refinement left more detail behind)
-            self.forbidden[level].add((self._situation(level, pre), step.key()))
-            self.forbidden[level].add((self._situation(level, predicted), step.key()))
-            self.stats[level].backtracks += 1
-            failures.append(FailedRefinement(step.label(), level, why, partial,
-                                             situation=self._situation(level, predicted)))
-            replans += 1
-            if self.executor is None and self._repairs[k]:
-                # nothing ran: keep the plan so far (and, with reuse, every refinement found)
-                # and repair it from the state the step failed in, the step banned there; a
-                # repair longer than the dismissed plan, or none, re-plans from the start
-                failures[-1].partial = [n.dismissed() for n in partial]
-                repair = kept + len(res.steps)
-                state = pre
-            elif self.executor is None:
-                # below a black-box level (geometry): dismiss the whole abstract plan and
-                # re-plan from the start of this sub-problem, the failed step banned where it
-                # failed - which alternative the black box then sees decides what it finds
-                failures[-1].partial = [n.dismissed() for n in nodes + list(partial)]
-                state, nodes, trail = start, [], []
-            if replans > self.max_replans:
-                self._attach_failures(nodes, failures)
-                return _Solved(False, state, nodes, f"{level}: gave up after {replans} failed refinements; "
-                                                    f"last: {step.label()}: {why}", "no-plan")
+                self.progress(f"{p.level}: plan of {len(res.steps)} steps")
+            dismissed = len(p.nodes) + len(res.steps)     # a repair's bound: this plan's length
+            failure = self._refine_plan(p, res)
+            if failure is None:
+                done = self._close(p)
+                if done is None:
+                    continue                    # executed, the goal not met: plan again
+                if isinstance(done, _Solved):
+                    return done
+                failure = done
+            self._on_failure(p, failure, dismissed)
+            if p.replans > self.max_replans:
+                return self._give_up(p, f"{p.level}: gave up after {p.replans} failed refinements; "
+                                        f"last: {failure.step.label()}: {failure.why}", "no-plan", failure.detail)
+
+    def _problem(self, k: int, state: State, goal: list[Concept] | None, parent: Step | None) -> _Problem:
+        is_goal, h = self._goal_functions(goal)
+        return _Problem(k, self.domain.levels[k], k == len(self.domain.levels) - 1, goal, parent,
+                        is_goal, h, start=state, state=state)
+
+    # ------------------------------------------------------------------ planning a level
+    def _plan_level(self, p: _Problem) -> SearchResult:
+        """A plan on level k from the problem's state to its goal (the abstract plan whose
+        steps become sub-problems); the operator's last refinement replayed first where it
+        may be (`reuse`), else searched. Counted in the level's statistics."""
+        t_search = time.perf_counter()
+        ops, algorithm = self._network(p.level, p.parent)
+        situation = lambda st, _l=p.level: self._situation(_l, st)
+        reusable = (self.reuse and p.parent is not None and ops is self._ops[p.level]
+                    and self._formula[p.level] and algorithm != "ucs")
+        res = self._experience.replay(p.level, p.parent, p.state, ops, p.is_goal, self.forbidden[p.level],
+                                      situation, self.services) if reusable else None
+        if res is not None:
+            self.stats[p.level].reused += 1
+        else:
+            res = self._search_level(p, ops, algorithm, situation)
+            if res.found and reusable:
+                self._experience.remember(p.level, p.parent, res.steps)
+        st = self.stats[p.level]
+        st.searches += 1
+        st.expansions += res.expansions
+        st.generated += res.generated
+        st.time_s += time.perf_counter() - t_search
+        return res
+
+    def _search_level(self, p: _Problem, ops: list, algorithm: str, situation: Callable[[State], int]) -> SearchResult:
+        """The level's search, the failed refinements banned: within the refinement's frame,
+        and without it where the frame leaves no plan (never a plan lost to it)."""
+        goal = self.domain.goal if p.goal is None else p.goal
+        reduction = Reduction.build(p.state, ops, goal) if self.reduction and ops is self._ops[p.level] else None
+        allows = frame(p.parent, p.state) if self.frame and p.parent is not None and self._formula[p.level] \
+            else None
+        # several goal concepts met from one state (the overall goal, a closing sub-problem):
+        # finish one goal's part of the steps at hand before the next
+        focus = Focus.build(goal) if self.reduction and reduction is None and p.parent is None else None
+
+        def run(**restrict: Any) -> SearchResult:
+            return search(p.state, ops, p.is_goal, p.h, algorithm, self._replan_limits(p.level, p.failures),
+                          self.forbidden[p.level], self.services, _twin_of(p.parent), situation=situation,
+                          reduction=reduction, grounder=self._grounder, **restrict)
+        res = run(allows=allows, focus=focus)
+        if allows is not None and res.status == "exhausted":
+            wide = run()
+            wide.expansions += res.expansions
+            wide.generated += res.generated
+            res = wide
+        return res
+
+    def _repair_kept(self, p: _Problem, res: SearchResult) -> bool:
+        """After a repair's search: False where it is none (no plan, or one longer than the
+        dismissed plan) - the problem then starts again from its start, the bans kept."""
+        if p.repair is None:
+            return True
+        if res.status != "timeout" and (not res.found or len(p.nodes) + len(res.steps) > p.repair):
+            p.failures[-1].partial[:0] = [n.dismissed() for n in p.nodes]
+            p.restart()
+            return False
+        p.repair = None
+        return True
+
+    # ------------------------------------------------------------------ refining its steps
+    def _refine_plan(self, p: _Problem, res: SearchResult) -> _Failure | None:
+        """Refine the level's plan step by step (paper, section 3.3): each step kept with its
+        refinement, the state moved on; the first step that fails ends it."""
+        predicted = p.state                     # the situation as this level's search saw it
+        for sstep in res.steps:
+            failure = self._refine_step(p, sstep, predicted)
+            if failure is not None:
+                return failure
+            predicted = sstep.state
+        return None
+
+    def _refine_step(self, p: _Problem, sstep: SearchStep, predicted: State) -> _Failure | None:
+        """One abstract step as a sub-problem on level k+1: its start the current state, its
+        goal the step's outputs (paper, section 3.3); at the bottom level, its execution."""
+        pre = p.state                           # the situation the step is tried in
+        step = self._rebind(sstep.step, pre)
+        if step is None:
+            return _Failure(sstep.step, "inputs changed: the step no longer applies to the refined state", [],
+                            pre, predicted)
+        try:
+            after, outcome = (sstep.state, sstep.outcome) if step is sstep.step \
+                else step.operator.apply(step, pre, self.services)
+        except OperatorFailure as exc:
+            return _Failure(step, exc.reason, [], pre, predicted, exc.detail)
+        node = PlanNode(p.level, step, step.label(), dict(step.binding), outcome.instances(),
+                        step_goal(step, outcome), info=dict(outcome.info))
+        if p.bottom:
+            ok, p.state, why = self._execute(step, pre, after, outcome, node)
+            if not ok:
+                return _Failure(step, why, [], pre, predicted)
+        else:
+            sub = self._refine(p.k + 1, pre, node.goal, step)
+            p.state = sub.state                 # on a failure unchanged, unless execution moved the world
+            if not sub.ok:
+                if self.executor is not None and sub.nodes:
+                    # what ran cannot be undone: keep it in the plan, under the step it served
+                    p.nodes.append(PlanNode(p.level, None, f"partly executed: {step.label()}",
+                                            dict(step.binding), [], node.goal, sub.nodes))
+                return _Failure(step, sub.reason, sub.nodes, pre, predicted, sub.detail)
+            node.children = sub.nodes
+        p.nodes.append(node)
+        p.trail.append((pre, predicted))
+        return None
+
+    def _close(self, p: _Problem) -> _Solved | _Failure | None:
+        """Every step refined: solved where the goal holds. Else, at the bottom, None (plan
+        again); above it, the goal the detailed state still misses goes to level k+1 as a
+        closing sub-problem, whose failure is the last step's failed refinement."""
+        if p.is_goal(p.state):
+            return self._succeed(p, p.state)
+        if p.bottom:
+            p.replans += 1              # executed, yet the goal is still not met: try again
+            if p.replans > self.max_replans:
+                return self._give_up(p, f"{p.level}: the goal still does not hold after "
+                                        f"{p.replans} executed plans", "no-plan")
+            return None
+        sub = self._solve(p.k + 1, p.state, p.goal, None)
+        closing = PlanNode(p.level, None, "close goal", {}, [], list(p.goal or []), sub.nodes)
+        if sub.ok:
+            p.nodes.append(closing)
+            return self._succeed(p, sub.state)
+        if self.executor is not None or not p.nodes or sub.status in ("limit", "timeout"):
+            return self._give_up(p, f"{p.level}: cannot close the goal: {sub.reason}", sub.status, sub.detail,
+                                 state=p.start if self.executor is None else sub.state)
+        # the goal-closing step is a failed refinement like any other: the last step is
+        # banned where it was taken and the plan repaired from there
+        last = p.nodes.pop()
+        pre, predicted = p.trail.pop()
+        p.state = pre
+        return _Failure(last.step, f"cannot close the goal after it: {sub.reason}", [last] + list(sub.nodes),
+                        pre, predicted, sub.detail)
+
+    # ------------------------------------------------------------------ backtracking
+    def _on_failure(self, p: _Problem, failure: _Failure, dismissed: int) -> None:
+        """A failed refinement (paper, section 3.3, backtracking): the step is banned where
+        it failed, counted as a backtrack of level k and recorded; then the plan is repaired
+        from there or re-planned from the problem's start (`_repairs`)."""
+        level = p.level
+        # never the same choice in the same situation: as refined, and as this level's
+        # search predicted it (where an earlier refinement left more detail behind)
+        self.forbidden[level].add((self._situation(level, failure.pre), failure.step.key()))
+        self.forbidden[level].add((self._situation(level, failure.predicted), failure.step.key()))
+        self.stats[level].backtracks += 1
+        p.failures.append(FailedRefinement(failure.step.label(), level, failure.why, failure.partial,
+                                           situation=self._situation(level, failure.predicted),
+                                           detail=failure.detail))
+        p.replans += 1
+        if self.executor is None and self._repairs[p.k]:
+            # nothing ran: keep the plan so far (and, with reuse, every refinement found)
+            # and repair it from the state the step failed in, the step banned there; a
+            # repair longer than the dismissed plan, or none, re-plans from the start
+            p.failures[-1].partial = [n.dismissed() for n in failure.partial]
+            p.repair = dismissed
+            p.state = failure.pre
+        elif self.executor is None:
+            # below a black-box level (geometry): dismiss the whole abstract plan and
+            # re-plan from the start of this sub-problem, the failed step banned where it
+            # failed - which alternative the black box then sees decides what it finds
+            p.failures[-1].partial = [n.dismissed() for n in p.nodes + list(failure.partial)]
+            p.restart()
+
+    # ------------------------------------------------------------------ outcomes
+    def _succeed(self, p: _Problem, state: State) -> _Solved:
+        self._attach_failures(p.nodes, p.failures)
+        return _Solved(True, state, p.nodes)
+
+    def _give_up(self, p: _Problem, reason: str, status: str, detail: dict | None = None,
+                 state: State | None = None) -> _Solved:
+        self._attach_failures(p.nodes, p.failures)
+        return _Solved(False, p.state if state is None else state, p.nodes, reason, status, detail)
+
+    def _no_plan(self, p: _Problem, res: SearchResult) -> _Solved:
+        """The level's search found no plan: the problem fails, with the last failed refinement."""
+        reason = f"{p.level}: {res.reason}"
+        if p.failures:
+            reason += f"; after failed refinements: {p.failures[-1].step}: {p.failures[-1].reason}"
+        self._attach_failures(p.nodes, p.failures)
+        detail = res.detail if res.detail is not None or not p.failures else p.failures[-1].detail
+        return _Solved(False, p.state, p.nodes, reason,
+                       res.status if res.status in ("limit", "timeout") else "no-plan", detail)
 
     def _execute(self, step: Step, state: State, predicted: State, outcome: Outcome,
                  node: PlanNode) -> tuple[bool, State, str]:

@@ -45,10 +45,16 @@ class FailedRefinement:
     reason: str
     partial: list[PlanNode] = field(default_factory=list)
     situation: int = 0           # the level's state (as its search saw it) the step failed in
+    # what the black box said about the failure that explains this one (JSON-able, opaque to
+    # the planner; a geometric level: the refuted arm configuration), see search.SearchResult
+    detail: dict | None = None
 
     def to_json(self) -> dict:
-        return {"step": self.step, "level": self.level, "reason": self.reason,
-                "partial": [n.to_json() for n in self.partial]}
+        out = {"step": self.step, "level": self.level, "reason": self.reason,
+               "partial": [n.to_json() for n in self.partial]}
+        if self.detail is not None:
+            out["detail"] = self.detail
+        return out
 
 
 @dataclass

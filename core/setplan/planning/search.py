@@ -70,6 +70,11 @@ class SearchResult:
     time_s: float = 0.0
     reason: str = ""
     failures: list[tuple[str, str]] = field(default_factory=list)   # black-box failures seen
+    # the detail (OperatorFailure.detail, opaque here) of the failure that explains a failed
+    # search: the earliest failure that carries one - the first alternative tried (a black
+    # box's preferred candidate), the one the reason's "first:" names where it has a detail;
+    # the last one is mostly a far-fetched alternative tried when the good ones had failed
+    detail: dict | None = None
 
     @property
     def found(self) -> bool:
@@ -109,200 +114,291 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
     if algorithm not in ALGORITHMS:
         raise ValueError(f"unknown search algorithm {algorithm!r} ({', '.join(ALGORITHMS)})")
     grounder = grounder or Grounder()
+    problem = dict(start=start, operators=operators, is_goal=is_goal, heuristic=heuristic,
+                   algorithm=algorithm, forbidden=forbidden, services=services, preferred=preferred,
+                   situation=situation, grounder=grounder, allows=allows)
+
     def unrestricted(first: SearchResult, t0: float) -> SearchResult:
         """The full search in what the restricted first try left of the limits, its counts added."""
         spent = time.perf_counter() - t0
         left = None if limits.max_time_s is None else max(limits.max_time_s - spent, 0.0)
         rest = Limits(max(limits.max_expansions - first.expansions, 1), left, limits.max_depth)
-        full = _search(start, operators, is_goal, heuristic, algorithm, rest, forbidden, services,
-                       preferred, situation, None, grounder, allows)
+        full = _Search(**problem, limits=rest).run()
         full.expansions += first.expansions
         full.generated += first.generated
         full.time_s += spent
+        if not full.found and full.detail is None:
+            full.detail = first.detail
         return full
 
     if focus is not None and reduction is None:
         t0 = time.perf_counter()
-        res = _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, services,
-                      preferred, situation, None, grounder, allows, focus)
+        res = _Search(**problem, limits=limits, focus=focus).run()
         return res if res.status != "exhausted" else unrestricted(res, t0)
     if reduction is not None:
         t0 = time.perf_counter()
         try:
-            res = _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden,
-                          services, preferred, situation, reduction, grounder, allows)
+            res = _Search(**problem, limits=limits, reduction=reduction).run()
         except ReductionBroken as exc:
             res = SearchResult("broken", [], reason=str(exc))
         return res if res.status in ("found", "limit", "timeout") else unrestricted(res, t0)
-    return _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, services,
-                   preferred, situation, None, grounder, allows)
+    return _Search(**problem, limits=limits).run()
 
 
-def _search(start, operators, is_goal, heuristic, algorithm, limits, forbidden, services,
-            preferred, situation, reduction: Reduction | None, grounder: Grounder,
-            allows: Callable[[Step], bool] | None = None, focus: Focus | None = None) -> SearchResult:
-    t0 = time.perf_counter()
-    banned = set(forbidden)
-    tie = itertools.count()
-    if algorithm == "ucs":
-        heuristic, algorithm = _zero, "astar"
-    update = getattr(heuristic, "update", None)
-    h0 = heuristic(start)
-    group0 = 0 if reduction is None else reduction.active(start, 0)
-    root = _Node(start, 0.0, 0, None, None, h0, -1 if group0 is None else group0)
-    open_list: list = [(_priority(algorithm, 0.0, h0, 0), next(tie), root, None, 0.0, False)]
-    best_g: dict[State, float] = {start: 0.0}
-    expansions = generated = 0
-    pruned = False
-    failures: list[tuple[str, str]] = []
-    # A* evaluates a successor only when it is taken from the queue, queued meanwhile under
-    # a lower bound of its priority (exact where h is consistent): of a node's many children
-    # only those the search reaches are applied (`_lower_bound`)
-    lazy = algorithm == "astar"
-    kept: dict = {}                     # the frame-filtered pools (`Grounder.ground`)
+class _Search:
+    """One best-first search from `start` to a state where `is_goal` holds.
 
-    def result(status: str, node: _Node | None = None, reason: str = "") -> SearchResult:
+    `run()` is the loop: take the best queue entry (`_take`), test the goal, stop at a limit,
+    expand the node (`_expand`) - until the queue is empty. A queue entry is
+    (priority, tie, node, pending, bonus, unchecked): `pending` None is a node evaluated
+    already, a `Step` a successor queued unapplied (under A*, and every black box), a
+    `_Successors` one operator's steps of a node, grounded as they are taken. `bonus` (-0.5)
+    marks preferred steps; `unchecked` a step whose precondition was deferred to its taking.
+    """
+
+    def __init__(self, *, start: State, operators: Sequence[Operator], is_goal: GoalCheck,
+                 heuristic: Heuristic, algorithm: str, limits: Limits,
+                 forbidden: Iterable[tuple[int, tuple]] = (), services: Mapping[str, Any] | None = None,
+                 preferred: Callable[[Step], bool] | None = None,
+                 situation: Callable[[State], int] = hash, grounder: Grounder,
+                 reduction: Reduction | None = None, allows: Callable[[Step], bool] | None = None,
+                 focus: Focus | None = None) -> None:
+        self.t0 = time.perf_counter()
+        if algorithm == "ucs":
+            heuristic, algorithm = _zero, "astar"
+        self.operators, self.is_goal, self.heuristic, self.algorithm = operators, is_goal, heuristic, algorithm
+        self.update = getattr(heuristic, "update", None)    # incremental evaluation, where offered
+        self.limits, self.banned, self.services = limits, set(forbidden), services
+        self.preferred, self.situation, self.grounder = preferred, situation, grounder
+        self.reduction, self.allows, self.focus = reduction, allows, focus
+        self.twin = getattr(preferred, "operator_name", None)   # the one operator with preferred steps
+        self.admit = getattr(allows, "admits", None)            # a frame, tested per bound instance
+        # A* evaluates a successor only when it is taken from the queue, queued meanwhile under
+        # a lower bound of its priority (exact where h is consistent): of a node's many children
+        # only those the search reaches are applied (`_lower_bound`)
+        self.lazy = algorithm == "astar"
+        self.kept: dict = {}                 # the frame-filtered pools (`Grounder.ground`)
+        self.tie = itertools.count()
+        self.expansions = self.generated = 0
+        self.pruned = False
+        self.failures: list[tuple[str, str]] = []
+        self.explains = None                 # the detail that explains a failure: SearchResult.detail
+        h0 = heuristic(start)
+        group0 = 0 if reduction is None else reduction.active(start, 0)
+        root = _Node(start, 0.0, 0, None, None, h0, -1 if group0 is None else group0)
+        self.open: list = [(_priority(algorithm, 0.0, h0, 0), next(self.tie), root, None, 0.0, False)]
+        self.best_g: dict[State, float] = {start: 0.0}
+
+    def run(self) -> SearchResult:
+        """Best-first: pop, goal test, limits, expand (which pushes), until the queue is empty."""
+        while self.open:
+            node = self._take(heapq.heappop(self.open))
+            if node is None:
+                continue
+            if self.is_goal(node.state):
+                return self._result("found", node)
+            stop = self._stopped()
+            if stop is not None:
+                return stop
+            if node.depth >= self.limits.max_depth:
+                self.pruned = True
+                continue
+            self._expand(node)
+        if self.pruned:
+            return self._result("limit", reason=f"no plan within limits: depth {self.limits.max_depth}")
+        return self._result("exhausted", reason="no plan: every reachable state was explored")
+
+    # ------------------------------------------------------------------ taking an entry
+    def _take(self, entry: tuple) -> _Node | None:
+        """The node a queue entry stands for, evaluated now where it was queued unapplied;
+        None where there is none to expand (failed, reached cheaper, or queued again)."""
+        prio, t, node, pending, bonus, unchecked = entry
+        if type(pending) is _Successors:             # a node's successors, generated on demand
+            step = next(pending, None)
+            if step is None:
+                return None
+            self.generated += 1
+            # the rest keep their place: the same priority and tie as this entry
+            heapq.heappush(self.open, (prio, t, node, pending, bonus, False))
+            pending, unchecked = step, False
+        if pending is not None:                       # a successor queued unevaluated
+            return self._evaluate(prio, node, pending, bonus, unchecked)
+        if node.g > self.best_g.get(node.state, float("inf")):
+            return None
+        return node
+
+    def _evaluate(self, prio: tuple, parent: _Node, step: Step, bonus: float, unchecked: bool) -> _Node | None:
+        """`step` applied to `parent` when the queue reached it; the child is queued again
+        where its real priority is worse than the bound it waited under."""
+        op = step.operator
+        if unchecked and not op.precondition(step.binding, parent.state):
+            return None                               # its precondition, checked only now
+        made = self._advance(parent, step)
+        if made is None:
+            return None
+        node, changed = made
+        if op.kind != BLACK_BOX:
+            node.h = self._h(parent, node, changed)
+            real = _priority(self.algorithm, node.g, node.h + bonus, node.depth)
+            if real > prio:                           # not the best any more: back in the queue
+                self._push(real, node, None, bonus)
+                return None
+        return node
+
+    def _advance(self, parent: _Node, step: Step) -> tuple[_Node, list[str]] | None:
+        """`step` applied to `parent`: (child node, what changed), or None where the step fails
+        (recorded) or reaches a state already reached at no higher cost."""
+        try:
+            after, outcome = step.operator.apply(step, parent.state, self.services)
+        except OperatorFailure as exc:
+            self.failures.append((step.label(), exc.reason))
+            if self.explains is None and exc.detail is not None:
+                self.explains = exc.detail
+            return None
+        g = parent.g + step.operator.cost
+        if self.best_g.get(after, float("inf")) <= g:
+            return None
+        self.best_g[after] = g
+        changed = _changed(step, outcome)
+        group = parent.group
+        if self.reduction is not None and group >= 0:
+            self.reduction.check(step, changed, group)
+            nxt = self.reduction.active(after, group)
+            group = -1 if nxt is None else nxt
+        via = SearchStep(step, outcome, after)
+        return _Node(after, g, parent.depth + 1, parent, via, None, group), changed
+
+    def _h(self, parent: _Node, child: _Node, changed: list[str]) -> float:
+        if self.update is not None:
+            return self.update(parent.state, child.state, changed)
+        return self.heuristic(child.state)
+
+    def _stopped(self) -> SearchResult | None:
+        """The result where a limit ends the search before the next expansion."""
+        limits = self.limits
+        if self.expansions >= limits.max_expansions:
+            return self._result("limit", reason=f"no plan within limits: {limits.max_expansions} expansions")
+        if limits.max_time_s is not None and time.perf_counter() - self.t0 > limits.max_time_s:
+            return self._result("timeout", reason=f"stopped by the timeout of {limits.max_time_s:g} s (a "
+                                                  f"wall-clock limit the caller set; the search limits "
+                                                  f"were not reached)")
+        return None
+
+    # ------------------------------------------------------------------ expanding a node
+    def _expand(self, node: _Node) -> None:
+        """Queue `node`'s successors: per operator (lazy A*), or per step."""
+        self.expansions += 1
+        if node.h is None:               # a black-box successor, evaluated only now
+            node.h = self.heuristic(node.state)
+        key = self.situation(node.state) if self.banned else 0
+        group = node.group if self.reduction is not None else -1
+        if self.lazy and self.focus is None:
+            for op in self.operators:
+                if op.kind == BLACK_BOX:
+                    self._queue_black_box(node, op, key, group)
+                else:
+                    self._queue_operator(node, op, key, group)
+        else:
+            self._queue_steps(node, key, group)
+
+    def _queue_operator(self, node: _Node, op: Operator, key: int, group: int) -> None:
+        """One queue entry for `op`'s steps, not one per successor: they are grounded when the
+        entry is taken, one at a time, so a node with n children costs what the search takes
+        of them (all share the entry's priority and keep its tie order); where some steps are
+        preferred (their bonus, a better priority), an operator that may have them gets two
+        entries, the preferred steps' and the others'."""
+        defer = op.parameters is None and op.precondition is not None
+        split = self.preferred is not None and (self.twin is None or op.name == self.twin)
+        for choice in ((True, False) if split else (None,)):
+            bonus = -0.5 if choice else 0.0
+            grounded = self.grounder.ground(op, node.state, defer, self.admit, self.kept)
+            steps = _Successors(self._admitted(grounded, node.state, key, group,
+                                               allows=None if self.admit else self.allows,
+                                               precondition=op.precondition if defer else None,
+                                               preferred=self.preferred if split else None, choice=choice))
+            self._push(_lower_bound(node.g, node.h, op.cost, bonus), node, steps, bonus)
+
+    def _queue_black_box(self, node: _Node, op: Operator, key: int, group: int) -> None:
+        """Every step of a black-box operator, each queued unapplied."""
+        for step in self._admitted(self.grounder.ground(op, node.state), node.state, key, group,
+                                   allows=self.allows):
+            self.generated += 1
+            self._push_unapplied(node, op, step)
+
+    def _queue_steps(self, node: _Node, key: int, group: int) -> None:
+        """Every successor of `node` queued one by one (a focused search, and greedy search);
+        under A* unapplied, its precondition deferred where the operator allows."""
+        candidates = []
+        for op in self.operators:
+            # under A*, a formula step without parameter choices is queued before its
+            # precondition is checked: most queued steps are never taken
+            defer = self.lazy and op.kind != BLACK_BOX and op.parameters is None and op.precondition is not None
+            for step in self._admitted(self.grounder.ground(op, node.state, defer), node.state, key, group,
+                                       allows=self.allows):
+                candidates.append((op, step, defer))
+        if self.focus is not None:
+            candidates, parts = self.focus.select(node.state, candidates)
+            if node.parent is None and parts < 2:
+                self.focus = None         # the start does not fall apart: nothing to focus on
+        for op, step, defer in candidates:
+            self.generated += 1
+            self._queue_step(node, op, step, defer)
+
+    def _queue_step(self, node: _Node, op: Operator, step: Step, defer: bool) -> None:
+        if op.kind == BLACK_BOX:
+            self._push_unapplied(node, op, step)
+            return
+        bonus = -0.5 if self.preferred is not None and self.preferred(step) else 0.0
+        if self.lazy:
+            self._push(_lower_bound(node.g, node.h, op.cost, bonus), node, step, bonus, defer)
+            return
+        made = self._advance(node, step)
+        if made is None:
+            return
+        child, changed = made
+        child.h = self._h(node, child, changed)
+        self._push(_priority(self.algorithm, child.g, child.h + bonus, child.depth), child, None, bonus)
+
+    def _push_unapplied(self, node: _Node, op: Operator, step: Step) -> None:
+        """A black-box step, queued with its parent's heuristic: applied only when taken."""
+        bonus = -0.5 if self.preferred is not None and self.preferred(step) else 0.0
+        prio = _priority(self.algorithm, node.g + op.cost, node.h + bonus, node.depth + 1)
+        self._push(prio, node, step, bonus)
+
+    def _push(self, prio: tuple, node: _Node, pending, bonus: float, unchecked: bool = False) -> None:
+        heapq.heappush(self.open, (prio, next(self.tie), node, pending, bonus, unchecked))
+
+    def _admitted(self, steps: Iterable[Step], state: State, key: int, group: int, *,
+                  allows: Callable[[Step], bool] | None, precondition=None,
+                  preferred: Callable[[Step], bool] | None = None, choice: bool | None = None) -> Iterator[Step]:
+        """The steps a node may take: not banned in its situation, in the reduction's active
+        group, within the frame and (where it was deferred) meeting the precondition; with
+        `preferred`, only those it marks (`choice` True) or only the others."""
+        banned, reduction = self.banned, self.reduction
+        for step in steps:
+            if preferred is not None and bool(preferred(step)) is not choice:
+                continue
+            if banned and (key, step.key()) in banned:
+                continue
+            if group >= 0 and not reduction.allows(step, group):
+                continue
+            if allows is not None and not allows(step):
+                continue
+            if precondition is not None and not precondition(step.binding, state):
+                continue
+            yield step
+
+    def _result(self, status: str, node: _Node | None = None, reason: str = "") -> SearchResult:
+        failures = self.failures
         if status != "found" and failures:
             reason += f" (black-box failures: {len(failures)}; first: {failures[0][0]}: {failures[0][1]})"
         steps: list[SearchStep] = []
         while node is not None and node.via is not None:
             steps.append(node.via)
             node = node.parent
-        return SearchResult(status, steps[::-1], expansions, generated,
-                            time.perf_counter() - t0, reason, failures)
-
-    def child_of(node: _Node, step: Step, after: State, outcome: Outcome, g: float) -> tuple[_Node, list[str]]:
-        changed = _changed(step, outcome)
-        group = node.group
-        if reduction is not None and group >= 0:
-            reduction.check(step, changed, group)
-            nxt = reduction.active(after, group)
-            group = -1 if nxt is None else nxt
-        return _Node(after, g, node.depth + 1, node, SearchStep(step, outcome, after), None, group), changed
-
-    def advance(parent, step):
-        """`step` applied to `parent`: (child node, what changed), or None where the step fails
-        (recorded) or reaches a state already reached at no higher cost."""
-        try:
-            after, outcome = step.operator.apply(step, parent.state, services)
-        except OperatorFailure as exc:
-            failures.append((step.label(), exc.reason))
-            return None
-        g = parent.g + step.operator.cost
-        if best_g.get(after, float("inf")) <= g:
-            return None
-        best_g[after] = g
-        return child_of(parent, step, after, outcome, g)
-
-    while open_list:
-        prio, t, node, pending, bonus, unchecked = heapq.heappop(open_list)
-        if type(pending) is _Successors:             # a node's successors, generated on demand
-            step = next(pending, None)
-            if step is None:
-                continue
-            generated += 1
-            # the rest keep their place: the same priority and tie as this entry
-            heapq.heappush(open_list, (prio, t, node, pending, bonus, False))
-            pending, unchecked = step, False
-        if pending is not None:                       # a successor queued unevaluated
-            op = pending.operator
-            if unchecked and not op.precondition(pending.binding, node.state):
-                continue                              # its precondition, checked only now
-            made = advance(node, pending)
-            if made is None:
-                continue
-            parent = node
-            node, changed = made
-            if op.kind != BLACK_BOX:
-                node.h = update(parent.state, node.state, changed) if update is not None else heuristic(node.state)
-                real = _priority(algorithm, node.g, node.h + bonus, node.depth)
-                if real > prio:                       # not the best any more: back in the queue
-                    heapq.heappush(open_list, (real, next(tie), node, None, bonus, False))
-                    continue
-        elif node.g > best_g.get(node.state, float("inf")):
-            continue
-        if is_goal(node.state):
-            return result("found", node)
-        if expansions >= limits.max_expansions:
-            return result("limit", reason=f"no plan within limits: {limits.max_expansions} expansions")
-        if limits.max_time_s is not None and time.perf_counter() - t0 > limits.max_time_s:
-            return result("timeout", reason=f"stopped by the timeout of {limits.max_time_s:g} s (a wall-clock "
-                                            f"limit the caller set; the search limits were not reached)")
-        if node.depth >= limits.max_depth:
-            pruned = True
-            continue
-        expansions += 1
-        if node.h is None:               # a black-box successor, evaluated only now
-            node.h = heuristic(node.state)
-        h_parent = node.h
-        key = situation(node.state) if banned else 0
-        group = node.group if reduction is not None else -1
-        twin = getattr(preferred, "operator_name", None)     # the one operator with preferred steps
-        admit = getattr(allows, "admits", None)             # a frame, tested per bound instance
-        if lazy and focus is None:
-            # one queue entry per operator, not per successor: its steps are grounded when
-            # the entry is taken, one at a time, so a node with n children costs what the
-            # search takes of them (all share the entry's priority and keep its tie order);
-            # where some steps are preferred (their bonus, a better priority), an operator
-            # that may have them gets two entries, the preferred steps' and the others'
-            for op in operators:
-                if op.kind == BLACK_BOX:
-                    for step in _filtered(grounder.ground(op, node.state), banned, key, group, reduction,
-                                          allows, None, node.state):
-                        generated += 1
-                        bonus = -0.5 if preferred is not None and preferred(step) else 0.0
-                        prio = _priority(algorithm, node.g + op.cost, h_parent + bonus, node.depth + 1)
-                        heapq.heappush(open_list, (prio, next(tie), node, step, bonus, False))
-                    continue
-                defer = op.parameters is None and op.precondition is not None
-                split = preferred is not None and (twin is None or op.name == twin)
-                for choice in ((True, False) if split else (None,)):
-                    bonus = -0.5 if choice else 0.0
-                    steps = _Successors(_filtered(grounder.ground(op, node.state, defer, admit, kept), banned,
-                                                  key, group, reduction, None if admit else allows,
-                                                  op.precondition if defer else None, node.state,
-                                                  preferred if split else None, choice))
-                    heapq.heappush(open_list, (_lower_bound(node.g, h_parent, op.cost, bonus), next(tie), node,
-                                               steps, bonus, False))
-            continue
-        candidates = []
-        for op in operators:
-            # under A*, a formula step without parameter choices is queued before its
-            # precondition is checked: most queued steps are never taken
-            defer = lazy and op.kind != BLACK_BOX and op.parameters is None and op.precondition is not None
-            for step in grounder.ground(op, node.state, defer):
-                if banned and (key, step.key()) in banned:
-                    continue
-                if group >= 0 and not reduction.allows(step, group):
-                    continue
-                if allows is not None and not allows(step):
-                    continue
-                candidates.append((op, step, defer))
-        if focus is not None:
-            candidates, parts = focus.select(node.state, candidates)
-            if node.parent is None and parts < 2:
-                focus = None              # the start does not fall apart: nothing to focus on
-        for op, step, defer in candidates:
-            generated += 1
-            bonus = -0.5 if preferred is not None and preferred(step) else 0.0
-            if op.kind == BLACK_BOX:
-                prio = _priority(algorithm, node.g + op.cost, h_parent + bonus, node.depth + 1)
-                heapq.heappush(open_list, (prio, next(tie), node, step, bonus, False))
-                continue
-            if lazy:
-                heapq.heappush(open_list, (_lower_bound(node.g, h_parent, op.cost, bonus),
-                                           next(tie), node, step, bonus, defer))
-                continue
-            made = advance(node, step)
-            if made is None:
-                continue
-            child, changed = made
-            child.h = update(node.state, child.state, changed) if update is not None else heuristic(child.state)
-            prio = _priority(algorithm, child.g, child.h + bonus, child.depth)
-            heapq.heappush(open_list, (prio, next(tie), child, None, bonus, False))
-    if pruned:
-        return result("limit", reason=f"no plan within limits: depth {limits.max_depth}")
-    return result("exhausted", reason="no plan: every reachable state was explored")
+        return SearchResult(status, steps[::-1], self.expansions, self.generated,
+                            time.perf_counter() - self.t0, reason, failures,
+                            self.explains if status != "found" else None)
 
 
 class _Successors:
@@ -318,26 +414,6 @@ class _Successors:
 
     def __next__(self) -> Step:
         return next(self._it)
-
-
-def _filtered(steps: Iterable[Step], banned: set, key: int, group: int, reduction: Reduction | None,
-              allows: Callable[[Step], bool] | None, precondition, state: State,
-              preferred: Callable[[Step], bool] | None = None, choice: bool | None = None) -> Iterator[Step]:
-    """The steps a node may take: not banned in its situation, in the reduction's active
-    group, within the frame and (where it was deferred) meeting the precondition; with
-    `preferred`, only those it marks (`choice` True) or only the others."""
-    for step in steps:
-        if preferred is not None and bool(preferred(step)) is not choice:
-            continue
-        if banned and (key, step.key()) in banned:
-            continue
-        if group >= 0 and not reduction.allows(step, group):
-            continue
-        if allows is not None and not allows(step):
-            continue
-        if precondition is not None and not precondition(step.binding, state):
-            continue
-        yield step
 
 
 def _lower_bound(g: float, h: float, cost: float, bonus: float) -> tuple:

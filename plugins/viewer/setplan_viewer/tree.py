@@ -26,10 +26,31 @@ def _node(n: dict, ids: list[int], replay: list | None, flat: list | tuple = ())
     if replay is not None and n.get("trajectories"):
         replay.append((nid, n))
     out["failed"] = [{"step": f.get("step", ""), "level": f.get("level", ""), "reason": f.get("reason", ""),
-                      "partial": [_node(p, ids, None) for p in f.get("partial", [])]}
+                      "partial": [_node(p, ids, None) for p in f.get("partial", [])], **_ghost(f)}
                      for f in n.get("failed", [])]
     out["children"] = [_node(c, ids, replay, flat) for c in n.get("children", [])]
     return out
+
+
+def _ghost(f: dict) -> dict:
+    """{"ghost": ...} where a failed refinement's detail names an arm with its refuted joints
+    `q` (or a tcp target where none exists): the page draws that arm there (viewer.js
+    showGhost); {} without one."""
+    d = f.get("detail")
+    if not isinstance(d, dict) or not isinstance(d.get("arm"), str):
+        return {}
+    g = {"arm": d["arm"], "what": str(d.get("what", ""))}
+    q, tcp = d.get("q"), d.get("tcp")
+    if isinstance(q, list) and q and all(isinstance(v, (int, float)) for v in q):
+        g["q"] = [float(v) for v in q]
+    elif isinstance(tcp, list) and len(tcp) == 4:
+        g["tcp"] = tcp
+    else:
+        return {}
+    pairs = d.get("pairs")
+    if isinstance(pairs, list):
+        g["pairs"] = [[str(x) for x in p] for p in pairs if isinstance(p, list)]
+    return {"ghost": g}
 
 
 def page_tree(plan: dict) -> tuple[list[dict], list[tuple[str, dict]]]:

@@ -208,6 +208,38 @@ def test_a_failed_refinement_is_shown_in_3d_with_the_colliding_pair_in_red(brows
         page.close()
 
 
+def test_a_failed_refinement_with_its_refuted_pose_shows_a_ghost_of_the_arm(browser, plan_json, tmp_path):
+    """'show in 3D' on a failed refinement whose detail has the refuted joints: a red ghost of
+    that arm at them (the replayed arm stays where it stood), the pair in red, the caption
+    naming the arm and what was refuted; another failure without a detail draws no ghost."""
+    from setplan_viewer.page import write_view
+    from test_viewer_page import _with_refuted_pose
+    page, errors = _open(browser, write_view(_with_refuted_pose(plan_json), tmp_path / "v"))
+    try:
+        button = page.locator("#tree .failed button.show3d").last
+        button.scroll_into_view_if_needed()
+        before = _canvas(page)
+        button.click()
+        page.wait_for_timeout(200)
+        ghost = page.evaluate("window.setplanView.ghost()")
+        assert ghost and ghost["arm"] == "right" and len(ghost["q"]) == 7 and ghost["meshes"] > 5, ghost
+        red = page.evaluate("window.setplanView.highlighted()")
+        # the pair's arm link red on the ghost, not on the arm where it stands
+        assert "table" in red and any(n.startswith("ghost/right/panda_hand") for n in red), red
+        assert not any(n.startswith("right/") for n in red), red
+        note = page.locator("#failure-note").inner_text()
+        assert "right arm at the refuted pose (release pose in collision)" in note, note
+        assert np.mean(np.abs(_canvas(page) - before) > 8) > 0.005
+        first = page.locator("#tree .failed button.show3d").first
+        first.scroll_into_view_if_needed()
+        first.click()
+        page.wait_for_timeout(100)
+        assert page.evaluate("window.setplanView.ghost()") is None
+        assert errors == []
+    finally:
+        page.close()
+
+
 def test_reset_view_labels_and_a_framing_with_both_arms(planned):
     page, _ = planned
     home = page.evaluate("window.setplanView.cameraPosition()")

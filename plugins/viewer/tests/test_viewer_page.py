@@ -153,3 +153,51 @@ def test_a_thrown_away_plan_shows_its_phases_without_being_replayed():
     partial = tree[0]["failed"][0]["partial"][0]
     assert partial["phases"] == ["legs:walk"] and not partial["has_traj"]
     assert [n["step"] for _, n in replay] == ["walk(to=C)"]
+
+
+def _with_refuted_pose(plan_json: dict) -> dict:
+    """The fixture plan with a failed placement that carries its refuted pose (failed[].detail,
+    as the geometric level writes it): the right arm's joints there and the colliding pair."""
+    plan = json.loads(json.dumps(plan_json))
+    node = plan["tree"][0]["children"][-1]
+    node.setdefault("failed", []).append({
+        "step": "place(arm=right)", "level": "L1", "partial": [],
+        "reason": "L2: no plan: place: phase 'release', arm right: every placement failed: "
+                  "{\"release pose in collision ([('right_panda_link5_0', 'table')])\": 1}",
+        "detail": {"arm": "right", "what": "release pose in collision",
+                   "q": [-1.5286, -1.7628, 2.15594, -1.2986, -1.52435, 0.96, 0.54365],
+                   "pairs": [["right_panda_link5_0", "table"], ["right_panda_hand_0", "table"]]}})
+    return plan
+
+
+def test_a_failure_with_its_refuted_pose_carries_the_ghost(plan_json, tmp_path):
+    """The page data of a failed refinement with a detail carries the ghost the viewer draws
+    (arm, joints, colliding pairs); one without a detail carries none (drawn as before)."""
+    import jsonschema
+
+    from setplan.plan_file import SCHEMA_FILE
+    plan = _with_refuted_pose(plan_json)
+    # the failure as the schema documents it (the fixture file itself predates the version)
+    schema = json.loads(Path(SCHEMA_FILE).read_text())
+    jsonschema.validate(plan["tree"][0]["children"][-1]["failed"][-1],
+                        {"$ref": "#/definitions/failure", "definitions": schema["definitions"]})
+    html, _ = build_page(plan, tmp_path)
+    failed = []
+
+    def walk(nodes):
+        for n in nodes:
+            failed.extend(n["failed"])
+            walk(n["children"])
+    walk(_data(html)["tree"])
+    ghosts = [f["ghost"] for f in failed if "ghost" in f]
+    assert len(ghosts) == 1 and len(failed) > 1
+    g = ghosts[0]
+    assert g["arm"] == "right" and len(g["q"]) == 7 and g["what"] == "release pose in collision"
+    assert ["right_panda_link5_0", "table"] in g["pairs"]
+    # a target without a configuration (out of reach) is drawn as its tcp pose
+    tree, _ = page_tree({"tree": [{"level": "L1", "step": "a()", "children": [], "failed": [
+        {"step": "b()", "level": "L1", "reason": "r", "partial": [],
+         "detail": {"arm": "left", "what": "out of reach", "tcp": np.eye(4).tolist()}},
+        {"step": "c()", "level": "L1", "reason": "r", "partial": [], "detail": {"no": "arm"}}]}]})
+    assert tree[0]["failed"][0]["ghost"]["tcp"] == np.eye(4).tolist()
+    assert "ghost" not in tree[0]["failed"][1]

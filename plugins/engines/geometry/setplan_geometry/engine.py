@@ -102,6 +102,7 @@ class GeoEngine(HandSkills, ToolSkills, Placing, Primitives, StateUpdates):
         self.choice: tuple | None = None    # (kind or None, index): the L2 search's choice (choose)
         self.direct_first = False           # the next motion only as a straight joint line (move)
         self.motion_log: list = []          # (tag, how solved, seconds) per computed motion
+        self.refuted: dict | None = None    # the running skill's refuted configuration (refute)
 
     def gripper(self, arm: str) -> tuple[str, ...]:
         return self.arms.gripper(arm)
@@ -160,6 +161,28 @@ class GeoEngine(HandSkills, ToolSkills, Placing, Primitives, StateUpdates):
     @staticmethod
     def fail(skill: str, phase: str, arm: str, what: str, s: GeoState, trajs=()) -> SkillResult:
         return SkillResult(False, f"{skill}: phase '{phase}', arm {arm}: {what}", list(trajs), s)
+
+    def refute(self, arm: str, what: str, q=None, pairs: Iterable = (), tcp: np.ndarray | None = None) -> None:
+        """Note where a skill's candidate failed: the arm's joints `q` at the refuted pose (a
+        colliding IK solution, a tcp line's first colliding state) with the colliding pairs,
+        or, where no configuration exists (out of reach), the tcp target. The first
+        configuration since `refuted` was cleared is kept (the first candidate tried), a
+        target only until a configuration comes; the caller (network.py) clears it before a
+        skill runs and hands it on with the skill's failure (OperatorFailure.detail)."""
+        if self.refuted is not None and (self.refuted.get("q") is not None or q is None):
+            return
+        out: dict = {"arm": arm, "what": what}
+        if q is not None:
+            out["q"] = [round(float(v), 5) for v in np.asarray(q, float)]
+            out["pairs"] = [list(p) for p in list(pairs)[:4]]
+        if tcp is not None:
+            out["tcp"] = [[round(float(v), 5) for v in row] for row in np.asarray(tcp, float)]
+        self.refuted = out
+
+    def refute_line(self, s: GeoState, arm: str, r, what: str) -> None:
+        """`refute` at a failed tcp line's first colliding state (MotionResult.blocked_at)."""
+        if r.blocked_at is not None:
+            self.refute(arm, what, r.blocked_at, r.blocked_by)
 
     def carried(self, s: GeoState, obj: str) -> list[str]:
         """The object and everything attached to it (they move together)."""

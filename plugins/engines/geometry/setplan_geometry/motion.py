@@ -53,6 +53,7 @@ class MotionResult:
     t_plan: float = 0.0
     straight: bool = False
     blocked_at: np.ndarray | None = None     # a tcp line's first joint state in collision
+    blocked_by: tuple = ()                   # the pairs colliding there
 
 
 @lru_cache(maxsize=4096)
@@ -221,6 +222,7 @@ def tcp_line(ik, scene: Scene, q_start: np.ndarray, T_start: np.ndarray, T_goal:
     path = np.stack(qs)
     if not path_valid(scene, path):
         bad = next(q for q in path if not scene.valid(q)) if not all(scene.valid(q) for q in path) else path[-1]
-        return MotionResult(False, None, f"tcp line in collision: {scene.colliding_pairs(bad)[:3]}",
-                            time.perf_counter() - t0, blocked_at=bad)
+        pairs = tuple(scene.colliding_pairs(bad))
+        return MotionResult(False, None, f"tcp line in collision: {list(pairs[:3])}",
+                            time.perf_counter() - t0, blocked_at=bad, blocked_by=pairs)
     return MotionResult(True, path, "tcp line", time.perf_counter() - t0)

@@ -67,12 +67,15 @@ def _run(handle, skill: str, discrete, outcome, state, choice, direct: bool = Fa
     eng = handle.model.engine
     before = getattr(eng, "choice", None)
     eng.choice, eng.direct_first = choice, direct
+    eng.refuted = None
     try:
         geo = handle.model.run(skill, discrete, outcome, state)
         resolved = eng.choice
         untouched = eng.direct_first       # the run ended before its first motion
+        if not geo.ok and geo.detail is None and eng.refuted is not None:
+            geo = replace(geo, detail=eng.refuted)
     finally:
-        eng.choice, eng.direct_first = before, False
+        eng.choice, eng.direct_first, eng.refuted = before, False, None
     memory = handle.memory
     if direct and untouched and not geo.ok and choice is not None:
         memory.hopeless.add((state.key(), skill, _ids(discrete), choice[1]))
@@ -181,7 +184,8 @@ def reach_operator(l1: Operator, level: str = LEVEL) -> Operator:
         geo, resolved = _run(h, _l1.name, discrete, _discrete_outcome(_l1, discrete, ctx), h.state, (None, k),
                              direct=not via)
         if not geo.ok:
-            raise OperatorFailure(f"{name} ({level}) choice {k}{' via' if via else ''}: {geo.reason}")
+            raise OperatorFailure(f"{name} ({level}) choice {k}{' via' if via else ''}: {geo.reason}",
+                                  detail=geo.detail)
         t = geo.trajectories[0]
         if via and not _moves(t):
             raise OperatorFailure(f"{name} ({level}): the skill starts where the arm is (no via needed)")
@@ -245,7 +249,7 @@ def final_operator(l1: Operator, level: str = LEVEL) -> Operator:
                     if geo is None:
                         raise OperatorFailure(f"{_l1.name} ({level}): needs its reach first")
         if not geo.ok:
-            raise OperatorFailure(f"{_l1.name} ({level}): {geo.reason}")
+            raise OperatorFailure(f"{_l1.name} ({level}): {geo.reason}", detail=geo.detail)
         state, looks = _revealed(world, geo, geo.state)
         new = h.with_state(state, h.model.engine.next_step())
         h.model.engine.results[new._key] = replace(geo, state=state) if state is not geo.state else geo

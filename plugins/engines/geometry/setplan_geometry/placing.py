@@ -80,10 +80,13 @@ class Placing:
             if q_t is None:
                 n_any, arms = self.in_the_way(s, arm, T_tcp, sc)
                 if n_any is not None:
-                    k = f"release pose in collision ({sc.colliding_pairs(n_any)[:2]})"
+                    pairs = sc.colliding_pairs(n_any)
+                    k = f"release pose in collision ({pairs[:2]})"
                     in_the_way.update(arms)
+                    self.refute(arm, "release pose in collision", n_any, pairs)
                 else:
                     k = "release pose out of reach (no IK)"
+                    self.refute(arm, "release pose out of reach (no IK)", tcp=T_tcp)
                 why[k] += 1
                 continue
             opened = {"kind": "open", "when": "after", "arm": arm}
@@ -99,6 +102,7 @@ class Placing:
                                       + allow)
             if not r_ret.ok:
                 why[f"retreat: {r_ret.reason}"] += 1
+                self.refute_line(s_free, arm, r_ret, "retreat in collision")
                 continue
             return SkillResult(True, f"placed {obj}", [t_tr, t_rel, t_ret], self.with_arm(s_free, arm, r_ret.path[-1]))
         return None
@@ -113,6 +117,7 @@ class Placing:
         r_up, _ = self._line(s_t, arm, make_T(None, (0, 0, APPROACH)) @ T_tcp, phase, allowed)
         if not r_up.ok:
             why[f"{phase} line: {r_up.reason}"] += 1
+            self.refute_line(s_t, arm, r_up, f"{phase} line in collision")
             if in_the_way is not None and r_up.blocked_at is not None:
                 in_the_way.update(self.scene(s_t, [arm], allowed)[0].colliding_arms(r_up.blocked_at))
             return None

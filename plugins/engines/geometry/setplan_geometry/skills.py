@@ -45,11 +45,13 @@ class HandSkills:
             q_g = self.solve_ik(s, arm, T_g, sc_g, al_g)
             if q_g is None:
                 why["no collision-free IK at the grasp pose"] += 1
+                self.refute(arm, "no collision-free IK at the grasp pose", tcp=T_g)
                 continue
             s_g = self.with_arm(s, arm, q_g)
             r_back, _ = self._line(s_g, arm, T_pre, "approach", grip)       # grasp -> pre, reversed below
             if not r_back.ok:
                 why[f"approach line: {r_back.reason}"] += 1
+                self.refute_line(s_g, arm, r_back, "approach line in collision")
                 continue
             q_pre = r_back.path[-1]
             r_app, t_app = self._goto(s, arm, q_pre, "approach")
@@ -65,6 +67,7 @@ class HandSkills:
             r_lift, t_lift = self._line(s_held, arm, T_lift, "lift", lift_ok)
             if not r_lift.ok:
                 why[f"lift: {r_lift.reason}"] += 1
+                self.refute_line(s_held, arm, r_lift, "lift in collision")
                 continue
             return SkillResult(True, f"picked {obj} ({g.label})", [t_app, t_grasp, t_lift],
                                self.with_arm(s_held, arm, r_lift.path[-1]))
@@ -99,6 +102,7 @@ class HandSkills:
             q_g = self.solve_ik(s, giver, T_g, sc, al)
             if q_g is None:
                 why["giver: no collision-free IK at the handover pose"] += 1
+                self.refute(giver, "no collision-free IK at the handover pose", tcp=T_g)
                 continue
             s_g = self.with_arm(s, giver, q_g)
             grip_t = [(o, k) for o in self.carried(s, obj) for k in self.gripper(taker)]
@@ -107,11 +111,13 @@ class HandSkills:
             q_t = self.solve_ik(s_g, taker, T_t, sc_t, al_t)
             if q_t is None:
                 why["taker: no collision-free IK at the grasp"] += 1
+                self.refute(taker, "no collision-free IK at the handover grasp", tcp=T_t)
                 continue
             back = backed_off(pr.T_world_obj, pr.taker.T_obj_tcp, self.retreat_dir(taker, pr.taker.T_obj_tcp))
             r_back, _ = self._line(self.with_arm(s_g, taker, q_t), taker, back, "take", grip_t)
             if not r_back.ok:
                 why[f"taker approach line: {r_back.reason}"] += 1
+                self.refute_line(s_g, taker, r_back, "approach line in collision")
                 continue
             r_give, t_give = self._goto(s, giver, q_g, "give")
             if not r_give.ok:
@@ -132,6 +138,7 @@ class HandSkills:
                                                                self.retreat_dir(giver, T_obj_gtcp)), "release", grip_g)
             if not r_ret.ok:
                 why[f"giver retreat: {r_ret.reason}"] += 1
+                self.refute_line(s_new, giver, r_ret, "retreat in collision")
                 continue
             t_ret = replace(t_ret, events=({"kind": "open", "when": "before", "arm": giver},))
             return SkillResult(True, f"handed {obj} {giver}->{taker} ({taker_mode})", [t_give, t_app, t_take, t_ret],
@@ -148,6 +155,7 @@ class HandSkills:
             q = self.solve_ik(s, arm, T, sc, al)
             if q is None:
                 why["no collision-free IK"] += 1
+                self.refute(arm, "no collision-free IK at the view pose", tcp=T)
                 continue
             r, t = self._goto(s, arm, q, "view")
             if r.ok:

@@ -93,6 +93,8 @@ class SkillResult:
     reason: str
     trajectories: list[Trajectory]
     state: GeoState
+    # a failure's refuted configuration (GeoEngine.refute): {"arm", "what", "q" or "tcp", "pairs"}
+    detail: dict | None = None
 
 
 def _round_T(T: np.ndarray) -> list[list[float]]:

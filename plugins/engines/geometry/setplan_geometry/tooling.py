@@ -45,12 +45,14 @@ class ToolSkills:
             q_e = self.solve_ik(s, arm, T_tcp, sc, al)
             if q_e is None:
                 why["no collision-free IK with the tip on the part"] += 1
+                self.refute(arm, "no collision-free IK with the tip on the part", tcp=T_tcp)
                 continue
             s_e = self.with_arm(s, arm, q_e)
             T_up = make_T(None, (0, 0, rise)) @ T_tcp
             r_up, _ = self._line(s_e, arm, T_up, "engage", contact)
             if not r_up.ok:
                 why[f"engage line: {r_up.reason}"] += 1
+                self.refute_line(s_e, arm, r_up, "engage line in collision")
                 continue
             r_app, t_app = self._goto(s, arm, r_up.path[-1], "approach")
             if not r_app.ok:
@@ -64,6 +66,7 @@ class ToolSkills:
             r_l, t_l = self._line(s_a, arm, T_up, "lift", [(part, f) for f in (*self.supports, *support)] + contact)
             if not r_l.ok:
                 why[f"lift: {r_l.reason}"] += 1
+                self.refute_line(s_a, arm, r_l, "lift in collision")
                 continue
             return SkillResult(True, f"{part} on the {tool}", [t_app, t_eng, t_l], self.with_arm(s_a, arm, r_l.path[-1]))
         return self.fail("engage", "engage", arm, f"{part}: {dict(why)}", s)
@@ -91,12 +94,14 @@ class ToolSkills:
                 break
         if q_in is None:
             why[f"{arm}: no collision-free IK with the part in the target"] += 1
+            self.refute(arm, "no collision-free IK with the part in the target", tcp=T_in)
             return None
         s_in = self.with_arm(s, arm, q_in)
         T_above = make_T(None, T_target[:3, 2] * (depth + clearance)) @ T_in
         r_up, _ = self._line(s_in, arm, T_above, "insert", contact)
         if not r_up.ok:
             why[f"insert line: {r_up.reason}"] += 1
+            self.refute_line(s_in, arm, r_up, "insert line in collision")
             return None
         trajs = []
         for s_b, arm_b, q_b, phase in before:
@@ -119,6 +124,7 @@ class ToolSkills:
         r_r, t_r = self._line(s_done, arm, T_above, "retreat", contact)
         if not r_r.ok:
             why[f"retreat: {r_r.reason}"] += 1
+            self.refute_line(s_done, arm, r_r, "retreat in collision")
             return None
         return SkillResult(True, f"{part} into {into}", trajs + [t_tr, t_ins, t_r],
                            self.with_arm(s_done, arm, r_r.path[-1]))

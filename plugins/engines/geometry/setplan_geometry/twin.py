@@ -97,9 +97,15 @@ def geometric_twin(l1: Operator, level: str = LEVEL) -> Operator:
         result = _l1.implementation(discrete, ctx)
         outcome = result if isinstance(result, Outcome) else Outcome(dict(result))
         handle = world["geo"]
-        geo = handle.model.run(_l1.name, discrete, outcome, handle.state)
+        eng = handle.model.engine
+        eng.refuted = None
+        try:
+            geo = handle.model.run(_l1.name, discrete, outcome, handle.state)
+            detail = geo.detail if geo.detail is not None else eng.refuted
+        finally:
+            eng.refuted = None
         if not geo.ok:
-            raise OperatorFailure(f"{_l1.name} ({level}): {geo.reason}")
+            raise OperatorFailure(f"{_l1.name} ({level}): {geo.reason}", detail=detail)
         outputs = dict(outcome.outputs)
         new = handle.with_state(geo.state)
         handle.model.engine.results[new._key] = geo     # for re-checks: skill_result()

@@ -192,7 +192,7 @@
       if (k !== undefined) {
         label.classList.add("seekable");
         label.title = "replay from here";
-        label.addEventListener("click", ev => { ev.preventDefault(); ev.stopPropagation(); seekStep(k); });
+        label.addEventListener("click", ev => { ev.preventDefault(); ev.stopPropagation(); hideGhost(); seekStep(k); });
       }
     }
     return label;
@@ -271,6 +271,7 @@
   let T = null, renderer, scene3, camera, controls, armsState = [], objectMeshes = {}, ghosts = [];
   let playing = false, speed = 1, t = 0, tEnd = 0, lastStep = -1, dirty = true, lastClock = null;
   let labels = [], highlighted = [];
+  let ghost = null;              // a failed refinement's refuted pose: {arm, q, what, meshes, marker}
 
   function m4(flat) { const m = new THREE.Matrix4(); m.set(...flat); return m; }
   function m4rows(rows) { return m4(rows.flat ? rows.flat() : rows); }
@@ -566,20 +567,92 @@
     highlighted = [];
   }
 
+  const ghostMaterial = () => new THREE.MeshStandardMaterial({ color: 0xff2020, emissive: 0x880000, roughness: 0.5,
+                                                                transparent: true, opacity: 0.45, depthWrite: false });
+
+  function hideGhost() {
+    if (!ghost) return;
+    for (const m of ghost.meshes) m.visible = false;
+    if (ghost.marker) ghost.marker.visible = false;
+    ghost.shown = false;
+    dirty = true;
+  }
+
+  function showGhost(g) {
+    // the refuted pose of a failed refinement (the plan file's failed[].detail): the arm's
+    // meshes again, translucent red, at the refuted joints `q`; where the failure has no
+    // configuration (out of reach), a marker at its tcp target. The replayed arm stays where it stood.
+    hideGhost();
+    if (!g || typeof g.arm !== "string") return null;
+    const arm = armsState.find(a => a.spec.name === g.arm);
+    if (!arm) return null;
+    if (ghost && ghost.arm !== g.arm) { dropGhost(); ghost = null; }
+    if (!ghost) {
+      ghost = { arm: g.arm, meshes: arm.visuals.map(vis => {
+        const mesh = new THREE.Mesh(vis.mesh.geometry, ghostMaterial());
+        mesh.matrixAutoUpdate = false;
+        mesh.renderOrder = 5;
+        mesh.name = "ghost/" + vis.mesh.name;
+        mesh.visible = false;
+        scene3.add(mesh);
+        return mesh;
+      }), marker: null };
+    }
+    ghost.q = null; ghost.what = g.what || "";
+    for (const m of ghost.meshes) { m.material.opacity = 0.4; m.material.emissive.setHex(0x660000); }
+    if (Array.isArray(g.q) && g.q.length === arm.armIq.length) {
+      armFK(arm, g.q);             // overwrites the arm's link poses: the replayed ones are set already
+      arm.visuals.forEach((vis, i) => {
+        ghost.meshes[i].matrix.multiplyMatrices(arm.oMi[vis.v.joint], vis.origin);
+        ghost.meshes[i].visible = true;
+      });
+      ghost.q = g.q.slice();
+    } else if (Array.isArray(g.tcp) && g.tcp.length === 4) {
+      if (!ghost.marker) {
+        ghost.marker = new THREE.AxesHelper(0.12);
+        ghost.marker.matrixAutoUpdate = false;
+        ghost.marker.renderOrder = 6;
+        scene3.add(ghost.marker);
+      }
+      ghost.marker.matrix.copy(m4rows(g.tcp));
+      ghost.marker.visible = true;
+    } else {
+      return null;
+    }
+    ghost.shown = true;
+    dirty = true;
+    return ghost;
+  }
+
+  function dropGhost() {
+    for (const m of ghost.meshes) { scene3.remove(m); m.material.dispose(); }
+    if (ghost.marker) scene3.remove(ghost.marker);
+  }
+
   function showFailure(f, node) {
     // the state the refinement was tried in: the replay at the node that carries it; the
-    // bodies its reason names (a colliding pair, a link and the table) drawn in red
+    // bodies its reason names (a colliding pair, a link and the table) drawn in red, and,
+    // where the plan file has it, the refuted pose as a red ghost of the arm (showGhost)
     clearHighlight();
-    const names = collidingNames(f.reason);
-    for (const name of names) for (const mesh of meshesNamed(name)) {
-      if (!mesh.material.emissive) continue;
-      highlighted.push({ mesh: mesh, emissive: mesh.material.emissive.getHex() });
-      mesh.material.emissive.setHex(0xdd0000);
-    }
+    const g = f.ghost || null;
+    const names = [...new Set([...collidingNames(f.reason), ...((g && g.pairs) || []).flat()])];
     const k = firstReplayed(node);
     if (k !== undefined) seekStep(k);
+    const shown = showGhost(g);
+    // a link of the ghost's arm is red on the ghost (at the refuted pose), not where the arm stands
+    const ghostArm = shown && shown.q ? armsState.find(a => a.spec.name === shown.arm) : null;
+    for (const name of names) for (const mesh of meshesNamed(name)) {
+      const i = ghostArm ? ghostArm.visuals.findIndex(v => v.mesh === mesh) : -1;
+      const target = i >= 0 ? shown.meshes[i] : mesh;
+      if (!target.material.emissive) continue;
+      if (i >= 0) target.material.opacity = 0.85;
+      highlighted.push({ mesh: target, emissive: target.material.emissive.getHex() });
+      target.material.emissive.setHex(0xdd0000);
+    }
+    const pose = !shown ? "" : (shown.q ? `${g.arm} arm at the refuted pose (${g.what || "refuted"}): red ghost · `
+                                        : `${g.arm} arm: no configuration (${g.what || "refuted"}), its tcp target drawn as axes · `);
     const note = document.getElementById("failure-note");
-    if (note) note.textContent = `✗ ${f.step} (${f.level}): ` +
+    if (note) note.textContent = `✗ ${f.step} (${f.level}): ` + pose +
       (names.length ? "in collision: " + names.join(", ") + " (red)" : "no colliding bodies named") +
       " · shown at the state it was tried in";
     dirty = true;
@@ -654,6 +727,9 @@
     tcp: (arm, row) => { const a = armsState.find(x => x.spec.name === arm); return a ? armFK(a, row).elements.slice() : null; },
     objectMatrix: name => (objectMeshes[name] ? objectMeshes[name].mesh.matrix.elements.slice() : null),
     highlighted: () => highlighted.map(h => h.mesh.name),
+    ghost: () => (ghost && ghost.shown ? { arm: ghost.arm, q: ghost.q, what: ghost.what,
+                                          meshes: ghost.meshes.filter(m => m.visible).length,
+                                          marker: !!(ghost.marker && ghost.marker.visible) } : null),
     labels: () => labels.map(l => l.object || "arm"),
     cameraPosition: () => camera.position.toArray(),
     resetView: () => { frameScene(); renderNow(); return camera.position.toArray(); },

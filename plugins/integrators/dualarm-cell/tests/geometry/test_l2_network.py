@@ -69,6 +69,38 @@ def test_l2_refutes_the_one_arm_upright_placement(run):
     assert places and all("L2" in f.reason for f in places)
 
 
+def test_a_refuted_refinement_carries_the_refuted_pose(run, tmp_path):
+    """The L2 failure that explains a failed L1 refinement hands its refuted configuration on
+    (OperatorFailure.detail -> FailedRefinement.detail -> the plan file's failed[].detail): the
+    arm, its joints at the pose that failed (one value per arm joint) and the colliding pair."""
+    from setplan.plan_file import write_plan_json
+    from setplan.testing import check_plan_file
+    domain, result, report = run
+    engine = domain.initial["world"]["geo"].model.engine
+    places = [f for f in _failures(result.tree) if f.level == "L1" and f.step.startswith("place(")]
+    posed = [f for f in places if f.detail is not None and "q" in f.detail]
+    assert posed, [f.reason[:120] for f in places]
+    for f in posed:
+        d = f.detail
+        assert d["arm"] in engine.spec and len(d["q"]) == len(engine.spec[d["arm"]].arm_joints)
+        assert all(isinstance(v, float) for v in d["q"])
+    # a release pose in collision names the pair, the same the reason names
+    release = [f for f in posed if f.detail["what"] == "release pose in collision"]
+    assert release and all(f.detail["pairs"] and str(tuple(f.detail["pairs"][0])) in f.reason for f in release)
+    path = write_plan_json(tmp_path / "plan.json", result.to_json(valid=report.valid, validation=report.problem))
+    data = check_plan_file(path)
+    written = [f for n in _json_nodes(data["tree"]) for f in n["failed"] if "detail" in f]
+    assert written and all(len(f["detail"].get("q", ())) in (0, 7) for f in written)
+
+
+def _json_nodes(nodes):
+    for n in nodes:
+        yield n
+        for f in n.get("failed", []):
+            yield from _json_nodes(f.get("partial", []))
+        yield from _json_nodes(n.get("children", []))
+
+
 def test_the_planner_plans_in_the_sampled_world(run):
     domain, result, _ = run
     world = domain.initial["world"]
