@@ -6,7 +6,8 @@ through playwright, as the browser tests drive it. From a plan file of an origin
     .venv/bin/python plugins/viewer/tests/make_screenshots.py /tmp/orig.json docs/
 
 writes viewer.png (the page as it opens: tree, levels, the replay with labels) and
-viewer_failure.png (the first failed refinement shown in 3D, its colliding pair in red).
+viewer_failure.png (the first failed refinement shown in 3D: a red ghost of the arm at the
+refuted pose, from the plan file's failed[].detail, its colliding pair in red).
 """
 from __future__ import annotations
 
