@@ -132,7 +132,7 @@ class HierarchicalPlanner:
 
     # ------------------------------------------------------------------ public
     def plan(self, start: State | None = None) -> PlanResult:
-        with _rare_full_collections():
+        with _rare_full_collections(all(op.kind == FORMULA for op in self.domain.operators)):
             return self._plan(start)
 
     def _plan(self, start: State | None) -> PlanResult:
@@ -550,8 +550,9 @@ class HierarchicalPlanner:
 
 
 @contextmanager
-def _rare_full_collections():
-    """Python's cyclic collector with its oldest generation collected rarely while planning.
+def _rare_full_collections(formulas_only: bool = False):
+    """Python's cyclic collector with its oldest generation collected rarely while planning;
+    with `formulas_only` (no black box on any level), not at all while planning.
 
     A plan keeps its states, instances and steps alive until it is done: long-lived and
     acyclic, yet every full collection walks all of them, and the default threshold runs one
@@ -559,13 +560,21 @@ def _rare_full_collections():
     of the planning CPU, growing faster than the plan (1000 screws: 1.7-2.2 s, 1.3-1.7 s with
     threshold2 1000; 100 screws unchanged). The young generations, where cyclic garbage
     (tracebacks, generators) is found, are collected as before; the caller's thresholds come
-    back afterwards."""
+    back afterwards. A domain of formulas only makes almost no cyclic garbage (no black box
+    raises, no trajectories): there even the young collections are skipped until the plan is
+    done (1000 screws, L0-L1: 32k cyclic objects left for the next collection, the same peak
+    memory, a sixth less planning CPU), then the collector runs as the caller had it."""
     t0, t1, t2 = gc.get_threshold()
+    was_enabled = gc.isenabled()
     gc.set_threshold(t0, t1, max(t2, 1000))
+    if formulas_only:
+        gc.disable()
     try:
         yield
     finally:
         gc.set_threshold(t0, t1, t2)
+        if was_enabled:
+            gc.enable()
 
 
 def _on_ids(op, ids: frozenset):
