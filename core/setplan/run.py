@@ -12,6 +12,7 @@ from .domain import Domain
 from .operators import FORMULA
 from .plan_file import plan_document
 from .planning import PlanResult, plan, validate_plan, validate_tree
+from .planning.hierarchical import _rare_full_collections
 from .planning.validator import ValidationReport
 
 if TYPE_CHECKING:
@@ -120,7 +121,11 @@ def plan_once(kernel: Kernel, product: str, params: dict | None, optimize: bool,
         result.extras["optimization"] = dict(domain.translation.report)   # what was re-expressed, why
     if executor is not None:
         result.extras["execution"] = executor.finish()     # timings, localization errors, recordings
-    return RunResult(domain, result, _validate(domain, result, executed=executor is not None))
+    # the plan's objects live on while it is validated: as while planning, a domain of
+    # formulas only is checked without cyclic collections walking them
+    with _rare_full_collections(all(op.kind == FORMULA for op in domain.operators)):
+        report = _validate(domain, result, executed=executor is not None)
+    return RunResult(domain, result, report)
 
 
 def _validate(domain: Domain, result: PlanResult, executed: bool) -> ValidationReport | None:
