@@ -381,8 +381,8 @@ class HierarchicalPlanner:
         reason = f"{p.level}: {res.reason}"
         if p.failures:
             reason += f"; after failed refinements: {p.failures[-1].step}: {p.failures[-1].reason}"
-        self._attach_failures(p.nodes, p.failures)
         detail = res.detail if res.detail is not None or not p.failures else p.failures[-1].detail
+        self._attach_failures(p.nodes, p.failures)      # (this empties p.failures)
         return _Solved(False, p.state, p.nodes, reason,
                        res.status if res.status in ("limit", "timeout") else "no-plan", detail)
 
