@@ -20,7 +20,7 @@ def test_ci_runs_exactly_the_test_command_readme_gives():
     readme = (ROOT / "README.md").read_text()
     command = _block_after(readme, "The tests")
     ci = [line for line in (ROOT / ".ci/run").read_text().splitlines()
-          if line.strip() and not line.startswith("#") and line != 'cd "$(dirname "$0")/.."']
+          if line.strip() and not line.startswith("#")]
     assert command and ci == command
 
 
