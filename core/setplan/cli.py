@@ -468,7 +468,7 @@ def _parse(argv: Sequence[str]):
     """The command line, parsed with the product's declared parameters as flags. Where they
     could not be declared (an unknown or contested product, none installed or allowed), an
     argument only a product would take is reported with that reason, not as argparse's
-    bare 'unrecognized arguments: --screws 1'."""
+    bare 'unrecognized arguments: --NAME VALUE'."""
     _UNDECLARED.clear()
     parser = build_parser(_declared_for(argv), _plugin_commands(argv))
     args, rest = parser.parse_known_args(argv)

@@ -346,7 +346,7 @@ class Kernel:
         original ids, validate plan and refinement tree, execute with the executor named by
         `execute`. Returns a `setplan.run.RunResult`; its `to_json()` is the plan file.
         Keyword options of `setplan.run.run` (noise, record, cell, fault, algorithm, ...) and the
-        product's and cell's parameters (e.g. screws=4) go in `params`."""
+        product's and cell's parameters (e.g. parts=4) go in `params`."""
         from .run import run  # run builds on the kernel: imported when used
         return run(self, product, levels=levels, optimize=optimize, seed=seed, execute=execute, **params)
 
@@ -376,7 +376,7 @@ class Kernel:
                              f"registered levels: {all_levels}" + self.not_allowed_hint())
         instances = list(model.instances)
         # the services exist before the cell: a cell factory takes what the suppliers registered
-        # (an arm model) from them, so blocking a plugin blocks its parts; the domain gets the same
+        # (a kinematic model) from them, so blocking a plugin blocks its parts; the domain gets the same
         services = {n: _LazyService(i.value) for n, i in self.registered("service").items()}
         cell_model = None
         if cell is not None:

@@ -23,7 +23,7 @@ class OperatorFailure(Exception):
     """A black box could not produce outputs (no solution, no path, a failed execution).
 
     `detail`, where given, is a JSON-able dict the black box knows about the failure (a
-    geometric level: the arm and joint values of the refuted pose, the colliding pair); the
+    geometric level: the mechanism and joint values of the refuted pose, the colliding pair); the
     planner never interprets it, it carries it into the failed refinement it explains."""
 
     def __init__(self, reason: str, observed: State | None = None, detail: dict | None = None) -> None:

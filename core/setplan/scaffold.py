@@ -445,7 +445,7 @@ import json
 
 from setplan import Kernel
 
-PLAN = {"plan": [{"operator": "pick", "level": "L1", "bindings": {"arm": "left", "object": "box"}, "params": {}}]}
+PLAN = {"plan": [{"operator": "fetch", "level": "L1", "bindings": {"agent": "a1", "item": "i1"}, "params": {}}]}
 
 
 def test_discovered_and_its_command_exports(tmp_path):
@@ -457,7 +457,7 @@ def test_discovered_and_its_command_exports(tmp_path):
     (tmp_path / "plan.json").write_text(json.dumps(PLAN))
     args = parser.parse_args([str(tmp_path / "plan.json"), "--out", str(tmp_path / "steps.txt")])
     assert command.run(args, kernel) == 0
-    assert (tmp_path / "steps.txt").read_text() == "pick(arm=left, object=box)\\n"
+    assert (tmp_path / "steps.txt").read_text() == "fetch(agent=a1, item=i1)\\n"
 ''',
 }
 

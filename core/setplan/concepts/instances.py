@@ -20,7 +20,7 @@ def freeze(value: Value) -> Value:
     if type(value) is tuple:
         # already frozen (the common case: with_roles re-freezes unchanged roles): keep it,
         # instead of copying a holder's array of instances on every change of the holder;
-        # a tuple of atoms (a box's filled holes, 1000 long) is told at C speed
+        # a tuple of atoms (1000 filled slots of one part) is told at C speed
         if set(map(type, value)) <= _ATOMS:
             return value
         for v in value:

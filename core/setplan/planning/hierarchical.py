@@ -557,12 +557,12 @@ def _rare_full_collections(formulas_only: bool = False):
     A plan keeps its states, instances and steps alive until it is done: long-lived and
     acyclic, yet every full collection walks all of them, and the default threshold runs one
     whenever the old generation has grown by a quarter - at 1000 parts that was about a fifth
-    of the planning CPU, growing faster than the plan (1000 screws: 1.7-2.2 s, 1.3-1.7 s with
-    threshold2 1000; 100 screws unchanged). The young generations, where cyclic garbage
+    of the planning CPU, growing faster than the plan (1000 parts: 1.7-2.2 s, 1.3-1.7 s with
+    threshold2 1000; 100 parts unchanged). The young generations, where cyclic garbage
     (tracebacks, generators) is found, are collected as before; the caller's thresholds come
     back afterwards. A domain of formulas only makes almost no cyclic garbage (no black box
     raises, no trajectories): there even the young collections are skipped until the plan is
-    done (1000 screws, L0-L1: 32k cyclic objects left for the next collection, the same peak
+    done (1000 parts, L0-L1: 32k cyclic objects left for the next collection, the same peak
     memory, a sixth less planning CPU), then the collector runs as the caller had it."""
     t0, t1, t2 = gc.get_threshold()
     was_enabled = gc.isenabled()

@@ -46,7 +46,7 @@ class FailedRefinement:
     partial: list[PlanNode] = field(default_factory=list)
     situation: int = 0           # the level's state (as its search saw it) the step failed in
     # what the black box said about the failure that explains this one (JSON-able, opaque to
-    # the planner; a geometric level: the refuted arm configuration), see search.SearchResult
+    # the planner; a geometric level: the refuted configuration), see search.SearchResult
     detail: dict | None = None
 
     def to_json(self) -> dict:

@@ -72,7 +72,7 @@ class SearchResult:
     failures: list[tuple[str, str]] = field(default_factory=list)   # black-box failures seen
     # the detail (OperatorFailure.detail, opaque here) of the failure that explains a failed
     # search: the earliest failure that carries one - the first alternative tried (a black
-    # box's preferred candidate), the one the reason's "first:" names where it has a detail;
+    # box's preferred option), the one the reason's "first:" names where it has a detail;
     # the last one is mostly a far-fetched alternative tried when the good ones had failed
     detail: dict | None = None
 
