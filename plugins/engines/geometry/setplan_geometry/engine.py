@@ -25,6 +25,7 @@ put it, which contacts are allowed are the caller's (a cell's geometric operator
 from __future__ import annotations
 
 import itertools
+from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
@@ -178,6 +179,12 @@ class GeoEngine(HandSkills, ToolSkills, Placing, Primitives, StateUpdates):
         if tcp is not None:
             out["tcp"] = [[round(float(v), 5) for v in row] for row in np.asarray(tcp, float)]
         self.refuted = out
+
+    def no_ik(self, why: Counter, arm: str, what: str, tcp: np.ndarray, counted: str | None = None) -> None:
+        """A candidate without collision-free IK at `tcp`: counted in the skill's reasons
+        (under `counted`, else `what`) and noted as refuted at that target."""
+        why[counted or what] += 1
+        self.refute(arm, what, tcp=tcp)
 
     def refute_line(self, s: GeoState, arm: str, r, what: str) -> None:
         """`refute` at a failed tcp line's first colliding state (MotionResult.blocked_at)."""

@@ -44,8 +44,7 @@ class HandSkills:
             sc_g, _, al_g = self.scene(s, [arm], grip)
             q_g = self.solve_ik(s, arm, T_g, sc_g, al_g)
             if q_g is None:
-                why["no collision-free IK at the grasp pose"] += 1
-                self.refute(arm, "no collision-free IK at the grasp pose", tcp=T_g)
+                self.no_ik(why, arm, "no collision-free IK at the grasp pose", T_g)
                 continue
             s_g = self.with_arm(s, arm, q_g)
             r_back, _ = self._line(s_g, arm, T_pre, "approach", grip)       # grasp -> pre, reversed below
@@ -101,8 +100,7 @@ class HandSkills:
             sc, _, al = self.scene(s, [giver])
             q_g = self.solve_ik(s, giver, T_g, sc, al)
             if q_g is None:
-                why["giver: no collision-free IK at the handover pose"] += 1
-                self.refute(giver, "no collision-free IK at the handover pose", tcp=T_g)
+                self.no_ik(why, giver, "no collision-free IK at the handover pose", T_g, counted="giver: no collision-free IK at the handover pose")
                 continue
             s_g = self.with_arm(s, giver, q_g)
             grip_t = [(o, k) for o in self.carried(s, obj) for k in self.gripper(taker)]
@@ -110,8 +108,7 @@ class HandSkills:
             sc_t, _, al_t = self.scene(s_g, [taker], grip_t)
             q_t = self.solve_ik(s_g, taker, T_t, sc_t, al_t)
             if q_t is None:
-                why["taker: no collision-free IK at the grasp"] += 1
-                self.refute(taker, "no collision-free IK at the handover grasp", tcp=T_t)
+                self.no_ik(why, taker, "no collision-free IK at the handover grasp", T_t, counted="taker: no collision-free IK at the grasp")
                 continue
             back = backed_off(pr.T_world_obj, pr.taker.T_obj_tcp, self.retreat_dir(taker, pr.taker.T_obj_tcp))
             r_back, _ = self._line(self.with_arm(s_g, taker, q_t), taker, back, "take", grip_t)
@@ -154,8 +151,7 @@ class HandSkills:
             sc, _, al = self.scene(s, [arm])
             q = self.solve_ik(s, arm, T, sc, al)
             if q is None:
-                why["no collision-free IK"] += 1
-                self.refute(arm, "no collision-free IK at the view pose", tcp=T)
+                self.no_ik(why, arm, "no collision-free IK at the view pose", T, counted="no collision-free IK")
                 continue
             r, t = self._goto(s, arm, q, "view")
             if r.ok:

@@ -44,8 +44,7 @@ class ToolSkills:
             sc, _, al = self.scene(s, [arm], contact)
             q_e = self.solve_ik(s, arm, T_tcp, sc, al)
             if q_e is None:
-                why["no collision-free IK with the tip on the part"] += 1
-                self.refute(arm, "no collision-free IK with the tip on the part", tcp=T_tcp)
+                self.no_ik(why, arm, "no collision-free IK with the tip on the part", T_tcp)
                 continue
             s_e = self.with_arm(s, arm, q_e)
             T_up = make_T(None, (0, 0, rise)) @ T_tcp
@@ -93,8 +92,7 @@ class ToolSkills:
             if q_in is not None:
                 break
         if q_in is None:
-            why[f"{arm}: no collision-free IK with the part in the target"] += 1
-            self.refute(arm, "no collision-free IK with the part in the target", tcp=T_in)
+            self.no_ik(why, arm, "no collision-free IK with the part in the target", T_in, counted=f"{arm}: no collision-free IK with the part in the target")
             return None
         s_in = self.with_arm(s, arm, q_in)
         T_above = make_T(None, T_target[:3, 2] * (depth + clearance)) @ T_in
