@@ -12,7 +12,7 @@ from . import __version__, inputs
 from .arguments import PARAM_DEST, parse_levels, product_params
 from .files import FileProblem
 from .hookspecs import ROLE_HOOKS
-from .run import DEFAULT_LEVELS, default_product, executor_levels, plan_once
+from .run import default_product, plan_once, resolve_levels
 
 _KERNELS: dict[tuple, object] = {}
 
@@ -115,10 +115,6 @@ def cmd_products(args) -> int:
     return 0
 
 
-def _levels(text: str | None):
-    return parse_levels(text)
-
-
 PARAM_COMMANDS = ("plan", "bench", "demo", "optimize")   # and every plugin command that `composes`
 
 
@@ -131,12 +127,12 @@ def cmd_plan(args) -> int:
         def progress(message: str) -> None:
             print(f"[{time.perf_counter() - t0:7.2f} s] {message}", file=sys.stderr, flush=True)
         product = default_product(kernel, args.product)
-        levels = _levels(args.levels) or (executor_levels(kernel, product, product_params(args), args.execute, args.cell)
-                                          if args.execute else DEFAULT_LEVELS)
+        levels = resolve_levels(kernel, product, product_params(args), parse_levels(args.levels),
+                                args.execute, args.cell)
         from .progress import for_command, reporting  # a status line, or lines in a log
         reporter = for_command(quiet=args.quiet, levels=levels, delay_s=0.0 if args.verbose else 2.0)
         with reporting(reporter):
-            domain, result, report = plan_once(kernel, product,
+            run = plan_once(kernel, product,
                                                product_params(args), args.optimize,
                                                levels, args.seed, args.algorithm,
                                                args.execute, args.noise, args.record,
@@ -148,8 +144,8 @@ def cmd_plan(args) -> int:
         print(f"setplan plan: error: {_message(exc)}", file=sys.stderr)
         return 2
     _report_plugin_errors(kernel)
-    valid = None if report is None else report.valid
-    data = result.to_json(valid=valid, validation="" if report is None else report.problem)
+    domain, result, report, valid = run.domain, run.result, run.report, run.valid
+    data = run.to_json()
     if args.json:
         from .plan_file import write_plan_json
         write_plan_json(args.json, data)           # atomic; a failed write ends the command in main()
@@ -225,7 +221,7 @@ def cmd_optimize(args) -> int:
     kernel = _kernel(args)
     try:
         domain = kernel.compose(default_product(kernel, args.product), cell=args.cell,
-                                levels=_levels(args.levels), optimize=True, **product_params(args))
+                                levels=parse_levels(args.levels), optimize=True, **product_params(args))
     except Exception as exc:  # noqa: BLE001 - an unknown parameter or cell, a broken plugin: say so
         print(f"setplan optimize: error: {exc}", file=sys.stderr)
         return 2

@@ -71,6 +71,15 @@ def executor_levels(kernel: Kernel, product: str, params: dict, execute: str,
     return [level for level in domain.levels if domain.operators_at(level)]
 
 
+def resolve_levels(kernel: Kernel, product: str, params: dict, levels: Sequence[str] | None,
+                   execute: str | None = None, cell: str | None = None) -> list[str]:
+    """The levels a run plans on: those given, else L0,L1, or with an executor every level
+    it needs (what `setplan plan` and `Kernel.run` do alike)."""
+    if levels:
+        return list(levels)
+    return executor_levels(kernel, product, params, execute, cell) if execute else list(DEFAULT_LEVELS)
+
+
 def check_levels_have_operators(domain: Domain) -> None:
     """A chosen level without operators cannot refine anything: say so, instead of letting
     the search fail there with a reason that blames something else."""
@@ -158,8 +167,7 @@ def run(kernel: Kernel, product: str, levels: Sequence[str] | None = None, optim
         progress: Callable[[str], None] | None = None, **params: Any) -> RunResult:
     """`Kernel.run`: what `setplan plan` does, with the CLI's defaults (levels L0,L1, or every
     level an executor needs when `execute` names one)."""
-    if levels is None:
-        levels = executor_levels(kernel, product, params, execute, cell) if execute else DEFAULT_LEVELS
+    levels = resolve_levels(kernel, product, params, levels, execute, cell)
     return plan_once(kernel, product, params, optimize, levels, seed, algorithm=algorithm,
                      execute=execute, noise=noise, record=record, progress=progress,
                      heuristic=heuristic, reduction=reduction, cell=cell, fault=fault, reuse=reuse)
