@@ -12,7 +12,7 @@ from .domain import Domain
 from .operators import FORMULA
 from .plan_file import plan_document
 from .planning import PlanResult, plan, validate_plan, validate_tree
-from .planning.hierarchical import _rare_full_collections
+from .planning.hierarchical import plans_collector
 from .planning.validator import ValidationReport
 
 if TYPE_CHECKING:
@@ -132,7 +132,7 @@ def plan_once(kernel: Kernel, product: str, params: dict | None, optimize: bool,
         result.extras["execution"] = executor.finish()     # timings, localization errors, recordings
     # the plan's objects live on while it is validated: as while planning, a domain of
     # formulas only is checked without cyclic collections walking them
-    with _rare_full_collections(all(op.kind == FORMULA for op in domain.operators)):
+    with plans_collector(all(op.kind == FORMULA for op in domain.operators)):
         report = _validate(domain, result, executed=executor is not None)
     return RunResult(domain, result, report)
 

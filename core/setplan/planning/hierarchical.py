@@ -132,7 +132,7 @@ class HierarchicalPlanner:
 
     # ------------------------------------------------------------------ public
     def plan(self, start: State | None = None) -> PlanResult:
-        with _rare_full_collections(all(op.kind == FORMULA for op in self.domain.operators)):
+        with plans_collector(all(op.kind == FORMULA for op in self.domain.operators)):
             return self._plan(start)
 
     def _plan(self, start: State | None) -> PlanResult:
@@ -550,7 +550,7 @@ class HierarchicalPlanner:
 
 
 @contextmanager
-def _rare_full_collections(formulas_only: bool = False):
+def plans_collector(formulas_only: bool = False):
     """Python's cyclic collector with its oldest generation collected rarely while planning;
     with `formulas_only` (no black box on any level), not at all while planning.
 
