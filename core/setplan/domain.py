@@ -12,6 +12,7 @@ from typing import Any
 from .concepts import Concept, ConceptBase, Instance
 from .operators import Operator
 from .registry import concept_bases
+from .shapes import Solid
 from .state import State, match_goal
 
 BUILTIN_BASES = {
@@ -29,6 +30,9 @@ class ProductModel:
     goal: tuple[Concept, ...]
     operators: tuple[Operator, ...] = ()
     params: Mapping[str, Any] = field(default_factory=dict)
+    # the body (shape, mass, grasp frames: setplan.shapes.Solid) of each kind of part, by the
+    # parts' "kind" role: what the geometric and execution levels build the parts from
+    bodies: Mapping[str, Solid] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)

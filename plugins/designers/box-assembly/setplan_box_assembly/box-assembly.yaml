@@ -1,4 +1,4 @@
-# The designer's product file: parts, features (holes) and the assembly goal.
+# The designer's product file: parts (a box, cylinder or mesh each), holes and the assembly goal.
 product: box-assembly
 description: Mount a lid on a box and fasten it with screws.
 parts:
@@ -7,7 +7,8 @@ parts:
   lid:
     size: [0.10, 0.06, 0.012]
   screw:
-    size: [0.008, 0.008, 0.02]
+    shape: cylinder
+    size: [0.008, 0.008, 0.02]    # diameter, diameter, length
 screws:
   default: 4
   min: 1

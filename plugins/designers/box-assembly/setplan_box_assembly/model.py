@@ -99,4 +99,5 @@ def product_model(n_screws: int, spec) -> ProductModel:
         raise ValueError(f"{spec.source}: screws must be {spec.min_screws}..{spec.max_screws} "
                          f"(screws.min..screws.max of the product file), got {n_screws!r}")
     return ProductModel(spec.name, tuple(part_instances(n_screws, spec.part_sizes)), tuple(goal(n_screws)),
-                        tuple(l0_operators()), {"screws": n_screws, "part_sizes": spec.part_sizes})
+                        tuple(l0_operators()), {"screws": n_screws, "part_sizes": spec.part_sizes},
+                        bodies=dict(spec.bodies))

@@ -13,7 +13,7 @@ import difflib
 import functools
 import hashlib
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Annotated, Any, Literal
@@ -21,6 +21,7 @@ from typing import Annotated, Any, Literal
 import yaml
 
 from setplan.files import ReadError, read_checked
+from setplan.shapes import BoxShape, CylinderShape, MeshShape, ShapeError, Solid
 
 DEFAULT_FILE = Path(__file__).with_name("box-assembly.yaml")
 MAX_FILE_BYTES = 64 * 1024          # the shipped file is 400 bytes
@@ -48,7 +49,7 @@ class ProductFileError(ValueError):
 # both): a file with exactly these bytes is read without building the schema, so discovery
 # does not import pydantic (a large share of start-up); any other file - the embedded one
 # edited included - is validated in full
-SHIPPED_SHA256 = "a07e8bf4b15143ffd62a5e5246d5092fc97d106f2b73c2f3abe85726b5377ecf"
+SHIPPED_SHA256 = "04d6b10c1b7969b53b2bec96568c357b9c55e68caafc093c2b034b22eed5853f"
 PART_NAMES = ("box", "lid", "screw")     # PartsSchema's fields, in order
 
 
@@ -64,8 +65,36 @@ def schema() -> SimpleNamespace:
     class _Strict(BaseModel):
         model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
 
+    Finite = Annotated[float, Field(allow_inf_nan=False)]
+
     class PartSchema(_Strict):
-        size: list[Length] = Field(min_length=3, max_length=3, description="x, y, z side lengths [m]")
+        shape: Literal["box", "cylinder", "mesh"] = "box"
+        size: list[Length] | None = Field(default=None, min_length=3, max_length=3,
+                                          description="x, y, z side lengths [m] (a cylinder: diameter, "
+                                                      "diameter, length along z)")
+        mesh: str | None = Field(default=None, min_length=1, max_length=500,
+                                 description="a mesh part's OBJ or STL file, relative to the product file")
+        scale: Annotated[float, Field(gt=0, le=1000, allow_inf_nan=False)] = 1.0
+        mass: Annotated[float, Field(gt=0, le=100, allow_inf_nan=False)] | None = None
+        grasps: list[Annotated[list[Annotated[list[Finite], Field(min_length=4, max_length=4)]],
+                               Field(min_length=4, max_length=4)]] = Field(default_factory=list, max_length=64)
+
+        @model_validator(mode="after")
+        def _one_shape(self) -> PartSchema:
+            if self.shape == "mesh":
+                if self.mesh is None:
+                    raise ValueError("a mesh part names its file: mesh: FILE.obj")
+                if self.size is not None:
+                    raise ValueError("a mesh part's size is its file's: leave size out")
+            else:
+                if self.size is None:
+                    raise ValueError(f"a {self.shape} part needs size: [x, y, z]")
+                if self.mesh is not None:
+                    raise ValueError(f"mesh: is for shape: mesh, not a {self.shape}")
+                if self.shape == "cylinder" and abs(self.size[0] - self.size[1]) > 1e-9:
+                    raise ValueError(f"a cylinder's size is [diameter, diameter, length], got x {self.size[0]} "
+                                     f"and y {self.size[1]}")
+            return self
 
     class PartsSchema(_Strict):
         box: PartSchema
@@ -113,12 +142,13 @@ def schema() -> SimpleNamespace:
 class ProductSpec:
     name: str
     description: str
-    part_sizes: dict[str, tuple[float, float, float]]
+    part_sizes: dict[str, tuple[float, float, float]]       # each part's extent (its body's)
     default_screws: int
     min_screws: int
     max_screws: int
     lid_attached: bool
     source: str
+    bodies: dict[str, Solid] = field(default_factory=dict)    # shape, mass, grasp frames by part
 
 
 # ---------------------------------------------------------------------------- safe YAML
@@ -320,15 +350,42 @@ def _validated(data: Any, lines: dict[str, int], path: Path) -> ProductSpec:
         field = _field_name(tuple(first["loc"]))
         more = f" (and {len(errors) - 1} more problem{'s' * (len(errors) > 2)})" if len(errors) > 1 else ""
         raise ProductFileError(str(path), _line_of(lines, field), field, _describe(first) + more) from None
-    sizes = {name: tuple(getattr(parsed.parts, name).size) for name in s.PartsSchema.model_fields}
-    return ProductSpec(parsed.product, parsed.description, sizes, parsed.screws.default,
-                       parsed.screws.min, parsed.screws.max, parsed.goal.lid_attached, str(path))
+    bodies = {name: _body(getattr(parsed.parts, name).model_dump(), name, path, lines)
+              for name in s.PartsSchema.model_fields}
+    return ProductSpec(parsed.product, parsed.description, {n: b.extent for n, b in bodies.items()},
+                       parsed.screws.default, parsed.screws.min, parsed.screws.max, parsed.goal.lid_attached,
+                       str(path), bodies)
+
+
+def _body(part: dict, name: str, path: Path, lines: dict[str, int] | None = None) -> Solid:
+    """A part's Solid from its validated fields: a mesh file is read (relative to the product
+    file) and its extent checked like a size; ProductFileError naming the field otherwise."""
+    kind = part.get("shape", "box")
+    size = tuple(part["size"]) if part.get("size") is not None else None
+    if kind == "box":
+        shape = BoxShape(size)
+    elif kind == "cylinder":
+        shape = CylinderShape(size[0] / 2, size[2])
+    else:
+        field_name = f"parts.{name}.mesh"
+        line = (lines or {}).get(field_name)
+        shape = MeshShape(str((path.parent / part["mesh"]).resolve()), float(part.get("scale", 1.0)))
+        try:
+            extent = shape.extent
+        except ShapeError as exc:
+            raise ProductFileError(str(path), line, field_name, str(exc)) from None
+        if not all(MIN_SIDE_M <= v <= MAX_SIDE_M for v in extent):
+            raise ProductFileError(str(path), line, field_name, f"the mesh measures {[round(v, 4) for v in extent]} m; "
+                                   f"every side must be {MIN_SIDE_M}..{MAX_SIDE_M} m (scale: converts its units)")
+    grasps = tuple(tuple(tuple(float(v) for v in row) for row in g) for g in part.get("grasps") or ())
+    return Solid(shape, part.get("mass"), grasps)
 
 
 def _shipped(data: dict, path: Path) -> ProductSpec:
     """The spec of the embedded file's exact bytes, which the schema accepts (SHIPPED_SHA256):
     what `_validated` builds from it, read without the schema."""
     parts, screws = data["parts"], data["screws"]
-    return ProductSpec(data["product"], data.get("description", ""),
-                       {name: tuple(parts[name]["size"]) for name in PART_NAMES}, screws["default"],
-                       screws["min"], screws["max"], data["goal"]["lid_attached"], str(path))
+    bodies = {name: _body(parts[name], name, path) for name in PART_NAMES}
+    return ProductSpec(data["product"], data.get("description", ""), {n: b.extent for n, b in bodies.items()},
+                       screws["default"], screws["min"], screws["max"], data["goal"]["lid_attached"], str(path),
+                       bodies)

@@ -237,3 +237,32 @@ def test_reading_the_embedded_file_imports_no_pydantic():
             "load_product_file(); print('pydantic' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_the_screws_are_cylinders_and_the_box_and_lid_boxes():
+    from setplan.shapes import BoxShape, CylinderShape
+    model = product_model(2, load_product_file())
+    assert model.bodies["screw"].shape == CylinderShape(0.004, 0.02)
+    assert model.bodies["box"].shape == BoxShape((0.10, 0.06, 0.05)) and model.bodies["lid"].extent == (0.10, 0.06, 0.012)
+
+
+def test_a_mesh_part_is_read_relative_to_the_product_file_with_mass_and_grasps(tmp_path):
+    from setplan.shapes import MeshShape
+    (tmp_path / "box.obj").write_text("v 0 0 0\nv 0.1 0 0\nv 0 0.06 0\nv 0 0 0.05\nv 0.1 0.06 0.05\nf 1 2 3\nf 1 2 4\nf 2 3 5\n")
+    grasp = "[[1, 0, 0, 0], [0, -1, 0, 0], [0, 0, -1, 0.025], [0, 0, 0, 1]]"
+    text = GOOD.replace("    size: [0.10, 0.06, 0.05]", f"    shape: mesh\n    mesh: box.obj\n    mass: 0.2\n    grasps: [{grasp}]")
+    spec = load_product_file(_file(tmp_path, text, "mesh.yaml"))
+    body = spec.bodies["box"]
+    assert isinstance(body.shape, MeshShape) and body.mass == 0.2 and body.grasps[0][2] == (0.0, 0.0, -1.0, 0.025)
+    assert spec.part_sizes["box"] == pytest.approx((0.1, 0.06, 0.05))
+
+
+@pytest.mark.parametrize("part,words", [
+    ("    shape: mesh\n    mesh: missing.obj", ["parts.box.mesh", "cannot read the mesh file"]),
+    ("    shape: mesh\n    size: [0.1, 0.1, 0.1]", ["parts.box", "names its file"]),
+    ("    shape: cylinder\n    size: [0.01, 0.02, 0.03]", ["parts.box", "diameter, diameter, length"]),
+])
+def test_a_bad_shape_names_the_part(tmp_path, part, words):
+    err = _error(_file(tmp_path, GOOD.replace("    size: [0.10, 0.06, 0.05]", part)))
+    for word in words:
+        assert word in str(err)
