@@ -1,11 +1,12 @@
-"""Panda kinematics, IK and grasp generators (setplan_panda)."""
+"""The Panda's declaration (setplan_panda.model) as the engine builds it, and its grasp generators."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from setplan_geometry.se3 import pose_error
 from setplan_panda.grasps import R_DOWN, box_grasps, handover_pairs, retreat_dir, screwdriver_grasps
-from setplan_panda.ik import PandaIK
-from setplan_panda.kinematics import ArmKinematics, base_transform, make_T, pose_error
+from setplan_panda.kinematics import base_transform, make_T
+from setplan_panda.model import arm_model
 
 BASES = {"left": (0.0, 0.30, 0.0), "right": (0.0, -0.30, 0.0)}
 
@@ -14,8 +15,8 @@ BASES = {"left": (0.0, 0.30, 0.0), "right": (0.0, -0.30, 0.0)}
 def arms():
     out = {}
     for k, (name, xyz) in enumerate(BASES.items()):
-        kin = ArmKinematics(name, base_transform(xyz))
-        out[name] = (kin, PandaIK(kin, seed=k))
+        kin = arm_model().kinematics(name, base_transform(xyz))
+        out[name] = (kin, arm_model().ik(kin, seed=k))
     return out
 
 
@@ -69,6 +70,14 @@ def test_ik_accept_filter_rejects(arms):
     kin, ik = arms["left"]
     T = kin.fk(kin.q_ready)
     assert ik.solve(T, accept=lambda q: False, restarts=1) is None
+
+
+def test_declared_limits_are_the_urdfs_plus_declared_accelerations():
+    spec = arm_model()
+    lim = spec.joint_limits
+    assert list(lim) == list(spec.arm_joints) and spec.dof == 7
+    assert (lim["panda_joint4"].lower, lim["panda_joint4"].upper, lim["panda_joint4"].velocity) == (-3.0718, -0.0698, 2.175)
+    assert lim["panda_joint2"].acceleration == 7.5
 
 
 def test_box_grasp_modes():

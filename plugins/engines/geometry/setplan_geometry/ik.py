@@ -1,8 +1,9 @@
-"""Inverse kinematics of one Panda tcp with placo, verified by an independent pinocchio FK.
+"""Inverse kinematics of one declared arm's tcp with placo, verified by an independent pinocchio FK.
 
 Why placo: its QP handles joint limits as hard constraints. placo's solve() is ONE linearised
-step, so we loop it until the pose tolerance is met and restart from other seeds when it stalls
-(joint limits, local minima). A result is only returned after pinocchio FK confirms it.
+step, so it is looped until the pose tolerance is met, restarting from other seeds when it
+stalls (joint limits, local minima). A result is returned only after pinocchio FK confirms it.
+The arm's fingers are held open and masked, its floating base is masked at the arm's base.
 """
 from __future__ import annotations
 
@@ -12,47 +13,39 @@ from collections.abc import Callable, Iterable, Sequence
 import numpy as np
 import placo
 
-from .kinematics import (
-    ARM_JOINTS,
-    FINGER_JOINTS,
-    FINGER_OPEN,
-    TCP_FRAME,
-    ArmKinematics,
-    find_panda,
-    pose_error,
-    prefixed_xml,
-)
+from .kinematics import ArmKinematics
+from .se3 import pose_error
 
 POS_TOL = 1e-4      # 0.1 mm
 ROT_TOL = 1e-3      # 0.057 deg
 
 
-def _ensure_package_path() -> None:
+def _ensure_package_path(share: str) -> None:
     """placo resolves package:// meshes only through ROS_PACKAGE_PATH."""
-    share = find_panda().share
     cur = os.environ.get("ROS_PACKAGE_PATH", "")
     if share not in cur.split(os.pathsep):
         os.environ["ROS_PACKAGE_PATH"] = share + (os.pathsep + cur if cur else "")
 
 
-class PandaIK:
-    """placo IK for one arm (fingers masked, floating base masked and set to the arm's base)."""
+class PlacoIK:
+    """placo IK for one mounted arm: `solve(T, seeds=, accept=, restarts=) -> q | None`."""
 
     def __init__(self, kin: ArmKinematics, max_steps: int = 60, restarts: int = 6, seed: int = 0) -> None:
-        _ensure_package_path()
+        spec = kin.spec
+        _ensure_package_path(spec.package_dir)
         self.kin = kin
-        urdf, _ = prefixed_xml(kin.prefix)
+        urdf, _ = spec.prefixed(kin.prefix)
         self.robot = placo.RobotWrapper("", placo.Flags.ignore_collisions, urdf)
         self.robot.set_T_world_fbase(kin.T_base)
         self.solver = placo.KinematicsSolver(self.robot)
         self.solver.mask_fbase(True)
         self.solver.enable_joint_limits(True)
         self.solver.enable_velocity_limits(False)
-        self.names = [kin.prefix + n for n in ARM_JOINTS]
-        for n in FINGER_JOINTS:
-            self.robot.set_joint(kin.prefix + n, FINGER_OPEN)
+        self.names = [kin.prefix + n for n in spec.arm_joints]
+        for n in spec.finger_joints:
+            self.robot.set_joint(kin.prefix + n, spec.finger_open)
             self.solver.mask_dof(kin.prefix + n)
-        self.tcp = kin.prefix + TCP_FRAME
+        self.tcp = kin.prefix + spec.tcp_frame
         self.task = self.solver.add_frame_task(self.tcp, np.eye(4))
         self.task.configure(self.tcp, "soft", 1.0, 1.0)
         self.solver.add_regularization_task(1e-6)
@@ -61,17 +54,17 @@ class PandaIK:
         self.rng = np.random.default_rng(seed)
         self.n_steps = 0
 
-    def set_q(self, q7) -> None:
-        for n, v in zip(self.names, q7):
+    def set_q(self, q) -> None:
+        for n, v in zip(self.names, q):
             self.robot.set_joint(n, float(v))
         self.robot.update_kinematics()
 
     def get_q(self) -> np.ndarray:
         return np.array([self.robot.get_joint(n) for n in self.names])
 
-    def placo_fk(self, q7) -> np.ndarray:
-        """placo's own tcp pose (used by tests to cross-check against pinocchio)."""
-        self.set_q(q7)
+    def placo_fk(self, q) -> np.ndarray:
+        """placo's own tcp pose (tests cross-check it against pinocchio)."""
+        self.set_q(q)
         return np.asarray(self.robot.get_T_world_frame(self.tcp)).copy()
 
     def _descend(self, T: np.ndarray, seed) -> np.ndarray | None:
@@ -96,7 +89,8 @@ class PandaIK:
         """
         T = np.asarray(T_world, float)
         tried: list[np.ndarray] = [np.asarray(s, float) for s in (seeds or [self.kin.q_ready])]
-        tried += [self.rng.uniform(self.kin.lower, self.kin.upper) for _ in range(self.restarts if restarts is None else restarts)]
+        n = self.restarts if restarts is None else restarts
+        tried += [self.rng.uniform(self.kin.lower, self.kin.upper) for _ in range(n)]
         for seed in tried:
             q = self._descend(T, seed)
             if q is None or not self.verify(q, T):
@@ -112,8 +106,9 @@ class PandaIK:
 
 
 def ik_seeds(kin: ArmKinematics, extra: Iterable = ()) -> list[np.ndarray]:
-    """Useful IK seeds: given ones, ready, and ready with the wrist turned by +-pi/2."""
+    """Useful IK seeds: the given ones, then the home posture and home with the last joint
+    (the wrist's roll) turned by +-pi/2."""
     r = kin.q_ready
-    out = [np.asarray(e, float) for e in extra]
-    out += [r, r + [0, 0, 0, 0, 0, 0, np.pi / 2], r - [0, 0, 0, 0, 0, 0, np.pi / 2]]
-    return out
+    turn = np.zeros(len(r))
+    turn[-1] = np.pi / 2
+    return [np.asarray(e, float) for e in extra] + [r, r + turn, r - turn]
