@@ -138,13 +138,16 @@ def cmd_plan(args) -> int:
                                                args.execute, args.noise, args.record,
                                                progress=progress if args.verbose else reporter,
                                                heuristic=args.heuristic, reduction=args.reduction,
-                                               reuse=args.reuse, cell=args.cell, fault=args.fault)
+                                               reuse=args.reuse, cell=args.cell, fault=args.fault,
+                                               learn=args.learn)
     except Exception as exc:  # noqa: BLE001 - a bad product file, a broken plugin: say where
         _report_plugin_errors(kernel)
         print(f"setplan plan: error: {_message(exc)}", file=sys.stderr)
         return 2
     _report_plugin_errors(kernel)
     domain, result, report, valid = run.domain, run.result, run.report, run.valid
+    for event in (result.extras.get("learning") or {}).get("events", []):    # adopted, retracted
+        print(f"setplan plan: learning: {event}", file=sys.stderr)
     data = run.to_json()
     if args.json:
         from .plan_file import write_plan_json
@@ -312,6 +315,9 @@ def build_parser(declared: dict | None = None, commands: dict | None = None) -> 
                    help="with --execute sim: record the execution to FILE, an .mp4 (H.264, 320x240, a 4x "
                         "time-lapse) or a .gif (160x120); the execution report goes beside it as "
                         "<stem>.execution.json (both printed)")
+    p.add_argument("--learn", metavar="FILE", default=None,
+                   help="rules learned from failed refinements: read from FILE where it exists, used, "
+                        "extended by this run and written back (YAML; `setplan rules FILE` lists them)")
     p.add_argument("--fault", metavar="KIND", default=None,
                    help="with --execute: inject one fault of this kind at a step drawn from --seed "
                         "(the executor names its kinds; docs/execution.md)")

@@ -352,9 +352,11 @@ class Kernel:
 
     # ------------------------------------------------------------------ composition
     def compose(self, product: str, cell: str | None = None, levels: Sequence[str] | None = None,
-                optimize: bool = True, validate: bool = True, **params: Any) -> Domain:
+                optimize: bool = True, validate: bool = True, learned: Any = None, **params: Any) -> Domain:
         """Build a Domain from a registered product (and cell), the registered operators of
-        the chosen levels, and (when `optimize`) every registered optimizer in order."""
+        the chosen levels, and (when `optimize`) every registered optimizer in order.
+        `learned` (a setplan.planning.learning.Learner) folds its rules in with the
+        integrators' rules, before any optimizer wraps the operators."""
         products = self.registered("product")
         if product not in products:
             raise self._missing("product", product)
@@ -406,6 +408,8 @@ class Kernel:
         operators = apply_rules(operators, [i for i in self.items if i.kind == "rule"
                                             and i.extra.get("cell") in (None, cell)])
         operators = [op for op in operators if op.level in chosen]
+        if learned is not None:
+            operators = learned.fold(operators)
         domain = Domain(
             name=f"{product}" + (f"@{cell}" if cell else ""),
             bases=dict(bases), levels=chosen, operators=operators, initial=State(instances),

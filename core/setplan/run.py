@@ -102,17 +102,23 @@ def plan_once(kernel: Kernel, product: str, params: dict | None, optimize: bool,
               execute: str | None = None, noise: float = 0.05, record: str | None = None,
               progress: Callable[[str], None] | None = None, heuristic: str = "goal-count",
               reduction: bool = True, cell: str | None = None, fault: str | None = None,
-              reuse: bool = True) -> RunResult:
+              reuse: bool = True, learn: str | None = None) -> RunResult:
     """Compose, plan (and execute) once.
 
     `fault` goes to the executor as an option (the executor knows its fault kinds).
     `params` are the product's and cell's parameters (checked by the kernel against what
     they declare); the run's seed and noise go along (a cell that samples its geometric world
-    with them plans in the world its executor then runs in)."""
+    with them plans in the world its executor then runs in). `learn`: a rules file read (where
+    it exists), used, extended and written back (planning/learning.py)."""
+    learner = None
+    if learn:
+        from .planning.learning import Learner
+        given = ", ".join(f"{k}={v}" for k, v in sorted((params or {}).items()))
+        learner = Learner.from_file(learn, context=f"{product}{' ' + given if given else ''}, seed {seed}")
     params = dict(params or {}, seed=seed, noise=noise)
     if execute:                  # the executor's own check of its options, before any work
         kernel.check_executor(execute, record=record, **({"fault": fault} if fault else {}))
-    domain = kernel.compose(product, cell=cell, levels=levels, optimize=optimize, **params)
+    domain = kernel.compose(product, cell=cell, levels=levels, optimize=optimize, learned=learner, **params)
     check_levels_have_operators(domain)
     executor = None
     if execute:
@@ -121,8 +127,19 @@ def plan_once(kernel: Kernel, product: str, params: dict | None, optimize: bool,
         executor.start()
     elif fault:
         raise ValueError(f"--fault {fault}: faults are injected into an executed run (give --execute)")
-    result = plan(domain, algorithm=algorithm, heuristic=heuristic, executor=executor, progress=progress,
-                  reduction=reduction, reuse=reuse)
+    def planned():
+        return plan(domain, algorithm=algorithm, heuristic=heuristic, executor=executor, progress=progress,
+                    reduction=reduction, reuse=reuse, learner=learner)
+    if learner is None:
+        result = planned()
+    elif executor is None:          # no plan with the rules: again without them (learning.py)
+        from .planning.learning import plan_with_rules
+        result = plan_with_rules(planned, learner)
+    else:
+        result = planned()
+    if learner is not None:
+        result.extras["learning"] = dict(learner.report(), file=str(learn))
+        learner.save(learn)
     describe = kernel.registered("exporter").get("scene")      # the 3D scene `setplan view` draws
     if describe is not None and "scene" not in result.extras:
         result.extras["scene"] = describe.value(domain)
@@ -164,10 +181,11 @@ def run(kernel: Kernel, product: str, levels: Sequence[str] | None = None, optim
         seed: int = 0, execute: str | None = None, noise: float = 0.05, record: str | None = None,
         cell: str | None = None, fault: str | None = None, algorithm: str = "astar",
         heuristic: str = "goal-count", reduction: bool = True, reuse: bool = True,
-        progress: Callable[[str], None] | None = None, **params: Any) -> RunResult:
+        progress: Callable[[str], None] | None = None, learn: str | None = None, **params: Any) -> RunResult:
     """`Kernel.run`: what `setplan plan` does, with the CLI's defaults (levels L0,L1, or every
     level an executor needs when `execute` names one)."""
     levels = resolve_levels(kernel, product, params, levels, execute, cell)
     return plan_once(kernel, product, params, optimize, levels, seed, algorithm=algorithm,
                      execute=execute, noise=noise, record=record, progress=progress,
-                     heuristic=heuristic, reduction=reduction, cell=cell, fault=fault, reuse=reuse)
+                     heuristic=heuristic, reduction=reduction, cell=cell, fault=fault, reuse=reuse,
+                     learn=learn)

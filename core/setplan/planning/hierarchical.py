@@ -88,7 +88,7 @@ class HierarchicalPlanner:
                  max_backtracks: int = 2000, max_replans_per_problem: int = 25,
                  progress: Callable[[str], None] | None = None, reduction: bool = True,
                  reuse: bool = True, frame: bool = True,
-                 retry_budget: RetryBudget | None = None) -> None:
+                 retry_budget: RetryBudget | None = None, learner: Any = None) -> None:
         if not domain.levels:
             raise ValueError(f"domain {domain.name!r} has no levels")
         if algorithm not in ALGORITHMS:
@@ -109,6 +109,7 @@ class HierarchicalPlanner:
         self.services = {k: v for k, v in domain.services.items()}
         self.execution_time_s = 0.0
         self.retry = retry_budget or RetryBudget()     # executed steps: retries and time
+        self.learner = learner              # learning.Learner: told of failed and refined steps
         self._grounder = Grounder()         # membership remembered across sub-problems
         self._ops = {lvl: domain.operators_at(lvl) for lvl in domain.levels}
         self._formula = {lvl: all(op.kind == FORMULA for op in ops) for lvl, ops in self._ops.items()}
@@ -210,6 +211,8 @@ class HierarchicalPlanner:
         steps become sub-problems); the operator's last refinement replayed first where it
         may be (`reuse`), else searched. Counted in the level's statistics."""
         t_search = time.perf_counter()
+        if self.learner is not None:        # where a learned rule prunes (explain shows it)
+            self.learner.where = p.parent.label() if p.parent is not None else ""
         ops, algorithm = self._network(p.level, p.parent)
         situation = lambda st, _l=p.level: self._situation(_l, st)
         reusable = (self.reuse and p.parent is not None and ops is self._ops[p.level]
@@ -298,6 +301,9 @@ class HierarchicalPlanner:
         else:
             sub = self._refine(p.k + 1, pre, node.goal, step)
             p.state = sub.state                 # on a failure unchanged, unless execution moved the world
+            if not sub.ok and self.learner is not None and not self._formula[self.domain.levels[p.k + 1]] \
+                    and sub.status not in ("limit", "timeout"):
+                self.learner.failed(step, pre, sub.reason, sub.detail)    # a geometric lesson
             if not sub.ok:
                 if self.executor is not None and sub.nodes:
                     # what ran cannot be undone: keep it in the plan, under the step it served
@@ -305,6 +311,8 @@ class HierarchicalPlanner:
                                             dict(step.binding), [], node.goal, sub.nodes))
                 return _Failure(step, sub.reason, sub.nodes, pre, predicted, sub.detail)
             node.children = sub.nodes
+        if self.learner is not None:
+            self.learner.refined(step, pre, p.bottom)
         p.nodes.append(node)
         p.trail.append((pre, predicted))
         return None
