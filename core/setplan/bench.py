@@ -89,7 +89,7 @@ def _worker_kernel(block: tuple[str, ...]):
 def run_one(product: str, params: dict, domain: str, seed: int, levels: Sequence[str],
             noise: float = 0.05, block: Sequence[str] = (), execute: str | None = None,
             cell: str | None = None, swept: str = POINT, value: int = 0, fault: str = "",
-            reuse: bool = False) -> dict:
+            reuse: bool = False, learn: str | None = None) -> dict:
     """Plan once with plain parameters and return the runs.csv row (a dict of plain values).
     `reuse`: the planner replays an operator's last refinement before searching (off: every
     refinement is searched and its failures counted, as in the paper's experiment).
@@ -107,7 +107,7 @@ def run_one(product: str, params: dict, domain: str, seed: int, levels: Sequence
         kernel = _worker_kernel(tuple(block))
         composed, result, report = plan_once(kernel, product, dict(params), domain == "optimized", levels,
                                              seed, execute=execute, noise=noise, cell=cell, fault=fault or None,
-                                             reuse=reuse)
+                                             reuse=reuse, learn=learn)
         row["parts"] = composed.notes.get("parts", 0)     # as the product counts them
     except Exception as exc:                       # noqa: BLE001 - recorded in the row
         row.update(success=False, plan_length=0, backtracks=0, planning_time_s=0.0,
@@ -445,7 +445,8 @@ def sweep(kernel, *, product: str, values: Sequence[int], runs: int, domains: Se
           scheduler: str | None = None, seed: int = 0, block: Sequence[str] = (),
           progress: bool = True, execute: str | None = None, swept: str = POINT,
           params: dict | None = None, cell: str | None = None,
-          faults: Sequence[str] = (), reuse: bool = False, fresh: bool = False) \
+          faults: Sequence[str] = (), reuse: bool = False, fresh: bool = False,
+          learn: str | None = None) \
         -> tuple[list[dict], list[dict], list[dict]]:
     """Run (or continue) the sweep of parameter `swept` over `values` (with the fixed
     `params`) into ``out``; return (rows of this sweep, its summary rows, the summary of every
@@ -463,6 +464,10 @@ def sweep(kernel, *, product: str, values: Sequence[int], runs: int, domains: Se
                 "noise": noise, "blocked": sorted(block)}
     if reuse:
         settings["reuse"] = True
+    if learn:                    # rules carried run to run: one run after the other, in seed order
+        settings["learn"] = True
+        workers, scheduler = 1, None
+        learn = str(Path(learn).resolve())
     if cell is not None or params:            # recorded only where given: older sweeps continue
         settings.update(cell=cell, params={k: str(v) for k, v in sorted((params or {}).items())})
     if faults:
@@ -472,11 +477,14 @@ def sweep(kernel, *, product: str, values: Sequence[int], runs: int, domains: Se
     todo = [t for t in wanted if t not in done]
     # big part counts first: the slowest runs do not end the sweep alone
     todo.sort(key=lambda t: (-t[0], t[1], t[2], t[3]))
+    if learn:
+        todo.sort(key=lambda t: (t[0], t[1], t[2], t[3]))
 
     def submit_args(t):
         s, d, sd, f = t
         point = dict(params or {}) if swept == POINT else dict(params or {}, **{swept: s})
-        return (product, point, d, sd, list(levels), noise, tuple(block), execute, cell, swept, s, f, reuse)
+        return (product, point, d, sd, list(levels), noise, tuple(block), execute, cell, swept, s, f, reuse,
+                learn)
 
     where = f"Dask scheduler {scheduler}" if scheduler else f"{workers} local worker process(es)"
     print(f"setplan bench: {len(wanted)} runs ({len(wanted) - len(todo)} already in {runs_path}), "
@@ -622,7 +630,8 @@ def run_bench(kernel, args) -> int:
                               execute=getattr(args, "execute", None), swept=swept, params=params,
                               cell=cell, faults=faults, reuse=bool(getattr(args, "reuse", False)),
                               fresh=(stateful or bool(getattr(args, "execute", None)))
-                              and not getattr(args, "shared_workers", False))
+                              and not getattr(args, "shared_workers", False),
+                              learn=getattr(args, "learn", None))
     except KeyboardInterrupt:
         print(f"\nsetplan bench: interrupted; the finished runs are in {out / 'runs.csv'}, "
               f"run the same command again to continue", file=sys.stderr)

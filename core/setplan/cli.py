@@ -377,6 +377,9 @@ def build_parser(declared: dict | None = None, commands: dict | None = None) -> 
     p.add_argument("--faults", metavar="K1,K2,...", default=None,
                    help="with --execute: every run once per fault kind, injected at a step drawn from "
                         "its seed (docs/execution.md)")
+    p.add_argument("--learn", metavar="FILE", default=None,
+                   help="rules learned from failed refinements, carried from run to run (one run after the "
+                        "other, in seed order; FILE read, extended and written back as `setplan plan --learn`)")
     p.add_argument("--shared-workers", action="store_true",
                    help="let a worker process do several runs (faster start-up; by default a sweep with "
                         "black-box operators or --execute runs each in a process of its own, so that a row "
