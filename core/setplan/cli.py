@@ -220,6 +220,24 @@ def cmd_explain(args) -> int:
     return 0
 
 
+def cmd_rules(args) -> int:
+    """`setplan rules FILE`: the rules a --learn file holds, with their evidence."""
+    from .planning.rules_file import RulesFileError, format_rules, load_rules
+    if not Path(args.file).exists():
+        print(f"setplan rules: error: {args.file}: no such file", file=sys.stderr)
+        return 2
+    try:
+        rules, _settings = load_rules(args.file)
+    except RulesFileError as exc:
+        print(f"setplan rules: error: {exc}", file=sys.stderr)
+        return 2
+    if args.json:
+        print(json.dumps([r.to_yaml() | {"describe": r.describe()} for r in rules], indent=1, ensure_ascii=False))
+    else:
+        print("\n".join(format_rules(rules)))
+    return 0
+
+
 def cmd_optimize(args) -> int:
     kernel = _kernel(args)
     try:
@@ -344,6 +362,11 @@ def build_parser(declared: dict | None = None, commands: dict | None = None) -> 
     p.add_argument("--domain", metavar="FILE", help="an optimized domain written by `setplan optimize`")
     p.add_argument("--product", default=None, help="refuse a plan file of another product")
     p.set_defaults(func=cmd_explain)
+
+    p = sub.add_parser("rules", help="list the rules a `--learn FILE` holds, with their evidence")
+    p.add_argument("file", help="a rules file written by `setplan plan --learn` or `setplan bench --learn`")
+    p.add_argument("--json", action="store_true", help="print the rules as JSON")
+    p.set_defaults(func=cmd_rules)
 
     p = sub.add_parser("optimize", help="harmonize offline and write the optimized domain to a file")
     p.add_argument("--levels", default="L0,L1", help="comma-separated levels to compose (default L0,L1)")

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from typing import Any
 
 BUILTIN_COMMANDS = frozenset({"plugins", "products", "plan", "demo", "explain", "optimize", "bench",
-                              "new-plugin"})
+                              "new-plugin", "rules"})
 
 
 @dataclass(frozen=True)
