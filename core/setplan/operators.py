@@ -70,6 +70,9 @@ class ApplyContext:
     params: Mapping[str, Any]
     level: str
     services: Mapping[str, Any] = field(default_factory=dict)
+    # the validator's replay of a planned step: a black box may check its own record of what
+    # it produced for this very input (e.g. stored trajectories) instead of computing it again
+    replay: bool = False
 
 
 Implementation = Callable[[Mapping[str, Instance], ApplyContext], "Outcome | Mapping[str, Any] | None"]
@@ -136,11 +139,13 @@ class Operator:
             for params in choices:
                 yield Step(self, binding, dict(params))
 
-    def apply(self, step: Step, state: State, services: Mapping[str, Any] | None = None) -> tuple[State, Outcome]:
+    def apply(self, step: Step, state: State, services: Mapping[str, Any] | None = None,
+              replay: bool = False) -> tuple[State, Outcome]:
         """Run the implementation; raise OperatorFailure when it fails, OperatorError (naming
         this operator and the plugin that registered it) when it breaks its contract or raises
-        anything else: a plugin's bug is reported where it is, not as a bare AttributeError."""
-        ctx = ApplyContext(state, step.params, self.level, services or {})
+        anything else: a plugin's bug is reported where it is, not as a bare AttributeError.
+        `replay`: a validator replays a planned step (ApplyContext.replay)."""
+        ctx = ApplyContext(state, step.params, self.level, services or {}, replay)
         try:
             result = self.implementation(step.binding, ctx)
         except (OperatorFailure, OperatorError):

@@ -4,6 +4,9 @@ It shares no bookkeeping with the planner: it replays a bottom-level plan from t
 state, binding instances by identity and checking every input concept, precondition and
 the goal itself; and it checks each abstract step of a plan tree against its refinement
 with the paper's refinement predicate, on the instances actually bound and produced.
+A black box replayed here is told so (ApplyContext.replay): it may check its own record of
+the step (the geometric level checks its stored trajectories: continuous, collision-free,
+consistent with the state they lead to) instead of computing it again.
 """
 from __future__ import annotations
 
@@ -79,7 +82,8 @@ def validate_plan(domain: Domain, steps: Iterable[StepRef | Step], level: str | 
             return ValidationReport(False, f"step {k} {ref.operator}: parameters {dict(ref.params)} are not "
                                            f"among the operator's choices in this state", k, state)
         try:
-            after, outcome = op.apply(Step(op, binding, dict(ref.params)), state, domain.services)
+            # a black box checks what it planned for this input where it can (replay)
+            after, outcome = op.apply(Step(op, binding, dict(ref.params)), state, domain.services, replay=True)
         except OperatorFailure as exc:
             return ValidationReport(False, f"step {k} {ref.operator}: operator failed: {exc.reason}", k, state)
         bad = output_problem(op, outcome)

@@ -35,6 +35,7 @@ from .cache import GeoCache
 from .placing import APPROACH, Placing
 from .primitives import Primitives
 from .se3 import T_from_pose, pose_from_T
+from .shapes import shape_json
 from .skills import HandSkills
 from .state import GeoState, SkillResult
 from .tooling import ToolSkills
@@ -67,7 +68,7 @@ class GeoEngine(HandSkills, ToolSkills, Placing, Primitives, StateUpdates):
 
     Args:
         arms: the world's arms (a supplier's ArmSpec at a base pose each).
-        objects: every box-shaped body by name (movable objects, fixtures, the table).
+        objects: every body by name (movable objects, fixtures, the table) with its shape.
         supports: bodies a part may touch when set down or lifted (the table, fixtures).
         margin: padding kept between bodies while planning [m].
         finger_width: finger opening per held object (default: half its y side).
@@ -99,6 +100,7 @@ class GeoEngine(HandSkills, ToolSkills, Placing, Primitives, StateUpdates):
         self.ik_memory: dict[str, list[np.ndarray]] = {a: [] for a in self.mounts}
         self.experience: dict = {}          # (arm, phase, held) -> recent interior waypoints
         self.results: dict = {}             # output state key -> SkillResult (filled by the twins)
+        self.skill_runs: dict = {}          # (state key, skill, ids, choice, direct) -> this run's (SkillResult, choice)
         self._steps = itertools.count(1)    # the salts of the L2 steps' keys in `results` (never reused)
         self.choice: tuple | None = None    # (kind or None, index): the L2 search's choice (choose)
         self.direct_first = False           # the next motion only as a straight joint line (move)
@@ -120,6 +122,7 @@ class GeoEngine(HandSkills, ToolSkills, Placing, Primitives, StateUpdates):
         networks' memory belongs to the run's world instance: network.NetworkMemory). The
         SkillResults behind earlier plans' worlds stay readable."""
         self.cache.clear()
+        self.skill_runs.clear()
         self.experience.clear()
         self.motion_log.clear()
         for mem in self.ik_memory.values():
@@ -199,7 +202,7 @@ class GeoEngine(HandSkills, ToolSkills, Placing, Primitives, StateUpdates):
     def describe(self, s: GeoState, colors: Mapping[str, str] | None = None,
                  fixed: Iterable[str] = ()) -> dict:
         """The world as JSON: arms (URDF file, package dirs, base pose, joint order, tcp frame,
-        finger joints) and objects (shape, full size, world pose, fixed or not, colour)."""
+        finger joints) and objects (shape: shapes.shape_json, world pose, fixed or not, colour)."""
         def T_list(T) -> list:
             return [[round(float(v), 6) for v in row] for row in np.asarray(T, float)]
 
@@ -212,8 +215,8 @@ class GeoEngine(HandSkills, ToolSkills, Placing, Primitives, StateUpdates):
         for name, spec in self.world.objects.items():
             if name not in s.object_pose:
                 continue
-            o = {"name": name, "shape": "box", "size": [float(v) for v in spec.size],
-                 "pose": T_list(T_from_pose(s.object_pose[name])), "fixed": name in fixed}
+            o = {"name": name, **shape_json(spec.body), "pose": T_list(T_from_pose(s.object_pose[name])),
+                 "fixed": name in fixed}
             if colors and name in colors:
                 o["color"] = colors[name]
             objects.append(o)

@@ -60,11 +60,22 @@ def _discrete_outcome(l1: Operator, discrete, ctx) -> Outcome:
     return result if isinstance(result, Outcome) else Outcome(dict(result))
 
 
-def _run(handle, skill: str, discrete, outcome, state, choice, direct: bool = False):
+def _run(handle, skill: str, discrete, outcome, state, choice, direct: bool = False, replay: bool = False):
     """The cell's geometric model runs `skill` with the engine restricted to `choice`
     ((kind or None, index) or None) and, where `direct`, its first motion to a straight joint
-    line; returns (SkillResult, the resolved choice)."""
+    line; returns (SkillResult, the resolved choice). Every successful run is recorded
+    (GeoEngine.skill_runs); a validator's `replay` of the same run checks that record's
+    trajectories (recheck.py) instead of planning them again."""
     eng = handle.model.engine
+    run_key = (state.key(), skill, _ids(discrete), choice, direct)
+    if replay:
+        done = eng.skill_runs.get(run_key)
+        if done is not None:
+            from .recheck import recheck
+            problem = recheck(eng, state, done[0])
+            if problem:
+                raise OperatorFailure(f"{skill} ({LEVEL}): the planned trajectories do not hold: {problem}")
+            return done
     before = getattr(eng, "choice", None)
     eng.choice, eng.direct_first = choice, direct
     eng.refuted = None
@@ -83,6 +94,8 @@ def _run(handle, skill: str, discrete, outcome, state, choice, direct: bool = Fa
         memory.kind.setdefault(skill, resolved[0] if resolved else None)
     memory.views[skill] = any(e.get("kind") == "localize" for t in geo.trajectories for e in t.events) \
         or memory.views.get(skill, False)
+    if geo.ok:
+        eng.skill_runs[run_key] = (geo, resolved)
     return geo, resolved
 
 
@@ -182,7 +195,7 @@ def reach_operator(l1: Operator, level: str = LEVEL) -> Operator:
         if via and (h.state.key(), _l1.name, _ids(discrete), k) in h.memory.hopeless:
             raise OperatorFailure(f"{name} ({level}) choice {k}: fails before any motion (no via helps)")
         geo, resolved = _run(h, _l1.name, discrete, _discrete_outcome(_l1, discrete, ctx), h.state, (None, k),
-                             direct=not via)
+                             direct=not via, replay=ctx.replay)
         if not geo.ok:
             raise OperatorFailure(f"{name} ({level}) choice {k}{' via' if via else ''}: {geo.reason}",
                                   detail=geo.detail)
@@ -235,7 +248,8 @@ def final_operator(l1: Operator, level: str = LEVEL) -> Operator:
         if stage is not None:
             geo = h.rest     # the reach's run of the whole skill; recomputed where a step came between
             if geo is None:
-                geo, _ = _run(h, _l1.name, discrete, outcome, h.state, (stage[2], stage[3]) if stage[2] else None)
+                geo, _ = _run(h, _l1.name, discrete, outcome, h.state, (stage[2], stage[3]) if stage[2] else None,
+                              replay=ctx.replay)
         else:
             looker = _looker(h, discrete, h.state) if h.memory.views.get(_l1.name) else None
             if looker is not None:
@@ -243,7 +257,7 @@ def final_operator(l1: Operator, level: str = LEVEL) -> Operator:
                     raise OperatorFailure(f"{_l1.name} ({level}): {looker[1]} not in view, needs its reach first")
                 geo = _still_view(h, h.state, *looker)
             else:
-                geo, _ = _run(h, _l1.name, discrete, outcome, h.state, None)
+                geo, _ = _run(h, _l1.name, discrete, outcome, h.state, None, replay=ctx.replay)
                 if geo.ok and geo.trajectories and _moves(geo.trajectories[0]):
                     geo = _in_view(h, geo, h.state)
                     if geo is None:
