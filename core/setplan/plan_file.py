@@ -19,6 +19,7 @@ from typing import Any
 
 from .files import ReadError, read_checked, write_atomic
 from .json_schema import Schema
+from .model_refs import is_reference, portable_path
 
 SCHEMA_VERSION = 1
 SCHEMA_FILE = Path(__file__).with_name("plan.schema.json")
@@ -38,8 +39,39 @@ def plan_schema() -> Schema:
 
 # --------------------------------------------------------------------------- writing
 def plan_document(data: dict) -> dict:
-    """`data` (a PlanResult's to_json()) as the plan file holds it: versioned."""
-    return {"schema_version": SCHEMA_VERSION, **{k: v for k, v in data.items() if k != "schema_version"}}
+    """`data` (a PlanResult's to_json()) as the plan file holds it: versioned, its scene's model
+    files referred to by package and relative path (`portable_scene`)."""
+    doc = {"schema_version": SCHEMA_VERSION, **{k: v for k, v in data.items() if k != "schema_version"}}
+    extras = doc.get("extras")
+    if isinstance(extras, dict) and isinstance(extras.get("scene"), dict):
+        doc["extras"] = dict(extras, scene=portable_scene(extras["scene"]))
+    return doc
+
+
+MODEL_FIELDS = {"arms": ("urdf", "srdf"), "objects": ("mesh", "file", "path")}
+
+
+def portable_scene(scene: dict) -> dict:
+    """The scene with the model files of its arms (under their `package_dirs`) and objects (in a
+    Python package) as `package://` references (model_refs.py), so that the plan file reads the
+    same on another machine; `package_dirs` go once every model file of an arm is a reference."""
+    out = dict(scene)
+    for group, fields in MODEL_FIELDS.items():
+        items = scene.get(group)
+        if not isinstance(items, list):
+            continue
+        moved = []
+        for item in items:
+            if not isinstance(item, dict):
+                moved.append(item)
+                continue
+            roots = [r for r in item.get("package_dirs") or () if isinstance(r, str)]
+            new = dict(item, **{f: portable_path(item[f], roots) for f in fields if isinstance(item.get(f), str)})
+            if "package_dirs" in new and all(is_reference(new[f]) for f in fields if isinstance(new.get(f), str)):
+                del new["package_dirs"]
+            moved.append(new)
+        out[group] = moved
+    return out
 
 
 def _finite(value: Any) -> Any:

@@ -143,6 +143,7 @@ def plan_once(kernel: Kernel, product: str, params: dict | None, optimize: bool,
     describe = kernel.registered("exporter").get("scene")      # the 3D scene `setplan view` draws
     if describe is not None and "scene" not in result.extras:
         result.extras["scene"] = describe.value(domain)
+    result.extras.setdefault("run", composed_with(domain))     # what rebuilds this world (`setplan replay`)
     if domain.translation is not None and domain.translation.report is not None:
         result.extras["optimization"] = dict(domain.translation.report)   # what was re-expressed, why
     if executor is not None:
@@ -152,6 +153,17 @@ def plan_once(kernel: Kernel, product: str, params: dict | None, optimize: bool,
     with plans_collector(all(op.kind == FORMULA for op in domain.operators)):
         report = _validate(domain, result, executed=executor is not None)
     return RunResult(domain, result, report)
+
+
+def composed_with(domain: Domain) -> dict:
+    """The product, cell and parameters the domain was composed with (the run's seed and
+    noise apart), JSON-able: a reader of the plan file rebuilds the same world from them."""
+    params = dict(domain.notes.get("params") or {})
+    seed, noise = params.pop("seed", None), params.pop("noise", None)
+    return {"product": domain.notes.get("product"), "cell": domain.notes.get("cell"),
+            "params": {k: v if isinstance(v, (str, int, float, bool, type(None))) else str(v)
+                       for k, v in sorted(params.items())},
+            "seed": seed, "noise": noise}
 
 
 def _validate(domain: Domain, result: PlanResult, executed: bool) -> ValidationReport | None:

@@ -13,7 +13,7 @@ import numpy as np
 from setplan.files import WriteError, write_atomic
 
 from .robot import asset_script
-from .scene import resolve_scene
+from .scene import local_models, resolve_scene
 from .timeline import build_timeline
 from .tree import annotate_execution, annotate_original_ids, failure_count, page_tree
 
@@ -108,7 +108,7 @@ def build_page(plan: dict, out: Path, kernel=None) -> tuple[str, list[str]]:
     scripts, view3d = [], None
     if scene and replay:
         try:
-            view3d = _view3d(scene, replay, assets_dir, scripts)
+            view3d = _view3d(local_models(scene, kernel), replay, assets_dir, scripts)
             view3d["scene_source"] = scene_source
         except WriteError:                     # an asset not written is the command's error, not the plan's
             raise

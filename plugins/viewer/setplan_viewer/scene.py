@@ -3,6 +3,8 @@ when a plugin registers an exporter "scene", `fn(domain) -> dict`), else the int
 of the dual-arm cell's public layout. Format: docs/viewer.md."""
 from __future__ import annotations
 
+import os
+
 from .interim_dualarm import dualarm_scene
 
 
@@ -15,3 +17,62 @@ def resolve_scene(plan: dict) -> tuple[dict | None, str]:
     if scene:
         return scene, "interim: the dual-arm cell's layout module (nominal poses)"
     return None, "no scene: the plan JSON has no extras.scene (no plugin registers a 'scene' exporter)"
+
+
+def local_models(scene: dict, kernel=None) -> dict:
+    """The scene with each arm's model files as files of this machine: a plan file refers to
+    them by package and relative path (setplan.model_refs), or by an absolute path written on
+    another machine; they resolve under the arm's package_dirs where they exist here, the
+    environment's model paths, and the package directories of the installed arm suppliers
+    (asked only when needed). ModelFileError (an OSError) where a file is nowhere here."""
+    from setplan.model_refs import ModelFileError, resolve_model_path
+
+    found: dict[str, list[str]] = {}
+
+    def installed() -> list[str]:
+        if "roots" not in found:
+            found["roots"] = _installed_roots(kernel)
+        return found["roots"]
+
+    arms = []
+    for arm in scene.get("arms") or []:
+        own = [d for d in arm.get("package_dirs") or () if isinstance(d, str)]
+        new = dict(arm)
+        roots_used = []
+        for field in ("urdf", "srdf"):
+            if not isinstance(arm.get(field), str):
+                continue
+            try:
+                path, root = resolve_model_path(arm[field], own)
+            except ModelFileError:
+                if field == "srdf":          # the viewer draws no SRDF: a missing one is no loss
+                    continue
+                path, root = resolve_model_path(arm[field], [*own, *installed()])
+            new[field] = str(path)
+            if root is not None:
+                roots_used.append(str(root))
+        new["package_dirs"] = list(dict.fromkeys([*roots_used, *(d for d in own if os.path.isdir(d))]))
+        arms.append(new)
+    return dict(scene, arms=arms)
+
+
+def _installed_roots(kernel) -> list[str]:
+    """Package directories of the arm models the installed suppliers declare (their URDFs'
+    package:// URIs resolve there)."""
+    try:
+        if kernel is None:
+            from setplan import Kernel
+            kernel = Kernel.discover()
+        services = kernel.registered("service")
+    except Exception:  # noqa: BLE001 - no kernel, no installed roots: the references name what is missing
+        return []
+    roots = []
+    for name, item in services.items():
+        if name.startswith("arm-model/"):
+            try:
+                spec = item.value()
+            except Exception:  # noqa: BLE001 - a supplier that cannot build its arm gives no root
+                continue
+            if isinstance(getattr(spec, "package_dir", None), str):
+                roots.append(spec.package_dir)
+    return roots
