@@ -33,6 +33,7 @@ from .results import FailedRefinement, LevelStats, PlanNode, PlanResult
 from .retries import RetryBudget, RunBudgetSpent
 from .reuse import Experience
 from .search import ALGORITHMS, Grounder, Limits, SearchResult, SearchStep, search
+from .symmetry import Symmetry
 
 REPLAN_EXPANSIONS = 20_000     # an executed run's re-plan after a failure: a repair, not a new search
 
@@ -110,7 +111,8 @@ class HierarchicalPlanner:
         self.execution_time_s = 0.0
         self.retry = retry_budget or RetryBudget()     # executed steps: retries and time
         self.learner = learner              # learning.Learner: told of failed and refined steps
-        self._grounder = Grounder()         # membership remembered across sub-problems
+        # membership remembered across sub-problems; interchangeable instances bound once
+        self._grounder = Grounder(Symmetry(domain.notes.get("identity_roles", ())) if reduction else None)
         self._ops = {lvl: domain.operators_at(lvl) for lvl in domain.levels}
         self._formula = {lvl: all(op.kind == FORMULA for op in ops) for lvl, ops in self._ops.items()}
         # a failed refinement is repaired where every level below is formulas (discrete and
@@ -246,7 +248,7 @@ class HierarchicalPlanner:
         def run(**restrict: Any) -> SearchResult:
             return search(p.state, ops, p.is_goal, p.h, algorithm, self._replan_limits(p.level, p.failures),
                           self.forbidden[p.level], self.services, _twin_of(p.parent), situation=situation,
-                          reduction=reduction, grounder=self._grounder, **restrict)
+                          reduction=reduction, grounder=self._grounder, goal=goal, **restrict)
         res = run(allows=allows, focus=focus)
         if allows is not None and res.status == "exhausted":
             wide = run()

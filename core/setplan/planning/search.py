@@ -30,9 +30,11 @@ from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from ..concepts import Concept
 from ..operators import BLACK_BOX, Operator, OperatorFailure, Outcome, Step
 from ..state import State
 from .reduction import Focus, Reduction, ReductionBroken
+from .symmetry import SearchSymmetry, Symmetry
 
 ALGORITHMS = ("astar", "gbfs", "ucs")
 
@@ -98,7 +100,8 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
            preferred: Callable[[Step], bool] | None = None,
            situation: Callable[[State], int] = hash,
            reduction: Reduction | None = None, grounder: Grounder | None = None,
-           allows: Callable[[Step], bool] | None = None, focus: Focus | None = None) -> SearchResult:
+           allows: Callable[[Step], bool] | None = None, focus: Focus | None = None,
+           goal: Sequence[Concept] | None = None) -> SearchResult:
     """Find a step sequence from `start` to a state where `is_goal` holds.
 
     `forbidden` holds (state hash, step key) pairs that must not be taken again: the
@@ -109,14 +112,16 @@ def search(start: State, operators: Sequence[Operator], is_goal: GoalCheck, heur
     steps fall apart; a focused search that finds nothing is repeated without it. `reduction`
     (see `Reduction.build`) expands only the steps of one independent group at a time; if a
     step breaks its assumption, or the reduced search finds nothing, the search is repeated
-    without it, so the reduction never costs a plan.
+    without it, so the reduction never costs a plan. `goal`, the concepts `is_goal` tests,
+    lets a grounder with a `Symmetry` take one of each set of successors that differ only by
+    a permutation of interchangeable instances (`symmetry.py`; complete and optimal).
     """
     if algorithm not in ALGORITHMS:
         raise ValueError(f"unknown search algorithm {algorithm!r} ({', '.join(ALGORITHMS)})")
     grounder = grounder or Grounder()
     problem = dict(start=start, operators=operators, is_goal=is_goal, heuristic=heuristic,
                    algorithm=algorithm, forbidden=forbidden, services=services, preferred=preferred,
-                   situation=situation, grounder=grounder, allows=allows)
+                   situation=situation, grounder=grounder, allows=allows, goal=goal)
 
     def unrestricted(first: SearchResult, t0: float) -> SearchResult:
         """The full search in what the restricted first try left of the limits, its counts added."""
@@ -162,7 +167,7 @@ class _Search:
                  preferred: Callable[[Step], bool] | None = None,
                  situation: Callable[[State], int] = hash, grounder: Grounder,
                  reduction: Reduction | None = None, allows: Callable[[Step], bool] | None = None,
-                 focus: Focus | None = None) -> None:
+                 focus: Focus | None = None, goal: Sequence[Concept] | None = None) -> None:
         self.t0 = time.perf_counter()
         if algorithm == "ucs":
             heuristic, algorithm = _zero, "astar"
@@ -183,11 +188,28 @@ class _Search:
         self.pruned = False
         self.failures: list[tuple[str, str]] = []
         self.explains = None                 # the detail that explains a failure: SearchResult.detail
+        self.sym = self._symmetry(start, goal)
         h0 = heuristic(start)
         group0 = 0 if reduction is None else reduction.active(start, 0)
         root = _Node(start, 0.0, 0, None, None, h0, -1 if group0 is None else group0)
         self.open: list = [(_priority(algorithm, 0.0, h0, 0), next(self.tie), root, None, 0.0, False)]
         self.best_g: dict[State, float] = {start: 0.0}
+
+    def _symmetry(self, start: State, goal: Sequence[Concept] | None) -> SearchSymmetry | None:
+        """This search's symmetry reduction, where the grounder has one: every name the
+        search's own restrictions spell (banned steps, the frame, the preferred twin) is
+        taken out of it, as the goal's and the operators' are."""
+        known = self.grounder.symmetry
+        if known is None or not goal:
+            return None
+        restrictions: list = [tuple(self.banned)]
+        if self.allows is not None:
+            own = getattr(self.allows, "own", None)
+            restrictions.append(self.allows if own is None else tuple(own))
+        if self.preferred is not None:
+            restrictions.append(self.preferred)
+        group_of = self.reduction.group_of if self.reduction is not None else None
+        return known.for_search(start, self.operators, goal, restrictions, group_of)
 
     def run(self) -> SearchResult:
         """Best-first: pop, goal test, limits, expand (which pushes), until the queue is empty."""
@@ -311,7 +333,7 @@ class _Search:
         split = self.preferred is not None and (self.twin is None or op.name == self.twin)
         for choice in ((True, False) if split else (None,)):
             bonus = -0.5 if choice else 0.0
-            grounded = self.grounder.ground(op, node.state, defer, self.admit, self.kept)
+            grounded = self.grounder.ground(op, node.state, defer, self.admit, self.kept, self.sym)
             steps = _Successors(self._admitted(grounded, node.state, key, group,
                                                allows=None if self.admit else self.allows,
                                                precondition=op.precondition if defer else None,
@@ -333,8 +355,9 @@ class _Search:
             # under A*, a formula step without parameter choices is queued before its
             # precondition is checked: most queued steps are never taken
             defer = self.lazy and op.kind != BLACK_BOX and op.parameters is None and op.precondition is not None
-            for step in self._admitted(self.grounder.ground(op, node.state, defer), node.state, key, group,
-                                       allows=self.allows):
+            sym = self.sym if op.kind != BLACK_BOX else None
+            for step in self._admitted(self.grounder.ground(op, node.state, defer, sym=sym), node.state, key,
+                                       group, allows=self.allows):
                 candidates.append((op, step, defer))
         if self.focus is not None:
             candidates, parts = self.focus.select(node.state, candidates)
@@ -427,10 +450,12 @@ class Grounder:
     """`Operator.ground` with membership remembered: whether an instance is in a role's
     concept is decided once per (concept, instance) - instances are immutable and hashed,
     concepts fixed - instead of once per node for every instance of the base. One grounder
-    serves every search of a planner (its sub-problems share most instances)."""
+    serves every search of a planner (its sub-problems share most instances). With a
+    `Symmetry`, searches given their goal ground only canonical bindings (`symmetry.py`)."""
 
-    def __init__(self) -> None:
+    def __init__(self, symmetry: Symmetry | None = None) -> None:
         self._member: dict[int, tuple[object, dict, dict]] = {}
+        self.symmetry = symmetry
 
     def pool(self, concept, state: State) -> list:
         """The instances of `state` in `concept`, by id. A state shares its parent's tuple
@@ -481,11 +506,13 @@ class Grounder:
                 insort(out, inst, key=_by_id)
         return out
 
-    def ground(self, op: Operator, state: State, defer: bool = False, admit=None, kept: dict | None = None):
+    def ground(self, op: Operator, state: State, defer: bool = False, admit=None, kept: dict | None = None,
+               sym: SearchSymmetry | None = None):
         """The steps `op.ground(state)` yields, in the same order; with `defer`, also those
         its precondition rejects (the caller checks it before taking one). `admit(op, role,
         instance)`, where given, filters each role's pool first (a frame's per-instance
-        test); `kept` remembers the filtered pools per (operator, role, pool)."""
+        test); `kept` remembers the filtered pools per (operator, role, pool). `sym` keeps
+        only the canonical binding of those that differ by interchangeable instances."""
         pools = []
         for role in op.inputs:
             pool = self.pool(role.concept, state)
@@ -503,10 +530,17 @@ class Grounder:
                 return
             pools.append(pool)
         names = [r.name for r in op.inputs]
+        check = None
+        if sym is not None:
+            reduced = sym.canonical(names, pools, state)
+            if reduced is not None:
+                pools, check = reduced
         pre, choose = op.precondition, op.parameters
         if defer and choose is None:
             pre = None
         for binding in _bindings(names, pools):
+            if check is not None and not check(binding):
+                continue
             if pre is not None and not pre(binding, state):
                 continue
             for params in (choose(binding, state) if choose else ({},)):
