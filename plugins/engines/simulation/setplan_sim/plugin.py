@@ -26,7 +26,20 @@ def _check(fault: str | None = None, record: str | None = None, **_options) -> N
         raise ValueError(f"sim executor: cannot record to {record}: a recording is a .gif or .mp4 file")
 
 
+def _replay(args, kernel) -> int:
+    from .replay import command
+    return command(args, kernel)
+
+
+def _replay_arguments(p) -> None:
+    """`setplan replay`'s options (declared here: the command line is built without loading the simulator)."""
+    p.add_argument("folder", help="a folder written by `setplan export-trajectories PLAN.json --out DIR`")
+    p.add_argument("--json", metavar="REPORT", help="write the replay report (goal_in_sim, misses, figures) here")
+
+
 @setplan.hookimpl
 def setplan_engine_register(register) -> None:
     register.level("L3", 3, "execution in the simulated cell")
     register.executor("sim", _executor, check=_check)
+    register.command("replay", _replay, _replay_arguments,
+                     help="play exported trajectories open loop in the simulated cell and judge the goal there")
