@@ -6,3 +6,4 @@ load where no geometry is installed, and no module of the cell imports another i
 
 CELL = "dualarm-cell"
 ARM_NAMES = ("left", "right")
+DEFAULT_ARMS = "panda,panda"     # the cell parameter arms: the models of the left and right station

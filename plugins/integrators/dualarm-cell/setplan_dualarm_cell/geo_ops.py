@@ -1,32 +1,42 @@
 """The dual-arm cell's geometric operators: how each skill is done with the geometry engine.
 
 The engine (setplan_geometry) brings the collision world, IK, motion planning and generic
-skills; the arm supplier its ArmSpec and grasps; the screwdriver supplier its bit. What is
-this cell's: two Pandas facing the table, where things stand (layout.py), which contacts the
-fixtures allow, where the box is put down, handed over and presented for screwing (tilted
-towards the driver), and assemble (the box held from below turned onto the lid).
+skills; each arm's supplier its ArmSpec and grasps; the screwdriver supplier its bit. What is
+this cell's: two arms facing the table (any installed models: the cell's `arms` parameter),
+where things stand (layout.py), which contacts the fixtures allow, where the box is put down,
+handed over and presented for screwing (tilted towards the driver), and assemble (the box
+held from below turned onto the lid).
 """
 from __future__ import annotations
 
 from collections import Counter
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import numpy as np
-from setplan_geometry.arms import ArmMount, ArmSpec, arm_from
+from setplan_geometry.arms import ArmSpec, arm_from
 from setplan_geometry.engine import APPROACH, GeoEngine
 from setplan_geometry.layouts import lid_fits, refuse_sizes
 from setplan_geometry.se3 import T_from_pose, make_T, rot_x, rot_z
 from setplan_geometry.state import GeoState, SkillResult
 from setplan_geometry.world import ObjectSpec
-from setplan_panda.grasps import grasps_for, handover_pairs, ungraspable
 from setplan_screwdriver.geometry import drive_screw, pick_screw
 
 from . import layout as L
 
-ARM_MODEL = "franka-panda"      # the arm both stations mount (its supplier registers it as a service)
+ARMS_NEEDED_BY = "L2 of the dual-arm cell"
 FIXTURES = ("table", "magazine")
 SCREW_TILTS_DEG = (35.0, 20.0, 50.0)   # box tilt towards the driver while screwing
+HANDOVER_YAWS = (0.0, np.pi / 2, -np.pi / 2, np.pi)
+
+
+@dataclass(frozen=True)
+class Handover:
+    """Object pose in the world and the two tcp grasps (giver's, taker's) at a handover."""
+
+    T_world_obj: np.ndarray
+    giver: object
+    taker: object
 
 
 def geo_name(ident: str) -> str:
@@ -51,12 +61,13 @@ class DualArmGeometry:
 
     def __init__(self, n_screws: int, sizes: tuple, arm: ArmSpec) -> None:
         self.sizes = L.cell_sizes(n_screws, dict(sizes) or L.part_sizes())
-        refuse_sizes("dualarm-cell", self.sizes, [ungraspable])
+        self.station = L.station_arms(arm)          # station -> ArmSpec (left, right)
+        refuse_sizes("dualarm-cell", self.sizes, [s.grasps.ungraspable for s in dict.fromkeys(self.station.values())])
         refuse_sizes("dualarm-cell", {"lid": self.sizes["lid"]}, [lambda k, s: lid_fits(self.sizes["box"], s)])
         if not 1 <= max(1, n_screws) <= 60:
             raise ValueError(f"dualarm-cell lays out at most 60 holes on the lid at L2, got {n_screws} screws")
         self.n_screws, self.arm = n_screws, arm
-        mounts = [ArmMount(a, arm, make_T(None, L.ARM_BASE_XYZ[a])) for a in L.ARM_NAMES]
+        mounts = L.mounts(arm)
         objects = {n: ObjectSpec(n, self.sizes[n]) for n in ("box", "lid", "screwdriver", "magazine")}
         objects["table"] = ObjectSpec("table", L.TABLE_SIZE)
         objects.update({f"screw_{i}": ObjectSpec(f"screw_{i}", self.sizes["screw"]) for i in range(n_screws)})
@@ -90,15 +101,29 @@ class DualArmGeometry:
     def pick(self, b, outcome, s: GeoState) -> SkillResult:
         arm, obj, mode = _arm(b["arm"]), geo_name(b["object"].id), outcome.outputs["arm"]["grasp"]
         screws = [o for o in s.object_pose if o.startswith("screw_")]
-        return self.engine.pick(s, arm, obj, mode, self.grasps(obj, mode), support=screws)
+        return self.engine.pick(s, arm, obj, mode, self.grasps(arm, obj, mode), support=screws)
 
     def pick_tool(self, b, outcome, s: GeoState) -> SkillResult:
-        tool = b["tool"].id
-        return self.engine.pick(s, _arm(b["arm"]), tool, "top", self.grasps(tool, "top"))
+        tool, arm = b["tool"].id, _arm(b["arm"])
+        return self.engine.pick(s, arm, tool, "top", self.grasps(arm, tool, "top"))
 
-    def grasps(self, obj: str, mode: str):
+    def grasps(self, arm: str, obj: str, mode: str):
+        """`arm`'s grasps of `obj` (its supplier's grasp knowledge, ArmSpec.grasps)."""
         dxs = {"box": (0.025, -0.025, 0.0)}.get(obj)
-        return grasps_for(obj, self.engine.world.objects[obj].size, mode, dxs=dxs)
+        return self.station[arm].grasps.grasps_for(obj, self.engine.world.objects[obj].size, mode, dxs=dxs)
+
+    def handover_pairs(self, giver: str, taker: str, obj: str, giver_mode: str) -> list[Handover]:
+        """Complementary grasps ("top" <-> "bottom") of the giver's and the taker's grippers,
+        each arm's own, with the object upright in the air at HANDOVER_XYZ turned by four
+        yaws; the hands take opposite ends (offsets of opposite sign), so that the fingers of
+        one never overlap the other's."""
+        size = self.engine.world.objects[obj].size
+        taker_mode = "bottom" if giver_mode == "top" else "top"
+        ends = (0.025, -0.025)
+        gs = self.station[giver].grasps.grasps_for("box", size, giver_mode, obj, dxs=ends)
+        ts = self.station[taker].grasps.grasps_for("box", size, taker_mode, obj, dxs=ends)
+        return [Handover(make_T(rot_z(yaw), L.HANDOVER_XYZ), g, t) for yaw in HANDOVER_YAWS for g in gs for t in ts
+                if np.sign(g.T_obj_tcp[0, 3]) != np.sign(t.T_obj_tcp[0, 3])]
 
     def place(self, b, outcome, s: GeoState) -> SkillResult:
         x, y = L.PLACE_XY
@@ -115,7 +140,7 @@ class DualArmGeometry:
     def handover(self, b, outcome, s: GeoState) -> SkillResult:
         giver, taker, obj = _arm(b["giver"]), _arm(b["taker"]), _held_id(b["giver"])
         mode = s.held[giver][1] if s.held.get(giver) else "top"
-        pairs = handover_pairs(self.engine.world.objects[obj].size, mode, L.HANDOVER_XYZ, obj=obj)
+        pairs = self.handover_pairs(giver, taker, obj, mode)
         return self.engine.handover(s, giver, taker, obj, pairs, "bottom" if mode == "top" else "top")
 
     def localize(self, b, outcome, s: GeoState) -> SkillResult:
@@ -225,10 +250,15 @@ class DualArmGeometry:
         return None
 
 
-def arm_spec(services) -> ArmSpec:
-    """The arm model this cell mounts, from the services the kernel composed (LookupError,
-    naming the installed arm models, where its supplier is not loaded)."""
-    return arm_from(services, ARM_MODEL, needed_by="L2 of the dual-arm cell")
+def arm_spec(services, arms: str = L.DEFAULT_ARMS) -> tuple[ArmSpec, ...]:
+    """The arm models this cell mounts, (left, right), from the services the kernel composed:
+    `arms` names them ("ur5,panda"; a model's full name or a dash-separated part of it). A
+    model no loaded supplier registers is a LookupError naming the installed ones."""
+    names = [a.strip() for a in str(arms).split(",")]
+    if len(names) != len(L.ARM_NAMES) or not all(names):
+        raise ValueError(f"cell 'dualarm-cell' parameter 'arms': {arms!r} must name {len(L.ARM_NAMES)} arm models "
+                         f"({', '.join(L.ARM_NAMES)}), e.g. ur5,panda")
+    return tuple(arm_from(services, n, needed_by=ARMS_NEEDED_BY) for n in names)
 
 
 @lru_cache(maxsize=4)

@@ -8,12 +8,14 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
+import numpy as np
 from setplan_geometry.layouts import centred_grid, face_grid
 from setplan_geometry.layouts import part_sizes as sizes_from
+from setplan_geometry.se3 import make_T
 
-from . import ARM_NAMES  # noqa: F401  (the discrete composition's arms; L.ARM_NAMES for L2/L3)
+from . import ARM_NAMES, DEFAULT_ARMS  # noqa: F401  (L.DEFAULT_ARMS for L2/L3)
 
-# Two Franka Panda arms 0.6 m apart, both facing +x (recipes 09/10 verified this layout).
+# Two arm stations 0.6 m apart, both facing +x (recipes 09/10 verified this layout with Pandas).
 ARM_BASE_XYZ = {"left": (0.0, 0.30, 0.0), "right": (0.0, -0.30, 0.0)}
 
 TABLE_CENTER = (0.55, 0.0, 0.10)
@@ -142,3 +144,35 @@ def loose(n: int) -> tuple[str, ...]:
 def cell_sizes(n: int, sizes: Mapping[str, tuple] = DEFAULT_SIZES) -> dict[str, tuple[float, float, float]]:
     """`sizes` with the magazine as large as the screw grid it holds for n screws."""
     return {**dict(sizes), "magazine": magazine_size(n, sizes)}
+
+
+# ------------------------------------------------------------ which arm stands where
+# The cell's arms are a parameter (arms=LEFT,RIGHT, any installed arm models): each station
+# mounts its model at the station's base, facing +x, raised where a model needs it to reach
+# the table and the handover spot. The Panda (the showcase) stands on the floor plane. A UR5
+# there cannot hold the box tool-down at the handover spot 0.55 m up and back off it (its
+# shoulder is 0.24 m lower than the Panda's: the wrist would be 0.9 m from it, past its reach),
+# so its base stands 0.2 m higher, level with the table top (a stand the collision world and
+# the simulation do not model as a body: nothing moves under the arm's base).
+MOUNT_RAISE = {"ur5": 0.20}     # arm model -> [m] its base stands above the floor plane
+
+
+def station_arms(arm) -> dict:
+    """{station: ArmSpec}: one spec for both stations, or one per station (left, right)."""
+    specs = (arm,) * len(ARM_NAMES) if not isinstance(arm, (tuple, list)) else tuple(arm)
+    if len(specs) != len(ARM_NAMES):
+        raise ValueError(f"dualarm-cell mounts {len(ARM_NAMES)} arms ({', '.join(ARM_NAMES)}), got {len(specs)}")
+    return dict(zip(ARM_NAMES, specs))
+
+
+def arm_base(station: str, spec) -> np.ndarray:
+    """The base pose of the arm `spec` at `station` (the layout's station base, raised as
+    MOUNT_RAISE says for its model)."""
+    x, y, z = ARM_BASE_XYZ[station]
+    return make_T(None, (x, y, z + MOUNT_RAISE.get(spec.model, 0.0)))
+
+
+def mounts(arm) -> list:
+    """The cell's ArmMounts for `arm` (see station_arms)."""
+    from setplan_geometry.arms import ArmMount
+    return [ArmMount(a, spec, arm_base(a, spec)) for a, spec in station_arms(arm).items()]

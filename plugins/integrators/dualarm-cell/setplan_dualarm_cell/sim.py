@@ -1,7 +1,7 @@
 """The dual-arm cell in SAPIEN (L3): its world description for the simulation engine.
 
 Built from layout.py and the part sizes the geometric level uses, so that the simulated cell
-is the one L2 plans against: two Pandas, the table, box, lid, screwdriver and magazine as
+is the one L2 plans against: the two arms, the table, box, lid, screwdriver and magazine as
 rigid boxes, the screws as parts standing in the magazine (the one slot layout of
 layout.screw_slots), the lid's seat on the box, the cameras. SimCell adds the cell's words
 (screws, holes, the bit) to the engine's generic scene.
@@ -9,7 +9,7 @@ layout.screw_slots), the lid's seat on the box, the cameras. SimCell adds the ce
 from __future__ import annotations
 
 import numpy as np
-from setplan_geometry.arms import ArmMount, ArmSpec
+from setplan_geometry.arms import ArmSpec
 from setplan_sim.camera import CameraSetup
 from setplan_sim.executor import SimSetup
 from setplan_sim.faults import FaultTargets
@@ -44,7 +44,7 @@ def sim_world(n_screws: int, sizes, arm: ArmSpec) -> SimWorld:
                for n in LOOSE]
     parts = [PartSpec(f"screw_{i}", sizes["screw"], SCREW_COLOR, "magazine", make_T(None, p))
              for i, p in enumerate(L.screw_slots(n_screws, sizes))]
-    return SimWorld([ArmMount(a, arm, make_T(None, L.ARM_BASE_XYZ[a])) for a in L.ARM_NAMES], bodies, CAMERAS,
+    return SimWorld(L.mounts(arm), bodies, CAMERAS,
                     parts=parts, seats=[Seat("lid", "box", lid_in_box(sizes), LID_SYMMETRIES)])
 
 

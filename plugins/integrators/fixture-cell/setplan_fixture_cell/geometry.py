@@ -19,7 +19,6 @@ from setplan_geometry.layouts import lid_fits, refuse_sizes
 from setplan_geometry.layouts import part_sizes as sizes_from
 from setplan_geometry.se3 import T_from_pose, make_T, rot_z
 from setplan_geometry.world import ObjectSpec
-from setplan_panda.grasps import grasps_for, ungraspable
 from setplan_screwdriver.geometry import drive_screw, pick_screw
 
 from . import layout as L
@@ -46,8 +45,8 @@ class FixtureGeometry:
     """Engine, initial state and the per-skill table of the fixture cell."""
 
     def __init__(self, n_screws: int, sizes: dict, arm: ArmSpec) -> None:
-        self.n, self.sizes = n_screws, sizes
-        refuse_sizes("fixture-cell", sizes, [ungraspable, lambda k, s: lid_fits(sizes["box"], s) if k == "lid" else None])
+        self.n, self.sizes, self.arm = n_screws, sizes, arm
+        refuse_sizes("fixture-cell", sizes, [arm.grasps.ungraspable, lambda k, s: lid_fits(sizes["box"], s) if k == "lid" else None])
         if n_screws > 60:
             raise ValueError(f"fixture-cell lays out at most 60 holes on the lid at L2, got {n_screws} screws")
         objects = {k: ObjectSpec(k, sizes[k]) for k in ("box", "lid", "screwdriver", "magazine")}
@@ -78,7 +77,8 @@ class FixtureGeometry:
         return [(k, body) for k in self.engine.gripper(L.ARM)]
 
     def grasps(self, obj: str, mode: str):
-        return grasps_for(obj, self.sizes.get(obj), mode)
+        """The arm's grasps of `obj` (its supplier's grasp knowledge, ArmSpec.grasps)."""
+        return self.arm.grasps.grasps_for(obj, self.sizes.get(obj), mode)
 
     def rest(self, obj: str, x: float, y: float, z0: float, yaw: float = 0.0) -> list[np.ndarray]:
         """Poses of obj resting with its bottom at height z0, both half turns."""
@@ -133,10 +133,11 @@ class FixtureGeometry:
         return simulation_setup(self)
 
 
-def arm_spec(services) -> ArmSpec:
-    """The arm model this cell mounts, from the services the kernel composed (LookupError,
-    naming the installed arm models, where its supplier is not loaded)."""
-    return arm_from(services, L.ARM_MODEL, needed_by="L2 of the fixture cell")
+def arm_spec(services, arm: str = L.ARM_MODEL) -> ArmSpec:
+    """The arm model `arm` this cell mounts (a model's name or a dash-separated part of it),
+    from the services the kernel composed (LookupError, naming the installed arm models,
+    where no loaded supplier registers it)."""
+    return arm_from(services, arm, needed_by="L2 of the fixture cell")
 
 
 @lru_cache(maxsize=4)

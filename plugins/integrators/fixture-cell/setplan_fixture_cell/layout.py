@@ -1,13 +1,14 @@
 """Where things stand in the fixture cell. World frame: x from the arm's base towards the
-table, z up; lengths in metres. One Panda at the origin; a pedestal fixture on the table
-holds the box from below (its top is the box's seat); the lid, the screwdriver and the
-magazine stand around it. The geometric level and the simulation read only this module."""
+table, z up; lengths in metres. One arm at the origin (the cell's `arm` parameter, a Panda
+by default); a pedestal fixture on the table holds the box from below (its top is the box's
+seat); the lid, the screwdriver and the magazine stand around it. The geometric level and
+the simulation read only this module."""
 from __future__ import annotations
 
 from setplan_geometry.layouts import centred_grid, face_grid
 
 ARM = "arm"
-ARM_MODEL = "franka-panda"
+ARM_MODEL = "panda"          # the default arm (the cell parameter arm)
 TABLE_CENTER, TABLE_SIZE = (0.55, 0.0, 0.10), (0.50, 0.90, 0.20)
 TABLE_TOP = TABLE_CENTER[2] + TABLE_SIZE[2] / 2
 FIXTURE_XY, FIXTURE_SIZE = (0.38, 0.30), (0.07, 0.05, 0.06)     # narrower than the box: fingers fit

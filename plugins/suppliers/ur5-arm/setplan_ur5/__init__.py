@@ -1,0 +1,1 @@
+"""Component supplier plugin: a Universal Robots UR5 with a parallel two-finger gripper of its own."""
