@@ -12,12 +12,13 @@ import numpy as np
 
 from setplan.files import WriteError, write_atomic
 
+from .learned import learned_rules
 from .robot import asset_script
 from .scene import local_models, resolve_scene
 from .timeline import build_timeline
 from .tree import annotate_execution, annotate_original_ids, failure_count, page_tree
 
-STATIC = ("three.min.js", "OrbitControls.js", "viewer.js", "viewer.css", "LICENSE-three.txt")
+STATIC = ("three.min.js", "OrbitControls.js", "learned.js", "viewer.js", "viewer.css", "LICENSE-three.txt")
 
 
 def harmonizer_report(plan: dict, kernel=None) -> tuple[dict | None, str]:
@@ -126,10 +127,12 @@ def build_page(plan: dict, out: Path, kernel=None) -> tuple[str, list[str]]:
         "view3d": view3d, "scene_source": scene_source,
         "harmonizer": report, "harmonizer_source": report_source,
         "execution": _execution(plan),
+        "learned": learned_rules(plan),
     }
     title = f"setplan: {plan.get('domain', 'plan')} ({plan.get('status', '?')})"
     tags = "\n".join(f'<script src="{s}"></script>' for s in
-                     ["assets/three.min.js", "assets/OrbitControls.js", *scripts, "assets/viewer.js"])
+                     ["assets/three.min.js", "assets/OrbitControls.js", *scripts, "assets/learned.js",
+                      "assets/viewer.js"])
     html = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8">
 <title>{_esc(title)}</title>

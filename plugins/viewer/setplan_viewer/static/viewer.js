@@ -715,6 +715,9 @@
   tree();
   if (D.execution) execution();
   harmonizer();
+  // sections other scripts register (learned.js: the learned rules and one failed pose each)
+  for (const add of window.setplanSections || []) add({ D: D, V: V, el: el, section: section, showFailure: showFailure,
+                                                       replay: !!(V && V.timeline && V.timeline.times.length) });
   if (V && V.timeline && V.timeline.times.length) {
     init3d();
   } else {
