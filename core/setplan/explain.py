@@ -12,17 +12,54 @@ def explain_plan_json(data: dict) -> str:
     for name, st in (data.get("levels") or {}).items():
         lines.append(f"  {name}: {st['steps']} steps, {st['backtracks']} backtracks, {st['time_s']:.3f} s")
 
+    learning = (data.get("extras") or {}).get("learning") or {}
+    pruned = _pruned_where(learning)
+    evidence = {e.get("planned"): e.get("rule") for e in learning.get("evidence") or []}
+    lines += [f"  ~ pruned by learned rule {line}" for line in pruned.get("", [])]
+
     def walk(nodes, depth):
         for node in nodes:
             mark = " [executed]" if node.get("executed") else ""
             lines.append(f"{'  ' * depth}- {node['level']} {node['step']}{mark}")
+            lines.extend(f"{'  ' * depth}  ~ pruned by learned rule {line}" for line in pruned.get(node["step"], []))
             for fail in node.get("failed", []):
-                lines.append(f"{'  ' * depth}  x failed refinement of {fail['step']} ({fail['level']}): {fail['reason']}")
+                lesson = f" [evidence for learned rule {evidence[fail['step']]}]" if fail["step"] in evidence else ""
+                lines.append(f"{'  ' * depth}  x failed refinement of {fail['step']} ({fail['level']}): "
+                             f"{fail['reason']}{lesson}")
                 walk(fail.get("partial", []), depth + 2)
             walk(node.get("children", []), depth + 1)
     walk(data.get("tree", []), 0)
+    lines += _learned_rules(learning)
     lines += _flat_plans(data)
     return "\n".join(lines)
+
+
+def _pruned_where(learning: dict) -> dict[str, list[str]]:
+    """Per abstract step (its label; "" the top level): `rule: step xN, ...` for the steps a
+    learned rule kept out of the search that refined it."""
+    out: dict[str, list[str]] = {}
+    for rule, where in sorted((learning.get("pruned") or {}).items()):
+        for parent, steps in where.items():
+            shown = ", ".join(f"{label} x{n}" for label, n in list(steps.items())[:6])
+            more = f", ... ({len(steps)} steps)" if len(steps) > 6 else ""
+            out.setdefault(parent, []).append(f"{rule}: {shown}{more}")
+    return out
+
+
+def _learned_rules(learning: dict) -> list[str]:
+    """The rules file as the run left it, and what the run adopted or retracted."""
+    if not learning:
+        return []
+    lines = [f"learned rules ({learning.get('file', 'rules file')}; adopted after "
+             f"{learning.get('adopt_after')} distinct failed situations):"]
+    for rule in learning.get("rules") or []:
+        lines.append(f"  {rule['id']} [{rule['status']}] {rule['level']} {rule['operator']}: not refined where "
+                     f"{rule.get('describe', rule.get('condition'))}; {rule['reason']}; evidence {rule['evidence']}, "
+                     f"pruned {rule.get('pruned', 0)}")
+        if rule.get("note"):
+            lines.append(f"    {rule['note']}")
+    lines += [f"  this run: {event}" for event in learning.get("events") or []]
+    return lines
 
 
 def _step_label(step: dict) -> str:

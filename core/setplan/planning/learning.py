@@ -58,6 +58,7 @@ class Learner:
         self._capture: list | None = None
         self._positives: dict[tuple[str, str], dict[str, dict]] = {}
         self._pending: list[tuple[Rule, str, dict]] = []
+        self._failed_label = ""
         self._index()
 
     # ------------------------------------------------------------------ the file
@@ -114,7 +115,7 @@ class Learner:
         ).encode()).hexdigest()[:12]
         blocked = list(self._positives.get(key, {}).values()) + [
             r.witness for r in self.rules if r.status == "retracted" and (r.operator, r.level) == key and r.witness]
-        label = _label(key[0], binding)
+        label, self._failed_label = _label(key[0], binding), step.label()
         for rule in self.rules:
             if (rule.operator, rule.level) != key or rule.reason != why or rule.status == "retracted":
                 continue
@@ -192,7 +193,7 @@ class Learner:
         return seen[-1] if seen else step.binding
 
     def _evidence(self, rule: Rule, fingerprint: str, label: str, detail: dict | None) -> None:
-        self.evidence_of.append({"step": label, "where": self.where, "rule": rule.id})
+        self.evidence_of.append({"step": label, "planned": self._failed_label, "rule": rule.id})
         rule.last_seen = self._now()
         if rule.example is None:
             rule.example = {"step": label, "detail": detail}
