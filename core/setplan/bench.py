@@ -86,6 +86,14 @@ def _worker_kernel(block: tuple[str, ...]):
         return kernel
 
 
+def fault_options(fault: str) -> dict:
+    """The executor options of a sweep's fault entry: a fault file (a .yaml or .yml path, from
+    --fault-file) or a kind's name (--faults)."""
+    if not fault:
+        return {}
+    return {"fault_file": fault} if fault.endswith((".yaml", ".yml")) else {"fault": fault}
+
+
 def run_one(product: str, params: dict, domain: str, seed: int, levels: Sequence[str],
             noise: float = 0.05, block: Sequence[str] = (), execute: str | None = None,
             cell: str | None = None, swept: str = POINT, value: int = 0, fault: str = "",
@@ -106,8 +114,8 @@ def run_one(product: str, params: dict, domain: str, seed: int, levels: Sequence
     try:
         kernel = _worker_kernel(tuple(block))
         composed, result, report = plan_once(kernel, product, dict(params), domain == "optimized", levels,
-                                             seed, execute=execute, noise=noise, cell=cell, fault=fault or None,
-                                             reuse=reuse, learn=learn)
+                                             seed, execute=execute, noise=noise, cell=cell, reuse=reuse,
+                                             learn=learn, **fault_options(fault))
         row["parts"] = composed.notes.get("parts", 0)     # as the product counts them
     except Exception as exc:                       # noqa: BLE001 - recorded in the row
         row.update(success=False, plan_length=0, backtracks=0, planning_time_s=0.0,
@@ -423,14 +431,57 @@ def _iter_local(tasks, workers, submit_args, fresh: bool = False):
                 proc.join(5)
 
 
-def _iter_dask(tasks, address, submit_args):
+_CHILD = """
+import json, os, sys
+try:                                  # the run ends with the worker process that started it
+    import ctypes, signal
+    ctypes.CDLL(None).prctl(1, signal.SIGKILL)      # PR_SET_PDEATHSIG (Linux)
+    if os.getppid() != int(sys.argv[3]):
+        sys.exit(1)
+except (OSError, AttributeError):
+    pass
+from setplan.bench import run_one
+with open(sys.argv[1]) as fh:
+    args = json.load(fh)
+row = run_one(*args)
+with open(sys.argv[2], "w") as fh:
+    json.dump(row, fh)
+"""
+
+
+def run_one_fresh(*args) -> dict:
+    """`run_one` in a Python process of its own, started by this one and waited for: a Dask
+    worker's task, so that a row is what `setplan plan --seed K` gives whatever the worker
+    ran before (black-box operators learn: caches, recent IK solutions, random streams). A
+    plain subprocess, since a Dask worker may be a daemon process, which multiprocessing does
+    not let have children; plain values in and out (JSON files), nothing unpickled. A run
+    whose process dies (not its planning: run_one records that in the row) raises, so Dask
+    runs it again, on this worker or another."""
+    import json
+    import subprocess
+    import tempfile
+    with tempfile.TemporaryDirectory(prefix="setplan-run-") as tmp:
+        src, dst = Path(tmp) / "args.json", Path(tmp) / "row.json"
+        src.write_text(json.dumps(list(args)))
+        proc = subprocess.run([sys.executable, "-c", _CHILD, str(src), str(dst), str(os.getpid())],
+                              stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        if proc.returncode != 0 or not dst.exists():
+            tail = proc.stderr.decode(errors="replace").strip().splitlines()[-1:] or [""]
+            raise RuntimeError(f"setplan bench: the run's process ended with status {proc.returncode}: {tail[0]}")
+        return json.loads(dst.read_text())
+
+
+def _iter_dask(tasks, address, submit_args, fresh: bool = False):
+    """Rows from a Dask cluster as they finish; with `fresh`, each run in a process of its own
+    (run_one_fresh). A worker lost mid-run loses nothing: the scheduler runs its tasks again
+    on another worker (they are pure=False but deterministic: the same seed, the same row)."""
     from dask.distributed import Client, as_completed
     client = Client(address)
     try:
         if not tasks:
             return
         cols = list(zip(*[submit_args(t) for t in tasks]))
-        futures = client.map(run_one, *cols, pure=False)
+        futures = client.map(run_one_fresh if fresh else run_one, *cols, pure=False)
         try:
             for fut in as_completed(futures):
                 yield fut.result()
@@ -451,7 +502,7 @@ def sweep(kernel, *, product: str, values: Sequence[int], runs: int, domains: Se
     """Run (or continue) the sweep of parameter `swept` over `values` (with the fixed
     `params`) into ``out``; return (rows of this sweep, its summary rows, the summary of every
     row in ``out``, which is what summary.csv holds: a sweep that adds one point to a folder
-    leaves the others' figures in place). `fresh`: each local run
+    leaves the others' figures in place). `fresh`: each run (local or on Dask)
     in a process of its own, so that a row is what `setplan plan` with its seed gives (black-box
     operators learn: caches, recent IK solutions, the motion planner's random stream)."""
     from tqdm import tqdm
@@ -490,7 +541,7 @@ def sweep(kernel, *, product: str, values: Sequence[int], runs: int, domains: Se
     print(f"setplan bench: {len(wanted)} runs ({len(wanted) - len(todo)} already in {runs_path}), "
           f"{len(todo)} to go on {where}", file=sys.stderr)
     writer = RunsWriter(runs_path, columns)
-    it = _iter_dask(todo, scheduler, submit_args) if scheduler else _iter_local(todo, workers, submit_args, fresh)
+    it = _iter_dask(todo, scheduler, submit_args, fresh) if scheduler else _iter_local(todo, workers, submit_args, fresh)
     # a bar on a terminal; in a log (CI) one plain line per finished run instead
     from .progress import for_command
     tty = sys.stderr.isatty()
@@ -611,8 +662,9 @@ def run_bench(kernel, args) -> int:
         print(f"setplan: warning: {warning}", file=sys.stderr)
     block = [p[3:] for p in (getattr(args, "plugin_opts", None) or []) if p.startswith("no:")]
     faults = _names(getattr(args, "faults", None) or "") if getattr(args, "faults", None) else []
-    if faults and not getattr(args, "execute", None):
-        print("setplan bench: error: --faults needs --execute", file=sys.stderr)
+    files = [str(Path(f).resolve()) for f in _names(getattr(args, "fault_file", None) or "")]
+    if (faults or files) and not getattr(args, "execute", None):
+        print(f"setplan bench: error: {'--faults' if faults else '--fault-file'} needs --execute", file=sys.stderr)
         return 2
     try:                          # what the executor cannot take is refused before the first run
         for fault in faults:
@@ -620,6 +672,13 @@ def run_bench(kernel, args) -> int:
     except (KeyError, ValueError) as exc:
         print(f"setplan bench: error: --faults: {str(exc).strip(chr(34))}", file=sys.stderr)
         return 2
+    try:
+        for path in files:
+            kernel.check_executor(args.execute, fault_file=path)
+    except (KeyError, ValueError) as exc:
+        print(f"setplan bench: error: --fault-file: {str(exc).strip(chr(34))}", file=sys.stderr)
+        return 2
+    faults += files
     out = Path(args.out)
     try:
         rows, summary, folder = sweep(kernel, product=args.product, values=values, runs=args.runs,

@@ -139,6 +139,7 @@ def cmd_plan(args) -> int:
                                                progress=progress if args.verbose else reporter,
                                                heuristic=args.heuristic, reduction=args.reduction,
                                                reuse=args.reuse, cell=args.cell, fault=args.fault,
+                                               fault_file=args.fault_file,
                                                learn=args.learn)
     except Exception as exc:  # noqa: BLE001 - a bad product file, a broken plugin: say where
         _report_plugin_errors(kernel)
@@ -339,6 +340,9 @@ def build_parser(declared: dict | None = None, commands: dict | None = None) -> 
     p.add_argument("--fault", metavar="KIND", default=None,
                    help="with --execute: inject one fault of this kind at a step drawn from --seed "
                         "(the executor names its kinds; docs/execution.md)")
+    p.add_argument("--fault-file", metavar="FAULTS.yaml", default=None,
+                   help="with --execute: inject the faults this file describes (when, what, to which object, "
+                        "how much; docs/execution.md)")
     p.add_argument("-v", "--verbose", action="store_true",
                    help="print every plan found while planning (timestamped, on stderr) and the bottom-level plan")
     p.add_argument("-q", "--quiet", action="store_true",
@@ -400,6 +404,9 @@ def build_parser(declared: dict | None = None, commands: dict | None = None) -> 
     p.add_argument("--faults", metavar="K1,K2,...", default=None,
                    help="with --execute: every run once per fault kind, injected at a step drawn from "
                         "its seed (docs/execution.md)")
+    p.add_argument("--fault-file", metavar="F1.yaml,F2.yaml", default=None,
+                   help="with --execute: every run once per fault file (its faults injected together; "
+                        "docs/execution.md)")
     p.add_argument("--learn", metavar="FILE", default=None,
                    help="rules learned from failed refinements, carried from run to run (one run after the "
                         "other, in seed order; FILE read, extended and written back as `setplan plan --learn`)")

@@ -102,10 +102,12 @@ def plan_once(kernel: Kernel, product: str, params: dict | None, optimize: bool,
               execute: str | None = None, noise: float = 0.05, record: str | None = None,
               progress: Callable[[str], None] | None = None, heuristic: str = "goal-count",
               reduction: bool = True, cell: str | None = None, fault: str | None = None,
+              fault_file: str | None = None,
               reuse: bool = True, learn: str | None = None) -> RunResult:
     """Compose, plan (and execute) once.
 
-    `fault` goes to the executor as an option (the executor knows its fault kinds).
+    `fault` and `fault_file` go to the executor as options (the executor knows its fault kinds
+    and reads the file).
     `params` are the product's and cell's parameters (checked by the kernel against what
     they declare); the run's seed and noise go along (a cell that samples its geometric world
     with them plans in the world its executor then runs in). `learn`: a rules file read (where
@@ -116,17 +118,19 @@ def plan_once(kernel: Kernel, product: str, params: dict | None, optimize: bool,
         given = ", ".join(f"{k}={v}" for k, v in sorted((params or {}).items()))
         learner = Learner.from_file(learn, context=f"{product}{' ' + given if given else ''}, seed {seed}")
     params = dict(params or {}, seed=seed, noise=noise)
+    faults = {k: v for k, v in (("fault", fault), ("fault_file", fault_file)) if v}
     if execute:                  # the executor's own check of its options, before any work
-        kernel.check_executor(execute, record=record, **({"fault": fault} if fault else {}))
+        kernel.check_executor(execute, record=record, **faults)
     domain = kernel.compose(product, cell=cell, levels=levels, optimize=optimize, learned=learner, **params)
     check_levels_have_operators(domain)
     executor = None
     if execute:
         executor = kernel.executor(execute, domain, seed=seed, noise=noise, record=record,
-                                   **({"fault": fault} if fault else {}))
+                                   **faults)
         executor.start()
-    elif fault:
-        raise ValueError(f"--fault {fault}: faults are injected into an executed run (give --execute)")
+    elif faults:
+        flag = f"--fault {fault}" if fault else f"--fault-file {fault_file}"
+        raise ValueError(f"{flag}: faults are injected into an executed run (give --execute)")
     def planned():
         return plan(domain, algorithm=algorithm, heuristic=heuristic, executor=executor, progress=progress,
                     reduction=reduction, reuse=reuse, learner=learner)

@@ -12,7 +12,8 @@ Budgets count work, so a run on a busy machine gets as far as one on an idle mac
 wall-clock `timeout_s` exists only as the user's choice; when it is spent the run ends with
 status "timeout" (a spent budget of failures ends it with "limit"). A refused step is a
 failed refinement like any other (the level then chooses differently, or hands the failure
-up); a spent run budget ends the run.
+up); a spent run budget ends the run, and so does an executor's GoalUnreachable (status
+"failed": what it observed cannot reach the goal).
 """
 from __future__ import annotations
 
@@ -62,6 +63,15 @@ class RunBudgetSpent(Exception):
     def __init__(self, message: str, status: str = "limit") -> None:
         super().__init__(message)
         self.status = status
+
+
+class GoalUnreachable(RunBudgetSpent):
+    """The executor observed a world from which the goal cannot be reached (a part gone, out
+    of every arm's reach): the run ends at once with status "failed" and the executor's reason,
+    which names the object and why, instead of spending its retries on it."""
+
+    def __init__(self, message: str) -> None:
+        super().__init__(message, status="failed")
 
 
 @dataclass

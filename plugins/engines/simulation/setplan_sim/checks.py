@@ -55,7 +55,7 @@ class StepChecks:
     def before(self, label: str, name: str, b, state: State, geo0, trajs, reached: bool) -> None:
         """Look again at the free bodies the step will touch (before anything moves): one
         that is not where it was believed fails the step with its new estimate."""
-        self.faults.before_step(label, trajs)
+        self.faults.before(label, name, [i.id for i in b.values()], trajs, geo0)
         touched = self.touched(geo0, name, b, trajs, reached)
         if not touched:
             return

@@ -31,8 +31,10 @@ from setplan.progress import current as progress
 
 from .belief import Belief, Holding, geo_of, with_geo
 from .checks import StepChecks
-from .faults import CellFaults, FaultInjector, check_kind
+from .fault_file import load_fault_file
+from .faults import CellFaults, Fault, check_kind, faults_of
 from .goal import check_goal, goal_in_sim
+from .observe import Reachability
 from .perception import Perception
 from .recovery import Recovery
 from .report import (
@@ -77,6 +79,7 @@ class SimExecutor(Executor):
             (3-8 mm against < 1 mm in the runs measured), so it checks rather than replaces.
         fps: GIF frames per simulated second (an MP4 takes VIDEO_FPS and VIDEO_SPEED).
         fault: inject one fault of this kind (faults.KINDS) at an opportunity drawn from `seed`.
+        fault_file: a fault file (docs/execution.md): its faults are injected too.
     """
 
     steps = _logged("steps", "one record per executed step")
@@ -88,9 +91,11 @@ class SimExecutor(Executor):
     pre_checks = _logged("pre_checks", "looks before a step touches a body (errors logged)")
 
     def __init__(self, domain, seed: int = 0, noise: float = 0.05, record: str | None = None,
-                 cell=None, wrist: str | bool = "verify", fps: float = 5.0, fault: str | None = None) -> None:
+                 cell=None, wrist: str | bool = "verify", fps: float = 5.0, fault: str | None = None,
+                 fault_file: str | None = None) -> None:
         if fault is not None:
             check_kind(fault)
+        specs = load_fault_file(fault_file) if fault_file else []
         check_recording(record)
         world = domain.initial.get("world")
         if world is None:
@@ -101,7 +106,7 @@ class SimExecutor(Executor):
                              f"simulation())")
         self.domain = domain
         self.setup: SimSetup = model.simulation()
-        self.n_screws = int(world.get("screws") or 0)
+        self.n_screws = int(world.get("screws") or 0)     # the parts the run inserts
         self.log = RunLog()
         self.run_report = RunReport(self.log, seed, noise, self.n_screws, record)
         t0 = time.perf_counter()
@@ -127,13 +132,15 @@ class SimExecutor(Executor):
         vision = self.setup.vision(domain.services)
         self.objects = tuple(self.setup.localizable)
         self.specs = {n: vision.ObjectSpec(n, size, color) for n, (size, color) in self.setup.localizable.items()}
-        injector = None if fault is None else FaultInjector(fault, seed, self.setup.fault_targets,
-                                                            max(1, self.n_screws), 2 * len(self.objects))
+        faults = faults_of(fault, specs, seed, self.setup.fault_targets, cell, max(1, self.n_screws),
+                           2 * len(self.objects))
         self.belief = Belief(self.objects, self.followers)
         self.holding = Holding()
-        self.faults = CellFaults(injector, cell, self.belief)
+        self.faults = CellFaults(faults, cell, self.belief, self.setup.fault_targets)
         self.perception = Perception(cell, vision, self.specs, self.belief, noise, self.faults, self.log)
-        self.recovery = Recovery(cell, self.perception, self.belief, self.faults, self.holding)
+        self.reachability = Reachability(cell, getattr(model, "engine", None),
+                                         {n: size for n, (size, _) in self.setup.localizable.items()})
+        self.recovery = Recovery(cell, self.perception, self.belief, self.faults, self.holding, self.reachability)
         self.checks = StepChecks(cell, self.perception, self.belief, self.faults, self.holding, self.recovery,
                                  self.log, tuple(self.setup.recheck))
         self.runner = StepRunner(cell, self.perception, self.checks, self.recovery, self.faults, self.belief,
@@ -150,8 +157,8 @@ class SimExecutor(Executor):
         self.perception.vision = value
 
     @property
-    def fault(self) -> FaultInjector | None:
-        """The run's fault injector (None: no fault)."""
+    def fault(self) -> Fault | None:
+        """The run's (first) fault (None: no fault)."""
         return self.faults.injector
 
     @property

@@ -14,14 +14,19 @@ def _executor(domain, **options):
     return SimExecutor(domain, **options)
 
 
-def _check(fault: str | None = None, record: str | None = None, **_options) -> None:
-    """What SimExecutor refuses, told before any work: an unknown fault kind, a recording
-    that is neither .gif nor .mp4 (setplan bench and callers ask before their first run)."""
+def _check(fault: str | None = None, record: str | None = None, fault_file: str | None = None,
+           **_options) -> None:
+    """What SimExecutor refuses, told before any work: an unknown fault kind, a fault file
+    that does not parse, a recording that is neither .gif nor .mp4 (setplan bench and callers
+    ask before their first run)."""
     from pathlib import Path
 
+    from .fault_file import load_fault_file
     from .faults import check_kind
     if fault:
         check_kind(fault)
+    if fault_file:
+        load_fault_file(fault_file)
     if record and Path(record).suffix.lower() not in (".gif", ".mp4"):
         raise ValueError(f"sim executor: cannot record to {record}: a recording is a .gif or .mp4 file")
 

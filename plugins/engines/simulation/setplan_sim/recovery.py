@@ -1,5 +1,6 @@
 """How a failed step ends: the arms back off, what lies free is looked at again, and the planner
-gets the observed state (OperatorFailure) to re-plan from.
+gets the observed state (OperatorFailure) to re-plan from, or, where what it sees cannot reach
+the goal any more (observe.py), the run ends as failed with the reason.
 
 What ran cannot be undone; the planner re-plans from what the cameras see afterwards, so a
 failure must leave the arms clear of the bodies and the belief fresh.
@@ -14,15 +15,17 @@ from setplan import OperatorFailure, State
 
 from .belief import Belief, Holding, geo_of, with_geo
 from .faults import CellFaults
+from .observe import Reachability
 from .perception import PRIOR_MARGIN_M, Perception
 
 
 class Recovery:
     """Stops a failed step in the cell and raises with the state observed after it."""
 
-    def __init__(self, cell, perception: Perception, belief: Belief, faults: CellFaults, holding: Holding) -> None:
+    def __init__(self, cell, perception: Perception, belief: Belief, faults: CellFaults, holding: Holding,
+                 reachability: Reachability | None = None) -> None:
         self.cell, self.perception, self.belief = cell, perception, belief
-        self.faults, self.holding = faults, holding
+        self.faults, self.holding, self.reachability = faults, holding, reachability
 
     def back_off(self, done: list) -> None:
         """Undo the motions of a failed step, last first (the arms end where the step started)."""
@@ -49,6 +52,8 @@ class Recovery:
                                    wrist_arms=arms)
         for body in look.resting_assemblies(geo):
             est.update(look.localize_assembly(geo, body, "recover", radius=PRIOR_MARGIN_M))
+        if self.reachability is not None:     # a body not found again: gone, out of reach, tipped?
+            self.reachability.check([n for n in self.belief.free_objects(geo) if n not in est])
         observed = with_geo(state, self.belief.poses_with(geo, est))
         raise OperatorFailure(reason, observed=observed)
 

@@ -56,16 +56,17 @@ class StepRunner:
             for e in events:
                 if e["when"] == "after":
                     self.after(name, e, state, done)
-        self.faults.after_step(label, name, trajs, geo0, self.holding.attached_now)
+        ids = [i.id for i in b.values()]
+        self.faults.end(label, name, ids, trajs, geo0, self.holding.attached_now)
         self.checks.holds(name, state, done, geo_after)
         self.checks.attached(name, state, done)
         target = next((e["object"] for t in trajs for e in t.get("events", ()) if e["kind"] == "localize"), None)
-        if target is None:
-            return geo_after
-        arm = next(e["arm"] for t in trajs for e in t.get("events", ()) if e["kind"] == "localize")
-        T = self.perception.wrist_look(self.wrist, arm, target, estimate.get(target), geo0)
-        out = self.belief.poses_with(geo_after, {target: T}) if T is not None else geo_after
-        self.faults.after_localize(label, name, target, geo0)
+        out = geo_after
+        if target is not None:
+            arm = next(e["arm"] for t in trajs for e in t.get("events", ()) if e["kind"] == "localize")
+            T = self.perception.wrist_look(self.wrist, arm, target, estimate.get(target), geo0)
+            out = self.belief.poses_with(geo_after, {target: T}) if T is not None else geo_after
+        self.faults.after(label, name, ids, trajs, geo0)
         return out
 
     def run(self, traj: dict, done: list) -> None:

@@ -45,6 +45,9 @@ def setplan_integrator_register(register) -> None:
     if installed("setplan_geometry"):           # the [geometry] extra: L2
         from setplan_geometry.twin import register_twins
         register_twins(register, l1_operators(), cell=CELL)
+    if installed("setplan_sim"):                # the fault name this cell's users know (--fault lose-screw)
+        from setplan_sim.faults import alias
+        alias("lose-screw", "lose-part")        # the screw falls off the bit before insertion
     if installed("setplan_pddl"):               # the [pddl] extra: the exporter reads these schemas
         from setplan_pddl import SERVICE
 

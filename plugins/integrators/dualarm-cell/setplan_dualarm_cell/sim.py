@@ -120,7 +120,8 @@ def simulation_setup(n_screws: int, sizes, arm: ArmSpec) -> SimSetup:
 
     # faults (setplan_sim.faults): the lid is not moved, as the box hangs over it (held at its
     # view pose) when the lid is next touched and the depth camera sees it only in part
-    targets = FaultTargets(movable=("box", "screwdriver"), graspable=("box", "lid"), fixtures=("magazine",))
+    targets = FaultTargets(movable=("box", "screwdriver"), graspable=("box", "lid"), fixtures=("magazine",),
+                           kinds={"object": ("box", "lid"), "tool": ("screwdriver",)})
     return SimSetup(lambda noise, seed, initial=None: SimCell(max(1, n_screws), noise, seed, sizes, arm=arm,
                                                               initial=initial),
                     {n: (sizes[n], OBJECT_COLOR[n]) for n in LOOSE}, goal=goal, fault_targets=targets,
