@@ -488,8 +488,14 @@ def write_plugin(role: str, name: str, out: Path | str = ".") -> Path:
 
 def cmd_new_plugin(args: argparse.Namespace) -> int:
     try:
-        root = write_plugin(args.role, args.name, args.out)
-    except (ValueError, FileExistsError) as exc:
+        if getattr(args, "arm", None):
+            if args.role != "supplier":
+                raise ValueError("--arm writes an arm supplier: use it with --role supplier")
+            from .scaffold_arm import write_arm_plugin
+            root = write_arm_plugin(Names.of(args.name), args.arm, args.out, args.srdf, args.package_dir)
+        else:
+            root = write_plugin(args.role, args.name, args.out)
+    except (ValueError, FileExistsError, OSError) as exc:
         print(f"setplan new-plugin: error: {exc}", file=sys.stderr)
         return 2
     print(f"wrote {root}/ ({args.role} plugin {args.name!r})")
@@ -503,4 +509,9 @@ def add_subcommand(sub) -> None:
     p.add_argument("--role", required=True, choices=ROLES)
     p.add_argument("name", help="distribution, entry-point and module name (my-component -> my_component)")
     p.add_argument("--out", default=".", metavar="DIR", help="folder to write the package into")
+    p.add_argument("--arm", metavar="URDF", help="(supplier) an arm supplier declared from this URDF")
+    p.add_argument("--srdf", metavar="SRDF", help="(with --arm) its self-collision pairs to ignore "
+                   "(default: each link with its parent)")
+    p.add_argument("--package-dir", metavar="DIR", help="(with --arm) the folder package:// URIs resolve "
+                   "against (default: the URDF's folder)")
     p.set_defaults(func=cmd_new_plugin)

@@ -7,6 +7,12 @@ the same URDF (and SRDF) the geometric level plans with.
 """
 from __future__ import annotations
 
+import atexit
+import os
+import shutil
+import tempfile
+from functools import lru_cache
+
 import numpy as np
 from setplan_geometry.arms import ArmMount
 
@@ -14,6 +20,30 @@ from .se3 import from_pose, to_pose
 
 DEFAULT_SIM = {"arm_kp": 4000.0, "arm_kd": 200.0, "arm_effort": None, "finger_kp": 1000.0, "finger_kd": 50.0,
                "grip_force": 20.0, "friction": 1.0}
+
+
+@lru_cache(maxsize=16)
+def resolved_urdf(urdf: str, package_dir: str) -> str:
+    """A copy of `urdf` whose package:// URIs are absolute paths under `package_dir`: SAPIEN
+    3.0's loader ignores its package_dir and looks for package:// files only in the folders
+    above the URDF, which fails for a URDF kept apart from its meshes (a supplier's composed
+    one). The copy lives in a temporary folder removed when the process ends."""
+    with open(urdf) as f:
+        text = f.read()
+    if "package://" not in text:
+        return urdf
+    text = text.replace("package://", os.path.abspath(package_dir) + os.sep)
+    fd, path = tempfile.mkstemp(prefix="setplan-arm-", suffix=".urdf", dir=_tmpdir())
+    with os.fdopen(fd, "w") as f:
+        f.write(text)
+    return path
+
+
+@lru_cache(maxsize=1)
+def _tmpdir() -> str:
+    path = tempfile.mkdtemp(prefix="setplan-sim-")
+    atexit.register(shutil.rmtree, path, ignore_errors=True)
+    return path
 
 
 class SimArm:
@@ -31,7 +61,8 @@ class SimArm:
         for link in spec.finger_links:
             loader.set_link_material(link, g["friction"], g["friction"], 0.0)
         # the SRDF may live elsewhere than the URDF (example-robot-data: ../srdf/): pass it explicitly
-        self.robot = loader.load(spec.urdf, srdf_file=spec.srdf, package_dir=spec.package_dir)
+        self.robot = loader.load(resolved_urdf(spec.urdf, spec.package_dir), srdf_file=spec.srdf,
+                                 package_dir=spec.package_dir)
         self.robot.name = f"{mount.name}_{spec.model}"
         self.robot.set_root_pose(to_pose(mount.T_base))
         self.T_base = np.asarray(mount.T_base, float)

@@ -28,6 +28,8 @@ FINGER_OPEN = 0.045          # [m] each finger: 0 .. 45 mm from the centre (90 m
 PALM = (0.05, 0.14, 0.06)    # palm box, from the flange along the tool axis
 FINGER = (0.02, 0.015, 0.055)   # finger box (x, thickness across the grip, length along the tool)
 TIP_BEYOND_TCP = 0.0095      # finger tips end 9.5 mm beyond the tcp
+PAD = 2 * TIP_BEYOND_TCP     # each finger touches with a pad at its tip (tcp +-9.5 mm); the rest of
+SHANK_GAP = 0.005            # the finger stands 5 mm further out, so that only the pads squeeze a part
 TCP_Z = PALM[2] + FINGER[2] - TIP_BEYOND_TCP     # tcp on the tool axis from the flange
 
 GRIPPER = f"""
@@ -52,16 +54,22 @@ GRIPPER = f"""
     <limit effort="60" lower="0.0" upper="{FINGER_OPEN}" velocity="0.2"/>
   </joint>
   <link name="gripper_{side}finger">
-    <visual><origin xyz="0 {sign * FINGER[1] / 2} {FINGER[2] / 2}"/>
-      <geometry><box size="{FINGER[0]} {FINGER[1]} {FINGER[2]}"/></geometry>
+    <visual><origin xyz="0 {sign * (FINGER[1] / 2 + SHANK_GAP)} {(FINGER[2] - PAD) / 2}"/>
+      <geometry><box size="{FINGER[0]} {FINGER[1]} {FINGER[2] - PAD}"/></geometry>
+      <material name="gripper_grey"/></visual>
+    <visual><origin xyz="0 {sign * FINGER[1] / 2} {FINGER[2] - PAD / 2}"/>
+      <geometry><box size="{FINGER[0]} {FINGER[1]} {PAD}"/></geometry>
       <material name="gripper_pad"><color rgba="0.1 0.1 0.1 1"/></material></visual>
-    <collision><origin xyz="0 {sign * FINGER[1] / 2} {FINGER[2] / 2}"/>
-      <geometry><box size="{FINGER[0]} {FINGER[1]} {FINGER[2]}"/></geometry></collision>
+    <collision><origin xyz="0 {sign * (FINGER[1] / 2 + SHANK_GAP)} {(FINGER[2] - PAD) / 2}"/>
+      <geometry><box size="{FINGER[0]} {FINGER[1]} {FINGER[2] - PAD}"/></geometry></collision>
+    <collision><origin xyz="0 {sign * FINGER[1] / 2} {FINGER[2] - PAD / 2}"/>
+      <geometry><box size="{FINGER[0]} {FINGER[1]} {PAD}"/></geometry></collision>
     <inertial><origin xyz="0 {sign * FINGER[1] / 2} {FINGER[2] / 2}"/><mass value="0.05"/>
       <inertia ixx="1.4e-05" ixy="0" ixz="0" iyy="1.4e-05" iyz="0" izz="2.6e-06"/></inertial>
   </link>""" for k, side, sign in ((1, "left", 1), (2, "right", -1)))
 
-# the gripper's pairs that touch by construction (the flange, the palm, the fingers)
+# the gripper's pairs that touch by construction (the flange, the palm, the fingers): "Default",
+# the reason the simulator (SAPIEN) also reads as "never check"
 GRIPPER_PAIRS = [("wrist_3_link", "gripper_hand"), ("wrist_3_link", "gripper_leftfinger"),
                  ("wrist_3_link", "gripper_rightfinger"), ("gripper_hand", "gripper_leftfinger"),
                  ("gripper_hand", "gripper_rightfinger"), ("gripper_leftfinger", "gripper_rightfinger"),
@@ -103,11 +111,13 @@ def composed_urdf() -> str:
 
 
 def composed_srdf() -> str:
-    """ur5.srdf's pairs plus the gripper's."""
+    """ur5.srdf's pairs (with the reason "Adjacent" SAPIEN's loader requires) plus the gripper's."""
     root = ET.fromstring(source(SOURCE_SRDF).read_text())
     root.set("name", "ur5_parallel_gripper")
+    for e in root.iter("disable_collisions"):
+        e.set("reason", e.get("reason") or "Adjacent")
     for a, b in GRIPPER_PAIRS:
-        ET.SubElement(root, "disable_collisions", link1=a, link2=b, reason="Adjacent")
+        ET.SubElement(root, "disable_collisions", link1=a, link2=b, reason="Default")
     ET.indent(root)
     return "<?xml version=\"1.0\"?>\n" + ET.tostring(root, encoding="unicode") + "\n"
 

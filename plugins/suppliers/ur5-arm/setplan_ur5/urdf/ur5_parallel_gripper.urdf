@@ -331,11 +331,16 @@
     <limit effort="60" lower="0.0" upper="0.045" velocity="0.2"/>
   </joint>
   <link name="gripper_leftfinger">
-    <visual><origin xyz="0 0.0075 0.0275"/>
-      <geometry><box size="0.02 0.015 0.055"/></geometry>
+    <visual><origin xyz="0 0.0125 0.018000000000000002"/>
+      <geometry><box size="0.02 0.015 0.036000000000000004"/></geometry>
+      <material name="gripper_grey"/></visual>
+    <visual><origin xyz="0 0.0075 0.0455"/>
+      <geometry><box size="0.02 0.015 0.019"/></geometry>
       <material name="gripper_pad"><color rgba="0.1 0.1 0.1 1"/></material></visual>
-    <collision><origin xyz="0 0.0075 0.0275"/>
-      <geometry><box size="0.02 0.015 0.055"/></geometry></collision>
+    <collision><origin xyz="0 0.0125 0.018000000000000002"/>
+      <geometry><box size="0.02 0.015 0.036000000000000004"/></geometry></collision>
+    <collision><origin xyz="0 0.0075 0.0455"/>
+      <geometry><box size="0.02 0.015 0.019"/></geometry></collision>
     <inertial><origin xyz="0 0.0075 0.0275"/><mass value="0.05"/>
       <inertia ixx="1.4e-05" ixy="0" ixz="0" iyy="1.4e-05" iyz="0" izz="2.6e-06"/></inertial>
   </link>
@@ -345,11 +350,16 @@
     <limit effort="60" lower="0.0" upper="0.045" velocity="0.2"/>
   </joint>
   <link name="gripper_rightfinger">
-    <visual><origin xyz="0 -0.0075 0.0275"/>
-      <geometry><box size="0.02 0.015 0.055"/></geometry>
+    <visual><origin xyz="0 -0.0125 0.018000000000000002"/>
+      <geometry><box size="0.02 0.015 0.036000000000000004"/></geometry>
+      <material name="gripper_grey"/></visual>
+    <visual><origin xyz="0 -0.0075 0.0455"/>
+      <geometry><box size="0.02 0.015 0.019"/></geometry>
       <material name="gripper_pad"><color rgba="0.1 0.1 0.1 1"/></material></visual>
-    <collision><origin xyz="0 -0.0075 0.0275"/>
-      <geometry><box size="0.02 0.015 0.055"/></geometry></collision>
+    <collision><origin xyz="0 -0.0125 0.018000000000000002"/>
+      <geometry><box size="0.02 0.015 0.036000000000000004"/></geometry></collision>
+    <collision><origin xyz="0 -0.0075 0.0455"/>
+      <geometry><box size="0.02 0.015 0.019"/></geometry></collision>
     <inertial><origin xyz="0 -0.0075 0.0275"/><mass value="0.05"/>
       <inertia ixx="1.4e-05" ixy="0" ixz="0" iyy="1.4e-05" iyz="0" izz="2.6e-06"/></inertial>
   </link>
