@@ -329,8 +329,10 @@ class _Search:
         of them (all share the entry's priority and keep its tie order); where some steps are
         preferred (their bonus, a better priority), an operator that may have them gets two
         entries, the preferred steps' and the others'."""
-        defer = op.parameters is None and op.precondition is not None
         split = self.preferred is not None and (self.twin is None or op.name == self.twin)
+        # the precondition is tested on the binding before a Step is made, except where the
+        # preferred split filters the steps first (then it is tested on fewer of them)
+        defer = split and op.parameters is None and op.precondition is not None
         for choice in ((True, False) if split else (None,)):
             bonus = -0.5 if choice else 0.0
             grounded = self.grounder.ground(op, node.state, defer, self.admit, self.kept, self.sym)

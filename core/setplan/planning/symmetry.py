@@ -159,7 +159,7 @@ class Symmetry:
         self.identity_roles = frozenset(identity_roles)
         self._candidates: _Candidates | bool | None = False     # False: not looked at yet
         self._literals: dict[int, tuple[object, frozenset[str] | None]] = {}
-        self._signatures: dict[Instance, tuple] = {}
+        self._members: dict[Instance, tuple | None] = {}
 
     def for_search(self, start: State, operators: Sequence[Operator], goal: Sequence[Concept],
                    restrictions: Iterable[object] = (), group_of: dict | None = None) -> SearchSymmetry | None:
@@ -193,13 +193,19 @@ class Symmetry:
             hit = self._literals[id(op)] = (op, literals(op))
         return hit[1]
 
-    def signature(self, inst: Instance) -> tuple:
-        sig = self._signatures.get(inst)
-        if sig is None:
-            if len(self._signatures) > 100_000:
-                self._signatures.clear()
-            sig = self._signatures[inst] = signature(inst, self.identity_roles)
-        return sig
+    def member(self, inst: Instance, cand: _Candidates) -> tuple | None:
+        """(its names, its signature) where `inst` holds only its own candidate names, else
+        None; remembered per instance (instances are immutable, the candidates fixed)."""
+        try:
+            return self._members[inst]
+        except KeyError:
+            pass
+        names = cand.names(inst)
+        out = None if names is None else (frozenset(names), signature(inst, self.identity_roles))
+        if len(self._members) > 100_000:
+            self._members.clear()
+        self._members[inst] = out
+        return out
 
 
 class SearchSymmetry:
@@ -255,16 +261,16 @@ class SearchSymmetry:
         hit = self._classes.get(key)
         if hit is not None and hit[0] is pool and hit[1] is refs:
             return hit[2]
-        cand, taken, group_of, sig = self.cand, self.named, self.group_of, self.owner.signature
+        cand, taken, group_of, member = self.cand, self.named, self.group_of, self.owner.member
         ids = cand.ids
         classes: dict[tuple, list[str]] = {}
         for inst in pool:
             if inst.id not in ids:
                 continue
-            names = cand.names(inst)
-            if names is None or any(a in taken or a in refs for a in names):
+            m = member(inst, cand)
+            if m is None or not (m[0].isdisjoint(refs) and m[0].isdisjoint(taken)):
                 continue
-            k = sig(inst)
+            k = m[1]
             if group_of is not None:
                 k = (k, group_of.get(inst.id))
             classes.setdefault(k, []).append(inst.id)

@@ -170,7 +170,7 @@ def harmonize(domain: Domain) -> Domain:
     concepts = {n: translate_concept(c, tr) for n, c in domain.concepts.items()}
     heuristics = dict(domain.heuristics, **{"held-depth": held_depth_goal_count})
     # the roles that hold an original holder's identity (holder.id, holder.holder.id, ...):
-    # the planner's symmetry reduction swaps them with the ids (two empty crates' slots are
+    # the planner's symmetry reduction swaps them with the ids (two empty holders' slots are
     # interchangeable though their holder.id differs)
     depth = max((len(c) - 1 for c in analysis.chains()), default=1)
     identity_roles = tuple(HOLDER_PREFIX * k + "id" for k in range(1, max(depth, 1) + 1))

@@ -54,10 +54,16 @@ class _Wrapper:
         # the base a holder role binds (binding_view reads it for every step a frame tests)
         self._holder_base = {r.name: r.concept.base for r in op.inputs if self.kinds[r.name] == HOLDER_ROLE}
         self._views: dict[tuple[str | None, Instance], tuple[str, str, tuple]] = {}
+        self._elements = [r.name for r in op.inputs if self.kinds[r.name] == ELEMENT_ROLE]
+        self._fits: dict[tuple[str, Instance], bool] = {}     # (role, original holder) -> in its concept
 
     def original_binding(self, binding: Mapping[str, Instance], state: State,
                          back: State) -> dict[str, Instance] | None:
-        """The binding in the original domain, or None if it is not a faithful one."""
+        """The binding in the original domain, or None if it is not a faithful one. A held
+        element where the level models holders is told first (cheap: the bindings of an
+        element already held, tried against every holder, fail there)."""
+        if self.holder_aware and any(self.tr.is_held(binding[name]) for name in self._elements):
+            return None
         out: dict[str, Instance] = {}
         for role in self.op.inputs:
             inst = binding[role.name]
@@ -65,7 +71,7 @@ class _Wrapper:
             if kind == HOLDER_ROLE:
                 hid = self.tr.stands_for(inst, role.concept.base)
                 holder = None if hid is None else back.get(hid)
-                if holder is None or not role.concept.contains(holder):
+                if holder is None or not self._fits_role(role, holder):
                     return None
                 out[role.name] = holder
             elif kind == ELEMENT_ROLE and self.tr.is_held(inst):
@@ -75,6 +81,17 @@ class _Wrapper:
             else:
                 out[role.name] = inst
         return out
+
+    def _fits_role(self, role: InputRole, holder: Instance) -> bool:
+        """`role.concept.contains(holder)`, remembered per (role, holder): the original
+        holders of untouched groups recur in every state's translation."""
+        key = (role.name, holder)
+        hit = self._fits.get(key)
+        if hit is None:
+            if len(self._fits) > 50_000:
+                self._fits.clear()
+            hit = self._fits[key] = role.concept.contains(holder)
+        return hit
 
     def binding_view(self, role: str | None, inst: Instance) -> tuple[str, str, tuple]:
         """What a bound (or produced) instance stands for in the original domain:
