@@ -1,11 +1,10 @@
 """Where the 3D scene comes from: the plan JSON's `extras.scene` (`setplan plan` writes it
-when a plugin registers an exporter "scene", `fn(domain) -> dict`), else the interim reading
-of the dual-arm cell's public layout. Format: docs/viewer.md."""
+when a plugin registers an exporter "scene", `fn(domain) -> dict`: the geometry engine's,
+for any cell with a geometric level). The viewer knows no cell: a plan without a scene is
+shown without the 3D replay. Format: docs/viewer.md."""
 from __future__ import annotations
 
 import os
-
-from .interim_dualarm import dualarm_scene
 
 
 def resolve_scene(plan: dict) -> tuple[dict | None, str]:
@@ -13,9 +12,6 @@ def resolve_scene(plan: dict) -> tuple[dict | None, str]:
     scene = (plan.get("extras") or {}).get("scene")
     if scene:
         return scene, "plan JSON (extras.scene)"
-    scene = dualarm_scene(plan)
-    if scene:
-        return scene, "interim: the dual-arm cell's layout module (nominal poses)"
     return None, "no scene: the plan JSON has no extras.scene (no plugin registers a 'scene' exporter)"
 
 

@@ -201,3 +201,25 @@ def test_a_failure_with_its_refuted_pose_carries_the_ghost(plan_json, tmp_path):
         {"step": "c()", "level": "L1", "reason": "r", "partial": [], "detail": {"no": "arm"}}]}]})
     assert tree[0]["failed"][0]["ghost"]["tcp"] == np.eye(4).tolist()
     assert "ghost" not in tree[0]["failed"][1]
+
+
+def test_objects_of_every_shape_reach_the_page(plan_json, tmp_path):
+    """The scene's cylinders and embedded meshes (setplan_geometry.shapes.shape_json) are drawn
+    from what the page carries: radius and length, vertices and faces."""
+    scene = json.loads(json.dumps(plan_json["extras"]["scene"]))
+    mesh = {"vertices": [0, 0, 0, 0.1, 0, 0, 0, 0.1, 0, 0, 0, 0.1], "faces": [0, 1, 2, 0, 1, 3, 0, 2, 3, 1, 2, 3]}
+    scene["objects"] += [
+        {"name": "pin", "shape": "cylinder", "radius": 0.004, "length": 0.02, "size": [0.008, 0.008, 0.02],
+         "pose": np.eye(4).tolist(), "fixed": False},
+        {"name": "wedge", "shape": "mesh", "mesh": mesh, "size": [0.1, 0.1, 0.1], "pose": np.eye(4).tolist(),
+         "fixed": False}]
+    html, _ = build_page(dict(plan_json, extras={"scene": scene}), tmp_path)
+    objects = {o["name"]: o for o in _data(html)["view3d"]["objects"]}
+    assert objects["pin"]["radius"] == 0.004 and objects["wedge"]["mesh"] == mesh
+
+
+def test_a_plan_without_a_scene_has_no_replay_whatever_its_cell(plan_json):
+    plan = dict(plan_json, extras={})
+    assert "dualarm-cell" in str(plan.get("domain"))
+    scene, source = resolve_scene(plan)
+    assert scene is None and "no extras.scene" in source

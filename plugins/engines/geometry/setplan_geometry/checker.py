@@ -10,11 +10,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-import coal
 import numpy as np
 import pinocchio as pin
 
 from .arms import ArmMount
+from .shapes import coal_geometry
 from .world import ObjectSpec, WorldSnapshot
 
 
@@ -64,13 +64,13 @@ class TrajectoryChecker:
                 held_names.add(obj)
                 M = fr.placement * pin.SE3(T_tcp[:3, :3], T_tcp[:3, 3])
                 geom.addGeometryObject(pin.GeometryObject(obj, fr.parentJoint, f, M,
-                                                          coal.Box(*self.objects[obj].size)))
+                                                          coal_geometry(self.objects[obj].body)))
                 for link in self.mounts[arm].spec.gripper_links:
                     allowed = allowed | {frozenset((obj, self.mounts[arm].prefix + link))}
         for name, T in snap.object_T.items():
             if name not in held_names:
                 geom.addGeometryObject(pin.GeometryObject(name, 0, 0, pin.SE3(T[:3, :3], T[:3, 3]),
-                                                          coal.Box(*self.objects[name].size)))
+                                                          coal_geometry(self.objects[name].body)))
         geom.addAllCollisionPairs()
         for s in self.srdf:
             pin.removeCollisionPairsFromXML(self.model, geom, s)

@@ -1,5 +1,8 @@
-"""Point layouts a cell places things with: grids centred on a frame, ordered for filling."""
+"""Point layouts a cell places things with (grids centred on a frame, ordered for filling),
+and the part sizes and bodies a cell reads from a product model."""
 from __future__ import annotations
+
+from setplan.shapes import Solid
 
 
 def centred_grid(n: int, pitch: float, cols: int) -> list[tuple[float, float]]:
@@ -26,16 +29,28 @@ def face_grid(n: int, face_xy, z: float, cols: int, rows: int) -> list[tuple[flo
 
 
 def part_sizes(product, defaults: dict) -> dict[str, tuple[float, float, float]]:
-    """Full side lengths by part kind: `defaults`, then the product model's "part_sizes"
-    parameter, then the "size" role of its part instances (what the designer declared wins)."""
+    """Full side lengths (extents) by part kind: `defaults`, then the "size" role of the
+    product's part instances, then the extents of the bodies it declares (ProductModel.bodies:
+    what the designer declared wins)."""
     sizes = {k: tuple(v) for k, v in defaults.items()}
     if product is None:
         return sizes
-    sizes.update({k: tuple(float(v) for v in size) for k, size in (product.params.get("part_sizes") or {}).items()})
     for part in product.instances:
         if part.get("size") is not None and part.get("kind") is not None:
             sizes[part["kind"]] = tuple(float(v) for v in part["size"])
+    sizes.update({k: tuple(float(v) for v in body.extent) for k, body in product.bodies.items()})
     return sizes
+
+
+def part_bodies(product) -> tuple[tuple[str, Solid], ...]:
+    """The bodies the product declares by part kind, sorted (hashable: a cache key of a
+    cell's geometric model); empty without a product."""
+    return tuple(sorted((product.bodies if product is not None else {}).items()))
+
+
+def count_of(product, kind: str) -> int:
+    """How many part instances of `kind` the product has."""
+    return 0 if product is None else sum(1 for part in product.instances if part.get("kind") == kind)
 
 
 def refuse_sizes(cell: str, sizes: dict, checks) -> None:
@@ -46,9 +61,10 @@ def refuse_sizes(cell: str, sizes: dict, checks) -> None:
         raise ValueError(f"{cell} cannot build this product: " + "; ".join(problems))
 
 
-def lid_fits(box_size, lid_size) -> str | None:
-    """A lid must cover the box's top face (footprints equal within 1 mm)."""
-    if any(abs(a - b) > 0.001 for a, b in zip(box_size[:2], lid_size[:2])):
-        return (f"lid footprint {1000 * lid_size[0]:.0f} x {1000 * lid_size[1]:.0f} mm does not match the box's "
-                f"{1000 * box_size[0]:.0f} x {1000 * box_size[1]:.0f} mm")
+def covers(base_size, cover_size, cover: str, base: str) -> str | None:
+    """Why a part (`cover`) does not cover another's (`base`) top face, or None: their
+    footprints must be equal within 1 mm."""
+    if any(abs(a - b) > 0.001 for a, b in zip(base_size[:2], cover_size[:2])):
+        return (f"{cover} footprint {1000 * cover_size[0]:.0f} x {1000 * cover_size[1]:.0f} mm does not match the "
+                f"{base}'s {1000 * base_size[0]:.0f} x {1000 * base_size[1]:.0f} mm")
     return None

@@ -60,7 +60,7 @@ class Primitives:
 
         def compute():
             # the current joints first, then recent solutions (near-identical targets recur in
-            # the per-screw loop), then ready and its wrist-turned variants, then random restarts
+            # a loop over like parts), then ready and its wrist-turned variants, then random restarts
             seeds = self.spec[arm].ik_seeds(self.kin[arm], [s.arm_q[arm], *extra_seeds, *self.ik_memory[arm]])
             q = self.ik[arm].solve(T, seeds=seeds, accept=scene.valid)
             if q is not None:
@@ -73,7 +73,7 @@ class Primitives:
 
     def vias(self, tag, scene: Scene, q0, q1) -> list[list[np.ndarray]]:
         """Via-point candidates for a joint motion, tried before RRT: earlier solutions of the
-        same phase (the per-screw loop repeats near-identical motions), then retracted postures
+        same phase (a loop over like parts repeats near-identical motions), then retracted postures
         (ready, and start/goal pulled half-way towards ready). Each is collision-checked."""
         out = [list(v) for v in self.experience.get(tag, ())]
         if len(scene.moving) == 1:

@@ -3,8 +3,8 @@
 The planner knows the priors (the cell's nominal layout); the world itself (`Truth`) has each
 loose object displaced on the table: uniform in a disk of radius `noise` and a small yaw,
 resampled until every footprint lies on the table and clear of the others (the rule the
-simulation's initial placement follows). Objects that stand on a loose one (screws in their
-magazine) move with it. A geometric state starts with the priors as its belief; a localize
+simulation's initial placement follows). Objects that stand on a loose one (parts in their
+tray) move with it. A geometric state starts with the priors as its belief; a localize
 step reveals a sampled pose, seen through the localizer's error model (`reveal`). Execution
 uses the same sampled poses (`true_poses`), so what was planned meets what is simulated.
 """
@@ -154,7 +154,7 @@ def true_poses(world) -> dict[str, np.ndarray]:
 def resting_on(prior: GeoState, sizes: Mapping[str, tuple], loose: Iterable[str], exclude: Iterable[str] = ()) \
         -> dict[str, tuple[str, ...]]:
     """{loose object: the other objects standing on it} (their centres over its footprint and
-    above its centre, e.g. screws in a magazine): they move with it when it is displaced."""
+    above its centre, e.g. parts standing in a tray): they move with it when it is displaced."""
     loose, skip = list(loose), set(exclude)
     out: dict[str, tuple[str, ...]] = {}
     for n in loose:

@@ -43,7 +43,7 @@ class GeoState:
     """Geometric state: arm joints, object poses (world), what each arm holds.
 
     grasp[arm] is the held object's pose in the tcp frame; attached[child] = (parent, pose of
-    the child in the parent frame), e.g. a lid on a box, a part in a box or on a tool.
+    the child in the parent frame), e.g. a cover seated on a housing, a part in a hole or on a tool.
     Treat the mappings as read-only; skills return new states.
     """
 
@@ -66,7 +66,7 @@ class GeoState:
         return next((a for a, h in self.held.items() if h and h[0] == obj), None)
 
     def children(self, obj: str) -> list[str]:
-        """Everything attached to obj, transitively (lid on box, part on lid/box, ...)."""
+        """Everything attached to obj, transitively (a cover on it, parts in the cover, ...)."""
         out = [c for c, (p, _) in self.attached.items() if p == obj]
         return out + [g for c in out for g in self.children(c)]
 

@@ -33,7 +33,7 @@ class ToolSkills:
             return self.fail("engage", "precondition", arm, f"{part} is attached to {s.attached[part][0]}", s)
         T_part = T_from_pose(s.object_pose[part])
         half = self.world.objects[part].size[2] / 2
-        # the tool's yaw candidates turn with the part (a screw turned with its magazine keeps the
+        # the tool's yaw candidates turn with the part (a part turned with its tray keeps the
         # clearance to its neighbours that the square-on yaw was laid out for)
         T_end = make_T(rot_z(float(np.arctan2(T_part[1, 0], T_part[0, 0]))), T_part[:3, 3] + (0, 0, half + gap))
         T_tip_tcp = np.linalg.inv(T_from_pose(s.grasp[arm]) @ T_tool_tip)

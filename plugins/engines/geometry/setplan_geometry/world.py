@@ -1,6 +1,7 @@
-"""python-fcl collision world: any number of arms link by link, plus box-shaped objects.
+"""python-fcl collision world: any number of arms link by link, plus objects of any shape.
 
-Every body is padded by margin/2 (arm meshes radially, boxes exactly), so any two bodies keep
+Every body is padded by margin/2 (arm meshes and object meshes radially, boxes and cylinders
+exactly: shapes.py), so any two bodies keep
 about `margin` apart while planning. Held objects are attached to their gripper's tcp and move
 with it. The arms come as `ArmMount`s (a supplier's `ArmSpec` at a base pose); nothing here
 knows an arm model or what the objects are. The world's shapes and static bodies are built
@@ -17,8 +18,11 @@ import fcl
 import numpy as np
 import pinocchio as pin
 
+from setplan.shapes import BoxShape, Shape, Solid
+
 from .arms import ArmMount
 from .scene import Scene, add_pair, fcl_transform, manager_of
+from .shapes import fcl_geometry
 
 
 def _convex(vertices: np.ndarray, tris: np.ndarray, pad: float) -> fcl.Convex:
@@ -45,10 +49,24 @@ class ArmBody:
 
 @dataclass(frozen=True)
 class ObjectSpec:
-    """A box-shaped object or fixture of a world (full side lengths)."""
+    """An object or fixture of a world: its extent (full side lengths of the box about its
+    frame, which placing, grasping and sampling reason with) and its shape (None: a box of
+    that size), which collision checking uses."""
 
     name: str
     size: tuple[float, float, float]
+    shape: Shape | None = None
+
+    @classmethod
+    def of(cls, name: str, body: Solid | Shape) -> ObjectSpec:
+        """The spec of a part's body (setplan.shapes), its extent from its shape."""
+        shape = body.shape if isinstance(body, Solid) else body
+        return cls(name, tuple(float(v) for v in shape.extent), shape)
+
+    @property
+    def body(self) -> Shape:
+        """The shape collision checking uses."""
+        return self.shape if self.shape is not None else BoxShape(tuple(self.size))
 
 
 class ArmsModel:
@@ -150,7 +168,7 @@ class CollisionWorld:
             else:
                 raise TypeError(f"unsupported collision geometry {type(g).__name__} in {go.name}")
             self.arm_bodies[arm].append(ArmBody(go.name, key, arm, group, i, shape))
-        self._shapes: dict[str, fcl.Box] = {}
+        self._shapes: dict[str, fcl.CollisionGeometry] = {}
         self._static_objs: dict = {}
         self._static_mgrs: dict = {}
         self.gdata = pin.GeometryData(self.dual.geom)   # shared: every use recomputes all placements
@@ -159,10 +177,10 @@ class CollisionWorld:
         for pr in self.dual.disabled:
             add_pair(self.partners, *tuple(pr) * (2 if len(pr) == 1 else 1))
 
-    def object_shape(self, name: str) -> fcl.Box:
+    def object_shape(self, name: str) -> fcl.CollisionGeometry:
         sh = self._shapes.get(name)
         if sh is None:
-            sh = self._shapes[name] = fcl.Box(*(np.asarray(self.objects[name].size) + self.margin))
+            sh = self._shapes[name] = fcl_geometry(self.objects[name].body, self.margin / 2)
         return sh
 
     def static_obj(self, ident, shape, T: np.ndarray) -> tuple[tuple, fcl.CollisionObject]:

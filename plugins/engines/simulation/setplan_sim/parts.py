@@ -1,11 +1,11 @@
 """Small parts and seats: attachments that succeed only within tolerance.
 
-Parts (e.g. screws) are visual-only entities (no collision: dozens of tiny bodies would cost
+Parts (e.g. fasteners) are visual-only entities (no collision: dozens of tiny bodies would cost
 contact solving and add nothing to the planning problem). Each one has a parent (a body, or
 a tool's tip) and a fixed pose in the parent's frame; its world pose follows the parent. A
 part's frame is its centre, +z from its tip (-z end) to its head (+z end).
 
-A seat is a relation "child rests on parent at T_parent_child" (a lid on a box): once the
+A seat is a relation "child rests on parent at T_parent_child" (a cover on a housing): once the
 child rests there (position, rotation up to the seat's symmetries, relative speed within
 tolerance) the two become one rigid body (a locked drive). Seats are checked after every
 command.
@@ -17,6 +17,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from setplan_geometry.se3 import rot_x
 
+from setplan.shapes import BoxShape, Shape
+
 from .se3 import make_T, rot_angle, to_pose
 
 ATTACH_TOL = 0.005      # [m] tool tip to part head
@@ -26,13 +28,19 @@ PROUD = 0.002           # [m] head above the target surface once inserted (visua
 
 @dataclass(frozen=True)
 class PartSpec:
-    """A visual-only part: full size, colour, and where it starts (parent body, pose there)."""
+    """A visual-only part: its extent (full side lengths), colour, where it starts (parent
+    body, pose there) and its shape (setplan.shapes; None: a box of that size)."""
 
     name: str
     size: tuple[float, float, float]
     color: tuple[float, float, float]
     parent: str
     T_parent: np.ndarray
+    shape: Shape | None = None
+
+    @property
+    def body(self) -> Shape:
+        return self.shape if self.shape is not None else BoxShape(tuple(self.size))
 
 
 @dataclass(frozen=True)
@@ -66,6 +74,8 @@ class PartsMixin:
 
     def _init_parts(self, parts: list[PartSpec], seats: list[Seat]) -> None:
         import sapien
+
+        from .bodies import render_shape
         self.part_specs = {p.name: p for p in parts}
         self.part_names = list(self.part_specs)
         self._part_entities = {}
@@ -73,8 +83,7 @@ class PartsMixin:
             e = sapien.Entity()
             e.name = p.name
             rb = sapien.render.RenderBodyComponent()
-            rb.attach(sapien.render.RenderShapeBox(np.asarray(p.size) / 2,
-                                                   sapien.render.RenderMaterial(base_color=[*p.color, 1.0])))
+            rb.attach(render_shape(p.body, sapien.render.RenderMaterial(base_color=[*p.color, 1.0])))
             e.add_component(rb)
             self.scene.add_entity(e)
             self._part_entities[p.name] = e

@@ -11,6 +11,7 @@ from __future__ import annotations
 import re
 import time
 from collections.abc import Mapping
+from dataclasses import replace
 
 import numpy as np
 from setplan_geometry.se3 import T_from_pose, make_T
@@ -43,6 +44,21 @@ def confirmed(pose: np.ndarray, prior: np.ndarray, seen: list[np.ndarray], near_
             or any(np.linalg.norm(p[:3, 3] - pose[:3, 3]) <= AGREE_M for p in seen))
 
 
+def with_shapes(specs: dict, cell) -> dict:
+    """The localizer's ObjectSpecs with each body's shape as the scene built it (a localizer's
+    spec without a `shape` field is left as it is: it registers boxes)."""
+    out = {}
+    for n, spec in specs.items():
+        shape = getattr(getattr(cell, "specs", {}).get(n), "shape", None)
+        out[n] = replace(spec, shape=shape) if shape is not None and hasattr(spec, "shape") else spec
+    return out
+
+
+def form_of(spec):
+    """What a localizer's symmetric_pose_error takes of a spec: its shape, else its size."""
+    return getattr(spec, "shape", None) or spec.size
+
+
 class Perception:
     """Localizes the cell's loose bodies for the planner. `vision`: the sensor functions
     (localize, refine_with_wrist, Estimate, ObjectSpec, symmetric_pose_error); `specs`: each
@@ -51,7 +67,7 @@ class Perception:
 
     def __init__(self, cell, vision, specs: dict, belief: Belief, noise: float, faults: CellFaults,
                  log: RunLog) -> None:
-        self.cell, self.vision, self.specs, self.belief = cell, vision, specs, belief
+        self.cell, self.vision, self.specs, self.belief = cell, vision, with_shapes(specs, cell), belief
         self.noise, self.faults, self.log = noise, faults, log
 
     # ------------------------------------------------------------------ depth pictures
@@ -167,7 +183,7 @@ class Perception:
 
     # ------------------------------------------------------------------ bodies with others seated on them
     def assembly(self, geo, target: str):
-        """The target with the localizable bodies attached to it (a lid seated on a box) as one
+        """The target with the localizable bodies attached to it (a cover seated on it) as one
         box for the depth registration: (its ObjectSpec, its centre in the target's frame), or
         None where nothing localizable is attached."""
         kids = [c for c in geo.children(target) if c in self.specs and geo.attached[c][0] == target]
@@ -184,7 +200,7 @@ class Perception:
         return spec, (lo + hi) / 2
 
     def localize_assembly(self, geo, target: str, phase: str, radius: float | None = None) -> dict[str, np.ndarray]:
-        """The pose of a body with others seated on it (a box with its lid), registered against
+        """The pose of a body with others seated on it (a housing with its cover), registered against
         their joint box in up to PICTURES depth pictures. An estimate counts where it is
         plausible (found, within `radius` + PRIOR_MARGIN_M of its prior, upright at its resting
         height) and either near its prior (SURPRISE_M) or confirmed by a second picture; the
@@ -228,7 +244,7 @@ class Perception:
         entry = {"phase": phase, "object": name, "reason": why}
         if e is not None:
             T_true = self.cell.ground_truth_pose(name)          # EVALUATION ONLY: the report
-            et, _ = self.vision.symmetric_pose_error(e.pose, T_true, self.specs[name].size)
+            et, _ = self.vision.symmetric_pose_error(e.pose, T_true, form_of(self.specs[name]))
             entry["error_mm"] = round(1000 * et, 1)
         self.log.rejected.append(entry)
         self.log.events.append(f"{phase}: estimate of {name} rejected: {why}")
@@ -239,7 +255,7 @@ class Perception:
         """An accepted estimate, with its error against the simulator's truth (EVALUATION ONLY:
         logged, never planned with)."""
         T_true = self.cell.ground_truth_pose(name)
-        et, er = self.vision.symmetric_pose_error(T_est, T_true, self.specs[name].size)
+        et, er = self.vision.symmetric_pose_error(T_est, T_true, form_of(self.specs[name]))
         self.log.localization.append({"phase": phase, "object": name, "source": source,
                                       "error_mm": round(1000 * et, 2), "error_deg": round(float(np.degrees(er)), 2),
                                       "time_s": round(t_loc, 3), "render_s": round(t_render, 3),
@@ -325,8 +341,9 @@ class Perception:
         entry = {"object": name, "arm": arm, "time_s": round(time.perf_counter() - t1, 3),
                  "ok": info.pose is not None, "reason": info.reason or ""}
         if info.pose is not None:
-            gap_t, gap_r = symmetric_pose_error(est.pose, T_depth, self.specs[name].size)
-            err_t, err_r = symmetric_pose_error(est.pose, self.cell.ground_truth_pose(name), self.specs[name].size)
+            form = form_of(self.specs[name])
+            gap_t, gap_r = symmetric_pose_error(est.pose, T_depth, form)
+            err_t, err_r = symmetric_pose_error(est.pose, self.cell.ground_truth_pose(name), form)
             entry.update(gap_to_depth_mm=round(1000 * gap_t, 2), gap_to_depth_deg=round(float(np.degrees(gap_r)), 2),
                          error_mm=round(1000 * err_t, 2), error_deg=round(float(np.degrees(err_r)), 2))
             if gap_t > 0.02:

@@ -1,4 +1,4 @@
-"""SimScene: a SAPIEN 3 scene built from a world description (arms, boxes, parts, seats).
+"""SimScene: a SAPIEN 3 scene built from a world description (arms, bodies of any shape, parts, seats).
 
 A cell describes its world once (`SimWorld`: the same arms (ArmMount) and object sizes its
 geometric level plans with, where the loose objects start, the cameras) so that what L2
@@ -22,7 +22,10 @@ import numpy as np
 import sapien
 from setplan_geometry.arms import ArmMount
 
+from setplan.shapes import BoxShape, Shape
+
 from .arm import SimArm
+from .bodies import add_body, set_mass
 from .camera import CameraSetup, RenderMixin
 from .execution import ExecutionMixin
 from .parts import PartsMixin, PartSpec, Seat
@@ -34,8 +37,9 @@ SETTLE_S = 0.3
 
 @dataclass(frozen=True)
 class BodySpec:
-    """A box-shaped rigid body: full size, colour, mass (None: static, fixed at `pose`);
-    loose bodies start at nominal ((x, y, z), yaw) plus the scene's noise."""
+    """A rigid body: its extent (full side lengths about its frame), colour, mass (None:
+    static, fixed at `pose`) and shape (setplan.shapes; None: a box of that size); loose
+    bodies start at nominal ((x, y, z), yaw) plus the scene's noise."""
 
     name: str
     size: tuple[float, float, float]
@@ -43,6 +47,11 @@ class BodySpec:
     mass: float | None = None
     pose: np.ndarray | None = None
     nominal: tuple | None = None
+    shape: Shape | None = None
+
+    @property
+    def body(self) -> Shape:
+        return self.shape if self.shape is not None else BoxShape(tuple(self.size))
 
 
 @dataclass(frozen=True)
@@ -62,7 +71,7 @@ class SimWorld:
 
 
 class SimScene(ExecutionMixin, PartsMixin, RenderMixin):
-    """The simulated world: ground, static and loose boxes, arms, parts, cameras.
+    """The simulated world: ground, static and loose bodies, arms, parts, cameras.
 
     Args:
         world: the description (see SimWorld).
@@ -97,7 +106,7 @@ class SimScene(ExecutionMixin, PartsMixin, RenderMixin):
         self.statics: dict[str, sapien.Entity] = {}
         self.objects: dict[str, sapien.Entity] = {}
         for b in world.bodies:
-            e = self._box_actor(b.name, np.array(b.size) / 2, b.color, b.mass)
+            e = self._actor(b)
             if b.mass is None:
                 e.set_pose(to_pose(np.asarray(b.pose, float)))
                 self.statics[b.name] = e
@@ -113,17 +122,21 @@ class SimScene(ExecutionMixin, PartsMixin, RenderMixin):
         self.build_time = time.perf_counter() - t0
 
     # ------------------------------------------------------------------ building
-    def _box_actor(self, name: str, half: np.ndarray, color, mass: float | None) -> sapien.Entity:
+    def _actor(self, spec: BodySpec) -> sapien.Entity:
+        """The SAPIEN entity of a body: static where it has no mass, else of its mass (a box's
+        through its density, which is what add_box_collision takes; other shapes' set after)."""
         b = self.scene.create_actor_builder()
-        mat = sapien.render.RenderMaterial(base_color=[*color, 1.0])
-        if mass is None:
-            b.add_box_collision(half_size=list(half), material=self._material)
-            b.add_box_visual(half_size=list(half), material=mat)
-            return b.build_static(name=name)
-        # add_box_collision has no mass argument: density = m / volume
-        b.add_box_collision(half_size=list(half), material=self._material, density=mass / np.prod(2 * half))
-        b.add_box_visual(half_size=list(half), material=mat)
-        return b.build(name=name)
+        mat = sapien.render.RenderMaterial(base_color=[*spec.color, 1.0])
+        shape, dynamic = spec.body, spec.mass is not None
+        box = isinstance(shape, BoxShape)
+        density = spec.mass / np.prod(np.asarray(shape.size, float)) if dynamic and box else 1000.0
+        add_body(b, shape, self._material, mat, dynamic, density)
+        if not dynamic:
+            return b.build_static(name=spec.name)
+        e = b.build(name=spec.name)
+        if not box:
+            set_mass(e, spec.mass)
+        return e
 
     # ------------------------------------------------------------------ state
     def reset(self, seed: int | None = None, initial: Mapping[str, np.ndarray] | None = None) -> None:

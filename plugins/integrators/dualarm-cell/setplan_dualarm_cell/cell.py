@@ -57,7 +57,7 @@ def build_cell(product: ProductModel, components, services=None, levels=(), nois
         arm_model = arm_spec(services or {}, arms)
     models = arm_components(components, arms)
     camera, driver = components["wrist-camera"], components["screwdriver"]
-    n = int(product.params.get("screws", 0))
+    n = sum(1 for part in product.instances if part.get("kind") == "screw")    # the product's screws
     instances = [components[m](name) for name, m in zip(ARM_NAMES, models)]
     if l1_shortcuts:
         instances = [a.with_roles(l1_shortcuts=True) for a in instances]
@@ -73,6 +73,7 @@ def build_cell(product: ProductModel, components, services=None, levels=(), nois
     if "L2" in levels:
         from .layout import part_sizes
         from .operators_l2 import world_instance
-        instances.append(world_instance(n, part_sizes(product), noise, seed, arm=arm_model))
+        instances.append(world_instance(n, part_sizes(product), noise, seed, arm=arm_model,
+                                        bodies=tuple(sorted(product.bodies.items()))))
     return CellModel(CELL, tuple(instances), (*dict.fromkeys(models), "wrist-camera", "screwdriver"),
                      {"screws": n})

@@ -16,7 +16,7 @@ from functools import lru_cache
 import numpy as np
 from setplan_geometry.arms import ArmSpec, arm_from
 from setplan_geometry.engine import APPROACH, GeoEngine
-from setplan_geometry.layouts import lid_fits, refuse_sizes
+from setplan_geometry.layouts import covers, refuse_sizes
 from setplan_geometry.se3 import T_from_pose, make_T, rot_x, rot_z
 from setplan_geometry.state import GeoState, SkillResult
 from setplan_geometry.world import ObjectSpec
@@ -59,21 +59,28 @@ def _arm(inst) -> str:
 class DualArmGeometry:
     """The cell's geometric model: its engine, initial state and one method per skill."""
 
-    def __init__(self, n_screws: int, sizes: tuple, arm: ArmSpec) -> None:
+    def __init__(self, n_screws: int, sizes: tuple, arm: ArmSpec, bodies: tuple = ()) -> None:
         self.sizes = L.cell_sizes(n_screws, dict(sizes) or L.part_sizes())
+        self.bodies = dict(bodies)          # the designer's part bodies by kind (setplan.shapes.Solid)
         self.station = L.station_arms(arm)          # station -> ArmSpec (left, right)
         refuse_sizes("dualarm-cell", self.sizes, [s.grasps.ungraspable for s in dict.fromkeys(self.station.values())])
-        refuse_sizes("dualarm-cell", {"lid": self.sizes["lid"]}, [lambda k, s: lid_fits(self.sizes["box"], s)])
+        refuse_sizes("dualarm-cell", {"lid": self.sizes["lid"]}, [lambda k, s: covers(self.sizes["box"], s, "lid", "box")])
         if not 1 <= max(1, n_screws) <= 60:
             raise ValueError(f"dualarm-cell lays out at most 60 holes on the lid at L2, got {n_screws} screws")
         self.n_screws, self.arm = n_screws, arm
         mounts = L.mounts(arm)
-        objects = {n: ObjectSpec(n, self.sizes[n]) for n in ("box", "lid", "screwdriver", "magazine")}
+        objects = {n: self.object_spec(n, n) for n in ("box", "lid", "screwdriver", "magazine")}
         objects["table"] = ObjectSpec("table", L.TABLE_SIZE)
-        objects.update({f"screw_{i}": ObjectSpec(f"screw_{i}", self.sizes["screw"]) for i in range(n_screws)})
+        objects.update({f"screw_{i}": self.object_spec(f"screw_{i}", "screw") for i in range(n_screws)})
         self.engine = GeoEngine(mounts, objects, supports=FIXTURES)
         self.holes = L.HoleLayout.grid(max(1, n_screws), self.sizes["box"], self.sizes["lid"])
         self.nominal = L.nominal(self.sizes, n_screws)
+
+    def object_spec(self, name: str, kind: str) -> ObjectSpec:
+        """A body of the cell: of the shape the designer declares for its kind, else a box of
+        the cell's size for it (tools and fixtures are the cell's)."""
+        body = self.bodies.get(kind)
+        return ObjectSpec(name, self.sizes[kind]) if body is None else ObjectSpec.of(name, body)
 
     def initial_state(self) -> GeoState:
         """Arms at ready, objects at their nominal poses, screws standing in the magazine."""
@@ -89,7 +96,7 @@ class DualArmGeometry:
     def simulation(self):
         """How the simulation engine runs this cell (setplan_sim.executor.SimSetup)."""
         from .sim import simulation_setup
-        return simulation_setup(self.n_screws, self.sizes, self.arm)
+        return simulation_setup(self.n_screws, self.sizes, self.arm, tuple(sorted(self.bodies.items())))
 
     def run(self, skill: str, b, outcome, s: GeoState) -> SkillResult:
         fn = getattr(self, "localize" if skill.startswith("localize") else skill, None)
@@ -262,7 +269,7 @@ def arm_spec(services, arms: str = L.DEFAULT_ARMS) -> tuple[ArmSpec, ...]:
 
 
 @lru_cache(maxsize=4)
-def geometry(n_screws: int, sizes: tuple, arm: ArmSpec) -> DualArmGeometry:
-    """One geometric model per screw count, part sizes and arm model per process (IK, world,
-    cache)."""
-    return DualArmGeometry(n_screws, sizes, arm)
+def geometry(n_screws: int, sizes: tuple, arm: ArmSpec, bodies: tuple = ()) -> DualArmGeometry:
+    """One geometric model per screw count, part sizes, arm model and part bodies per process
+    (IK, world, cache)."""
+    return DualArmGeometry(n_screws, sizes, arm, bodies)

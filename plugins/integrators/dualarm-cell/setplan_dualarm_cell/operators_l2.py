@@ -14,16 +14,17 @@ from . import CELL
 
 
 def world_instance(n_screws: int, sizes: dict | None = None, noise: float = 0.0, seed: int = 0, *,
-                   arm) -> Instance:
+                   arm, bodies: tuple = ()) -> Instance:
     """The L2 world: the nominal layout as the planner's belief, and the world sampled with
     `noise` and `seed` that localize steps reveal (setplan_geometry.sampling). `arm`: the
-    ArmSpec both stations mount (geo_ops.arm_spec of the services the kernel composed)."""
+    ArmSpec both stations mount (geo_ops.arm_spec of the services the kernel composed);
+    `bodies`: the product's part bodies by kind (setplan_geometry.layouts.part_bodies)."""
     from setplan_geometry.sampling import world_roles
     from setplan_geometry.twin import world_instance as make
 
     from . import layout as L
     from .geo_ops import geometry
-    model = geometry(n_screws, tuple(sorted((sizes or {}).items())), arm)
+    model = geometry(n_screws, tuple(sorted((sizes or {}).items())), arm, tuple(bodies))
     prior = model.initial_state()
     # the screws stand in the magazine's tray (wider than its body for more than 10 screws)
     screws = [n for n in prior.object_pose if n.startswith("screw_")]
@@ -32,11 +33,11 @@ def world_instance(n_screws: int, sizes: dict | None = None, noise: float = 0.0,
     return make(model, prior, screws=n_screws, cell=CELL, **roles)
 
 
-def engine(n_screws: int, sizes: dict | None = None, *, arm):
-    """The geometric model of this cell for n screws and the ArmSpec `arm` (its `.engine` is
-    the GeoEngine)."""
+def engine(n_screws: int, sizes: dict | None = None, *, arm, bodies: tuple = ()):
+    """The geometric model of this cell for n screws, the ArmSpec `arm` and the part bodies
+    (its `.engine` is the GeoEngine)."""
     from .geo_ops import geometry
-    return geometry(n_screws, tuple(sorted((sizes or {}).items())), arm)
+    return geometry(n_screws, tuple(sorted((sizes or {}).items())), arm, tuple(bodies))
 
 
 def l2_operators():

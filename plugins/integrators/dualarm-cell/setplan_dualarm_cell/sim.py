@@ -1,8 +1,9 @@
 """The dual-arm cell in SAPIEN (L3): its world description for the simulation engine.
 
-Built from layout.py and the part sizes the geometric level uses, so that the simulated cell
-is the one L2 plans against: the two arms, the table, box, lid, screwdriver and magazine as
-rigid boxes, the screws as parts standing in the magazine (the one slot layout of
+Built from layout.py and the part sizes and bodies the geometric level uses, so that the
+simulated cell is the one L2 plans against: the two arms, the table, box, lid, screwdriver and
+magazine as rigid bodies of their shapes (the designer's for its parts, boxes for the cell's
+own), the screws as parts (cylinders) standing in the magazine (the one slot layout of
 layout.screw_slots), the lid's seat on the box, the cameras. SimCell adds the cell's words
 (screws, holes, the bit) to the engine's generic scene.
 """
@@ -35,16 +36,27 @@ def lid_in_box(sizes) -> np.ndarray:
     return make_T(None, (0.0, 0.0, sizes["box"][2] / 2 + sizes["lid"][2] / 2))
 
 
-def sim_world(n_screws: int, sizes, arm: ArmSpec) -> SimWorld:
-    """The simulated cell for n screws with both stations' arm `arm` (the geometric level's)."""
+def sim_world(n_screws: int, sizes, arm: ArmSpec, bodies: tuple = ()) -> SimWorld:
+    """The simulated cell for n screws with both stations' arm `arm` (the geometric level's)
+    and the designer's part bodies by kind (`bodies`: setplan.shapes.Solid; a kind without one
+    is a box of its size)."""
     sizes = L.cell_sizes(n_screws, sizes or L.part_sizes())
+    solids = dict(bodies)
     nominal = L.nominal(sizes, n_screws)
-    bodies = [BodySpec("table", L.TABLE_SIZE, TABLE_COLOR, None, make_T(None, L.TABLE_CENTER))]
-    bodies += [BodySpec(n, sizes[n], OBJECT_COLOR[n], OBJECT_MASS[n], nominal=(nominal[n].xyz, nominal[n].yaw))
-               for n in LOOSE]
-    parts = [PartSpec(f"screw_{i}", sizes["screw"], SCREW_COLOR, "magazine", make_T(None, p))
+
+    def shape(kind: str):
+        return solids[kind].shape if kind in solids else None
+
+    def mass(kind: str) -> float:
+        declared = solids[kind].mass if kind in solids else None
+        return OBJECT_MASS[kind] if declared is None else declared
+
+    specs = [BodySpec("table", L.TABLE_SIZE, TABLE_COLOR, None, make_T(None, L.TABLE_CENTER))]
+    specs += [BodySpec(n, sizes[n], OBJECT_COLOR[n], mass(n), nominal=(nominal[n].xyz, nominal[n].yaw), shape=shape(n))
+              for n in LOOSE]
+    parts = [PartSpec(f"screw_{i}", sizes["screw"], SCREW_COLOR, "magazine", make_T(None, p), shape("screw"))
              for i, p in enumerate(L.screw_slots(n_screws, sizes))]
-    return SimWorld(L.mounts(arm), bodies, CAMERAS,
+    return SimWorld(L.mounts(arm), specs, CAMERAS,
                     parts=parts, seats=[Seat("lid", "box", lid_in_box(sizes), LID_SYMMETRIES)])
 
 
@@ -54,11 +66,11 @@ class SimCell(SimScene):
     timestep, noise on yaw and depth)."""
 
     def __init__(self, n_screws: int, noise: float = L.DEFAULT_NOISE_M, seed: int = 0, sizes=None, *,
-                 arm: ArmSpec, **kw) -> None:
+                 arm: ArmSpec, bodies: tuple = (), **kw) -> None:
         self.sizes = L.cell_sizes(n_screws, sizes or L.part_sizes())
         self.n_screws = n_screws
         self.holes = L.HoleLayout.grid(n_screws, self.sizes["box"], self.sizes["lid"])
-        super().__init__(sim_world(n_screws, self.sizes, arm), noise, seed, **kw)
+        super().__init__(sim_world(n_screws, self.sizes, arm, bodies), noise, seed, **kw)
 
     @property
     def screw_names(self) -> list[str]:
@@ -106,8 +118,9 @@ class SimCell(SimScene):
         return self.insert_part(screw, "box", make_T(None, self.holes.positions[hole]), needs_seated=(("lid", "box"),))
 
 
-def simulation_setup(n_screws: int, sizes, arm: ArmSpec) -> SimSetup:
-    """How the engine's executor runs this cell (with the geometric level's arm model)."""
+def simulation_setup(n_screws: int, sizes, arm: ArmSpec, bodies: tuple = ()) -> SimSetup:
+    """How the engine's executor runs this cell (with the geometric level's arm model and
+    part bodies)."""
     sizes = sizes or L.part_sizes()
 
     def goal(c: SimCell) -> dict:
@@ -123,6 +136,6 @@ def simulation_setup(n_screws: int, sizes, arm: ArmSpec) -> SimSetup:
     targets = FaultTargets(movable=("box", "screwdriver"), graspable=("box", "lid"), fixtures=("magazine",),
                            kinds={"object": ("box", "lid"), "tool": ("screwdriver",)})
     return SimSetup(lambda noise, seed, initial=None: SimCell(max(1, n_screws), noise, seed, sizes, arm=arm,
-                                                              initial=initial),
+                                                              bodies=bodies, initial=initial),
                     {n: (sizes[n], OBJECT_COLOR[n]) for n in LOOSE}, goal=goal, fault_targets=targets,
                     recheck=("box", "screwdriver"))

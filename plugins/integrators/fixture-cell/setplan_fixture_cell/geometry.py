@@ -15,7 +15,7 @@ from functools import lru_cache
 import numpy as np
 from setplan_geometry.arms import ArmMount, ArmSpec, arm_from
 from setplan_geometry.engine import GeoEngine
-from setplan_geometry.layouts import lid_fits, refuse_sizes
+from setplan_geometry.layouts import covers, refuse_sizes
 from setplan_geometry.layouts import part_sizes as sizes_from
 from setplan_geometry.se3 import T_from_pose, make_T, rot_z
 from setplan_geometry.world import ObjectSpec
@@ -46,7 +46,7 @@ class FixtureGeometry:
 
     def __init__(self, n_screws: int, sizes: dict, arm: ArmSpec) -> None:
         self.n, self.sizes, self.arm = n_screws, sizes, arm
-        refuse_sizes("fixture-cell", sizes, [arm.grasps.ungraspable, lambda k, s: lid_fits(sizes["box"], s) if k == "lid" else None])
+        refuse_sizes("fixture-cell", sizes, [arm.grasps.ungraspable, lambda k, s: covers(sizes["box"], s, "lid", "box") if k == "lid" else None])
         if n_screws > 60:
             raise ValueError(f"fixture-cell lays out at most 60 holes on the lid at L2, got {n_screws} screws")
         objects = {k: ObjectSpec(k, sizes[k]) for k in ("box", "lid", "screwdriver", "magazine")}

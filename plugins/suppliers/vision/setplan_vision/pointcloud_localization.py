@@ -1,12 +1,13 @@
-"""Box-shaped object localization in a depth point cloud (open3d).
+"""Object localization in a depth point cloud (open3d), for objects of any shape.
 
 Pipeline (recipe 06, shaped for several objects resting on one table):
   crop to the workspace -> RANSAC table plane, keep what is above it -> DBSCAN clusters ->
   each object takes the cluster nearest its prior -> points higher than the object are cut
-  (e.g. screws sticking out of the magazine) -> FPFH + RANSAC global registration against a
-  point model sampled from the object's box mesh, plus a hypothesis started from the cluster
-  centroid at the prior's yaw -> two-stage point-to-plane ICP -> the best verified
-  hypothesis -> the box symmetry resolved towards the prior.
+  (e.g. parts sticking out of a tray) -> FPFH + RANSAC global registration against a point
+  model sampled from the object's shape (setplan.shapes: a box's, a cylinder's or the
+  designer's mesh), plus a hypothesis started from the cluster centroid at the prior's yaw ->
+  two-stage point-to-plane ICP -> the best verified hypothesis -> the shape's symmetry
+  (a box's half turns, a cylinder's turn about its axis) resolved towards the prior.
 Pure numpy/open3d: no simulator here, so it runs on recorded clouds as well.
 """
 from __future__ import annotations
@@ -18,18 +19,33 @@ from functools import cache
 import numpy as np
 import open3d as o3d
 
+from setplan.shapes import BoxShape, CylinderShape, MeshShape, Shape
+
 reg = o3d.pipelines.registration
 o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)
 
 
 @dataclass(frozen=True)
 class ObjectSpec:
-    """What the localizer knows of an object: its name, full box size [m] and (for the wrist
-    camera) its nominal RGB colour in 0..1."""
+    """What the localizer knows of an object: its name, its extent (full side lengths about
+    its frame) [m], (for the wrist camera) its nominal RGB colour in 0..1, and its shape
+    (None: a box of that size)."""
 
     name: str
     size: tuple[float, float, float]
     color: tuple[float, float, float] | None = None
+    shape: Shape | None = None
+
+    @property
+    def body(self) -> Shape:
+        return self.shape if self.shape is not None else BoxShape(tuple(float(v) for v in self.size))
+
+
+def _shape(form) -> Shape:
+    """A Shape from a Shape or a box's size (the functions below take either)."""
+    if isinstance(form, (BoxShape, CylinderShape, MeshShape)):
+        return form
+    return BoxShape(tuple(float(v) for v in form))
 
 
 @dataclass
@@ -69,17 +85,41 @@ def box_symmetries(size: tuple[float, float, float], tol: float = 1e-6) -> tuple
     return tuple(out)
 
 
-def symmetric_pose_error(T_est: np.ndarray, T_true: np.ndarray, size) -> tuple[float, float]:
-    """(translation, rotation) error modulo the box's symmetries: the honest error for a box."""
+def _axis_angle(a: np.ndarray, b: np.ndarray) -> float:
+    """Angle between two lines (directions up to sign)."""
+    return float(np.arccos(min(1.0, abs(float(a @ b)))))
+
+
+def symmetric_pose_error(T_est: np.ndarray, T_true: np.ndarray, form) -> tuple[float, float]:
+    """(translation, rotation) error modulo the shape's symmetries (`form`: a Shape or a box's
+    size): a box's half turns, a cylinder's axis (any turn about it, either way up), none of
+    a mesh's: the honest error for the shape."""
+    shape = _shape(form)
     et = float(np.linalg.norm(T_est[:3, 3] - T_true[:3, 3]))
-    er = min(rot_angle(T_est[:3, :3] @ S, T_true[:3, :3]) for S in box_symmetries(tuple(size)))
+    if isinstance(shape, CylinderShape):
+        return et, _axis_angle(T_est[:3, 2], T_true[:3, 2])
+    if isinstance(shape, MeshShape):
+        return et, rot_angle(T_est[:3, :3], T_true[:3, :3])
+    er = min(rot_angle(T_est[:3, :3] @ S, T_true[:3, :3]) for S in box_symmetries(tuple(shape.size)))
     return et, er
 
 
-def resolve_symmetry(T: np.ndarray, size, R_ref: np.ndarray) -> np.ndarray:
-    """The symmetric equivalent of T whose rotation is closest to R_ref."""
-    S = min(box_symmetries(tuple(size)), key=lambda S: rot_angle(T[:3, :3] @ S, R_ref))
+def resolve_symmetry(T: np.ndarray, form, R_ref: np.ndarray) -> np.ndarray:
+    """The symmetric equivalent of T whose rotation is closest to R_ref (a cylinder: its axis
+    kept, pointing R_ref's way, its x axis R_ref's turned onto the axis' normal plane)."""
+    shape = _shape(form)
     out = T.copy()
+    if isinstance(shape, MeshShape):
+        return out
+    if isinstance(shape, CylinderShape):
+        z = T[:3, 2] * (1.0 if T[:3, 2] @ R_ref[:, 2] >= 0 else -1.0)
+        x = R_ref[:, 0] - (R_ref[:, 0] @ z) * z
+        if np.linalg.norm(x) < 1e-6:                     # R_ref's x along the axis: its y will do
+            x = R_ref[:, 1] - (R_ref[:, 1] @ z) * z
+        x /= np.linalg.norm(x)
+        out[:3, :3] = np.column_stack([x, np.cross(z, x), z])
+        return out
+    S = min(box_symmetries(tuple(shape.size)), key=lambda S: rot_angle(T[:3, :3] @ S, R_ref))
     out[:3, :3] = T[:3, :3] @ S
     return out
 
@@ -126,12 +166,27 @@ def cluster(points: np.ndarray, eps: float = 0.008, min_points: int = 10, attach
 
 
 # ---------------------------------------------------------------------- registration
+def shape_mesh(shape: Shape) -> o3d.geometry.TriangleMesh:
+    """The open3d surface of a shape about its part frame (setplan.shapes' conventions)."""
+    if isinstance(shape, BoxShape):
+        mesh = o3d.geometry.TriangleMesh.create_box(*shape.size)
+        mesh.translate(-np.asarray(shape.size, float) / 2)
+    elif isinstance(shape, CylinderShape):         # open3d's cylinder: along z, centred
+        mesh = o3d.geometry.TriangleMesh.create_cylinder(float(shape.radius), float(shape.length), 48, 4)
+    elif isinstance(shape, MeshShape):
+        v, f = shape.triangles()
+        mesh = o3d.geometry.TriangleMesh(o3d.utility.Vector3dVector(np.asarray(v, float)),
+                                         o3d.utility.Vector3iVector(np.asarray(f, np.int32)))
+    else:
+        raise TypeError(f"unknown shape {type(shape).__name__}")
+    return mesh
+
+
 @cache
-def _model(size: tuple[float, float, float], voxel: float):
-    """Point model of the box surface (object frame = box centre), with FPFH at voxel size."""
-    half = np.asarray(size) / 2
-    mesh = o3d.geometry.TriangleMesh.create_box(*size)
-    mesh.translate(-half)
+def _model(shape: Shape, voxel: float):
+    """Point model sampled from the shape's surface (object frame = its part frame), with
+    FPFH at voxel size."""
+    mesh = shape_mesh(shape)
     o3d.utility.random.seed(0)
     dense = mesh.sample_points_uniformly(number_of_points=20000, use_triangle_normal=True)
     down = dense.voxel_down_sample(voxel)
@@ -146,14 +201,22 @@ def voxel_for(size) -> float:
 
 def register_box(points: np.ndarray, size, prior: np.ndarray | None = None,
                  camera_position=None, attempts: int = 3, seed: int = 0) -> Estimate:
-    """Pose of a box of `size` from its (partial) surface points.
+    """Pose of a box of `size` from its (partial) surface points (`register` of a BoxShape)."""
+    return register(points, BoxShape(tuple(float(s) for s in size)), prior, camera_position, attempts, seed)
+
+
+def register(points: np.ndarray, form, prior: np.ndarray | None = None,
+             camera_position=None, attempts: int = 3, seed: int = 0) -> Estimate:
+    """Pose of an object of shape `form` (a Shape or a box's size) from its (partial) surface
+    points, against a point model sampled from the shape.
 
     Hypotheses: FPFH+RANSAC `attempts` times, and one from the centroid at the prior's yaw.
     Each is refined by point-to-plane ICP (coarse then fine); the best fine fitness wins
-    among those consistent with the prior (within 10 cm and 30 deg, when given)."""
-    size = tuple(float(s) for s in size)
-    voxel = voxel_for(size)
-    dense, model_down, model_fpfh = _model(size, voxel)
+    among those consistent with the prior (within 10 cm and 30 deg once the shape's
+    symmetry is resolved towards it, when given)."""
+    shape = _shape(form)
+    voxel = voxel_for(shape.extent)
+    dense, model_down, model_fpfh = _model(shape, voxel)
     src = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.asarray(points, float)))
     src = src.voxel_down_sample(voxel)
     src.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=2.5 * voxel, max_nn=30))
@@ -186,7 +249,7 @@ def register_box(points: np.ndarray, size, prior: np.ndarray | None = None,
                                    reg.ICPConvergenceCriteria(max_iteration=40))
         T = np.linalg.inv(icp.transformation)            # source = world, target = object frame
         if prior is not None:
-            T = resolve_symmetry(T, size, prior[:3, :3])
+            T = resolve_symmetry(T, shape, prior[:3, :3])
             consistent = (np.linalg.norm(T[:3, 3] - prior[:3, 3]) < 0.10
                           and rot_angle(T[:3, :3], prior[:3, :3]) < np.radians(30))
         else:

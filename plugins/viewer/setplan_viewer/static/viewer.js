@@ -330,10 +330,26 @@
     return new THREE.Matrix4().multiplyMatrices(arm.oMi[f.joint], m4(f.origin));
   }
 
-  function boxMesh(o, color, wire) {
+  // an object's geometry by its shape (docs/viewer.md): a box of its size, a cylinder along its
+  // z axis (radius, length), or a mesh embedded in the scene (vertices, faces, part frame)
+  function shapeGeometry(o) {
     const s = o.size || [0.05, 0.05, 0.05];
-    const g = o.shape === "cylinder" ? new THREE.CylinderGeometry(s[0], s[0], s[2], 24).rotateX(Math.PI / 2)
-                                     : new THREE.BoxGeometry(s[0], s[1], s[2]);
+    if (o.shape === "cylinder") {
+      const r = o.radius !== undefined ? o.radius : s[0] / 2, h = o.length !== undefined ? o.length : s[2];
+      return new THREE.CylinderGeometry(r, r, h, 24).rotateX(Math.PI / 2);
+    }
+    if (o.shape === "mesh" && o.mesh && o.mesh.vertices && o.mesh.faces) {
+      const g = new THREE.BufferGeometry();
+      g.setAttribute("position", new THREE.Float32BufferAttribute(o.mesh.vertices, 3));
+      g.setIndex(o.mesh.faces);
+      g.computeVertexNormals();
+      return g;
+    }
+    return new THREE.BoxGeometry(s[0], s[1], s[2]);
+  }
+
+  function boxMesh(o, color, wire) {
+    const g = shapeGeometry(o);
     const mat = wire ? new THREE.MeshBasicMaterial({ color: color, wireframe: true })
                      : new THREE.MeshStandardMaterial({ color: color, roughness: 0.7 });
     const m = new THREE.Mesh(g, mat);
@@ -532,7 +548,7 @@
     const largest = Math.max(...V.objects.map(o => Math.max(...(o.size || [0]))));
     for (const o of V.objects) {
       const size = Math.max(...(o.size || [0]));
-      if (size >= largest || (size < 0.03 && !/magazine|tray/.test(o.name))) continue;   // the table; single screws
+      if (size >= largest || size < 0.03) continue;     // the table; small parts (dozens of them)
       const sp = textSprite(o.name, "#333");
       scene3.add(sp);
       labels.push({ sprite: sp, object: o.name, lift: (o.size ? o.size[2] / 2 : 0.03) + 0.05 });
