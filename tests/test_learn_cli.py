@@ -44,3 +44,26 @@ def test_a_rules_file_that_is_not_one_is_refused_and_left_alone(tmp_path, capsys
     assert str(rules) in capsys.readouterr().err
     assert rules.read_text() == "rules: 3\n"
     assert main(["rules", str(rules)]) == 2
+
+
+RIGHT = {"rules": [
+    {"id": "r1", "operator": "place", "level": "L1", "status": "adopted", "reason": "release pose in collision",
+     "evidence": 3, "condition": {"arm": {"base": "Manipulator", "roles": {"grasp": {"is": "bottom"}}}}}]}
+
+
+def test_a_rule_on_the_original_operator_holds_in_the_harmonized_domain(tmp_path, capsys):
+    """The rule is folded in before the harmonizer wraps `place`: the wrapper hands it the
+    original binding, so it prunes there too (the arm holding the box from below hands it over
+    first), and the plan stays valid in the original domain."""
+    rules, out = tmp_path / "rules.yaml", tmp_path / "plan.json"
+    rules.write_text(yaml.safe_dump(RIGHT))
+    assert main(["plan", "--screws", "2", "--levels", "L0,L1", "-q", "--learn", str(rules), "--json", str(out)]) == 0
+    with_rule = json.loads(out.read_text())
+    assert main(["plan", "--screws", "2", "--levels", "L0,L1", "-q", "--json", str(out)]) == 0
+    without = json.loads(out.read_text())
+    capsys.readouterr()
+    assert with_rule["optimized"] and with_rule["valid"]
+    assert with_rule["plan_length"] > without["plan_length"]
+    (kept,) = yaml.safe_load(rules.read_text())["rules"]
+    assert kept["status"] == "adopted" and kept["pruned"] > 0
+    assert with_rule["extras"]["learning"]["pruned"]["r1"]
