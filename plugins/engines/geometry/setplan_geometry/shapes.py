@@ -3,15 +3,18 @@
 The planner's python-fcl world pads every body by `pad` (a box and a cylinder exactly, a
 mesh's vertices pushed out from its centre, as the arms' hulls are); the independent
 re-checker's coal shapes are unpadded. `shape_json` is what a plan file's scene records of a
-shape, enough for a viewer to draw it without the designer's files.
+shape, enough for a viewer to draw it without the designer's files. `declared_grasps` are the
+grasp frames a designer declares for a part (a mesh's, where no arm supplier can compute one).
 """
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import coal
 import fcl
 import numpy as np
 
-from setplan.shapes import BoxShape, CylinderShape, MeshShape, Shape
+from setplan.shapes import BoxShape, CylinderShape, MeshShape, Shape, Solid
 
 
 def mesh_arrays(shape: MeshShape) -> tuple[np.ndarray, np.ndarray]:
@@ -65,4 +68,30 @@ def shape_json(shape: Shape) -> dict:
     elif isinstance(shape, MeshShape):
         v, f = mesh_arrays(shape)
         out.update(shape="mesh", mesh={"vertices": np.round(v, 6).ravel().tolist(), "faces": f.ravel().tolist()})
+    return out
+
+
+@dataclass(frozen=True)
+class DeclaredGrasp:
+    """A grasp frame its part's designer declares (setplan.shapes.Solid.grasps), as the
+    engine's pick takes a grasp: the tcp in the part frame, the finger opening (half the
+    part's extent across the fingers, the tcp's y axis), a label."""
+
+    T_obj_tcp: np.ndarray
+    finger: float
+    label: str
+
+
+def declared_grasps(solid: Solid, mode: str | None = None) -> list[DeclaredGrasp]:
+    """The part's declared grasps; `mode` "top" keeps those from above (the tool axis, tcp z,
+    pointing down in the part frame), "bottom" those from below, None all of them."""
+    extent = np.asarray(solid.extent, float)
+    out = []
+    for k, frame in enumerate(solid.grasps):
+        T = np.asarray(frame, float)
+        down = T[2, 2] < 0
+        if mode is not None and (mode == "top") != down:
+            continue
+        finger = float(np.abs(T[:3, 1]) @ extent) / 2
+        out.append(DeclaredGrasp(T, finger, f"declared {k}"))
     return out

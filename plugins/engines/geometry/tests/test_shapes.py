@@ -13,7 +13,7 @@ from setplan_geometry.arms import ArmMount, arm_from, arm_models
 from setplan_geometry.checker import TrajectoryChecker
 from setplan_geometry.engine import GeoEngine
 from setplan_geometry.se3 import make_T
-from setplan_geometry.shapes import coal_geometry, fcl_geometry, shape_json
+from setplan_geometry.shapes import coal_geometry, declared_grasps, fcl_geometry, shape_json
 from setplan_geometry.world import ObjectSpec
 
 from setplan.kernel import Kernel
@@ -63,13 +63,6 @@ def test_a_scene_records_what_a_viewer_draws():
     assert mesh["shape"] == "mesh" and len(mesh["mesh"]["vertices"]) == 18 and len(mesh["mesh"]["faces"]) == 3 * 8
 
 
-class Grasp:
-    """A declared grasp frame as the engine's pick takes it."""
-
-    def __init__(self, frame, finger: float) -> None:
-        self.T_obj_tcp, self.finger, self.label = np.array(frame, float), finger, "declared"
-
-
 @pytest.fixture(scope="module")
 def world():
     services = {n: i.value for n, i in Kernel.discover().registered("service").items()}
@@ -89,7 +82,9 @@ def world():
 def test_a_mesh_part_is_picked_at_its_declared_grasp_and_rechecked(world):
     eng, s0, checker = world
     assert isinstance(eng.world.objects["wedge"].body, MeshShape)
-    r = eng.pick(s0, "a", "wedge", "top", [Grasp(g, 0.025) for g in WEDGE_PART.grasps])
+    grasps = declared_grasps(WEDGE_PART, "top")
+    assert len(grasps) == 1 and grasps[0].finger == pytest.approx(0.025) and not declared_grasps(WEDGE_PART, "bottom")
+    r = eng.pick(s0, "a", "wedge", "top", grasps)
     assert r.ok, r.reason
     for t in r.trajectories:
         rep = checker.check(t.snapshot, t.moving, t.q, t.allowed, step=0.01)

@@ -18,6 +18,7 @@ from setplan_geometry.arms import ArmSpec, arm_from
 from setplan_geometry.engine import APPROACH, GeoEngine
 from setplan_geometry.layouts import covers, refuse_sizes
 from setplan_geometry.se3 import T_from_pose, make_T, rot_x, rot_z
+from setplan_geometry.shapes import declared_grasps
 from setplan_geometry.state import GeoState, SkillResult
 from setplan_geometry.world import ObjectSpec
 from setplan_screwdriver.geometry import drive_screw, pick_screw
@@ -115,7 +116,11 @@ class DualArmGeometry:
         return self.engine.pick(s, arm, tool, "top", self.grasps(arm, tool, "top"))
 
     def grasps(self, arm: str, obj: str, mode: str):
-        """`arm`'s grasps of `obj` (its supplier's grasp knowledge, ArmSpec.grasps)."""
+        """`arm`'s grasps of `obj`: the frames its designer declares for its kind where it does
+        (setplan.shapes.Solid.grasps), else its supplier's grasp knowledge (ArmSpec.grasps)."""
+        body = self.bodies.get("screw" if obj.startswith("screw_") else obj)
+        if body is not None and body.grasps:
+            return declared_grasps(body, mode)
         dxs = {"box": (0.025, -0.025, 0.0)}.get(obj)
         return self.station[arm].grasps.grasps_for(obj, self.engine.world.objects[obj].size, mode, dxs=dxs)
 
