@@ -85,3 +85,16 @@ def test_executes_in_sapien_and_reaches_the_goal(kernel):
     tip = ex.cell.part_end("screw_0", -1)
     assert np.linalg.norm(np.linalg.inv(T_box)[:3, :3] @ (tip - T_box[:3, 3])
                           - (np.asarray(domain.initial["world"]["geo"].model.holes[0]) - [0, 0, 0.018])) < 2e-3
+
+
+def test_plans_through_l2_with_the_ur5_as_its_arm(kernel):
+    """The cell's arm is a parameter: a 6-joint UR5 plans the same product through L2, every
+    trajectory valid (the plan's validation re-checks them)."""
+    pytest.importorskip("setplan_ur5")
+    domain, result, report = plan_once(kernel, "box-assembly", {"screws": 1, "arm": "ur5"}, True,
+                                       ["L0", "L1", "L2"], 0, cell=CELL)
+    assert result.success, result.reason
+    assert report is not None and report.valid, report and report.problem
+    eng = (domain.original or domain).initial["world"]["geo"].model.engine
+    assert eng.mounts["arm"].spec.model == "ur5" and len(eng.kin["arm"].q_ready) == 6
+    assert [s.step.operator.name for s in result.steps_at("L2")].count("screw") == 1
