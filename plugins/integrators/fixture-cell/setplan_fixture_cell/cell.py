@@ -33,7 +33,7 @@ def build_cell(product: ProductModel, components, services=None, levels=(), nois
     model = arm_component(components, arm)
     camera, driver = components["wrist-camera"], components["screwdriver"]
     arm_of = components[model]
-    n = int(product.params.get("screws", 0))
+    n = sum(1 for part in product.instances if part.get("kind") == "screw")    # the product's screws
     instances = [arm_of(ARM), camera(f"{ARM}_wrist_camera", "wrist-rgb", ARM), driver("screwdriver").with_roles(localized=False),
                  Instance("Manipulator", "fixture", {"model": "box-fixture", "holds": (), "grasp": None, "fixed": True}),
                  Instance("Fixture", "magazine", {"kind": "screw-feeder", "location": "table", "localized": False,
