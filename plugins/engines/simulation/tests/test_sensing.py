@@ -39,7 +39,7 @@ def _perception(cell) -> Perception:
                              symmetric_pose_error=pc.symmetric_pose_error)
     belief = Belief(("box",), {})
     return Perception(cell, vision, {"box": pc.ObjectSpec("box", (0.1, 0.06, 0.05))}, belief, 0.05,
-                      CellFaults(None, cell, belief), RunLog())
+                      CellFaults([], cell, belief), RunLog())
 
 
 @pytest.mark.parametrize("fails", [False, True], ids=["blank-picture", "failed-picture"])
