@@ -54,20 +54,25 @@ def guess(urdf: Path) -> ArmGuess:
     roots = [n for n in links if n not in parent]
     if len(roots) != 1:
         raise ValueError(f"{urdf}: a URDF with one root link is needed, it has {roots}")
-    arm, fingers, link = [], [], roots[0]
-    while True:                                        # down the chain of single children
-        nxt = [j for j in child_of.get(link, ()) if j.get("type") in MOVING]
-        prismatic = [j for j in nxt if j.get("type") == "prismatic"]
-        if len(prismatic) >= 2 or (prismatic and arm and len(nxt) == len(prismatic)):
-            fingers = prismatic
+    def below(link: str, want) -> list:
+        """The joints `want` accepts nearest below `link`, through fixed joints (breadth first)."""
+        frontier = [link]
+        while frontier:
+            found = [j for n in frontier for j in child_of.get(n, ()) if want(j)]
+            if found:
+                return found
+            frontier = [j.find("child").get("link") for n in frontier for j in child_of.get(n, ())
+                        if j.get("type") == "fixed"]
+        return []
+
+    arm, link = [], roots[0]
+    while True:                                        # the chain of revolute joints from the root
+        nxt = below(link, lambda j: j.get("type") in ("revolute", "continuous"))
+        if not nxt:
             break
-        step = [j for j in nxt if j.get("type") != "prismatic"] or [j for j in child_of.get(link, ())
-                                                                    if j.get("type") == "fixed"]
-        if not step:
-            break
-        if step[0].get("type") in MOVING:
-            arm.append(step[0])
-        link = step[0].find("child").get("link")
+        arm.append(nxt[0])
+        link = nxt[0].find("child").get("link")
+    fingers = below(link, lambda j: j.get("type") == "prismatic")
     if not arm:
         raise ValueError(f"{urdf}: no chain of revolute joints from the root link {roots[0]!r}")
     if not fingers:
@@ -87,6 +92,12 @@ def guess(urdf: Path) -> ArmGuess:
                     tuple(j.find("child").get("link") for j in fingers),
                     float(lim.get("upper")) if lim is not None else 0.04, tuple(mid(j) for j in arm),
                     tuple((parent[c], c) for c in links if c in parent))
+
+
+def _literal(values: tuple) -> str:
+    """A tuple as Python source, one item a line where it would be long."""
+    text = repr(tuple(values))
+    return text if len(text) <= 80 else "(\n    " + ",\n    ".join(map(repr, values)) + ",\n)"
 
 
 def srdf_text(name: str, pairs) -> str:
@@ -112,8 +123,12 @@ ARM_JOINTS = $arm_joints
 HOME = $home
 # CHECK: acceleration limits [rad/s^2] from the datasheet (a URDF carries none)
 ACCELERATIONS = {j: 5.0 for j in ARM_JOINTS}
-GRIPPER = Gripper($finger_joints, open=$finger_open, closed=0.0, hand_frame="$hand",
-                  links=("$hand", *$finger_links), finger_links=$finger_links)
+GRIPPER = Gripper(
+    $finger_joints, open=$finger_open, closed=0.0, hand_frame="$hand",
+    links=$grip_links,
+    finger_links=$finger_links)
+# the folder package:// URIs in the URDF resolve against
+PACKAGE_DIR = $package_dir
 
 
 class Grasps:
@@ -131,8 +146,8 @@ class Grasps:
 @cache
 def arm_model() -> ArmSpec:
     """The declaration, made once (a spec is compared by identity)."""
-    return ArmSpec(MODEL, str(HERE / "$urdf_name"), $package_dir, str(HERE / "$srdf_name"), "$base", "$tcp",
-                   ARM_JOINTS, GRIPPER, HOME, ACCELERATIONS, grasps=Grasps())
+    return ArmSpec(MODEL, str(HERE / "$urdf_name"), PACKAGE_DIR, str(HERE / "$srdf_name"),
+                   "$base", "$tcp", ARM_JOINTS, GRIPPER, HOME, ACCELERATIONS, grasps=Grasps())
 '''
 
 PLUGIN = '''\
@@ -221,8 +236,8 @@ def write_arm_plugin(names, urdf: Path | str, out: Path | str = ".", srdf: Path 
     else:
         (root / names.module / "urdf" / srdf_name).write_text(srdf_text(names.name, g.adjacent))
     values = {"name": names.name, "module": names.module, "urdf_name": urdf_name, "srdf_name": srdf_name,
-              "arm_joints": repr(g.arm_joints), "home": repr(g.home), "finger_joints": repr(g.finger_joints),
-              "finger_links": repr(g.finger_links), "finger_open": repr(g.finger_open), "hand": g.hand,
+              "arm_joints": _literal(g.arm_joints), "home": _literal(g.home), "finger_joints": repr(g.finger_joints),
+              "finger_links": repr(g.finger_links), "grip_links": repr((g.hand, *g.finger_links)), "finger_open": repr(g.finger_open), "hand": g.hand,
               "base": g.base, "tcp": g.tcp, "service": ARM_SERVICE.format(model=names.name),
               "package_dir": repr(str(Path(package_dir or urdf.parent).resolve()))}
     files = {"pyproject.toml": PYPROJECT, f"{names.module}/__init__.py": '"""Arm supplier $name."""\n',
