@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 
 import setplan
-from setplan.model_refs import ModelFileError, portable_path, resolve_model_path
+from setplan.model_refs import ModelFileError, package_dirs_for, portable_path, resolve_model_path
 from setplan.plan_file import plan_document
 
 
@@ -63,3 +63,27 @@ def test_the_plan_file_refers_to_the_scene_arms_models_by_package(share):
     assert right["urdf"] == "package://arm.urdf" and "package_dirs" not in right
     assert doc["extras"]["scene"]["objects"] == scene["objects"]
     assert scene["arms"][0]["urdf"] == urdf                      # the caller's data is not changed
+
+
+def test_a_urdf_in_a_python_packages_data_folder_finds_the_meshes_another_package_holds(share, tmp_path,
+                                                                                          monkeypatch):
+    pkg = tmp_path / "site" / "arm_supplier"
+    (pkg / "urdf").mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    urdf = pkg / "urdf" / "arm_with_gripper.urdf"
+    urdf.write_text('<robot name="a"><link name="l"><visual><geometry>'
+                    '<mesh filename="package://robot-data/robots/arm/base.stl"/></geometry></visual></link></robot>')
+    monkeypatch.syspath_prepend(str(tmp_path / "site"))
+    ref = portable_path(str(urdf), [str(share)])
+    assert ref == "package://arm_supplier/urdf/arm_with_gripper.urdf"
+    found, root = resolve_model_path(ref)
+    assert found == urdf and root == tmp_path / "site"
+    assert package_dirs_for(found, [str(root)]) == ([], ["robot-data"])
+    assert package_dirs_for(found, [str(root), str(share)]) == ([share], [])
+
+
+def test_a_folder_with_an_init_file_that_is_not_importable_keeps_its_path(tmp_path):
+    (tmp_path / "loose").mkdir()
+    (tmp_path / "loose" / "__init__.py").write_text("")
+    (tmp_path / "loose" / "arm.urdf").write_text("<robot/>")
+    assert portable_path(str(tmp_path / "loose" / "arm.urdf")) == str(tmp_path / "loose" / "arm.urdf")

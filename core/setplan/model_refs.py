@@ -8,6 +8,8 @@ URI convention URDFs already use for their meshes, and resolved where it is read
   such as a URDF's package directory) is `package://` + its path from that root; a file inside
   an importable Python package is `package://<top package>/<path in it>`; any other path stays
   as it is.
+- `package_dirs_for(file, roots)`: the directories holding the packages a model file's own
+  package:// URIs name (a URDF's meshes), for the library that loads it.
 - `resolve_model_path(ref, roots)`: the local file of a reference. `package://P/R` is looked for
   as ROOT/P/R under the reader's `roots`, then the directories of SETPLAN_MODEL_PATH,
   ROS_PACKAGE_PATH and AMENT_PREFIX_PATH (its share/), then inside the importable Python
@@ -22,11 +24,13 @@ from __future__ import annotations
 
 import importlib.util
 import os
+import re
 from collections.abc import Iterable, Sequence
 from pathlib import Path, PurePosixPath
 
 SCHEME = "package://"
 PATH_ENV = ("SETPLAN_MODEL_PATH", "ROS_PACKAGE_PATH")
+MAX_SCAN = 16 * 1024 * 1024     # a model file's first characters searched for the packages it names
 
 
 class ModelFileError(FileNotFoundError):
@@ -38,13 +42,16 @@ def is_reference(text: str) -> bool:
 
 
 def _python_package_of(path: Path) -> tuple[str, Path] | None:
-    """(top-level package name, its parent directory) of a file inside an importable package."""
-    top = None
+    """(top-level package name, its parent directory) of a file inside an importable package,
+    also in a data folder of one (`pkg/urdf/arm.urdf`: no __init__.py in urdf/)."""
     d = path.parent
-    while (d / "__init__.py").is_file():
-        top = d
+    while not (d / "__init__.py").is_file():
+        if d == d.parent:
+            return None
         d = d.parent
-    return (top.name, top.parent) if top is not None else None
+    while (d.parent / "__init__.py").is_file():
+        d = d.parent
+    return d.name, d.parent
 
 
 def portable_path(path: str, roots: Iterable[str] = ()) -> str:
@@ -61,7 +68,7 @@ def portable_path(path: str, roots: Iterable[str] = ()) -> str:
         if rel.parts:
             return SCHEME + PurePosixPath(*rel.parts).as_posix()
     package = _python_package_of(p)
-    if package is not None:
+    if package is not None and _python_package_root(package[0]) == package[1]:   # importable as itself
         return SCHEME + PurePosixPath(*p.relative_to(package[1]).parts).as_posix()
     return path
 
@@ -108,6 +115,35 @@ def resolve_model_path(ref: str, roots: Iterable[str] = ()) -> tuple[Path, Path 
             return moved
     raise ModelFileError(f"model file {ref!r} does not exist here (looked under "
                          f"{', '.join(map(str, where)) or 'no package directory'})")
+
+
+def package_dirs_for(model_file: str | Path, roots: Iterable[str] = ()) -> tuple[list[Path], list[str]]:
+    """(the directories that hold the packages `model_file`'s own package:// URIs name, such as a
+    URDF's meshes; the packages found nowhere here), looked for as `resolve_model_path` does."""
+    try:
+        text = Path(model_file).read_text(encoding="utf-8", errors="replace")[:MAX_SCAN]
+    except OSError:
+        return [], []
+    dirs: list[Path] = []
+    missing = []
+    for package in sorted(set(re.findall(r"package://([^/\"'<>\s]+)/", text))):
+        root = next((r for r in search_roots(roots) if (r / package).is_dir()), None)
+        if root is None:
+            root = _python_package_root(package)
+        if root is None:
+            missing.append(package)
+        elif root not in dirs:
+            dirs.append(root)
+    return dirs, missing
+
+
+def _python_package_root(name: str) -> Path | None:
+    try:
+        spec = importlib.util.find_spec(name)
+    except (ImportError, ValueError):
+        return None
+    locations = list(spec.submodule_search_locations or ()) if spec is not None else []
+    return Path(locations[0]).parent if locations else None
 
 
 def _rerooted(p: Path, roots: Sequence[Path]) -> tuple[Path, Path] | None:

@@ -20,8 +20,9 @@ def local_models(scene: dict, kernel=None) -> dict:
     them by package and relative path (setplan.model_refs), or by an absolute path written on
     another machine; they resolve under the arm's package_dirs where they exist here, the
     environment's model paths, and the package directories of the installed arm suppliers
-    (asked only when needed). ModelFileError (an OSError) where a file is nowhere here."""
-    from setplan.model_refs import ModelFileError, resolve_model_path
+    (asked only when needed). `package_dirs` become the directories holding the packages the
+    URDF's meshes name. ModelFileError (an OSError) where the URDF is nowhere here."""
+    from setplan.model_refs import ModelFileError, package_dirs_for, resolve_model_path
 
     found: dict[str, list[str]] = {}
 
@@ -32,23 +33,16 @@ def local_models(scene: dict, kernel=None) -> dict:
 
     arms = []
     for arm in scene.get("arms") or []:
-        own = [d for d in arm.get("package_dirs") or () if isinstance(d, str)]
-        new = dict(arm)
-        roots_used = []
-        for field in ("urdf", "srdf"):
-            if not isinstance(arm.get(field), str):
-                continue
-            try:
-                path, root = resolve_model_path(arm[field], own)
-            except ModelFileError:
-                if field == "srdf":          # the viewer draws no SRDF: a missing one is no loss
-                    continue
-                path, root = resolve_model_path(arm[field], [*own, *installed()])
-            new[field] = str(path)
-            if root is not None:
-                roots_used.append(str(root))
-        new["package_dirs"] = list(dict.fromkeys([*roots_used, *(d for d in own if os.path.isdir(d))]))
-        arms.append(new)
+        own = [d for d in arm.get("package_dirs") or () if isinstance(d, str) and os.path.isdir(d)]
+        try:
+            urdf, root = resolve_model_path(arm["urdf"], own)
+        except ModelFileError:
+            urdf, root = resolve_model_path(arm["urdf"], [*own, *installed()])
+        near = [*([str(root)] if root is not None else []), *own]
+        dirs, missing = package_dirs_for(urdf, near)
+        if missing:                          # meshes of a package elsewhere: where the suppliers keep it
+            dirs, missing = package_dirs_for(urdf, [*near, *installed()])
+        arms.append(dict(arm, urdf=str(urdf), package_dirs=list(dict.fromkeys([*map(str, dirs), *near]))))
     return dict(scene, arms=arms)
 
 
