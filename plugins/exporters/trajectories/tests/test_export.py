@@ -136,3 +136,25 @@ def test_a_plan_without_the_geometric_level_is_exit_2_saying_so(tmp_path, clean_
     assert main(["export-trajectories", str(path), "--out", str(tmp_path / "out")]) == 2
     assert "no geometric scene" in capsys.readouterr().err
     assert not (tmp_path / "out" / "manifest.json").exists()
+
+
+def test_an_arm_of_another_maker_exports_within_its_own_urdf(tmp_path_factory):
+    """arms=ur5,panda: the UR5's six joints with its URDF's limits, the Panda's seven with its own."""
+    from setplan import Kernel
+    kernel = Kernel.discover()
+    run = kernel.run("box-assembly", levels=["L0", "L1", "L2"], noise=0.0, seed=0, screws=1, arms="ur5,panda")
+    assert run.success, run.result.reason
+    out = tmp_path_factory.mktemp("ur5")
+    export_trajectories(json.loads(json.dumps(run.to_json())), out,
+                        {n: i.value for n, i in kernel.registered("service").items()})
+    manifest = load(out / "manifest.json")
+    assert [len(manifest["arms"][a]["joint_names"]) for a in ("left", "right")] == [6, 7]
+    for arm, spec in manifest["arms"].items():
+        urdf, lim = urdf_limits(spec["urdf"]), spec["limits"]
+        assert all((lim[j]["lower"], lim[j]["upper"], lim[j]["velocity"]) == urdf[j] for j in spec["joint_names"])
+        assert spec["acceleration_source"] == f"the arm declaration of {spec['model']!r}"
+        v = np.array([lim[j]["velocity"] for j in spec["joint_names"]])
+        segments = load(out / f"{arm}.json")["segments"]
+        assert segments
+        for seg in segments:
+            assert np.all(np.abs([p["velocities"] for p in seg["points"]]) <= v + TOL)
