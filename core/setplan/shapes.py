@@ -75,6 +75,13 @@ class MeshShape:
         lo, hi = _bounds(self.path, float(self.scale))
         return tuple(h - lo_ for lo_, h in zip(lo, hi))
 
+    @property
+    def centre(self) -> Vec3:
+        """Where the part frame's origin lies in the file's frame (scaled): the centre of the
+        mesh's bounding box. A library that loads the file itself places it at -centre."""
+        lo, hi = _bounds(self.path, float(self.scale))
+        return tuple((a + b) / 2 for a, b in zip(lo, hi))
+
     def triangles(self) -> tuple[tuple[Vec3, ...], tuple[tuple[int, int, int], ...]]:
         """(vertices, faces) scaled and centred on the part frame; faces index the vertices."""
         return _centred(self.path, float(self.scale))
