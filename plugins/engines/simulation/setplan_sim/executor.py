@@ -24,6 +24,7 @@ StepRunner (steps.py), the goal check (goal.py) and the RunReport (report.py).
 from __future__ import annotations
 
 import atexit
+import os
 import time
 
 from setplan import Executor, OperatorFailure, State
@@ -52,6 +53,16 @@ from .steps import StepRunner
 __all__ = ["PERCEPTION", "REPORT_SUFFIX", "SimExecutor", "SimSetup", "planned_world"]
 
 L2 = "L2"
+
+
+def rss_mb() -> float | None:
+    """The process's resident memory now [MB] (Linux /proc; None elsewhere): each step record
+    carries it, so a run whose memory grows with its length shows where."""
+    try:
+        with open("/proc/self/statm") as fh:
+            return round(int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20, 1)
+    except (OSError, ValueError, IndexError):
+        return None
 
 
 def _logged(name: str, doc: str) -> property:
@@ -207,7 +218,7 @@ class SimExecutor(Executor):
             raise
         finally:
             rec.update(wall_s=round(time.perf_counter() - t0, 3), sim_s=round((c.n_steps - sim0) * c.timestep, 2),
-                       physics_steps=c.n_steps - sim0, frames=c.n_frames - frames0)
+                       physics_steps=c.n_steps - sim0, frames=c.n_frames - frames0, rss_mb=rss_mb())
             self.log.steps.append(rec)
             self._write_report()
             progress().step(self._shown(step), ok="failure" not in rec,
@@ -277,6 +288,7 @@ class SimExecutor(Executor):
     def finish(self) -> dict:
         """Write the recording and the report (once); returns the report."""
         rep = self.report()
+        atexit.unregister(self.finish)    # held by atexit, the executor and its cell would outlive the run
         if self.record and not self._finished:
             self._finished = True
             self.cell.stop_recording()

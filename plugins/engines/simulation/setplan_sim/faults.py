@@ -163,8 +163,7 @@ class CellFaults:
         self.targets = targets or FaultTargets()
         self.n_step = 0
         self._picture: list[Fault] = []        # the camera faults spoiling the current picture
-        if any(f.spec.action == "spoil-camera" for f in self.faults):
-            self._wrap_cameras()
+        self._wrap_cameras(any(f.spec.action == "spoil-camera" for f in self.faults))
 
     @property
     def injector(self) -> Fault | None:
@@ -254,11 +253,20 @@ class CellFaults:
         self._moment("after", label, name, ids, trajs, geo0)
 
     # ------------------------------------------------------------------ cameras
-    def _wrap_cameras(self) -> None:
+    def _wrap_cameras(self, spoil: bool) -> None:
         """The camera faults spoil pictures where they are taken: the scene's render methods
-        of this cell, wrapped (the world's sensor, not the executor's reading of it)."""
+        of this cell, wrapped (the world's sensor, not the executor's reading of it). A cell
+        reused by a later run gets its own cameras back, or this run's wrapping of them."""
         c = self.cell
-        depth, wrist = c.render_static, c.render_wrist
+        unspoiled = c.__dict__.get("_cameras_unspoiled")
+        if unspoiled is None and not spoil:
+            return
+        if unspoiled is None:
+            unspoiled = c._cameras_unspoiled = (c.render_static, c.render_wrist)
+        depth, wrist = unspoiled
+        if not spoil:
+            c.render_static, c.render_wrist = depth, wrist
+            return
 
         def render_static():
             cloud = depth()
