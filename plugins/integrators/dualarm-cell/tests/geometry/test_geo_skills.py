@@ -21,7 +21,7 @@ class Cell:
 
     def pick(self, s, arm, obj, mode):
         screws = [o for o in s.object_pose if o.startswith("screw_")]
-        return self.engine.pick(s, arm, obj, mode, self.model.grasps(obj, mode), support=screws)
+        return self.engine.pick(s, arm, obj, mode, self.model.grasps(arm, obj, mode), support=screws)
 
     def place(self, s, arm, obj, xyz_yaw):
         x, y, z, yaw = xyz_yaw

@@ -108,13 +108,12 @@ def test_trajectories_continuous(plans, case):
 def test_one_arm_upright_placement_of_bottom_held_box_fails(plans):
     """Right arm holds the box "bottom" (hand under it): putting it down upright needs the hand
     below the box, i.e. in the table. Nothing at L2 says so; IK + collision find it."""
-    from setplan_panda.grasps import handover_pairs
     model = operators_l2.engine(1, arm=arm_model())
     sk = model.engine
     s = model.initial_state()
-    r = sk.pick(s, "left", "box", "top", model.grasps("box", "top"))
+    r = sk.pick(s, "left", "box", "top", model.grasps("left", "box", "top"))
     assert r.ok, r.reason
-    r = sk.handover(r.state, "left", "right", "box", handover_pairs(L.BOX_SIZE, "top", L.HANDOVER_XYZ), "bottom")
+    r = sk.handover(r.state, "left", "right", "box", model.handover_pairs("left", "right", "box", "top"), "bottom")
     assert r.ok, r.reason
     assert r.state.held["right"] == ("box", "bottom")
     p = sk.place(r.state, "right", "box", [make_T(None, L.PLACE_XYZ), make_T(rot_z(np.pi), L.PLACE_XYZ)])
