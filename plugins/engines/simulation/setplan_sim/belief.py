@@ -59,7 +59,7 @@ class Belief:
         return [n for n in self.objects if n not in carried]
 
     def simple(self, geo, target: str) -> bool:
-        """A loose body as the depth registration knows it (a box with its lid on is not)."""
+        """A loose body as the depth registration knows it (a body with others seated on it is not)."""
         return target in self.objects and not geo.children(target) and target not in geo.attached
 
     def on_table(self, geo, name: str) -> bool:

@@ -74,7 +74,7 @@ class SimExecutor(Executor):
     """Runs bottom-level (L2) steps in the simulated cell.
 
     Args:
-        domain: the composed domain (its "world" instance gives the screw count).
+        domain: the composed domain (its "world" instance: the geometric world planned in).
         seed, noise: the cell's initial-placement noise (seeded) [m].
         record: GIF path, or an .mp4 path for a VIDEO_SIZE H.264 video (VIDEO_FPS, a time-lapse
             at VIDEO_SPEED; streamed, so memory does not grow). The report (`report()`) is
@@ -117,9 +117,8 @@ class SimExecutor(Executor):
                              f"simulation())")
         self.domain = domain
         self.setup: SimSetup = model.simulation()
-        self.n_screws = int(world.get("screws") or 0)     # the parts the run inserts
         self.log = RunLog()
-        self.run_report = RunReport(self.log, seed, noise, self.n_screws, record)
+        self.run_report = RunReport(self.log, seed, noise, 0, record)
         t0 = time.perf_counter()
         # execution runs in the world the planner sampled and planned in (its true poses)
         initial = planned_world(world)
@@ -128,6 +127,10 @@ class SimExecutor(Executor):
         else:
             cell.reset(seed, initial=initial)
         self.cell = cell
+        # the parts this run inserts: the scene's that the planned world holds (a reused scene
+        # may hold more)
+        self.n_parts = sum(p in geo_of(domain.initial).object_pose for p in getattr(cell, "part_names", ()))
+        self.run_report.parts = self.n_parts
         # parts standing in a body follow its estimate: where the scene put them (a reused
         # scene may hold more parts than this domain, laid out for its own count)
         self.followers = dict(self.setup.followers)
@@ -143,7 +146,7 @@ class SimExecutor(Executor):
         vision = self.setup.vision(domain.services)
         self.objects = tuple(self.setup.localizable)
         self.specs = {n: vision.ObjectSpec(n, size, color) for n, (size, color) in self.setup.localizable.items()}
-        faults = faults_of(fault, specs, seed, self.setup.fault_targets, cell, max(1, self.n_screws),
+        faults = faults_of(fault, specs, seed, self.setup.fault_targets, cell, max(1, self.n_parts),
                            2 * len(self.objects))
         self.belief = Belief(self.objects, self.followers)
         self.holding = Holding()

@@ -6,7 +6,7 @@ camera's pictures), *to which object* (by name, or by a kind the cell declares) 
 much*. The named kinds of `--fault` are presets written in this format (faults.PRESETS).
 Nothing here names a product's part: the objects and kinds are the cell's words.
 
-Every error names the file and the entry (`faults.yaml: fault 2 (lid-off): ...`), so a bad
+Every error names the file and the entry (`faults.yaml: fault 2 (part-off): ...`), so a bad
 file is refused before the cell is built. Loaded with yaml.safe_load only.
 """
 from __future__ import annotations

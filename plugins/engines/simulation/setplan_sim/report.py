@@ -103,11 +103,11 @@ def summary_lines(errs: list[dict], wrist_checks: list[dict]) -> list[str]:
 
 
 class RunReport:
-    """The report of one run: what it was (seed, noise, screws), how long the cell took to
+    """The report of one run: what it was (seed, noise, how many parts it inserts), how long the cell took to
     build, and where its files go (`record`: the recording, the report beside it)."""
 
-    def __init__(self, log: RunLog, seed: int, noise: float, screws: int, record: str | None) -> None:
-        self.log, self.seed, self.noise, self.screws, self.record = log, seed, noise, screws, record
+    def __init__(self, log: RunLog, seed: int, noise: float, parts: int, record: str | None) -> None:
+        self.log, self.seed, self.noise, self.parts, self.record = log, seed, noise, parts, record
         self.build_s = 0.0
         self.t_start = time.perf_counter()
 
@@ -117,7 +117,7 @@ class RunReport:
         log = self.log
         errs = list(log.localization)
         return {
-            "seed": self.seed, "noise_m": self.noise, "screws": self.screws,
+            "seed": self.seed, "noise_m": self.noise, "parts": self.parts,
             "cell_build_s": round(self.build_s, 3),
             "run_wall_s": round(time.perf_counter() - self.t_start, 2),
             "steps": log.steps,
