@@ -4,7 +4,8 @@ The docs' warehouse example (docs/examples/warehouse: parcels packed into crates
 a truck, written from the docs alone), with the truck's capacity (1 crate) below the item
 count, for 8/16/32/64 parcels. Each point plans L0-L1 with A* and goal count, original and
 harmonized, and reports plan length, expansions and generated successors per level, CPU
-seconds of `plan()` (time.process_time: a shared machine's load does not distort it) and
+seconds of `plan()` (time.process_time: a shared machine's load does not distort it; the
+median of --repeat runs, the same plan each time, and the fastest run) and
 whether the plan is valid in the ORIGINAL domain (replay: `validate_plan`; refinement
 relation: `validate_tree`). The example's five plugins are loaded from their source folders
 (Kernel.discover(extra=...)), so nothing is installed.
@@ -20,6 +21,7 @@ import csv
 import importlib
 import os
 import platform
+import statistics
 import sys
 import time
 from pathlib import Path
@@ -28,7 +30,7 @@ ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "docs" / "examples" / "warehouse"
 PLUGINS = ("parcels", "truck", "packer", "scanner", "site")
 COLUMNS = ["items", "domain", "status", "plan_length", "backtracks", "L0_expansions", "L1_expansions",
-           "L0_generated", "L1_generated", "cpu_s", "valid"]
+           "L0_generated", "L1_generated", "cpu_s", "cpu_min_s", "valid"]
 
 
 def kernel():
@@ -41,12 +43,17 @@ def kernel():
     return Kernel.discover(allow=["harmonizer"], extra=mods)
 
 
-def point(k, items: int, optimize: bool) -> dict:
+def point(k, items: int, optimize: bool, repeat: int = 1) -> dict:
     from setplan.planning import plan, validate_plan, validate_tree
     domain = k.compose("shipment", optimize=optimize, parcels=items)
-    c0 = time.process_time()
-    result = plan(domain)
-    cpu = time.process_time() - c0
+    cpus, plans = [], set()
+    for _ in range(max(repeat, 1)):
+        c0 = time.process_time()
+        result = plan(domain)
+        cpus.append(time.process_time() - c0)
+        plans.add(repr([s.label() for s in result.plan]))
+    if len(plans) != 1:
+        raise SystemExit(f"{items} items: {len(plans)} different plans in {repeat} runs")
     valid = False
     if result.success:
         translate = domain.translation.plan if domain.translation else None
@@ -57,12 +64,13 @@ def point(k, items: int, optimize: bool) -> dict:
             "plan_length": result.plan_length, "backtracks": result.backtracks,
             "L0_expansions": lv["L0"].expansions, "L1_expansions": lv["L1"].expansions,
             "L0_generated": lv["L0"].generated, "L1_generated": lv["L1"].generated,
-            "cpu_s": round(cpu, 3), "valid": valid}
+            "cpu_s": round(statistics.median(cpus), 3), "cpu_min_s": round(min(cpus), 3), "valid": valid}
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--items", default="8,16,32,64")
+    ap.add_argument("--repeat", type=int, default=5, help="runs per point (CPU: their median)")
     ap.add_argument("--out", type=Path, default=None, help="write nested.csv and nested.md here")
     args = ap.parse_args(argv)
     command = " ".join([Path(sys.executable).name] + sys.argv)
@@ -77,21 +85,23 @@ def main(argv=None) -> int:
     rows = []
     for n in [int(x) for x in args.items.split(",") if x.strip()]:
         for optimize in (False, True):
-            row = point(k, n, optimize)
+            row = point(k, n, optimize, args.repeat)
             rows.append(row)
             print(" ".join(f"{c}={row[c]}" for c in COLUMNS), flush=True)
     by = {(r["items"], r["domain"]): r for r in rows}
-    lines = [f"Command: `{command}`  ", f"Machine: {machine}; CPU seconds of plan().", "",
+    lines = [f"Command: `{command}`  ", f"Machine: {machine}; CPU seconds of plan(), median of "
+             f"{args.repeat} runs (fastest in brackets).", "",
              "| items | domain | status | length | backtracks | expansions L0/L1 | generated L0/L1 | CPU [s] | valid |",
              "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['items']} | {r['domain']} | {r['status']} | {r['plan_length']} | {r['backtracks']} "
                      f"| {r['L0_expansions']}/{r['L1_expansions']} | {r['L0_generated']}/{r['L1_generated']} "
-                     f"| {r['cpu_s']:.3f} | {r['valid']} |")
+                     f"| {r['cpu_s']:.3f} ({r['cpu_min_s']:.3f}) | {r['valid']} |")
     for domain in ("original", "harmonized"):
         if (8, domain) in by and (32, domain) in by:
             ratio = by[(32, domain)]["cpu_s"] / max(by[(8, domain)]["cpu_s"], 1e-6)
-            lines.append(f"\n{domain}: CPU at 32 items / CPU at 8 items = {ratio:.1f}")
+            fast = by[(32, domain)]["cpu_min_s"] / max(by[(8, domain)]["cpu_min_s"], 1e-6)
+            lines.append(f"\n{domain}: CPU at 32 items / CPU at 8 items = {ratio:.1f} (fastest runs: {fast:.1f})")
     table = "\n".join(lines)
     print(table)
     if args.out is not None:

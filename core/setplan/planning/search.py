@@ -485,6 +485,27 @@ class Grounder:
         return out
 
     @staticmethod
+    def _admitted_pool(op: Operator, role: str, pool: list, admit, kept: dict | None) -> list:
+        """The pool's instances `admit` accepts for (op, role), its verdict remembered per
+        instance for the search (`kept`): a child's pool differs from its parent's by the
+        step's change, so most verdicts are known."""
+        if kept is None:
+            return [i for i in pool if admit(op, role, i)]
+        key = ("admit", id(op), role)
+        verdicts = kept.get(key)
+        if verdicts is None or verdicts[0] is not op:
+            verdicts = kept[key] = (op, {})
+        seen = verdicts[1]
+        out = []
+        for inst in pool:
+            ok = seen.get(inst)
+            if ok is None:
+                ok = seen[inst] = admit(op, role, inst)
+            if ok:
+                out.append(inst)
+        return out
+
+    @staticmethod
     def _derived(concept, memo: dict, pools: dict, state: State, tup: tuple) -> list | None:
         """The pool from the parent state's pool and the instances that changed, or None."""
         parent, changed = state.delta()
@@ -522,7 +543,7 @@ class Grounder:
                 key = (id(op), role.name, id(pool))
                 hit = kept.get(key) if kept is not None else None
                 if hit is None or hit[0] is not pool:
-                    hit = (pool, [i for i in pool if admit(op, role.name, i)])
+                    hit = (pool, self._admitted_pool(op, role.name, pool, admit, kept))
                     if kept is not None:
                         if len(kept) > 4096:
                             kept.clear()

@@ -20,10 +20,11 @@ so it finds a plan iff the full search does, of the same length and cost
 exhaustively on small domains). N interchangeable crates: one `pack` successor per
 refinement instead of N.
 
-What it costs: the candidates (instances that have a twin and names nothing else mentions)
-are found once, in the first state a planner searches from. Along a search, the names a
-step's changed instances mention (`refs`) are added to those taken out - derived from the
-parent state by what the step changed, never by walking the state. A domain where no
+What it costs: the names worth tracking (those of instances with a twin whose names nothing
+else mentions) are found once, in the first state a planner searches from. Each state counts
+their occurrences (`counts`), derived from its parent's by the instances the step changed,
+never by walking the state; an instance is interchangeable where each of its names occurs
+once (a crate emptied again at the shop is as good as any other empty one). A domain where no
 instance has a twin, or with a role value the reduction cannot see into (an opaque object
 may name anything), pays one walk of its first state and nothing after it. Black-box
 operators (solvers, simulations) are not assumed to treat names as labels: a search with one
@@ -43,7 +44,8 @@ from ..state import State
 
 _WALK_BUDGET = 20_000        # objects a literal walk visits before it gives up (names everything)
 _CACHE_SIZE = 1_000          # a mutable container larger than this is a cache, not a literal
-_REFS_KEY = "setplan.symmetry-refs"
+_COUNTS_KEY = "setplan.symmetry-counts"
+_UNKNOWN = object()
 
 
 def _atoms(value, out: list) -> bool:
@@ -114,33 +116,28 @@ class _Candidates:
         return cls(owner, frozenset(owner[a] for a in owner), identity_roles)
 
     def names(self, inst: Instance) -> list[str] | None:
-        """`inst`'s names where they are all its own candidate names, else None."""
-        owner, ident = self.owner, inst.id
-        if owner.get(ident) != ident:
+        """`inst`'s names (id, identity roles' values) where all are tracked names, else None
+        (an untracked name's occurrences are not counted)."""
+        atoms, ident = self.atoms, inst.id
+        if ident not in atoms:
             return None
         names = [ident]
         for role, value in inst.role_items():
             if role in self.identity_roles:
-                if type(value) is not str or owner.get(value) != ident:
+                if type(value) is not str or value not in atoms:
                     return None
                 names.append(value)
         return names
 
-    def mentioned(self, inst: Instance, out: set[str]) -> bool:
-        """Add the candidate names `inst` mentions other than its own; False where it holds
-        a value the reduction cannot see into."""
-        atoms, owner, ident = self.atoms, self.owner, inst.id
-        if ident in atoms and owner[ident] != ident:
-            out.add(ident)
-        found: list[str] = []
-        for role, value in inst.role_items():
-            if role in self.identity_roles and type(value) is str:
-                if value in atoms and owner[value] != ident:
-                    out.add(value)
-            elif not _atoms(value, found):
-                return False
-        out.update(a for a in found if a in atoms)
-        return True
+    def occurrences(self, inst: Instance) -> tuple[str, ...] | None:
+        """The tracked names `inst` holds anywhere (its id, its roles, nested instances),
+        once per occurrence; None where it holds a value the reduction cannot see into."""
+        found = [inst.id]
+        for _, value in inst.role_items():
+            if not _atoms(value, found):
+                return None
+        atoms = self.atoms
+        return tuple(a for a in found if a in atoms)
 
 
 def signature(inst: Instance, identity_roles: frozenset[str]) -> tuple:
@@ -160,6 +157,7 @@ class Symmetry:
         self._candidates: _Candidates | bool | None = False     # False: not looked at yet
         self._literals: dict[int, tuple[object, frozenset[str] | None]] = {}
         self._members: dict[Instance, tuple | None] = {}
+        self._occurrences: dict[Instance, tuple | None] = {}
 
     def for_search(self, start: State, operators: Sequence[Operator], goal: Sequence[Concept],
                    restrictions: Iterable[object] = (), group_of: dict | None = None) -> SearchSymmetry | None:
@@ -208,6 +206,18 @@ class Symmetry:
         return out
 
 
+    def occurrences(self, inst: Instance, cand: _Candidates) -> tuple[str, ...] | None:
+        """`cand.occurrences(inst)`, remembered per instance."""
+        try:
+            return self._occurrences[inst]
+        except KeyError:
+            pass
+        if len(self._occurrences) > 100_000:
+            self._occurrences.clear()
+        out = self._occurrences[inst] = cand.occurrences(inst)
+        return out
+
+
 class SearchSymmetry:
     """One search's symmetry reduction: which members of a pool are interchangeable in a
     state, and the canonical bindings (`canonical`)."""
@@ -215,81 +225,124 @@ class SearchSymmetry:
     def __init__(self, owner: Symmetry, cand: _Candidates, named: frozenset[str], group_of: dict | None) -> None:
         self.owner, self.cand, self.named, self.group_of = owner, cand, named, group_of
         self._classes: dict[tuple, tuple] = {}
+        self._known: dict[Instance, tuple | None] = {}      # instance -> `_static`
 
-    def refs(self, state: State) -> frozenset[str]:
-        """The candidate names `state` may mention besides their own instances' identities:
-        those mentioned in the first state of its chain, plus whatever a changed instance on
-        the way mentioned (an over-approximation: a name once mentioned stays out)."""
-        key = (_REFS_KEY, id(self.cand))
+    def counts(self, state: State) -> dict[str, int] | None:
+        """How often each tracked name occurs in `state` (None: an instance holds a value
+        the reduction cannot see into). Remembered on the state and derived from its
+        parent's by the instances the step changed; a state whose step touched no tracked
+        name shares its parent's (the same object: pool analyses keyed by it stay valid)."""
+        key = (_COUNTS_KEY, id(self.cand))
         chain = []
         t = state
         while True:
             cache = t._cache
             hit = cache.get(key) if cache is not None else None
             if hit is not None:
-                refs = hit
+                counts = hit[0]
                 break
             parent, _ = t.delta()
             if parent is None:
-                refs = self._whole(t)
-                t.cache()[key] = refs
+                counts = self._whole(t)
+                t.cache()[key] = (counts,)
                 break
             chain.append(t)
             t = parent
+        occ = self.owner.occurrences
         for t in reversed(chain):
-            new: set[str] = set()
-            for inst in t.delta()[1].values():
-                if inst is not None and not self.cand.mentioned(inst, new):
-                    new = set(self.cand.atoms)
-                    break
-            if new - refs:
-                refs = refs | new
-            t.cache()[key] = refs
-        return refs
+            parent, changed = t.delta()
+            if counts is not None:
+                edits: list[tuple[str, int]] = []
+                for ident, new in changed.items():
+                    old = parent.get(ident)
+                    if old is not None:
+                        o = occ(old, self.cand)
+                        if o is None:                 # an opaque instance left: count anew
+                            edits = None
+                            break
+                        edits += [(a, -1) for a in o]
+                    if new is not None:
+                        o = occ(new, self.cand)
+                        if o is None:
+                            counts, edits = None, []
+                            break
+                        edits += [(a, 1) for a in o]
+                if edits is None:
+                    counts = self._whole(t)
+                elif edits:
+                    counts = dict(counts)
+                    for a, d in edits:
+                        counts[a] = counts.get(a, 0) + d
+            else:
+                counts = self._whole(t)
+            t.cache()[key] = (counts,)
+        return counts
 
-    def _whole(self, state: State) -> frozenset[str]:
-        out: set[str] = set()
+    def _whole(self, state: State) -> dict[str, int] | None:
+        counts: dict[str, int] = {}
+        occ = self.owner.occurrences
         for inst in state:
-            if not self.cand.mentioned(inst, out):
-                return self.cand.atoms
-        return frozenset(out)
+            o = occ(inst, self.cand)
+            if o is None:
+                return None
+            for a in o:
+                counts[a] = counts.get(a, 0) + 1
+        return counts
 
-    def _members(self, pool: list, refs: frozenset[str]) -> dict[str, tuple[tuple, int]]:
+    def _members(self, pool: list, counts: dict[str, int]) -> dict[str, tuple[tuple, int]]:
         """id -> (class, rank by id) of the pool's instances that have an interchangeable
-        twin in the pool (remembered per pool and refs)."""
-        key = (id(pool), id(refs))
+        twin in the pool: names each occurring once in the state (there, as this instance's
+        identity), none named (remembered per pool and counts)."""
+        key = (id(pool), id(counts))
         hit = self._classes.get(key)
-        if hit is not None and hit[0] is pool and hit[1] is refs:
+        if hit is not None and hit[0] is pool and hit[1] is counts:
             return hit[2]
-        cand, taken, group_of, member = self.cand, self.named, self.group_of, self.owner.member
-        ids = cand.ids
+        static, known = self._static, self._known
         classes: dict[tuple, list[str]] = {}
         for inst in pool:
-            if inst.id not in ids:
+            m = known.get(inst, _UNKNOWN)
+            if m is _UNKNOWN:
+                m = static(inst)
+            if m is None:
                 continue
-            m = member(inst, cand)
-            if m is None or not (m[0].isdisjoint(refs) and m[0].isdisjoint(taken)):
-                continue
-            k = m[1]
-            if group_of is not None:
-                k = (k, group_of.get(inst.id))
-            classes.setdefault(k, []).append(inst.id)
+            names, k = m
+            for a in names:
+                if counts.get(a) != 1:
+                    break
+            else:
+                classes.setdefault(k, []).append(inst.id)
         members = {}
         for k, idents in classes.items():
             if len(idents) > 1:
-                for rank, ident in enumerate(sorted(idents)):
+                for rank, ident in enumerate(idents):        # pools are ordered by id
                     members[ident] = (k, rank)
         if len(self._classes) > 4096:
             self._classes.clear()
-        self._classes[key] = (pool, refs, members)
+        self._classes[key] = (pool, counts, members)
         return members
+
+    def _static(self, inst: Instance) -> tuple | None:
+        """(names, class key) of a possible member, what does not depend on the state:
+        tracked names none of which is named, and its signature (and reduction group)."""
+        m = self.owner.member(inst, self.cand) if inst.id in self.cand.ids else None
+        if m is not None and not m[0].isdisjoint(self.named):
+            m = None
+        if m is not None:
+            k = m[1] if self.group_of is None else (m[1], self.group_of.get(inst.id))
+            m = (tuple(m[0]), k)
+        if len(self._known) > 100_000:
+            self._known.clear()
+        self._known[inst] = m
+        return m
 
     def canonical(self, names: list[str], pools: list[list], state: State):
         """(pools, check): the pools without members no canonical binding uses, and a test
         of whole bindings where one class reaches several roles (else None); None where
         nothing in these pools is interchangeable."""
-        refs = self.refs(state)
-        found = [self._members(pool, refs) for pool in pools]
+        counts = self.counts(state)
+        if counts is None:
+            return None
+        found = [self._members(pool, counts) for pool in pools]
         if not any(found):
             return None
         reach: dict[tuple, int] = {}
