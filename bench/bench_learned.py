@@ -10,7 +10,10 @@ Each run in a process of its own (as `setplan bench` runs black-box levels), so 
 `setplan plan --seed K [--learn FILE]` gives.
 
   .venv/bin/python bench/bench_learned.py --rules SWEEP.yaml --screws 1,2,3,4,5,6,16 --runs 3 \
-      --seed 300 --out docs/results/learned
+      --seed 300 --out docs/results/learned [--reuse]
+
+Without --reuse every refinement is searched (as `setplan bench` runs the paper's sweep);
+--reuse plans as `setplan plan` does by default.
 """
 from __future__ import annotations
 
@@ -29,7 +32,7 @@ COLUMNS = ["screws", "domain", "mode", "seed", "success", "valid", "plan_length"
            "backtracks_L1", "planning_time_s", "planning_cpu_s", "rules_adopted", "fallback", "status"]
 
 
-def one(screws: int, domain: str, mode: str, seed: int, rules: str | None, noise: float) -> dict:
+def one(screws: int, domain: str, mode: str, seed: int, rules: str | None, noise: float, reuse: bool) -> dict:
     from setplan.kernel import Kernel
     from setplan.run import plan_once
     learn = None
@@ -39,7 +42,7 @@ def one(screws: int, domain: str, mode: str, seed: int, rules: str | None, noise
             if mode == "carried":
                 shutil.copy(rules, learn)
         run = plan_once(Kernel.discover(), "box-assembly", {"screws": screws}, domain == "optimized",
-                        ["L0", "L1", "L2"], seed, noise=noise, learn=learn)
+                        ["L0", "L1", "L2"], seed, noise=noise, learn=learn, reuse=reuse)
     r = run.result
     learning = r.extras.get("learning") or {}
     return {"screws": screws, "domain": domain, "mode": mode, "seed": seed, "success": bool(r.success),
@@ -118,6 +121,9 @@ def main() -> int:
     ap.add_argument("--seed", type=int, default=300)
     ap.add_argument("--noise", type=float, default=0.05)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--reuse", action="store_true",
+                    help="replay an operator's last refinement first (setplan plan's default; off, as in "
+                         "setplan bench, every refinement is searched and its failures counted)")
     ap.add_argument("--out", default="docs/results/learned")
     a = ap.parse_args()
     out = Path(a.out)
@@ -135,7 +141,7 @@ def main() -> int:
     tasks = sorted((t for t in tasks if t not in have), key=lambda t: (t[3], -t[0], t[1], t[2]))
     rows = list(done)
     pool = ProcessPoolExecutor(a.workers, mp_context=mp.get_context("spawn"), max_tasks_per_child=1)
-    futures = {pool.submit(one, *t, rules, a.noise): t for t in tasks}
+    futures = {pool.submit(one, *t, rules, a.noise, a.reuse): t for t in tasks}
     for k, fut in enumerate(as_completed(futures)):
         row = fut.result()
         rows.append(row)
