@@ -72,6 +72,8 @@ class DualArmGeometry:
         mounts = L.mounts(arm)
         objects = {n: self.object_spec(n, n) for n in ("box", "lid", "screwdriver", "magazine")}
         objects["table"] = ObjectSpec("table", L.TABLE_SIZE)
+        self.stands = L.stands(arm)                 # under the arms mounted higher (layout.MOUNT_RAISE)
+        objects.update({n: ObjectSpec(n, size) for n, (size, _) in self.stands.items()})
         objects.update({f"screw_{i}": self.object_spec(f"screw_{i}", "screw") for i in range(n_screws)})
         self.engine = GeoEngine(mounts, objects, supports=FIXTURES)
         self.holes = L.HoleLayout.grid(max(1, n_screws), self.sizes["box"], self.sizes["lid"])
@@ -87,12 +89,13 @@ class DualArmGeometry:
         """Arms at ready, objects at their nominal poses, screws standing in the magazine."""
         poses = {n: make_T(rot_z(p.yaw), p.xyz) for n, p in self.nominal.items()}
         poses["table"] = make_T(None, L.TABLE_CENTER)
+        poses.update({n: T for n, (_, T) in self.stands.items()})
         for i, p in enumerate(L.screw_slots(self.n_screws, self.sizes)):
             poses[f"screw_{i}"] = poses["magazine"] @ make_T(None, p)
         return self.engine.ready_state(poses)
 
     def describe(self, s: GeoState) -> dict:
-        return self.engine.describe(s, fixed=FIXTURES)
+        return self.engine.describe(s, fixed=(*FIXTURES, *self.stands))
 
     def simulation(self):
         """How the simulation engine runs this cell (setplan_sim.executor.SimSetup)."""

@@ -152,9 +152,10 @@ def cell_sizes(n: int, sizes: Mapping[str, tuple] = DEFAULT_SIZES) -> dict[str, 
 # the table and the handover spot. The Panda (the showcase) stands on the floor plane. A UR5
 # there cannot hold the box tool-down at the handover spot 0.55 m up and back off it (its
 # shoulder is 0.24 m lower than the Panda's: the wrist would be 0.9 m from it, past its reach),
-# so its base stands 0.2 m higher, level with the table top (a stand the collision world and
-# the simulation do not model as a body: nothing moves under the arm's base).
+# so its base stands on a stand 0.2 m high, level with the table top (a static body of the
+# collision world, the simulated cell and the viewer: stands()).
 MOUNT_RAISE = {"ur5": 0.20}     # arm model -> [m] its base stands above the floor plane
+STAND_XY = (0.20, 0.20)         # [m] the stand's footprint, centred under the arm's base
 
 
 def station_arms(arm) -> dict:
@@ -176,3 +177,15 @@ def mounts(arm) -> list:
     """The cell's ArmMounts for `arm` (see station_arms)."""
     from setplan_geometry.arms import ArmMount
     return [ArmMount(a, spec, arm_base(a, spec)) for a, spec in station_arms(arm).items()]
+
+
+def stands(arm) -> dict:
+    """{name: (size, pose)} of the stands under the raised arms of `arm` (station_arms):
+    "stand_<station>", a box from the floor to the arm's base."""
+    out = {}
+    for station, spec in station_arms(arm).items():
+        h = MOUNT_RAISE.get(spec.model, 0.0)
+        if h > 0:
+            x, y, z = ARM_BASE_XYZ[station]
+            out[f"stand_{station}"] = ((*STAND_XY, h), make_T(None, (x, y, z + h / 2)))
+    return out

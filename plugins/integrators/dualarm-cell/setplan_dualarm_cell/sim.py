@@ -24,6 +24,7 @@ OBJECT_MASS = {"box": 0.20, "lid": 0.05, "screwdriver": 0.10, "magazine": 0.30}
 OBJECT_COLOR = {"box": (0.10, 0.45, 0.85), "lid": (0.90, 0.45, 0.10), "screwdriver": (0.80, 0.10, 0.10),
                 "magazine": (0.20, 0.65, 0.25)}
 TABLE_COLOR = (0.55, 0.45, 0.35)
+STAND_COLOR = (0.35, 0.35, 0.38)
 SCREW_COLOR = (0.75, 0.75, 0.78)
 LOOSE = ("box", "lid", "screwdriver", "magazine")
 # the lid is a plain slab: any of its half turns about its axes seats it
@@ -52,6 +53,7 @@ def sim_world(n_screws: int, sizes, arm: ArmSpec, bodies: tuple = ()) -> SimWorl
         return OBJECT_MASS[kind] if declared is None else declared
 
     specs = [BodySpec("table", L.TABLE_SIZE, TABLE_COLOR, None, make_T(None, L.TABLE_CENTER))]
+    specs += [BodySpec(n, size, STAND_COLOR, None, T) for n, (size, T) in L.stands(arm).items()]
     specs += [BodySpec(n, sizes[n], OBJECT_COLOR[n], mass(n), nominal=(nominal[n].xyz, nominal[n].yaw), shape=shape(n))
               for n in LOOSE]
     parts = [PartSpec(f"screw_{i}", sizes["screw"], SCREW_COLOR, "magazine", make_T(None, p), shape("screw"))

@@ -32,6 +32,9 @@ def test_the_arms_parameter_mounts_one_model_per_station():
     mounts = d.initial.get("world")["geo"].model.engine.mounts
     assert (mounts["left"].spec.model, mounts["right"].spec.model) == ("ur5", "franka-panda")
     assert mounts["left"].spec.dof == 6 and mounts["right"].spec.dof == 7
+    engine = d.initial.get("world")["geo"].model.engine    # the UR5 stands on a stand, the Panda on the floor
+    assert {n for n in engine.world.objects if n.startswith("stand_")} == {"stand_left"}
+    assert engine.world.objects["stand_left"].size[2] == pytest.approx(mounts["left"].T_base[2, 3])
     arms = {a.id: a["model"] for a in d.initial if a.base == "Manipulator" and a.id in ("left", "right")}
     assert arms == {"left": "ur5", "right": "franka-panda"}
 
