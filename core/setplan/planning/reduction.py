@@ -78,6 +78,10 @@ class Reduction:
                 shared.update(bases)
                 for b in bases[1:]:
                     union(bases[0], b)
+        bound = {f"base:{r.concept.base}" for op in operators for r in op.inputs}
+        if bound == shared and len({find(b) for b in shared}) == 1 and \
+                all(f"base:{c.base}" in shared for c in goal):
+            return None                       # one group binds everything and holds every goal
         for inst in start:
             key = f"base:{inst.base}"
             if key in shared:
