@@ -71,8 +71,12 @@ class Belief:
 class Holding:
     """What the executor commanded the hands and tools to hold, to check against their sensors:
     grip: arm -> (object, grasp width) at its close; attached_by: part -> (state before it was
-    taken, ids the taking step changed); attached_now: parts the current step put on a tool."""
+    taken, ids the taking step changed); attached_now: parts the current step put on a tool;
+    seated_by: (child, parent) -> (state before the step that seated it, ids that step changed
+    or consumed); seated_now: the seats the current step made."""
 
     grip: dict[str, tuple[str, float]] = field(default_factory=dict)
     attached_by: dict[str, tuple[State, list[str]]] = field(default_factory=dict)
     attached_now: list[str] = field(default_factory=list)
+    seated_by: dict[tuple[str, str], tuple[State, list[str]]] = field(default_factory=dict)
+    seated_now: list[tuple[str, str]] = field(default_factory=list)

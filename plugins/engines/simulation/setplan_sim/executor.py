@@ -230,6 +230,8 @@ class SimExecutor(Executor):
         changed = [i.id for i in predicted.instances() if i.id != "world"]
         for part in self.holding.attached_now:
             self.holding.attached_by[part] = (state, changed)
+        for seat in self.holding.seated_now:       # what to undo should the seat come apart
+            self.holding.seated_by[seat] = (state, changed + consumed)
         observed = with_geo(after, result)
         if self.domain.goal_holds(observed):
             self.finish()

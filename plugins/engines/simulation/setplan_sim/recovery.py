@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+from setplan_geometry.se3 import T_from_pose, pose_from_T
 
 from setplan import OperatorFailure, State
 
@@ -17,6 +18,8 @@ from .belief import Belief, Holding, geo_of, with_geo
 from .faults import CellFaults
 from .observe import Reachability
 from .perception import PRIOR_MARGIN_M, Perception
+
+UNSEATED_M = 0.03         # a seated child seen this far from its seat: it came off
 
 
 class Recovery:
@@ -46,6 +49,7 @@ class Recovery:
             self.back_off(done)
         cleared = self.clear_view({a for a, _, _ in done})
         geo = self.measured_joints(geo, cleared | (set() if back_off else {a for a, _, _ in done}))
+        state, geo = self.undone_seats(state, geo)
         arms = [a for a in dict.fromkeys(a for a, _, _ in done) if a not in cleared]
         look = self.perception
         est = look.localize_static(geo, self.belief.free_objects(geo), "recover", radius=PRIOR_MARGIN_M,
@@ -56,6 +60,35 @@ class Recovery:
             self.reachability.check([n for n in self.belief.free_objects(geo) if n not in est])
         observed = with_geo(state, self.belief.poses_with(geo, est))
         raise OperatorFailure(reason, observed=observed)
+
+    def undone_seats(self, state: State, geo):
+        """Seats the belief holds whose child the depth camera sees elsewhere (knocked off):
+        the effect is undone, so the instances the seating step changed or consumed are taken
+        back from before it (its operator comes back into the plan) and the child is a free
+        body again, its prior where it is seen (it is localized with the others)."""
+        judge = self.reachability
+        if judge is None:
+            return state, geo
+        for (child, parent), (prior, ids) in list(self.holding.seated_by.items()):
+            held = geo.attached.get(child)
+            if held is None or held[0] != parent or child not in judge.sizes:
+                continue
+            pts = judge.seen(child)
+            T_seat = T_from_pose(geo.object_pose[parent]) @ T_from_pose(held[1])
+            if pts is None or np.linalg.norm(pts.mean(axis=0)[:2] - T_seat[:2, 3]) < UNSEATED_M:
+                continue
+            self.faults.noticed()
+            T = np.array(T_seat)
+            T[:2, 3] = pts.mean(axis=0)[:2]
+            T[2, 3] = float(pts[:, 2].max()) - float(judge.sizes[child][2]) / 2
+            poses = dict(geo.object_pose)
+            poses[child] = pose_from_T(T)
+            geo = replace(geo, attached={k: v for k, v in geo.attached.items() if k != child}, object_pose=poses)
+            back = [prior.get(i) for i in ids if prior.get(i) is not None]
+            state = state.replaced([i.id for i in back], back)
+            del self.holding.seated_by[(child, parent)]
+            self.cell.check_seats()
+        return state, geo
 
     def clear_view(self, involved=()) -> set[str]:
         """Before the world is looked at again, the empty arms and the ones of the failed step

@@ -37,6 +37,7 @@ class StepRunner:
         geo0 = geo_of(state)
         estimate: dict[str, np.ndarray] = {}
         self.holding.attached_now = []
+        self.holding.seated_now = []
         self.checks.before(label, name, b, state, geo0, trajs, self.reached)
         self.reached = name.endswith(".reach")
         for t in trajs:
@@ -125,6 +126,7 @@ class StepRunner:
                                        f"{np.round(1000 * d, 1).tolist()}, {np.degrees(ang):.1f} deg off its seat, "
                                        f"relative speed {v:.3f} m/s")
                 fail(state, done, f"{name}: the {e['child']} did not seat on the {e['parent']}")
+            self.holding.seated_now.append((e["child"], e["parent"]))
 
     def insert(self, traj: dict, e: dict, done: list) -> PartOutcome:
         """Drive the insert motion; the part goes in when its tip passes the target within
