@@ -484,6 +484,32 @@ class Grounder:
         pools[id(tup)] = (tup, out)                 # the tuple is kept alive: its id stays its own
         return out
 
+    def _admitted_child(self, op: Operator, role, pool: list, state: State, admit, kept: dict | None) -> list | None:
+        """The admitted pool from the parent state's, edited where the step changed it (as
+        `_derived` edits the pool itself), or None where the parent's is not at hand."""
+        parent, changed = state.delta()
+        entry = self._member.get(id(role.concept))
+        if parent is None or kept is None or entry is None or entry[0] is not role.concept:
+            return None
+        before = parent._by_base.get(role.concept.base)
+        hit = entry[2].get(id(before)) if before is not None else None
+        if hit is None or hit[0] is not before:
+            return None
+        was = kept.get((id(op), role.name, id(hit[1])))
+        if was is None or was[0] is not hit[1]:
+            return None
+        out = list(was[1])
+        for ident, inst in changed.items():
+            pos = bisect_left(out, ident, key=_by_id)
+            if pos < len(out) and out[pos].id == ident:
+                del out[pos]
+            if inst is None or inst.base != role.concept.base:
+                continue
+            at = bisect_left(pool, ident, key=_by_id)
+            if at < len(pool) and pool[at] is inst and self._admitted_pool(op, role.name, [inst], admit, kept):
+                insort(out, inst, key=_by_id)
+        return out
+
     @staticmethod
     def _admitted_pool(op: Operator, role: str, pool: list, admit, kept: dict | None) -> list:
         """The pool's instances `admit` accepts for (op, role), its verdict remembered per
@@ -543,7 +569,8 @@ class Grounder:
                 key = (id(op), role.name, id(pool))
                 hit = kept.get(key) if kept is not None else None
                 if hit is None or hit[0] is not pool:
-                    hit = (pool, self._admitted_pool(op, role.name, pool, admit, kept))
+                    out = self._admitted_child(op, role, pool, state, admit, kept)
+                    hit = (pool, self._admitted_pool(op, role.name, pool, admit, kept) if out is None else out)
                     if kept is not None:
                         if len(kept) > 4096:
                             kept.clear()
