@@ -19,7 +19,7 @@ from .faults import CellFaults
 from .observe import Reachability
 from .perception import PRIOR_MARGIN_M, Perception
 
-UNSEATED_M = 0.03         # a seated child seen this far from its seat: it came off
+UNSEATED_M = 0.03         # a seated child seen this far beyond its parent's footprint: it came off
 
 
 class Recovery:
@@ -62,7 +62,7 @@ class Recovery:
         raise OperatorFailure(reason, observed=observed)
 
     def undone_seats(self, state: State, geo):
-        """Seats the belief holds whose child the depth camera sees elsewhere (knocked off):
+        """Seats the belief holds whose child the depth camera sees off its parent (knocked off):
         the effect is undone, so the instances the seating step changed or consumed are taken
         back from before it (its operator comes back into the plan) and the child is a free
         body again, its prior where it is seen (it is localized with the others)."""
@@ -71,14 +71,16 @@ class Recovery:
             return state, geo
         for (child, parent), (prior, ids) in list(self.holding.seated_by.items()):
             held = geo.attached.get(child)
-            if held is None or held[0] != parent or child not in judge.sizes:
+            if held is None or held[0] != parent or child not in judge.sizes or parent not in judge.sizes:
                 continue
-            pts = judge.seen(child)
-            T_seat = T_from_pose(geo.object_pose[parent]) @ T_from_pose(held[1])
-            if pts is None or np.linalg.norm(pts.mean(axis=0)[:2] - T_seat[:2, 3]) < UNSEATED_M:
+            # both as the camera sees them (a held parent's pose in the belief is where it was
+            # taken): the child's points away from the parent's footprint have come off it
+            pts, under = judge.seen(child), judge.seen(parent)
+            if pts is None or under is None or np.linalg.norm(pts.mean(axis=0)[:2] - under.mean(axis=0)[:2]) \
+                    < np.linalg.norm(judge.sizes[parent][:2]) / 2 + UNSEATED_M:
                 continue
             self.faults.noticed()
-            T = np.array(T_seat)
+            T = T_from_pose(geo.object_pose[parent]) @ T_from_pose(held[1])
             T[:2, 3] = pts.mean(axis=0)[:2]
             T[2, 3] = float(pts[:, 2].max()) - float(judge.sizes[child][2]) / 2
             poses = dict(geo.object_pose)
