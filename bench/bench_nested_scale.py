@@ -5,7 +5,8 @@ a truck, written from the docs alone), with the truck's capacity (1 crate) below
 count, for 8/16/32/64 parcels. Each point plans L0-L1 with A* and goal count, original and
 harmonized, and reports plan length, expansions and generated successors per level, CPU
 seconds of `plan()` (time.process_time: a shared machine's load does not distort it; the
-median of --repeat runs, the same plan each time, and the fastest run) and
+median of --repeat rounds over all points, so that a shared machine's load falls on every
+point alike; the same plan each time; and the fastest run) and
 whether the plan is valid in the ORIGINAL domain (replay: `validate_plan`; refinement
 relation: `validate_tree`). The example's five plugins are loaded from their source folders
 (Kernel.discover(extra=...)), so nothing is installed.
@@ -43,17 +44,19 @@ def kernel():
     return Kernel.discover(allow=["harmonizer"], extra=mods)
 
 
-def point(k, items: int, optimize: bool, repeat: int = 1) -> dict:
-    from setplan.planning import plan, validate_plan, validate_tree
-    domain = k.compose("shipment", optimize=optimize, parcels=items)
-    cpus, plans = [], set()
-    for _ in range(max(repeat, 1)):
-        c0 = time.process_time()
-        result = plan(domain)
-        cpus.append(time.process_time() - c0)
-        plans.add(repr([s.label() for s in result.plan]))
-    if len(plans) != 1:
-        raise SystemExit(f"{items} items: {len(plans)} different plans in {repeat} runs")
+def run_once(domain) -> tuple[object, float]:
+    from setplan.planning import plan
+    c0 = time.process_time()
+    result = plan(domain)
+    return result, time.process_time() - c0
+
+
+def row(items: int, optimize: bool, domain, results: list, cpus: list[float]) -> dict:
+    """One point's row from its runs (each the same plan, else the benchmark stops)."""
+    from setplan.planning import validate_plan, validate_tree
+    if len({repr([s.label() for s in r.plan]) for r in results}) != 1:
+        raise SystemExit(f"{items} items: different plans in {len(results)} runs")
+    result = results[0]
     valid = False
     if result.success:
         translate = domain.translation.plan if domain.translation else None
@@ -65,6 +68,13 @@ def point(k, items: int, optimize: bool, repeat: int = 1) -> dict:
             "L0_expansions": lv["L0"].expansions, "L1_expansions": lv["L1"].expansions,
             "L0_generated": lv["L0"].generated, "L1_generated": lv["L1"].generated,
             "cpu_s": round(statistics.median(cpus), 3), "cpu_min_s": round(min(cpus), 3), "valid": valid}
+
+
+def point(k, items: int, optimize: bool) -> dict:
+    """One run of one point (what tests/docs read)."""
+    domain = k.compose("shipment", optimize=optimize, parcels=items)
+    result, cpu = run_once(domain)
+    return row(items, optimize, domain, [result], [cpu])
 
 
 def main(argv=None) -> int:
@@ -82,12 +92,19 @@ def main(argv=None) -> int:
     if k.errors:
         print("plugin errors:", k.errors)
         return 2
+    points = [(n, optimize) for n in [int(x) for x in args.items.split(",") if x.strip()]
+              for optimize in (False, True)]
+    domains = {p: k.compose("shipment", optimize=p[1], parcels=p[0]) for p in points}
+    runs: dict[tuple, tuple[list, list]] = {p: ([], []) for p in points}
+    for _ in range(max(args.repeat, 1)):          # rounds over every point: the load is shared
+        for p in points:
+            result, cpu = run_once(domains[p])
+            runs[p][0].append(result)
+            runs[p][1].append(cpu)
     rows = []
-    for n in [int(x) for x in args.items.split(",") if x.strip()]:
-        for optimize in (False, True):
-            row = point(k, n, optimize, args.repeat)
-            rows.append(row)
-            print(" ".join(f"{c}={row[c]}" for c in COLUMNS), flush=True)
+    for p in points:
+        rows.append(row(p[0], p[1], domains[p], *runs[p]))
+        print(" ".join(f"{c}={rows[-1][c]}" for c in COLUMNS), flush=True)
     by = {(r["items"], r["domain"]): r for r in rows}
     lines = [f"Command: `{command}`  ", f"Machine: {machine}; CPU seconds of plan(), median of "
              f"{args.repeat} runs (fastest in brackets).", "",
