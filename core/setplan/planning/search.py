@@ -484,19 +484,26 @@ class Grounder:
         pools[id(tup)] = (tup, out)                 # the tuple is kept alive: its id stays its own
         return out
 
-    def _admitted_child(self, op: Operator, role, pool: list, state: State, admit, kept: dict | None) -> list | None:
-        """The admitted pool from the parent state's, edited where the step changed it (as
-        `_derived` edits the pool itself), or None where the parent's is not at hand."""
-        parent, changed = state.delta()
-        entry = self._member.get(id(role.concept))
-        if parent is None or kept is None or entry is None or entry[0] is not role.concept:
+    def _parent_pool(self, concept, state: State) -> list | None:
+        """The pool of `concept` in the state `state` was made from, where it is at hand."""
+        parent = state.delta()[0]
+        entry = self._member.get(id(concept))
+        if parent is None or entry is None or entry[0] is not concept:
             return None
-        before = parent._by_base.get(role.concept.base)
+        before = parent._by_base.get(concept.base)
         hit = entry[2].get(id(before)) if before is not None else None
-        if hit is None or hit[0] is not before:
+        return hit[1] if hit is not None and hit[0] is before else None
+
+    def _admitted_child(self, op: Operator, role, pool: list, state: State, admit,
+                        kept: dict | None) -> tuple[list, list] | None:
+        """The admitted pool from the parent state's, edited where the step changed it (as
+        `_derived` edits the pool itself), and the parent's; None where it is not at hand."""
+        changed = state.delta()[1]
+        before = self._parent_pool(role.concept, state)
+        if before is None or kept is None:
             return None
-        was = kept.get((id(op), role.name, id(hit[1])))
-        if was is None or was[0] is not hit[1]:
+        was = kept.get((id(op), role.name, id(before)))
+        if was is None or was[0] is not before:
             return None
         out = list(was[1])
         for ident, inst in changed.items():
@@ -508,7 +515,7 @@ class Grounder:
             at = bisect_left(pool, ident, key=_by_id)
             if at < len(pool) and pool[at] is inst and self._admitted_pool(op, role.name, [inst], admit, kept):
                 insort(out, inst, key=_by_id)
-        return out
+        return out, was[1]
 
     @staticmethod
     def _admitted_pool(op: Operator, role: str, pool: list, admit, kept: dict | None) -> list:
@@ -562,27 +569,33 @@ class Grounder:
         instance)`, where given, filters each role's pool first (a frame's per-instance
         test); `kept` remembers the filtered pools per (operator, role, pool). `sym` keeps
         only the canonical binding of those that differ by interchangeable instances."""
-        pools = []
+        pools, parents = [], []
         for role in op.inputs:
             pool = self.pool(role.concept, state)
+            parent = self._parent_pool(role.concept, state) if sym is not None else None
             if admit is not None and pool:
                 key = (id(op), role.name, id(pool))
                 hit = kept.get(key) if kept is not None else None
                 if hit is None or hit[0] is not pool:
-                    out = self._admitted_child(op, role, pool, state, admit, kept)
-                    hit = (pool, self._admitted_pool(op, role.name, pool, admit, kept) if out is None else out)
+                    derived = self._admitted_child(op, role, pool, state, admit, kept)
+                    out = self._admitted_pool(op, role.name, pool, admit, kept) if derived is None else derived[0]
+                    hit = (pool, out)
                     if kept is not None:
                         if len(kept) > 4096:
                             kept.clear()
                         kept[key] = hit           # the pool is kept alive: its id stays its own
+                    parent = None if derived is None else derived[1]
+                else:
+                    parent = None
                 pool = hit[1]
             if not pool:
                 return
             pools.append(pool)
+            parents.append(parent)
         names = [r.name for r in op.inputs]
         check = None
         if sym is not None:
-            reduced = sym.canonical(names, pools, state)
+            reduced = sym.canonical(names, pools, state, parents)
             if reduced is not None:
                 pools, check = reduced
         pre, choose = op.precondition, op.parameters

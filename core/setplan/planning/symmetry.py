@@ -32,18 +32,17 @@ is not reduced.
 """
 from __future__ import annotations
 
-import functools
-import types
+from bisect import bisect_left, insort
 from collections.abc import Iterable, Sequence
+from itertools import repeat
 from numbers import Number
 
 from ..concepts import Concept, Instance
 from ..concepts.instances import Pose
-from ..operators import FORMULA, InputRole, Operator, OutputRole
+from ..operators import FORMULA, Operator
 from ..state import State
+from .literals import literals
 
-_WALK_BUDGET = 20_000        # objects a literal walk visits before it gives up (names everything)
-_CACHE_SIZE = 1_000          # a mutable container larger than this is a cache, not a literal
 _COUNTS_KEY = "setplan.symmetry-counts"
 _UNKNOWN = object()
 
@@ -270,9 +269,14 @@ class SearchSymmetry:
                 if edits is None:
                     counts = self._whole(t)
                 elif edits:
-                    counts = dict(counts)
+                    net: dict[str, int] = {}
                     for a, d in edits:
-                        counts[a] = counts.get(a, 0) + d
+                        net[a] = net.get(a, 0) + d
+                    net = {a: d for a, d in net.items() if d}
+                    if net:                           # else the parent's counts, the same object
+                        counts = dict(counts)
+                        for a, d in net.items():
+                            counts[a] = counts.get(a, 0) + d
             else:
                 counts = self._whole(t)
             t.cache()[key] = (counts,)
@@ -289,37 +293,57 @@ class SearchSymmetry:
                 counts[a] = counts.get(a, 0) + 1
         return counts
 
-    def _members(self, pool: list, counts: dict[str, int]) -> dict[str, tuple[tuple, int]]:
+    def _members(self, pool: list, counts: dict[str, int], parent: list | None = None,
+                 state: State | None = None) -> dict[str, tuple[tuple, int]]:
         """id -> (class, rank by id) of the pool's instances that have an interchangeable
         twin in the pool: names each occurring once in the state (there, as this instance's
-        identity), none named (remembered per pool and counts)."""
+        identity), none named. Remembered per pool and counts; where the parent state's pool
+        (`parent`) was analysed under the same counts (the step changed no name's count),
+        derived from it by the instances the step changed - no other's verdict can change."""
         key = (id(pool), id(counts))
         hit = self._classes.get(key)
         if hit is not None and hit[0] is pool and hit[1] is counts:
             return hit[2]
-        static, known = self._static, self._known
-        classes: dict[tuple, list[str]] = {}
-        for inst in pool:
-            m = known.get(inst, _UNKNOWN)
-            if m is _UNKNOWN:
-                m = static(inst)
-            if m is None:
-                continue
-            names, k = m
-            for a in names:
-                if counts.get(a) != 1:
-                    break
-            else:
-                classes.setdefault(k, []).append(inst.id)
-        members = {}
+        before = self._classes.get((id(parent), id(counts))) if parent is not None else None
+        if before is not None and before[0] is parent and before[1] is counts and state is not None:
+            klass, classes = dict(before[3]), {k: list(v) for k, v in before[4].items()}
+            for ident in state.delta()[1]:
+                k = klass.pop(ident, None)
+                if k is not None:
+                    classes[k].remove(ident)
+                pos = bisect_left(pool, ident, key=_by_id)
+                if pos < len(pool) and pool[pos].id == ident:
+                    k = self._eligible(pool[pos], counts)
+                    if k is not None:
+                        klass[ident] = k
+                        insort(classes.setdefault(k, []), ident)
+        else:
+            klass, classes = {}, {}
+            for inst in pool:
+                k = self._eligible(inst, counts)
+                if k is not None:
+                    klass[inst.id] = k
+                    classes.setdefault(k, []).append(inst.id)       # pools are ordered by id
+        members: dict[str, tuple[tuple, int]] = {}
         for k, idents in classes.items():
             if len(idents) > 1:
-                for rank, ident in enumerate(idents):        # pools are ordered by id
-                    members[ident] = (k, rank)
+                members.update(zip(idents, zip(repeat(k), range(len(idents)))))
         if len(self._classes) > 4096:
             self._classes.clear()
-        self._classes[key] = (pool, counts, members)
+        self._classes[key] = (pool, counts, members, klass, classes)
         return members
+
+    def _eligible(self, inst: Instance, counts: dict[str, int]) -> tuple | None:
+        """The class key of `inst` where it may be interchangeable in a state of `counts`."""
+        m = self._known.get(inst, _UNKNOWN)
+        if m is _UNKNOWN:
+            m = self._static(inst)
+        if m is None:
+            return None
+        for a in m[0]:
+            if counts.get(a) != 1:
+                return None
+        return m[1]
 
     def _static(self, inst: Instance) -> tuple | None:
         """(names, class key) of a possible member, what does not depend on the state:
@@ -335,14 +359,16 @@ class SearchSymmetry:
         self._known[inst] = m
         return m
 
-    def canonical(self, names: list[str], pools: list[list], state: State):
+    def canonical(self, names: list[str], pools: list[list], state: State, parents: list | None = None):
         """(pools, check): the pools without members no canonical binding uses, and a test
         of whole bindings where one class reaches several roles (else None); None where
-        nothing in these pools is interchangeable."""
+        nothing in these pools is interchangeable. `parents`: each pool's counterpart in the
+        parent state, where known (the analysis is then derived from its)."""
         counts = self.counts(state)
         if counts is None:
             return None
-        found = [self._members(pool, counts) for pool in pools]
+        parents = parents or [None] * len(pools)
+        found = [self._members(pool, counts, parent, state) for pool, parent in zip(pools, parents)]
         if not any(found):
             return None
         reach: dict[tuple, int] = {}
@@ -377,81 +403,5 @@ class SearchSymmetry:
         return out, check
 
 
-# ---------------------------------------------------------------------- literals
-def literals(obj) -> frozenset[str] | None:
-    """The strings `obj` spells: concepts' values and ids, operators' role concepts and the
-    constants of their functions (and of what those reach: closures, defaults, the module
-    globals they name, the operator they wrap). None where the walk runs out of budget."""
-    out: set[str] = set()
-    seen: set[int] = set()
-    todo = [obj]
-    steps = 0
-    while todo:
-        x = todo.pop()
-        steps += 1
-        if steps > _WALK_BUDGET:
-            return None
-        if type(x) is str:
-            out.add(x)
-            continue
-        if x is None or isinstance(x, (bool, Number, bytes, type, types.ModuleType, State)):
-            continue
-        if id(x) in seen:
-            continue
-        seen.add(id(x))
-        todo.extend(_parts(x))
-    return frozenset(out)
-
-
-def _parts(x) -> list:
-    """What a literal walk looks into from `x`. A mutable container that holds instances or
-    is large is a cache of what was computed (a memo of chains), not a literal: skipped."""
-    if isinstance(x, (tuple, frozenset)):
-        return list(x)
-    if isinstance(x, (list, set, dict)):
-        items = [*x.keys(), *x.values()] if isinstance(x, dict) else list(x)
-        if len(items) > _CACHE_SIZE or any(isinstance(i, Instance) for i in items):
-            return []
-        return items
-    if isinstance(x, Instance):
-        return [x.id, *(v for _, v in x.role_items())]
-    if isinstance(x, Pose):
-        return [x.frame]
-    if isinstance(x, Operator):
-        return [x.inputs, x.outputs, x.implementation, x.precondition, x.parameters, x.goal,
-                x.binding_view, x.wraps]
-    if isinstance(x, (InputRole, OutputRole)):
-        return [x.concept]
-    if isinstance(x, Concept):
-        return list(vars(x).values()) if hasattr(x, "__dict__") else \
-            [getattr(x, s, None) for s in getattr(type(x), "__slots__", ())]
-    if isinstance(x, types.MethodType):
-        return [x.__func__]
-    if isinstance(x, functools.partial):
-        return [x.func, x.args, x.keywords]
-    if isinstance(x, types.FunctionType):
-        code = x.__code__
-        glob = x.__globals__
-        out = [code, x.__defaults__, x.__kwdefaults__]
-        out += [c.cell_contents for c in (x.__closure__ or ()) if _filled(c)]
-        out += [glob[n] for n in _names(code) if n in glob]
-        return out
-    if isinstance(x, types.CodeType):
-        return list(x.co_consts)
-    return []                                # other objects: not looked into
-
-
-def _names(code: types.CodeType) -> list[str]:
-    out = list(code.co_names)
-    for c in code.co_consts:
-        if isinstance(c, types.CodeType):
-            out += _names(c)
-    return out
-
-
-def _filled(cell) -> bool:
-    try:
-        _ = cell.cell_contents
-    except ValueError:
-        return False
-    return True
+def _by_id(inst) -> str:
+    return inst.id
