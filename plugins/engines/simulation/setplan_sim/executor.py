@@ -89,7 +89,7 @@ class SimExecutor(Executor):
             straight down from the L2 view pose the wrist estimate is worse than the depth one
             (3-8 mm against < 1 mm in the runs measured), so it checks rather than replaces.
         fps: GIF frames per simulated second (an MP4 takes VIDEO_FPS and VIDEO_SPEED).
-        fault: inject one fault of this kind (faults.KINDS) at an opportunity drawn from `seed`.
+        fault: inject one fault of this kind (fault_kinds.KINDS) at an opportunity drawn from `seed`.
         fault_file: a fault file (docs/execution.md): its faults are injected too.
     """
 

@@ -22,7 +22,7 @@ def _check(fault: str | None = None, record: str | None = None, fault_file: str 
     from pathlib import Path
 
     from .fault_file import load_fault_file
-    from .faults import check_kind
+    from .fault_kinds import check_kind
     if fault:
         check_kind(fault)
     if fault_file:

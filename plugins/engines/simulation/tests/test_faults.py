@@ -1,7 +1,8 @@
 """The fault engine: named kinds are presets of the fault format, seeded, acting once."""
 import numpy as np
 import pytest
-from setplan_sim.faults import KINDS, Fault, FaultTargets, alias, check_kind, kinds, preset
+from setplan_sim.fault_kinds import KINDS, alias, check_kind, kinds
+from setplan_sim.faults import Fault, FaultTargets, preset
 
 TARGETS = FaultTargets(("box", "lid"), ("box",), ("magazine",), kinds={"tool": ("driver",)})
 

@@ -46,7 +46,7 @@ def setplan_integrator_register(register) -> None:
         from setplan_geometry.twin import register_twins
         register_twins(register, l1_operators(), cell=CELL)
     if installed("setplan_sim"):                # the fault name this cell's users know (--fault lose-screw)
-        from setplan_sim.faults import alias
+        from setplan_sim.fault_kinds import alias
         alias("lose-screw", "lose-part")        # the screw falls off the bit before insertion
     if installed("setplan_pddl"):               # the [pddl] extra: the exporter reads these schemas
         from setplan_pddl import SERVICE
