@@ -88,7 +88,10 @@ def write_outputs(rows: list[dict], out: Path, runs: int, seed: int) -> None:
         lines.append(f"| {s['screws']} | {s['domain']} | {s['mode']} | {s['successes']}/{s['runs']} | "
                      f"{s['backtracks']} | {s['plan_length']} | {s['planning_time_s']} | {s['planning_cpu_s']} |")
     (out / "table.md").write_text("\n".join(lines) + "\n")
-    _figure(summary, out, f"L0-L2, 5 cm noise, {runs} runs per point (seeds {seed}..{seed + runs - 1})")
+    seeds = sorted({int(r["seed"]) for r in rows})
+    counts = sorted({s["runs"] for s in summary})
+    per = f"{counts[0]}" if len(counts) == 1 else f"{counts[0]}-{counts[-1]}"
+    _figure(summary, out, f"L0-L2, 5 cm noise, {per} run(s) per point (seeds {seeds[0]}..{seeds[-1]})")
 
 
 def _figure(summary: list[dict], out: Path, caption: str) -> None:
