@@ -28,9 +28,11 @@ import re
 from collections.abc import Iterable, Sequence
 from pathlib import Path, PurePosixPath
 
+from .files import ReadError, read_checked
+
 SCHEME = "package://"
 PATH_ENV = ("SETPLAN_MODEL_PATH", "ROS_PACKAGE_PATH")
-MAX_SCAN = 16 * 1024 * 1024     # a model file's first characters searched for the packages it names
+MAX_SCAN = 16 * 1024 * 1024     # the largest model file searched for the packages it names
 
 
 class ModelFileError(FileNotFoundError):
@@ -120,9 +122,9 @@ def resolve_model_path(ref: str, roots: Iterable[str] = ()) -> tuple[Path, Path 
 def package_dirs_for(model_file: str | Path, roots: Iterable[str] = ()) -> tuple[list[Path], list[str]]:
     """(the directories that hold the packages `model_file`'s own package:// URIs name, such as a
     URDF's meshes; the packages found nowhere here), looked for as `resolve_model_path` does."""
-    try:
-        text = Path(model_file).read_text(encoding="utf-8", errors="replace")[:MAX_SCAN]
-    except OSError:
+    try:        # a regular file only, read without blocking: a FIFO or a device names no package
+        text = read_checked(model_file, "model file", MAX_SCAN).decode("utf-8", errors="replace")
+    except (ReadError, OSError):
         return [], []
     dirs: list[Path] = []
     missing = []
