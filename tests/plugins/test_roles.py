@@ -149,7 +149,8 @@ def test_engine_and_exporter_hooks_and_the_earlier_ones():
 
 
 IN_REPO = {"geometry": ["engine"], "sim": ["engine"], "viewer": ["exporter"], "pddl": ["exporter"],
-           "box-assembly": ["designer"], "panda-arm": ["supplier"], "screwdriver": ["supplier"],
+           "trajectories": ["exporter"], "box-assembly": ["designer"], "panda-arm": ["supplier"],
+           "ur5-arm": ["supplier"], "screwdriver": ["supplier"],
            "vision": ["supplier"], "dualarm-cell": ["integrator"], "fixture-cell": ["integrator"],
            "harmonizer": ["optimizer"]}
 
@@ -166,7 +167,7 @@ def test_the_in_repo_plugins_register_through_their_real_role(monkeypatch):
     if "geometry" in installed:
         assert infos["geometry"].registered["level"] == ["L2"]
     if "sim" in installed:
-        assert infos["sim"].registered == {"level": ["L3"], "executor": ["sim"]}
+        assert infos["sim"].registered == {"level": ["L3"], "executor": ["sim"], "command": ["replay"]}
 
 
 @pytest.mark.skipif(importlib.util.find_spec("setplan_geometry") is None, reason="no geometry engine")

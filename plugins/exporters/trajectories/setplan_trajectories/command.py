@@ -9,7 +9,7 @@ from setplan import inputs
 from setplan.files import FileProblem
 from setplan.plan_file import PlanFileError, load_plan_json
 
-from .export import DT, SPEED, export_trajectories
+from .defaults import DT, SPEED
 from .limits import LimitsError
 
 
@@ -49,6 +49,8 @@ def run(args: argparse.Namespace, kernel) -> int:
     except PlanFileError as exc:
         print(f"setplan export-trajectories: error: {exc}", file=sys.stderr)
         return 2
+    from .export import export_trajectories  # numpy: only when a plan is exported
+
     services = {n: i.value for n, i in kernel.registered("service").items()}
     try:
         paths = export_trajectories(plan, args.out, services, dt=args.dt, speed=args.speed, source=args.file)

@@ -24,14 +24,13 @@ import numpy as np
 from setplan.files import write_atomic
 from setplan.model_refs import ModelFileError, resolve_model_path
 
+from .defaults import DT, SPEED
 from .limits import Limits, arm_limits, declared_accelerations
 from .ros import DECIMALS, trajectories_yaml
 from .timing import time_path
 
 FORMAT = "setplan-trajectories"
 VERSION = 1
-DT = 0.02          # [s] sample period of the exported points (plus every break of a profile)
-SPEED = 0.5        # fraction of the velocity and acceleration limits the trajectories use
 POSITION_TOL = 1e-6  # [rad] a planned waypoint this far outside a joint limit is clipped onto it
 START_TOL = 1e-4   # [rad] a motion that starts farther than this from the arm begins where the arm is
 PERCEPTION = ("localize",)   # events that sense rather than act: open loop has no use for them
