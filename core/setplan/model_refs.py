@@ -45,7 +45,7 @@ def is_reference(text: str) -> bool:
 
 def _python_package_of(path: Path) -> tuple[str, Path] | None:
     """(top-level package name, its parent directory) of a file inside an importable package,
-    also in a data folder of one (`pkg/urdf/arm.urdf`: no __init__.py in urdf/)."""
+    also in a data folder of one (`pkg/models/m.urdf`: no __init__.py in models/)."""
     d = path.parent
     while not (d / "__init__.py").is_file():
         if d == d.parent:

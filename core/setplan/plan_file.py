@@ -54,7 +54,7 @@ MODEL_FIELDS = {"arms": ("urdf", "srdf"), "objects": ("mesh", "file", "path")}
 def portable_scene(scene: dict) -> dict:
     """The scene with the model files of its arms (under their `package_dirs`) and objects (in a
     Python package) as `package://` references (model_refs.py), so that the plan file reads the
-    same on another machine; `package_dirs` go once every model file of an arm is a reference."""
+    same on another machine; `package_dirs` go once every model file of a mechanism is a reference."""
     out = dict(scene)
     for group, fields in MODEL_FIELDS.items():
         items = scene.get(group)

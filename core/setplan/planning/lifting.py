@@ -1,7 +1,7 @@
 """Conditions lifted from instances: what a learned rule says about an operator's inputs.
 
-A failed step binds particular instances (an arm called 'right', holding the box 'box'
-with screws 'screw_01'); a rule must speak about concepts. `lift` keeps of an instance its
+A failed step binds particular instances (a holder called 'right', holding the item 'c1'
+with its parts 'p_01'); a rule must speak about concepts. `lift` keeps of an instance its
 base and its discrete role values (symbols, booleans, integers, tuples of them, nested
 instances and arrays of instances), never its identity and never a continuous value (a
 pose, a size): the same condition then holds at every part count and in every sampled world.

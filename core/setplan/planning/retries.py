@@ -66,8 +66,8 @@ class RunBudgetSpent(Exception):
 
 
 class GoalUnreachable(RunBudgetSpent):
-    """The executor observed a world from which the goal cannot be reached (a part gone, out
-    of every arm's reach): the run ends at once with status "failed" and the executor's reason,
+    """The executor observed a world from which the goal cannot be reached (an object gone, out
+    of every mechanism's reach): the run ends at once with status "failed" and the executor's reason,
     which names the object and why, instead of spending its retries on it."""
 
     def __init__(self, message: str) -> None:

@@ -141,7 +141,10 @@ def format_rules(rules: list[Rule]) -> list[str]:
 def _pose(detail: Any) -> str:
     if not isinstance(detail, dict):
         return "no pose recorded"
-    bits = [str(detail.get(k)) for k in ("arm", "what") if detail.get(k)]
-    if detail.get("pairs"):
-        bits.append("pairs " + ", ".join("-".join(map(str, p)) for p in detail["pairs"][:3]))
+    # the black box's detail is opaque here: its words (strings) as given, and any list of
+    # name tuples (what collided with what) by its key, its first three shown
+    bits = [v for v in detail.values() if isinstance(v, str) and v]
+    for key, value in detail.items():
+        if isinstance(value, list) and value and all(isinstance(p, (list, tuple)) for p in value):
+            bits.append(f"{key} " + ", ".join("-".join(map(str, p)) for p in value[:3]))
     return "; ".join(bits) or "no pose recorded"
