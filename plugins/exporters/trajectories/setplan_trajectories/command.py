@@ -13,24 +13,21 @@ from .defaults import DT, SPEED
 from .limits import LimitsError
 
 
-def _fraction(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not 0.0 < value <= 1.0:
-        raise argparse.ArgumentTypeError(f"{text}: a fraction in (0, 1]")
-    return value
+def _in_unit_interval(what: str):
+    """An argparse type: a number in (0, 1], `what` naming it in the error."""
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+        if not 0.0 < value <= 1.0:
+            raise argparse.ArgumentTypeError(f"{text}: {what} in (0, 1]")
+        return value
+    return parse
 
 
-def _period(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not 0.0 < value <= 1.0:
-        raise argparse.ArgumentTypeError(f"{text}: a sample period in (0, 1] s")
-    return value
+_fraction = _in_unit_interval("a fraction")
+_period = _in_unit_interval("a sample period")
 
 
 def arguments(p: argparse.ArgumentParser) -> None:
