@@ -14,6 +14,7 @@ like any other failed refinement.
 from __future__ import annotations
 
 import gc
+import itertools
 import time
 from collections.abc import Callable
 from contextlib import contextmanager
@@ -28,6 +29,7 @@ from ..state import State, match_goal
 from .executor import Executor
 from .frame import frame
 from .heuristics import GoalCount, resolve
+from .parallel import SUBPROBLEM
 from .reduction import Focus, Reduction
 from .results import FailedRefinement, LevelStats, PlanNode, PlanResult
 from .retries import RetryBudget, RunBudgetSpent
@@ -120,6 +122,7 @@ class HierarchicalPlanner:
         self._repairs = [all(self._formula[lvl] for lvl in domain.levels[k + 1:])
                          for k in range(len(domain.levels))]
         self._networks: dict[tuple, list] = {}
+        self._subproblems = itertools.count(1)     # services[SUBPROBLEM]: parallel.py
         self._limits = {}
         for lvl in domain.levels:
             own = (domain.notes.get("level_limits") or {}).get(lvl) or {}
@@ -177,6 +180,8 @@ class HierarchicalPlanner:
         or a limit ends it. `goal` None is the domain's goal; `parent` the abstract step this
         problem refines (None for the overall goal and a closing sub-problem)."""
         p = self._problem(k, state, goal, parent)
+        if p.bottom and not self._formula[p.level]:     # a black box's history is per sub-problem
+            self.services[SUBPROBLEM] = next(self._subproblems)
         while True:
             if self.stats[p.level].backtracks > self.max_backtracks:
                 return _Solved(False, p.state, p.nodes, f"more than {self.max_backtracks} backtracks on {p.level}",

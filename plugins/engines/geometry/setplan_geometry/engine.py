@@ -106,6 +106,7 @@ class GeoEngine(HandSkills, ToolSkills, Placing, Primitives, StateUpdates):
         self.direct_first = False           # the next motion only as a straight joint line (move)
         self.motion_log: list = []          # (tag, how solved, seconds) per computed motion
         self.refuted: dict | None = None    # the running skill's refuted configuration (refute)
+        self.subproblem = None              # the planner's sub-problem the history belongs to
 
     def gripper(self, arm: str) -> tuple[str, ...]:
         return self.arms.gripper(arm)
@@ -118,19 +119,34 @@ class GeoEngine(HandSkills, ToolSkills, Placing, Primitives, StateUpdates):
 
     def start_run(self) -> None:
         """What a new domain's planning starts from: no cached IK solutions or motions, no
-        experience, the IK restarts afresh, so that it plans as a fresh process would (the L2
+        experience, so that it plans as a fresh process would (the L2
         networks' memory belongs to the run's world instance: network.NetworkMemory). The
         SkillResults behind earlier plans' worlds stay readable."""
         self.cache.clear()
         self.skill_runs.clear()
-        self.experience.clear()
         self.motion_log.clear()
+        self.begin_subproblem(None)
+
+    def begin_subproblem(self, key) -> None:
+        """A new sub-problem of the planner starts (`key`, its serial): recent IK solutions
+        and via points learned from earlier motions are dropped, so that what a sub-problem
+        finds depends on its start state, the run's seed and its own queries only - not on
+        which sub-problems this process solved before (a worker's answer is the planner's).
+        The cache stays: every entry's key holds all its value depends on (primitives.py)."""
+        self.subproblem = key
+        self.experience.clear()
         for mem in self.ik_memory.values():
             mem.clear()
-        for k, name in enumerate(self.mounts):          # the IK restarts' random streams afresh
-            ik = dict.get(self.ik, name)
-            if ik is not None and hasattr(ik, "rng"):
-                ik.rng = np.random.default_rng(self.seed + k)
+
+    def history(self) -> tuple:
+        """What the current sub-problem's queries taught (recent IK solutions, via points),
+        to put back with `restore` after a run that must not teach (a probe)."""
+        return ({a: list(m) for a, m in self.ik_memory.items()}, {t: list(v) for t, v in self.experience.items()})
+
+    def restore(self, history: tuple) -> None:
+        ik_memory, experience = history
+        self.ik_memory = {a: list(m) for a, m in ik_memory.items()}
+        self.experience = {t: list(v) for t, v in experience.items()}
 
     def next_step(self) -> int:
         """A new salt for an L2 step's record in `results`: unique for this engine's lifetime,

@@ -8,6 +8,7 @@ The arm's fingers are held open and masked, its floating base is masked at the a
 from __future__ import annotations
 
 import os
+import zlib
 from collections.abc import Callable, Iterable, Sequence
 
 import numpy as np
@@ -51,7 +52,7 @@ class PlacoIK:
         self.solver.add_regularization_task(1e-6)
         self.max_steps = max_steps
         self.restarts = restarts
-        self.rng = np.random.default_rng(seed)
+        self.seed = seed
         self.n_steps = 0
 
     def set_q(self, q) -> None:
@@ -84,13 +85,18 @@ class PlacoIK:
               accept: Callable[[np.ndarray], bool] | None = None, restarts: int | None = None) -> np.ndarray | None:
         """A joint vector that puts the tcp at T_world (pinocchio-verified), or None.
 
-        Seeds are tried first, then random restarts (seeded Generator). `accept` filters
-        solutions (e.g. collision-free); a rejected solution counts as a failed attempt.
+        Seeds are tried first, then random restarts. `accept` filters solutions (e.g.
+        collision-free); a rejected solution counts as a failed attempt. The restarts are
+        drawn from a stream seeded by the solver's seed and the query (target and seeds,
+        `query_rng`), never by how many queries came before: the same question gets the same
+        answer in any process, after any other questions (a worker's, the planner's).
         """
         T = np.asarray(T_world, float)
         tried: list[np.ndarray] = [np.asarray(s, float) for s in (seeds or [self.kin.q_ready])]
         n = self.restarts if restarts is None else restarts
-        tried += [self.rng.uniform(self.kin.lower, self.kin.upper) for _ in range(n)]
+        if n:
+            rng = query_rng(self.seed, T, *tried)
+            tried += [rng.uniform(self.kin.lower, self.kin.upper) for _ in range(n)]
         for seed in tried:
             q = self._descend(T, seed)
             if q is None or not self.verify(q, T):
@@ -103,6 +109,14 @@ class PlacoIK:
         """Independent pinocchio FK check of pose and joint limits."""
         ep, er = pose_error(self.kin.fk(q), T)
         return ep < POS_TOL * 1.01 and er < ROT_TOL * 1.01 and self.kin.within_limits(q)
+
+
+def query_rng(seed: int, *parts: np.ndarray) -> np.random.Generator:
+    """A random stream that is a function of `seed` and the query's numbers (rounded to 1e-9)."""
+    digest = 0
+    for part in parts:
+        digest = zlib.crc32(np.round(np.asarray(part, float), 9).tobytes(), digest)
+    return np.random.default_rng([int(seed) & 0xFFFFFFFF, digest])
 
 
 def ik_seeds(kin: ArmKinematics, extra: Iterable = ()) -> list[np.ndarray]:

@@ -25,6 +25,11 @@ from setplan import BLACK_BOX, InputRole, Operator, OperatorFailure, Outcome, Ou
 
 from .level import LEVEL, WORLD
 
+try:                                  # the planner's serial of the sub-problem a step serves
+    from setplan.planning.parallel import SUBPROBLEM
+except ImportError:                   # an older kernel: no sub-problem boundaries
+    SUBPROBLEM = "setplan.subproblem"
+
 REACH = "reach"
 MAX_CHOICES = 8                  # candidates tried per skill (the cell orders them)
 FREE_PHASES = frozenset({"approach", "transfer", "give", "present", "view", "take_approach", "via", "aside"})
@@ -58,6 +63,16 @@ def _discrete_outcome(l1: Operator, discrete, ctx) -> Outcome:
     if result is None:
         raise OperatorFailure(f"{l1.name}: implementation returned no outputs")
     return result if isinstance(result, Outcome) else Outcome(dict(result))
+
+
+def _enter(handle, ctx) -> None:
+    """The engine's history (recent IK solutions, via points) belongs to one sub-problem of
+    the planner: dropped where the step serves another one than the last (GeoEngine.
+    begin_subproblem), so that a sub-problem's answer does not depend on what came before."""
+    key = ctx.services.get(SUBPROBLEM) if ctx.services else None
+    eng = handle.model.engine
+    if key is not None and key != getattr(eng, "subproblem", None):
+        eng.begin_subproblem(key)
 
 
 def _run(handle, skill: str, discrete, outcome, state, choice, direct: bool = False, replay: bool = False):
@@ -190,6 +205,7 @@ def reach_operator(l1: Operator, level: str = LEVEL) -> Operator:
         discrete = {k: v for k, v in binding.items() if k != "world"}
         k, via = int(ctx.params.get("choice", 0)), bool(ctx.params.get("via", False))
         h = world["geo"]
+        _enter(h, ctx)
         if k > 0 and h.memory.kind.get(_l1.name, "?") is None:
             raise OperatorFailure(f"{name} ({level}): the skill has no other candidate")
         if via and (h.state.key(), _l1.name, _ids(discrete), k) in h.memory.hopeless:
@@ -244,6 +260,7 @@ def final_operator(l1: Operator, level: str = LEVEL) -> Operator:
         discrete = {k: v for k, v in binding.items() if k != "world"}
         outcome = _discrete_outcome(_l1, discrete, ctx)
         h = world["geo"]
+        _enter(h, ctx)
         stage = world.get("stage")
         if stage is not None:
             geo = h.rest     # the reach's run of the whole skill; recomputed where a step came between
@@ -257,11 +274,19 @@ def final_operator(l1: Operator, level: str = LEVEL) -> Operator:
                     raise OperatorFailure(f"{_l1.name} ({level}): {looker[1]} not in view, needs its reach first")
                 geo = _still_view(h, h.state, *looker)
             else:
+                # a probe where the run has not yet seen whether the skill views (memory.views):
+                # what it teaches the engine is undone, so that a process that probed earlier
+                # (another sub-problem) and one that probes now go on alike
+                eng = h.model.engine
+                probe = _l1.name not in h.memory.views and not ctx.replay
+                taught = eng.history() if probe else None
                 geo, _ = _run(h, _l1.name, discrete, outcome, h.state, None, replay=ctx.replay)
                 if geo.ok and geo.trajectories and _moves(geo.trajectories[0]):
                     geo = _in_view(h, geo, h.state)
-                    if geo is None:
-                        raise OperatorFailure(f"{_l1.name} ({level}): needs its reach first")
+                if taught is not None:
+                    eng.restore(taught)
+                if geo is None:
+                    raise OperatorFailure(f"{_l1.name} ({level}): needs its reach first")
         if not geo.ok:
             raise OperatorFailure(f"{_l1.name} ({level}): {geo.reason}", detail=geo.detail)
         state, looks = _revealed(world, geo, geo.state)

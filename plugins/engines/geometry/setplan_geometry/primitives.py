@@ -56,12 +56,14 @@ class Primitives:
     # ------------------------------------------------------------ cached primitives
     def solve_ik(self, s: GeoState, arm: str, T: np.ndarray, scene: Scene, allowed: frozenset,
                  extra_seeds=()) -> np.ndarray | None:
-        key = ("ik", arm, T, s.key(), allowed, tuple(np.asarray(e) for e in extra_seeds))
+        # the key holds every seed: the answer is a function of the key (and the run's seed)
+        memory = tuple(np.asarray(e) for e in self.ik_memory[arm])
+        key = ("ik", arm, T, s.key(), allowed, tuple(np.asarray(e) for e in extra_seeds), memory)
 
         def compute():
             # the current joints first, then recent solutions (near-identical targets recur in
             # a loop over like parts), then ready and its wrist-turned variants, then random restarts
-            seeds = self.spec[arm].ik_seeds(self.kin[arm], [s.arm_q[arm], *extra_seeds, *self.ik_memory[arm]])
+            seeds = self.spec[arm].ik_seeds(self.kin[arm], [s.arm_q[arm], *extra_seeds, *memory])
             q = self.ik[arm].solve(T, seeds=seeds, accept=scene.valid)
             if q is not None:
                 mem = self.ik_memory[arm]
@@ -96,10 +98,11 @@ class Primitives:
             if scene.valid(q0) and scene.valid(q1) and segment_valid(scene, q0, q1):
                 return MotionResult(True, np.stack([q0, q1]), "straight line", 0.0, True)
             return MotionResult(False, None, "no straight joint line (a via point may help)")
-        key = ("motion", scene.moving, s.key(), allowed, np.asarray(q0), np.asarray(q1))
+        vias = self.vias(tag, scene, q0, q1)         # in the key: the answer depends on them
+        key = ("motion", scene.moving, s.key(), allowed, np.asarray(q0), np.asarray(q1), vias)
 
         def compute() -> MotionResult:
-            r = plan(scene, q0, q1, self.plan_time, self.seed + 1, vias=self.vias(tag, scene, q0, q1),
+            r = plan(scene, q0, q1, self.plan_time, self.seed + 1, vias=vias,
                      try_time=self.try_time, max_checks=self.plan_checks, try_checks=self.try_checks)
             if r.ok and not r.straight:
                 self.remember(tag, r.path)
