@@ -18,7 +18,8 @@ instance of another group ends the reduction (the search then runs unreduced).
 """
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from bisect import bisect_left, insort
+from collections.abc import Callable, Iterable, Sequence
 
 from ..concepts import Concept
 from ..operators import Operator, Step
@@ -56,6 +57,8 @@ class Reduction:
     def __init__(self, group_of: dict[str, int], goals: list[list[Concept]]) -> None:
         self.group_of = group_of
         self.goals = goals
+        self._ids_of: dict[int, list[str]] | None = None     # group -> its identities, sorted
+        self._within: dict[int, Callable[[list], list]] = {}
 
     @classmethod
     def build(cls, start: State, operators: Sequence[Operator],
@@ -130,12 +133,47 @@ class Reduction:
     def allows(self, step: Step, group: int) -> bool:
         return all(self.group_of.get(i.id) == group for i in step.binding.values())
 
+    def within(self, group: int) -> Callable[[list], list]:
+        """The filter of a pool (instances ordered by id) to `group`'s members, in the same
+        order: what `allows` keeps of a step, applied per role before the bindings are
+        built. The group's identities are looked up in the pool, so a search that expands
+        one item's steps among N costs the item's instances, not N, per node."""
+        hit = self._within.get(group)
+        if hit is not None:
+            return hit
+        if self._ids_of is None:
+            ids_of: dict[int, list[str]] = {}
+            for ident, k in sorted(self.group_of.items()):
+                ids_of.setdefault(k, []).append(ident)
+            self._ids_of = ids_of
+        ids = self._ids_of.setdefault(group, [])
+        group_of = self.group_of
+
+        def keep(pool: list) -> list:
+            if len(ids) * 4 >= len(pool):
+                return [i for i in pool if group_of.get(i.id) == group]
+            out = []
+            for ident in ids:
+                pos = bisect_left(pool, ident, key=_by_id)
+                if pos < len(pool) and pool[pos].id == ident:
+                    out.append(pool[pos])
+            return out
+        self._within[group] = keep
+        return keep
+
     def check(self, step: Step, changed: Iterable[str], group: int) -> None:
         """New identities join the active group; touching another group breaks the reduction."""
         for ident in changed:
-            mine = self.group_of.setdefault(ident, group)
-            if mine != group:
+            if ident not in self.group_of:
+                self.group_of[ident] = group
+                if self._ids_of is not None:
+                    insort(self._ids_of.setdefault(group, []), ident)
+            elif self.group_of[ident] != group:
                 raise ReductionBroken(f"{step.label()} touched {ident!r} of another group")
+
+
+def _by_id(inst) -> str:
+    return inst.id
 
 
 class Focus:

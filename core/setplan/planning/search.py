@@ -212,7 +212,19 @@ class _Search:
         return known.for_search(start, self.operators, goal, restrictions, group_of)
 
     def run(self) -> SearchResult:
-        """Best-first: pop, goal test, limits, expand (which pushes), until the queue is empty."""
+        """Best-first: pop, goal test, limits, expand (which pushes), until the queue is empty.
+
+        The queue is emptied on the way out: its lazy entries' generators refer back to this
+        search, a cycle that would otherwise keep every queued node and state alive until the
+        cyclic collector ran (which planning defers: `plans_collector`)."""
+        try:
+            return self._loop()
+        finally:
+            self.open.clear()
+            self.best_g.clear()
+            self.kept.clear()
+
+    def _loop(self) -> SearchResult:
         while self.open:
             node = self._take(heapq.heappop(self.open))
             if node is None:
@@ -335,7 +347,8 @@ class _Search:
         defer = split and op.parameters is None and op.precondition is not None
         for choice in ((True, False) if split else (None,)):
             bonus = -0.5 if choice else 0.0
-            grounded = self.grounder.ground(op, node.state, defer, self.admit, self.kept, self.sym)
+            grounded = self.grounder.ground(op, node.state, defer, self.admit, self.kept, self.sym,
+                                            within=None if group < 0 else self.reduction.within(group))
             steps = _Successors(self._admitted(grounded, node.state, key, group,
                                                allows=None if self.admit else self.allows,
                                                precondition=op.precondition if defer else None,
@@ -563,12 +576,15 @@ class Grounder:
         return out
 
     def ground(self, op: Operator, state: State, defer: bool = False, admit=None, kept: dict | None = None,
-               sym: SearchSymmetry | None = None):
+               sym: SearchSymmetry | None = None, within: Callable[[list], list] | None = None):
         """The steps `op.ground(state)` yields, in the same order; with `defer`, also those
         its precondition rejects (the caller checks it before taking one). `admit(op, role,
         instance)`, where given, filters each role's pool first (a frame's per-instance
         test); `kept` remembers the filtered pools per (operator, role, pool). `sym` keeps
-        only the canonical binding of those that differ by interchangeable instances."""
+        only the canonical binding of those that differ by interchangeable instances.
+        `within` keeps a pool's instances of one reduction group (`Reduction.within`: the
+        group's few members looked up, not the pool walked); it is applied last, so the
+        analyses above stay keyed by the pools they derive from."""
         pools, parents = [], []
         for role in op.inputs:
             pool = self.pool(role.concept, state)
@@ -585,8 +601,8 @@ class Grounder:
                             kept.clear()
                         kept[key] = hit           # the pool is kept alive: its id stays its own
                     parent = None if derived is None else derived[1]
-                else:
-                    parent = None
+                else:                             # the parent's pool too, where it is the same
+                    parent = hit[1] if parent is pool else None
                 pool = hit[1]
             if not pool:
                 return
@@ -598,6 +614,10 @@ class Grounder:
             reduced = sym.canonical(names, pools, state, parents)
             if reduced is not None:
                 pools, check = reduced
+        if within is not None:
+            pools = [within(pool) for pool in pools]
+            if not all(pools):
+                return
         pre, choose = op.precondition, op.parameters
         if defer and choose is None:
             pre = None

@@ -34,7 +34,6 @@ from __future__ import annotations
 
 from bisect import bisect_left, insort
 from collections.abc import Iterable, Sequence
-from itertools import repeat
 from numbers import Number
 
 from ..concepts import Concept, Instance
@@ -157,6 +156,7 @@ class Symmetry:
         self._literals: dict[int, tuple[object, frozenset[str] | None]] = {}
         self._members: dict[Instance, tuple | None] = {}
         self._occurrences: dict[Instance, tuple | None] = {}
+        self._class_numbers: dict[tuple, int] = {}
 
     def for_search(self, start: State, operators: Sequence[Operator], goal: Sequence[Concept],
                    restrictions: Iterable[object] = (), group_of: dict | None = None) -> SearchSymmetry | None:
@@ -183,6 +183,14 @@ class Symmetry:
         if cand.atoms <= named:
             return None
         return SearchSymmetry(self, cand, frozenset(named & cand.atoms), group_of)
+
+    def class_number(self, key: tuple) -> int:
+        """A small int for a class key: signatures are nested tuples, hashed anew at every
+        dict lookup, and a pool's analysis looks its members' classes up many times."""
+        number = self._class_numbers.get(key)
+        if number is None:
+            number = self._class_numbers[key] = len(self._class_numbers)
+        return number
 
     def _operator_literals(self, op: Operator) -> frozenset[str] | None:
         hit = self._literals.get(id(op))
@@ -225,6 +233,7 @@ class SearchSymmetry:
         self.owner, self.cand, self.named, self.group_of = owner, cand, named, group_of
         self._classes: dict[tuple, tuple] = {}
         self._known: dict[Instance, tuple | None] = {}      # instance -> `_static`
+        self._holders: dict[str, set[str]] = {}             # name -> identities holding it
 
     def counts(self, state: State) -> dict[str, int] | None:
         """How often each tracked name occurs in `state` (None: an instance holds a value
@@ -243,13 +252,14 @@ class SearchSymmetry:
             parent, _ = t.delta()
             if parent is None:
                 counts = self._whole(t)
-                t.cache()[key] = (counts,)
+                t.cache()[key] = (counts, None)
                 break
             chain.append(t)
             t = parent
         occ = self.owner.occurrences
         for t in reversed(chain):
             parent, changed = t.delta()
+            moved: tuple[str, ...] | None = ()           # the names whose count changed
             if counts is not None:
                 edits: list[tuple[str, int]] = []
                 for ident, new in changed.items():
@@ -267,7 +277,7 @@ class SearchSymmetry:
                             break
                         edits += [(a, 1) for a in o]
                 if edits is None:
-                    counts = self._whole(t)
+                    counts, moved = self._whole(t), None
                 elif edits:
                     net: dict[str, int] = {}
                     for a, d in edits:
@@ -277,10 +287,17 @@ class SearchSymmetry:
                         counts = dict(counts)
                         for a, d in net.items():
                             counts[a] = counts.get(a, 0) + d
+                        moved = tuple(net)
             else:
-                counts = self._whole(t)
-            t.cache()[key] = (counts,)
+                counts, moved = self._whole(t), None
+            t.cache()[key] = (counts, moved)
         return counts
+
+    def moved(self, state: State) -> tuple[str, ...] | None:
+        """The tracked names whose count differs from the parent state's (None: not known,
+        the counts were taken anew)."""
+        self.counts(state)
+        return state._cache[(_COUNTS_KEY, id(self.cand))][1]
 
     def _whole(self, state: State) -> dict[str, int] | None:
         counts: dict[str, int] = {}
@@ -293,30 +310,55 @@ class SearchSymmetry:
                 counts[a] = counts.get(a, 0) + 1
         return counts
 
-    def _members(self, pool: list, counts: dict[str, int], parent: list | None = None,
-                 state: State | None = None) -> dict[str, tuple[tuple, int]]:
-        """id -> (class, rank by id) of the pool's instances that have an interchangeable
-        twin in the pool: names each occurring once in the state (there, as this instance's
-        identity), none named. Remembered per pool and counts; where the parent state's pool
-        (`parent`) was analysed under the same counts (the step changed no name's count),
-        derived from it by the instances the step changed - no other's verdict can change."""
+    def _analysis(self, pool: list, counts: dict[str, int], parent: list | None = None,
+                  state: State | None = None) -> tuple:
+        """(pool, counts, klass, classes, multi) of the pool's instances that may be
+        interchangeable in a state of `counts` - names each occurring once there, as this
+        instance's identity, none named: klass id -> class, classes class -> ids in id order,
+        multi the classes with two members or more. Remembered per pool and counts; where the
+        parent state's pool (`parent`) was analysed, derived from it: only the instances the
+        step changed, and those holding a name whose count it changed, are judged again (no
+        other verdict can change), so a node's analysis costs its step's change."""
         key = (id(pool), id(counts))
         hit = self._classes.get(key)
         if hit is not None and hit[0] is pool and hit[1] is counts:
-            return hit[2]
-        before = self._classes.get((id(parent), id(counts))) if parent is not None else None
-        if before is not None and before[0] is parent and before[1] is counts and state is not None:
-            klass, classes = dict(before[3]), {k: list(v) for k, v in before[4].items()}
-            for ident in state.delta()[1]:
+            return hit
+        before = None
+        if parent is not None and state is not None and state.delta()[0] is not None:
+            up = state.delta()[0]
+            up_counts = self.counts(up)
+            before = self._classes.get((id(parent), id(up_counts)))
+            if before is None or before[0] is not parent or before[1] is not up_counts:
+                before = None
+        moved = () if before is None or before[1] is counts else self.moved(state)
+        if before is not None and moved is not None:
+            affected = set(state.delta()[1])
+            holders = self._holders
+            for a in moved:
+                affected.update(holders.get(a, ()))
+            klass, classes, multi = dict(before[2]), dict(before[3]), set(before[4])
+            own: set = set()                          # the class lists copied for this pool
+            for ident in affected:
                 k = klass.pop(ident, None)
                 if k is not None:
-                    classes[k].remove(ident)
+                    ids = classes[k] if k in own else list(classes[k])
+                    classes[k] = ids
+                    own.add(k)
+                    del ids[bisect_left(ids, ident)]
+                    if len(ids) < 2:
+                        multi.discard(k)
                 pos = bisect_left(pool, ident, key=_by_id)
                 if pos < len(pool) and pool[pos].id == ident:
                     k = self._eligible(pool[pos], counts)
                     if k is not None:
                         klass[ident] = k
-                        insort(classes.setdefault(k, []), ident)
+                        ids = classes.get(k, [])
+                        ids = ids if k in own else list(ids)
+                        classes[k] = ids
+                        own.add(k)
+                        insort(ids, ident)
+                        if len(ids) > 1:
+                            multi.add(k)
         else:
             klass, classes = {}, {}
             for inst in pool:
@@ -324,17 +366,14 @@ class SearchSymmetry:
                 if k is not None:
                     klass[inst.id] = k
                     classes.setdefault(k, []).append(inst.id)       # pools are ordered by id
-        members: dict[str, tuple[tuple, int]] = {}
-        for k, idents in classes.items():
-            if len(idents) > 1:
-                members.update(zip(idents, zip(repeat(k), range(len(idents)))))
+            multi = {k for k, ids in classes.items() if len(ids) > 1}
         if len(self._classes) > 4096:
             self._classes.clear()
-        self._classes[key] = (pool, counts, members, klass, classes)
-        return members
+        out = self._classes[key] = (pool, counts, klass, classes, frozenset(multi))
+        return out
 
-    def _eligible(self, inst: Instance, counts: dict[str, int]) -> tuple | None:
-        """The class key of `inst` where it may be interchangeable in a state of `counts`."""
+    def _eligible(self, inst: Instance, counts: dict[str, int]) -> int | None:
+        """The class of `inst` where it may be interchangeable in a state of `counts`."""
         m = self._known.get(inst, _UNKNOWN)
         if m is _UNKNOWN:
             m = self._static(inst)
@@ -346,14 +385,18 @@ class SearchSymmetry:
         return m[1]
 
     def _static(self, inst: Instance) -> tuple | None:
-        """(names, class key) of a possible member, what does not depend on the state:
-        tracked names none of which is named, and its signature (and reduction group)."""
+        """(names, class) of a possible member, what does not depend on the state: tracked
+        names none of which is named, and its signature (and reduction group) as a number.
+        Each name remembers the identities that hold it (`_analysis` judges them again
+        where the name's count changes)."""
         m = self.owner.member(inst, self.cand) if inst.id in self.cand.ids else None
         if m is not None and not m[0].isdisjoint(self.named):
             m = None
         if m is not None:
             k = m[1] if self.group_of is None else (m[1], self.group_of.get(inst.id))
-            m = (tuple(m[0]), k)
+            m = (tuple(m[0]), self.owner.class_number(k))
+            for a in m[0]:
+                self._holders.setdefault(a, set()).add(inst.id)
         if len(self._known) > 100_000:
             self._known.clear()
         self._known[inst] = m
@@ -368,37 +411,45 @@ class SearchSymmetry:
         if counts is None:
             return None
         parents = parents or [None] * len(pools)
-        found = [self._members(pool, counts, parent, state) for pool, parent in zip(pools, parents)]
-        if not any(found):
+        found = [self._analysis(pool, counts, parent, state) for pool, parent in zip(pools, parents)]
+        if not any(a[4] for a in found):
             return None
-        reach: dict[tuple, int] = {}
-        for members in found:
-            for k in {k for k, _ in members.values()}:
+        reach: dict[int, int] = {}
+        for a in found:
+            for k in a[4]:
                 reach[k] = reach.get(k, 0) + 1
         shared = any(n > 1 for n in reach.values())
         out, seen = [], {}
-        for pool, members in zip(pools, found):
-            if members:
+        for pool, (_, _, klass, classes, multi) in zip(pools, found):
+            if multi:
                 # a member of rank r needs r earlier roles holding its class's first members
-                pool = [i for i in pool if (m := members.get(i.id)) is None or m[1] <= seen.get(m[0], 0)]
-                for k in {k for k, _ in members.values()}:
+                heads = set()
+                for k in multi:
+                    heads.update(classes[k][:seen.get(k, 0) + 1])
+                get = klass.get
+                pool = [i for i in pool if get(i.id) not in multi or i.id in heads]
+                for k in multi:
                     seen[k] = seen.get(k, 0) + 1
             out.append(pool)
         if not shared:
             return out, None
-        index = {}
-        for members in found:
-            index.update(members)
+
+        def rank(ident: str) -> tuple[int, int] | None:
+            for _, _, klass, classes, multi in reversed(found):    # the last role's pool decides
+                k = klass.get(ident)
+                if k is not None and k in multi:
+                    return k, bisect_left(classes[k], ident)
+            return None
 
         def check(binding) -> bool:
-            used: dict[tuple, int] = {}
+            used: dict[int, int] = {}
             for name in names:
-                m = index.get(binding[name].id)
+                m = rank(binding[name].id)
                 if m is not None:
-                    k, rank = m
-                    if rank != used.get(k, 0):
+                    k, r = m
+                    if r != used.get(k, 0):
                         return False
-                    used[k] = rank + 1
+                    used[k] = r + 1
             return True
         return out, check
 
