@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import sys
 import time
@@ -119,6 +120,22 @@ PARAM_COMMANDS = ("plan", "bench", "demo", "optimize")   # and every plugin comm
 
 
 def cmd_plan(args) -> int:
+    """`setplan plan`. Without --execute, the cyclic collector is off for the command (and
+    back as it was after it): the plan's objects live until it ends, and every collection
+    after planning walked all of them again while validating and writing the plan file (1000
+    parts: 0.5 s of CPU); planning makes no cyclic garbage of size (`plans_collector`)."""
+    if args.execute:
+        return _cmd_plan(args)
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        return _cmd_plan(args)
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
+def _cmd_plan(args) -> int:
     kernel = _kernel(args)
     _report_plugin_errors(kernel)
     try:

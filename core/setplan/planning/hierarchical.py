@@ -17,7 +17,7 @@ import gc
 import itertools
 import time
 from collections.abc import Callable
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -29,7 +29,7 @@ from ..state import State, match_goal
 from .executor import Executor
 from .frame import frame
 from .heuristics import GoalCount, resolve
-from .parallel import SUBPROBLEM
+from .parallel import SUBPROBLEM, Lookahead
 from .reduction import Focus, Reduction
 from .results import FailedRefinement, LevelStats, PlanNode, PlanResult
 from .retries import RetryBudget, RunBudgetSpent
@@ -91,7 +91,7 @@ class HierarchicalPlanner:
                  max_backtracks: int = 2000, max_replans_per_problem: int = 25,
                  progress: Callable[[str], None] | None = None, reduction: bool = True,
                  reuse: bool = True, frame: bool = True,
-                 retry_budget: RetryBudget | None = None, learner: Any = None) -> None:
+                 retry_budget: RetryBudget | None = None, learner: Any = None, workers: int = 1) -> None:
         if not domain.levels:
             raise ValueError(f"domain {domain.name!r} has no levels")
         if algorithm not in ALGORITHMS:
@@ -113,6 +113,7 @@ class HierarchicalPlanner:
         self.execution_time_s = 0.0
         self.retry = retry_budget or RetryBudget()     # executed steps: retries and time
         self.learner = learner              # learning.Learner: told of failed and refined steps
+        self.workers = workers              # > 1: coming sub-problems refined ahead (parallel.py)
         # membership remembered across sub-problems; interchangeable instances bound once
         self._grounder = Grounder(Symmetry(domain.notes.get("identity_roles", ())) if reduction else None)
         self._ops = {lvl: domain.operators_at(lvl) for lvl in domain.levels}
@@ -279,11 +280,17 @@ class HierarchicalPlanner:
         """Refine the level's plan step by step (paper, section 3.3): each step kept with its
         refinement, the state moved on; the first step that fails ends it."""
         predicted = p.state                     # the situation as this level's search saw it
-        for sstep in res.steps:
-            failure = self._refine_step(p, sstep, predicted)
-            if failure is not None:
-                return failure
-            predicted = sstep.state
+        ahead = Lookahead.open(self, p, res.steps) if self.workers > 1 else None   # parallel.py
+        try:
+            for i, sstep in enumerate(res.steps):
+                with ahead.step(i, p.state) if ahead is not None else nullcontext():
+                    failure = self._refine_step(p, sstep, predicted)
+                if failure is not None:
+                    return failure
+                predicted = sstep.state
+        finally:
+            if ahead is not None:
+                ahead.close()
         return None
 
     def _refine_step(self, p: _Problem, sstep: SearchStep, predicted: State) -> _Failure | None:
@@ -541,21 +548,21 @@ class HierarchicalPlanner:
     def _result(self, status: str, reason: str, nodes: list[PlanNode], state: State, t0: float) -> PlanResult:
         bottom = self.domain.levels[-1]
         flat: list[Step] = []
-
-        def walk(ns: list[PlanNode]) -> None:
-            for n in ns:
-                if n.level == bottom and n.step is not None:
-                    flat.append(n.step)
-                walk(n.children)
-        walk(nodes)
         for lvl in self.domain.levels:
             self.stats[lvl].steps = 0
-        def count(ns: list[PlanNode]) -> None:
-            for n in ns:
-                if n.step is not None:
-                    self.stats[n.level].steps += 1
-                count(n.children)
-        count(nodes)
+        # the tree in order, without a recursive closure: one that names itself and the
+        # planner is a cycle, and kept the planner with its caches alive until the collector ran
+        stack = [iter(nodes)]
+        while stack:
+            n = next(stack[-1], None)
+            if n is None:
+                stack.pop()
+                continue
+            if n.step is not None:
+                self.stats[n.level].steps += 1
+                if n.level == bottom:
+                    flat.append(n.step)
+            stack.append(iter(n.children))
         total = time.perf_counter() - t0
         cpu = time.process_time() - getattr(self, "_cpu0", time.process_time())
         return PlanResult(status, reason, nodes, flat, bottom, self.stats,
