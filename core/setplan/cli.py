@@ -123,7 +123,8 @@ def cmd_plan(args) -> int:
     """`setplan plan`. Without --execute, the cyclic collector is off for the command (and
     back as it was after it): the plan's objects live until it ends, and every collection
     after planning walked all of them again while validating and writing the plan file (1000
-    parts: 0.5 s of CPU); planning makes no cyclic garbage of size (`plans_collector`)."""
+    parts: 0.5 s of CPU). Planning formulas makes no cyclic garbage of size; planning with
+    black boxes turns the collector on while it runs (`plans_collector`)."""
     if args.execute:
         return _cmd_plan(args)
     was_enabled = gc.isenabled()

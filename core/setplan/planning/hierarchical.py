@@ -585,18 +585,24 @@ def plans_collector(formulas_only: bool = False):
     back afterwards. A domain of formulas only makes almost no cyclic garbage (no black box
     raises, no trajectories): there even the young collections are skipped until the plan is
     done (1000 parts, L0-L1: 32k cyclic objects left for the next collection, the same peak
-    memory, a sixth less planning CPU), then the collector runs as the caller had it."""
+    memory, a sixth less planning CPU), then the collector runs as the caller had it. Black
+    boxes (geometry, simulation) do make cyclic garbage: with one, the collector runs while
+    planning even where the caller had turned it off (`setplan plan` does, for what follows)."""
     t0, t1, t2 = gc.get_threshold()
     was_enabled = gc.isenabled()
     gc.set_threshold(t0, t1, max(t2, 1000))
     if formulas_only:
         gc.disable()
+    else:
+        gc.enable()
     try:
         yield
     finally:
         gc.set_threshold(t0, t1, t2)
         if was_enabled:
             gc.enable()
+        else:
+            gc.disable()
 
 
 def _on_ids(op, ids: frozenset):
