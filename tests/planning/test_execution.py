@@ -65,3 +65,27 @@ def _all_failed(node):
     for f in node.failed:
         for p in f.partial:
             yield from _all_failed(p)
+
+
+class _ExplainingExecutor(DiscreteTestExecutor):
+    """Fails every pick, as a cell would where the parcel is gone, and says so when asked."""
+
+    def why_unreachable(self, state) -> str:
+        self.asked = getattr(self, "asked", 0) + 1
+        return "p1 is gone: no sensor sees it"
+
+
+def test_a_run_without_a_plan_is_named_failed_where_the_executor_sees_why():
+    domain = two_robot_courier()
+    executor = _ExplainingExecutor(domain, {"pick": 1.0}, seed=0)
+    result = plan(domain, algorithm="astar", executor=executor, max_backtracks=20)
+    assert result.status == "failed" and executor.asked == 1
+    assert result.reason.startswith("the goal cannot be reached: p1 is gone: no sensor sees it (the planner: L0: ")
+
+
+def test_without_an_explanation_a_run_without_a_plan_stays_no_plan():
+    domain = two_robot_courier()
+    executor = _ExplainingExecutor(domain, {"pick": 1.0}, seed=0)
+    executor.why_unreachable = lambda state: ""          # the sensors show nothing wrong
+    result = plan(domain, algorithm="astar", executor=executor, max_backtracks=20)
+    assert result.status == "no-plan" and result.reason.startswith("L0: no plan")

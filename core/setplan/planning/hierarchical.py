@@ -161,6 +161,11 @@ class HierarchicalPlanner:
         except RunBudgetSpent as exc:
             solved = _Solved(False, start, [], str(exc), exc.status)   # "limit", or "timeout"
         status = "success" if solved.ok else (solved.status or "no-plan")
+        explain = getattr(self.executor, "why_unreachable", None)
+        if status == "no-plan" and explain is not None:     # the world as sensed may say why: name it
+            why = explain(solved.state)
+            if why:
+                status, solved.reason = "failed", f"the goal cannot be reached: {why} (the planner: {solved.reason})"
         if solved.ok and not self.domain.goal_holds(solved.state):
             status, solved.reason = "failed", "planner ended in a state where the overall goal does not hold"
         # success is judged in the world where the executor can: its own check of the goal

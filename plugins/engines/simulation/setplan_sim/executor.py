@@ -257,6 +257,24 @@ class SimExecutor(Executor):
         """The goal judged in the cell (the simulator's own check), for the planner's success."""
         return goal_in_sim(self.cell, self.check_goal())
 
+    def why_unreachable(self, state: State) -> str:
+        """Why the cell, as its sensors show it, cannot reach the goal ('' where they show no
+        reason): asked when re-planning from the observed state found no plan, so that a body
+        gone, out of reach, off the table or tipped is named instead of a bare 'no plan'."""
+        judge = self.reachability
+        try:
+            geo = geo_of(state)
+        except (KeyError, AttributeError):        # a state without the world's geometry
+            return ""
+        for name in (n for n in self.belief.free_objects(geo) if n in judge.sizes):
+            why = judge.why_unreachable(name)
+            if why:
+                return why
+        for name in (h[0] for h in geo.held.values() if h and h[0] in judge.sizes):
+            if judge.seen(name) is None:           # in a hand: only its absence is certain
+                return f"{name} is gone: the depth camera sees it nowhere in the cell"
+        return ""
+
     def check_goal(self) -> dict:
         """The goal checked in the cell, on the simulator's own state: every seat, what each
         part is on, and the cell's own check (`goal_in_sim` and `goal_holds()` read it)."""

@@ -87,3 +87,18 @@ def _judged(cell, judge):
     T[:3, 3] = (5.55, 5.0, 0.03)                                   # out of every view
     cell.place_object("box", T)
     assert judge.why_unreachable("box") == "box is gone: the depth camera sees it nowhere in the cell"
+
+
+def test_a_run_without_a_plan_asks_the_cell_why(kernel, cell):
+    """Where re-planning from what the cell shows finds no plan, the planner asks the executor
+    (`why_unreachable`): the cell names the body that is gone; where all is usable, nothing."""
+    domain = _domain(kernel)
+    ex = SimExecutor(domain, seed=0, cell=cell)
+    try:
+        assert ex.why_unreachable(domain.initial) == ""
+        T = cell.ground_truth_pose("box")
+        T[:3, 3] = (5.55, 5.0, 0.03)                               # out of every view
+        cell.place_object("box", T)
+        assert ex.why_unreachable(domain.initial) == "box is gone: the depth camera sees it nowhere in the cell"
+    finally:
+        cell.reset(seed=0)
