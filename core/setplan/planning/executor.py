@@ -36,6 +36,12 @@ class Executor:
         it, and the planner's belief stands."""
         return None
 
+    def why_unreachable(self, state: State) -> str:
+        """Why the world, as sensed, cannot reach the goal ('' where it shows no reason):
+        asked when re-planning from an observed state found no plan; a reason makes the run
+        `failed` with it, instead of a bare no-plan."""
+        return ""
+
     def finish(self) -> dict[str, Any]:
         """End the run (write recordings, free the world); the report that lands in the plan
         file's `extras.execution`."""
