@@ -204,6 +204,22 @@ class ExecutionMixin:
         T_rel = np.linalg.inv(from_pose(hand.entity_pose)) @ self._object_T(name)
         self._grasp_drive[arm] = (name, self._fixed_drive(hand, T_rel, self.objects[name]))
 
+    def shift_in_hand(self, arm: str, T_shift: np.ndarray) -> None:
+        """Fault injection: the object `arm` holds slides in its hand by T_shift (hand frame) and
+        is held there; the bodies seated on it move along (their seats' drives are relative)."""
+        name = self.held[arm]
+        T_hand = from_pose(self.arms[arm].hand.entity_pose)
+        T_obj = self._object_T(name)
+        T_new = T_hand @ T_shift @ np.linalg.inv(T_hand) @ T_obj
+        kids = {c: np.linalg.inv(T_obj) @ self._object_T(c) for (c, p) in self.seats if p == name
+                and self.seated(c, p)}
+        self._detach_firm(arm)
+        self._teleport(name, T_new)
+        for c, T_rel in kids.items():
+            self._teleport(c, T_new @ T_rel)
+        self._attach_firm(arm, name)
+        self.step(5)
+
     def _detach_firm(self, arm: str) -> None:
         if arm in self._grasp_drive:
             name, d = self._grasp_drive.pop(arm)

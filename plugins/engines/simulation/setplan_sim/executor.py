@@ -35,6 +35,7 @@ from .checks import StepChecks
 from .fault_file import load_fault_file
 from .faults import CellFaults, Fault, check_kind, faults_of
 from .goal import check_goal, goal_in_sim
+from .held import HeldLook
 from .observe import Reachability
 from .perception import Perception
 from .recovery import Recovery
@@ -154,7 +155,10 @@ class SimExecutor(Executor):
         self.perception = Perception(cell, vision, self.specs, self.belief, noise, self.faults, self.log)
         self.reachability = Reachability(cell, getattr(model, "engine", None),
                                          {n: size for n, (size, _) in self.setup.localizable.items()})
-        self.recovery = Recovery(cell, self.perception, self.belief, self.faults, self.holding, self.reachability)
+        engine = getattr(model, "engine", None)
+        self.held = HeldLook(cell, self.perception, engine) if engine is not None else None
+        self.recovery = Recovery(cell, self.perception, self.belief, self.faults, self.holding, self.reachability,
+                                 self.held)
         self.checks = StepChecks(cell, self.perception, self.belief, self.faults, self.holding, self.recovery,
                                  self.log, tuple(self.setup.recheck))
         self.runner = StepRunner(cell, self.perception, self.checks, self.recovery, self.faults, self.belief,

@@ -2,7 +2,7 @@
 
 A fault is *when* (after or before the k-th executed step, a skill's step, a step's event, or
 the n-th depth picture), *what* (move, rotate, remove, detach, tip over, teleport, spoil a
-camera's pictures), *to which object* (by name, or by a kind the cell declares) and *how
+camera's pictures, shift a held object in the hand), *to which object* (by name, or by a kind the cell declares) and *how
 much*. The named kinds of `--fault` are presets written in this format (faults.PRESETS).
 Nothing here names a product's part: the objects and kinds are the cell's words.
 
@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-ACTIONS = ("move", "rotate", "remove", "detach", "tip", "teleport", "spoil-camera")
+ACTIONS = ("move", "rotate", "remove", "detach", "tip", "teleport", "spoil-camera", "shift-in-hand")
 DETACH_FROM = ("gripper", "tool", "seat")
 CAMERAS = ("depth", "wrist")
 MODES = ("empty", "noise", "offset")
@@ -26,7 +26,8 @@ EVENTS = {"close": "a gripper closes on the target resting on the table (a pick 
           "localize": "the target was localized (after its localization, not the motion to its view)"}
 MOMENTS = ("after", "before")
 KEYS = {"name", "when", "do", "target", "from", "distance_m", "angle_deg", "to", "camera", "mode", "pictures",
-        "offset_m"}
+        "offset_m", "shift_m"}
+SHIFT_MAX_M = 0.10        # a held object slides at most this far in the hand (per axis)
 WHEN_KEYS = {"after", "before", "after_step", "before_step", "after_event", "before_event", "picture",
              "occurrence"}
 
@@ -67,6 +68,7 @@ class FaultSpec:
     mode: str = "noise"
     pictures: int = 1
     offset_m: tuple[float, float] = (0.10, 0.40)
+    shift_m: tuple[float, float, float] | None = None     # shift-in-hand: in the gripper's frame
     source: str = ""
     extra: Mapping[str, Any] = field(default_factory=dict)
 
@@ -124,7 +126,7 @@ def parse_fault(entry: Any, where: str, index: int = 1) -> FaultSpec:
         spec["detach_from"] = frm
     if action == "move":
         spec["distance_m"] = _range(entry.get("distance_m"), where, "distance_m", 0.0, 2.0, required=True)
-    if action in ("move", "rotate") and "angle_deg" in entry:
+    if action in ("move", "rotate", "shift-in-hand") and "angle_deg" in entry:
         spec["angle_deg"] = _range(entry["angle_deg"], where, "angle_deg", -360.0, 360.0)
     if action == "rotate":
         spec["angle_deg"] = _range(entry.get("angle_deg"), where, "angle_deg", -360.0, 360.0, required=True)
@@ -136,6 +138,8 @@ def parse_fault(entry: Any, where: str, index: int = 1) -> FaultSpec:
         spec["to"] = tuple(float(v) for v in to)
     if action == "spoil-camera":
         spec.update(_camera(entry, where))
+    if action == "shift-in-hand":
+        spec["shift_m"] = _shift(entry.get("shift_m"), where)
     extra = set(entry) - {"name", "when", "do", "target"} - set(_USED[action])
     if extra:
         raise FaultFileError(f"{where}: {', '.join(sorted(extra))} has no meaning for 'do: {action}'")
@@ -143,7 +147,16 @@ def parse_fault(entry: Any, where: str, index: int = 1) -> FaultSpec:
 
 
 _USED = {"move": ("distance_m", "angle_deg"), "rotate": ("angle_deg",), "remove": (), "detach": ("from",),
-         "tip": (), "teleport": ("to",), "spoil-camera": ("camera", "mode", "pictures", "offset_m")}
+         "tip": (), "teleport": ("to",), "spoil-camera": ("camera", "mode", "pictures", "offset_m"),
+         "shift-in-hand": ("shift_m", "angle_deg")}
+
+
+def _shift(v: Any, where: str) -> tuple[float, float, float]:
+    """A held object's slide in the hand: [dx, dy, dz] in the gripper's frame [m]."""
+    if not (isinstance(v, list) and len(v) == 3 and all(_number(x) and abs(x) <= SHIFT_MAX_M for x in v)):
+        raise FaultFileError(f"{where}: shift-in-hand needs 'shift_m': [dx, dy, dz] in the gripper's frame, "
+                             f"each within +-{SHIFT_MAX_M:g} m, got {v!r}")
+    return float(v[0]), float(v[1]), float(v[2])
 
 
 def _number(v: Any) -> bool:

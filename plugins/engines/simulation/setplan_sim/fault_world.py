@@ -1,4 +1,5 @@
-"""What a fault does to the simulated world: move, rotate, remove, detach, tip over, teleport.
+"""What a fault does to the simulated world: move, rotate, remove, detach, tip over, teleport,
+shift a held object in the hand.
 
 The world's side of a fault (faults.py decides when): it reads and sets the simulator's truth,
 as the world knows where things are. Each action returns what it did, in words for the report
@@ -56,7 +57,7 @@ def act(cell, fault: Fault, name: str) -> str:
     """Do `fault`'s action to `name`; what it did ('' where it could not)."""
     s = fault.spec
     return {"move": _move, "rotate": _rotate, "remove": _remove, "detach": _detach, "tip": _tip,
-            "teleport": _teleport}[s.action](cell, fault, name)
+            "teleport": _teleport, "shift-in-hand": _shift_in_hand}[s.action](cell, fault, name)
 
 
 def _move(cell, fault: Fault, name: str) -> str:
@@ -109,6 +110,19 @@ def _remove(cell, fault: Fault, name: str) -> str:
     T[:3, 3] = (c[0] + AWAY_M, c[1] + AWAY_M, float(cell.specs[name].size[2]) / 2 + 0.01)
     cell.place_object(name, T)
     return f"{name} removed from the cell"
+
+
+def _shift_in_hand(cell, fault: Fault, name: str) -> str:
+    """The held object slides in the fingers: by `shift_m` in the gripper's frame, turned by
+    `angle_deg` about its approach axis; what is seated on it moves along."""
+    arm = next(a for a, h in cell.held.items() if h == name)
+    S = np.eye(4)
+    if fault.spec.angle_deg is not None:
+        S[:3, :3] = rot_z(np.radians(fault.draw(fault.spec.angle_deg)))
+    S[:3, 3] = fault.spec.shift_m
+    cell.shift_in_hand(arm, S)
+    said = f"{name} shifted {1000 * np.linalg.norm(S[:3, 3]):.0f} mm in the {arm} gripper"
+    return said + (f", turned {np.degrees(np.arctan2(S[1, 0], S[0, 0])):.0f} deg" if fault.spec.angle_deg else "")
 
 
 def _release(cell, name: str) -> None:

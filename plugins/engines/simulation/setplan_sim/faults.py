@@ -164,6 +164,8 @@ class CellFaults:
             if frm == "tool":
                 return name in getattr(c, "part_names", ()) and c.part_on_tool(name)
             return any(k[0] == name and c.seated(*k) for k in c.seats) or name in getattr(c, "inserted", {})
+        if action == "shift-in-hand":
+            return name in c.held.values()
         if name not in c.objects:
             return False
         return action == "remove" or (name not in c.held.values() and not any(

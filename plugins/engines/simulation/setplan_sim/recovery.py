@@ -16,19 +16,31 @@ from setplan import OperatorFailure, State
 
 from .belief import Belief, Holding, geo_of, with_geo
 from .faults import CellFaults
+from .held import HeldLook
 from .observe import Reachability
 from .perception import PRIOR_MARGIN_M, Perception
 
 UNSEATED_M = 0.03         # a seated child seen this far beyond its parent's footprint: it came off
 
 
+def fallen_prior(T_was: np.ndarray, pts: np.ndarray, height: float) -> np.ndarray:
+    """Where a body that came off its seat lies, as a prior: at its seen points, upright (it
+    rests on the table; the seat's pose may be tilted in a hand), its heading kept."""
+    T = np.eye(4)
+    yaw = float(np.arctan2(T_was[1, 0], T_was[0, 0]))
+    T[:3, :3] = [[np.cos(yaw), -np.sin(yaw), 0.0], [np.sin(yaw), np.cos(yaw), 0.0], [0.0, 0.0, 1.0]]
+    T[:2, 3] = pts.mean(axis=0)[:2]
+    T[2, 3] = float(pts[:, 2].max()) - height / 2
+    return T
+
+
 class Recovery:
     """Stops a failed step in the cell and raises with the state observed after it."""
 
     def __init__(self, cell, perception: Perception, belief: Belief, faults: CellFaults, holding: Holding,
-                 reachability: Reachability | None = None) -> None:
+                 reachability: Reachability | None = None, held: HeldLook | None = None) -> None:
         self.cell, self.perception, self.belief = cell, perception, belief
-        self.faults, self.holding, self.reachability = faults, holding, reachability
+        self.faults, self.holding, self.reachability, self.held = faults, holding, reachability, held
 
     def back_off(self, done: list) -> None:
         """Undo the motions of a failed step, last first (the arms end where the step started)."""
@@ -50,6 +62,8 @@ class Recovery:
         cleared = self.clear_view({a for a, _, _ in done})
         geo = self.measured_joints(geo, cleared | (set() if back_off else {a for a, _, _ in done}))
         state, geo = self.undone_seats(state, geo)
+        if self.held is not None:             # what slid in a hand is planned with where it is seen
+            geo = self.held.seen_grasps(geo)
         arms = [a for a in dict.fromkeys(a for a, _, _ in done) if a not in cleared]
         look = self.perception
         est = look.localize_static(geo, self.belief.free_objects(geo), "recover", radius=PRIOR_MARGIN_M,
@@ -80,11 +94,9 @@ class Recovery:
                     < np.linalg.norm(judge.sizes[parent][:2]) / 2 + UNSEATED_M:
                 continue
             self.faults.noticed()
-            T = T_from_pose(geo.object_pose[parent]) @ T_from_pose(held[1])
-            T[:2, 3] = pts.mean(axis=0)[:2]
-            T[2, 3] = float(pts[:, 2].max()) - float(judge.sizes[child][2]) / 2
             poses = dict(geo.object_pose)
-            poses[child] = pose_from_T(T)
+            poses[child] = pose_from_T(fallen_prior(T_from_pose(geo.object_pose[parent]) @ T_from_pose(held[1]),
+                                                    pts, float(judge.sizes[child][2])))
             geo = replace(geo, attached={k: v for k, v in geo.attached.items() if k != child}, object_pose=poses)
             back = [prior.get(i) for i in ids if prior.get(i) is not None]
             state = state.replaced([i.id for i in back], back)

@@ -76,3 +76,14 @@ def test_a_bad_file_is_refused_naming_it(tmp_path):
     bad.write_text("!!python/object/apply:os.system ['true']\n")        # safe_load only
     with pytest.raises(FaultFileError, match="not valid YAML"):
         load_fault_file(bad)
+
+
+def test_a_held_object_shifts_in_the_hand_by_an_offset_in_the_gripper():
+    (f,) = parse_faults([{"when": {"after": "assemble"}, "do": "shift-in-hand", "target": {"kind": "graspable"},
+                          "shift_m": [0.015, 0, 0], "angle_deg": [5, 10]}], "s.yaml")
+    assert (f.action, f.kind, f.shift_m, f.angle_deg) == ("shift-in-hand", "graspable", (0.015, 0.0, 0.0), (5.0, 10.0))
+    with pytest.raises(FaultFileError, match=r"s.yaml: fault 1: shift-in-hand needs 'shift_m': \[dx, dy, dz\]"):
+        parse_faults([{"when": {"after": "pick"}, "do": "shift-in-hand", "target": "box", "shift_m": 0.02}], "s.yaml")
+    with pytest.raises(FaultFileError, match=r"shift_m has no meaning for 'do: move'"):
+        parse_faults([{"when": {"after": "pick"}, "do": "move", "target": "box", "distance_m": 0.02,
+                       "shift_m": [0, 0, 0.01]}], "s.yaml")
