@@ -102,27 +102,41 @@ class State:
         return found
 
     def _base_tuple(self, base: str) -> tuple[Instance, ...]:
-        parent = self._parent
-        if parent is not None:
-            before = parent._by_base.get(base)
+        """The nearest ancestor's tuple of `base`, edited where the states between changed
+        it (C-speed copies; a state whose parent never built the tuple does not walk all of
+        itself: a search that starts from a state of another search's plan); built whole
+        only at the root or where the states between changed a quarter of the instances."""
+        t, before = self, None
+        touched: set[str] = set()
+        limit = max(64, self._len // 4)
+        while t._parent is not None and len(touched) <= limit:
+            touched.update(t._changed)
+            t = t._parent
+            before = t._by_base.get(base)
             if before is not None:
-                mine = [(i, v) for i, v in self._changed.items()
-                        if (v is not None and v.base == base) or ((p := parent.get(i)) is not None
-                        and p.base == base)]
-                if not mine:
-                    return before                     # untouched: the parent's tuple itself
-                out = list(before)                    # the parent's, edited (C-speed copies)
-                for i, v in mine:
-                    pos = bisect_left(out, i, key=_inst_id)
-                    present = pos < len(out) and out[pos].id == i
-                    if v is not None and v.base == base:
-                        if present:
-                            out[pos] = v
-                        else:
-                            out.insert(pos, v)
-                    elif present:
-                        del out[pos]
-                return tuple(out)
+                break
+        if before is not None and len(touched) <= limit:
+            out: list[Instance] | None = None
+            for i in sorted(touched):
+                v = self.get(i)
+                mine = v is not None and v.base == base
+                ref = before if out is None else out
+                pos = bisect_left(ref, i, key=_inst_id)
+                present = pos < len(ref) and ref[pos].id == i
+                if not mine and not present:
+                    continue
+                if out is None:
+                    if present and mine and ref[pos] is v:
+                        continue                      # unchanged
+                    out = list(before)                # the ancestor's, edited (C-speed copies)
+                if mine:
+                    if present:
+                        out[pos] = v
+                    else:
+                        out.insert(pos, v)
+                else:
+                    del out[pos]
+            return before if out is None else tuple(out)
         get = self.get
         return tuple(inst for i in self._ids() if (inst := get(i)).base == base)
 
@@ -180,8 +194,8 @@ class State:
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, State) or self._hash != other._hash or self._len != other._len:
             return False
-        if self._mask == other._mask:             # shared buckets compare by identity
-            return all(a is b or a == b for a, b in zip(self._buckets, other._buckets))
+        if self._mask == other._mask:             # shared buckets compare by identity (in C)
+            return self._buckets == other._buckets
         get = other.get
         return all(get(i) == v for b in self._buckets for i, v in b.items())
 

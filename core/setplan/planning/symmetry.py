@@ -43,7 +43,6 @@ from ..state import State
 from .literals import literals
 
 _COUNTS_KEY = "setplan.symmetry-counts"
-_UNKNOWN = object()
 
 
 def _atoms(value, out: list) -> bool:
@@ -157,6 +156,7 @@ class Symmetry:
         self._members: dict[Instance, tuple | None] = {}
         self._occurrences: dict[Instance, tuple | None] = {}
         self._class_numbers: dict[tuple, int] = {}
+        self.holders: dict[str, set[str]] = {}          # name -> identities holding it (`member`)
 
     def for_search(self, start: State, operators: Sequence[Operator], goal: Sequence[Concept],
                    restrictions: Iterable[object] = (), group_of: dict | None = None) -> SearchSymmetry | None:
@@ -199,19 +199,24 @@ class Symmetry:
         return hit[1]
 
     def member(self, inst: Instance, cand: _Candidates) -> tuple | None:
-        """(its names, its signature) where `inst` holds only its own candidate names, else
-        None; remembered per instance (instances are immutable, the candidates fixed)."""
+        """(its names, its class number) where `inst` is a candidate holding only its own
+        candidate names, else None; remembered per instance for the planner (instances are
+        immutable, the candidates fixed), so a search judges an instance by a look-up and
+        its own named names. Each name remembers the identities that hold it (`holders`)."""
         try:
             return self._members[inst]
         except KeyError:
             pass
-        names = cand.names(inst)
-        out = None if names is None else (frozenset(names), signature(inst, self.identity_roles))
+        names = cand.names(inst) if inst.id in cand.ids else None
+        out = None
+        if names is not None:
+            out = (frozenset(names), self.class_number(signature(inst, self.identity_roles)))
+            for a in out[0]:
+                self.holders.setdefault(a, set()).add(inst.id)
         if len(self._members) > 100_000:
             self._members.clear()
         self._members[inst] = out
         return out
-
 
     def occurrences(self, inst: Instance, cand: _Candidates) -> tuple[str, ...] | None:
         """`cand.occurrences(inst)`, remembered per instance."""
@@ -232,8 +237,6 @@ class SearchSymmetry:
     def __init__(self, owner: Symmetry, cand: _Candidates, named: frozenset[str], group_of: dict | None) -> None:
         self.owner, self.cand, self.named, self.group_of = owner, cand, named, group_of
         self._classes: dict[tuple, tuple] = {}
-        self._known: dict[Instance, tuple | None] = {}      # instance -> `_static`
-        self._holders: dict[str, set[str]] = {}             # name -> identities holding it
 
     def counts(self, state: State) -> dict[str, int] | None:
         """How often each tracked name occurs in `state` (None: an instance holds a value
@@ -333,7 +336,7 @@ class SearchSymmetry:
         moved = () if before is None or before[1] is counts else self.moved(state)
         if before is not None and moved is not None:
             affected = set(state.delta()[1])
-            holders = self._holders
+            holders = self.owner.holders
             for a in moved:
                 affected.update(holders.get(a, ()))
             klass, classes, multi = dict(before[2]), dict(before[3]), set(before[4])
@@ -373,34 +376,21 @@ class SearchSymmetry:
         return out
 
     def _eligible(self, inst: Instance, counts: dict[str, int]) -> int | None:
-        """The class of `inst` where it may be interchangeable in a state of `counts`."""
-        m = self._known.get(inst, _UNKNOWN)
-        if m is _UNKNOWN:
-            m = self._static(inst)
+        """The class of `inst` where it may be interchangeable in a state of `counts`: a
+        candidate (`Symmetry.member`) none of whose names this search names, each occurring
+        once; with a reduction, its group is part of the class."""
+        m = self.owner.member(inst, self.cand)
         if m is None:
             return None
-        for a in m[0]:
+        names, k = m
+        if not names.isdisjoint(self.named):
+            return None
+        for a in names:
             if counts.get(a) != 1:
                 return None
-        return m[1]
-
-    def _static(self, inst: Instance) -> tuple | None:
-        """(names, class) of a possible member, what does not depend on the state: tracked
-        names none of which is named, and its signature (and reduction group) as a number.
-        Each name remembers the identities that hold it (`_analysis` judges them again
-        where the name's count changes)."""
-        m = self.owner.member(inst, self.cand) if inst.id in self.cand.ids else None
-        if m is not None and not m[0].isdisjoint(self.named):
-            m = None
-        if m is not None:
-            k = m[1] if self.group_of is None else (m[1], self.group_of.get(inst.id))
-            m = (tuple(m[0]), self.owner.class_number(k))
-            for a in m[0]:
-                self._holders.setdefault(a, set()).add(inst.id)
-        if len(self._known) > 100_000:
-            self._known.clear()
-        self._known[inst] = m
-        return m
+        if self.group_of is not None:
+            k = self.owner.class_number((k, self.group_of.get(inst.id)))
+        return k
 
     def canonical(self, names: list[str], pools: list[list], state: State, parents: list | None = None):
         """(pools, check): the pools without members no canonical binding uses, and a test
