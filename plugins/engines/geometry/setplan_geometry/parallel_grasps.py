@@ -17,23 +17,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .se3 import make_T, rot_z
+
 R_DOWN = np.array([[-1.0, 0, 0], [0, 1.0, 0], [0, 0, -1.0]])     # tool z down, fingers along object y
 R_UP = np.eye(3)
 OFFSETS = (0.0, 0.02, -0.02)          # along the object's x axis [m]
-
-
-def make_T(R: np.ndarray | None = None, p=(0.0, 0.0, 0.0)) -> np.ndarray:
-    """4x4 homogeneous transform."""
-    T = np.eye(4)
-    if R is not None:
-        T[:3, :3] = R
-    T[:3, 3] = p
-    return T
-
-
-def rot_z(a: float) -> np.ndarray:
-    c, s = np.cos(a), np.sin(a)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 @dataclass(frozen=True)

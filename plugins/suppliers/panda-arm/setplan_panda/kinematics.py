@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+from setplan_geometry.se3 import make_T, rot_z
 
 ARM_JOINTS: tuple[str, ...] = tuple(f"panda_joint{i}" for i in range(1, 8))
 FINGER_JOINTS: tuple[str, ...] = ("panda_finger_joint1", "panda_finger_joint2")
@@ -54,20 +55,6 @@ def find_panda() -> PandaAsset:
         if r and os.path.isdir(d):
             return PandaAsset(r, os.path.join(d, "urdf", "panda.urdf"), os.path.join(d, "srdf", "panda.srdf"))
     raise FileNotFoundError("example-robot-data (Panda) not found; pip install example-robot-data")
-
-
-def make_T(R: np.ndarray | None = None, p=(0.0, 0.0, 0.0)) -> np.ndarray:
-    """4x4 homogeneous transform."""
-    T = np.eye(4)
-    if R is not None:
-        T[:3, :3] = R
-    T[:3, 3] = p
-    return T
-
-
-def rot_z(a: float) -> np.ndarray:
-    c, s = np.cos(a), np.sin(a)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def base_transform(xyz, yaw: float = 0.0) -> np.ndarray:
