@@ -6,7 +6,9 @@ count, for 8/16/32/64 parcels. Each point plans L0-L1 with A* and goal count, or
 harmonized, and reports plan length, expansions and generated successors per level, CPU
 seconds of `plan()` (time.process_time: a shared machine's load does not distort it; the
 median of --repeat rounds over all points, so that a shared machine's load falls on every
-point alike; the same plan each time; and the fastest run) and
+point alike, each round's sample of a point the mean of as many runs in a row as span
+--sample-s, so that a 0.05 s point is not one burst of the machine's load; the same plan each
+time; and the fastest sample) and
 whether the plan is valid in the ORIGINAL domain (replay: `validate_plan`; refinement
 relation: `validate_tree`). The example's five plugins are loaded from their source folders
 (Kernel.discover(extra=...)), so nothing is installed.
@@ -20,6 +22,7 @@ from __future__ import annotations
 import argparse
 import csv
 import importlib
+import math
 import os
 import platform
 import statistics
@@ -80,7 +83,10 @@ def point(k, items: int, optimize: bool) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--items", default="8,16,32,64")
-    ap.add_argument("--repeat", type=int, default=5, help="runs per point (CPU: their median)")
+    ap.add_argument("--repeat", type=int, default=5, help="rounds over every point (CPU: their median)")
+    ap.add_argument("--sample-s", type=float, default=0.25,
+                    help="CPU seconds one sample of a point spans at least: a small point's sample is "
+                         "the mean of as many runs in a row (each checked to give the same plan)")
     ap.add_argument("--out", type=Path, default=None, help="write nested.csv and nested.md here")
     args = ap.parse_args(argv)
     command = " ".join([Path(sys.executable).name] + sys.argv)
@@ -96,18 +102,29 @@ def main(argv=None) -> int:
               for optimize in (False, True)]
     domains = {p: k.compose("shipment", optimize=p[1], parcels=p[0]) for p in points}
     runs: dict[tuple, tuple[list, list]] = {p: ([], []) for p in points}
+    inner = {}
+    for p in points:                              # runs per sample: each sample spans --sample-s
+        first = run_once(domains[p])
+        runs[p][0].append(first[0])
+        inner[p] = max(1, math.ceil(args.sample_s / max(first[1], 1e-6)))
     for _ in range(max(args.repeat, 1)):          # rounds over every point: the load is shared
         for p in points:
-            result, cpu = run_once(domains[p])
-            runs[p][0].append(result)
-            runs[p][1].append(cpu)
+            cpus = []
+            for _ in range(inner[p]):
+                result, cpu = run_once(domains[p])
+                runs[p][0].append(result)
+                cpus.append(cpu)
+            runs[p][1].append(sum(cpus) / len(cpus))
     rows = []
     for p in points:
         rows.append(row(p[0], p[1], domains[p], *runs[p]))
         print(" ".join(f"{c}={rows[-1][c]}" for c in COLUMNS), flush=True)
     by = {(r["items"], r["domain"]): r for r in rows}
     lines = [f"Command: `{command}`  ", f"Machine: {machine}; CPU seconds of plan(), median of "
-             f"{args.repeat} runs (fastest in brackets).", "",
+             f"{args.repeat} rounds over every point (fastest in brackets), a round's sample of a point "
+             f"the mean of runs in a row spanning at least {args.sample_s:g} s "
+             f"({', '.join(f'{p[0]}: {inner[p]}' for p in points if p[1])} runs per sample harmonized, "
+             f"{', '.join(f'{p[0]}: {inner[p]}' for p in points if not p[1])} original).", "",
              "| items | domain | status | length | backtracks | expansions L0/L1 | generated L0/L1 | CPU [s] | valid |",
              "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
