@@ -315,10 +315,11 @@ class SearchSymmetry:
 
     def _analysis(self, pool: list, counts: dict[str, int], parent: list | None = None,
                   state: State | None = None) -> tuple:
-        """(pool, counts, klass, classes, multi) of the pool's instances that may be
+        """(pool, counts, klass, classes, multi, loose) of the pool's instances that may be
         interchangeable in a state of `counts` - names each occurring once there, as this
         instance's identity, none named: klass id -> class, classes class -> ids in id order,
-        multi the classes with two members or more. Remembered per pool and counts; where the
+        multi the classes with two members or more, loose the pool's instances in none of
+        those (in pool order: what every canonical binding may use). Remembered per pool and counts; where the
         parent state's pool (`parent`) was analysed, derived from it: only the instances the
         step changed, and those holding a name whose count it changed, are judged again (no
         other verdict can change), so a node's analysis costs its step's change."""
@@ -362,6 +363,18 @@ class SearchSymmetry:
                         insort(ids, ident)
                         if len(ids) > 1:
                             multi.add(k)
+            # loose: the judged instances, and the members of a class that became or
+            # ceased to be one of several, where they stand now
+            loose = list(before[5])
+            for k in multi.symmetric_difference(before[4]):
+                affected.update(classes.get(k, ()))
+            for ident in affected:
+                at = bisect_left(loose, ident, key=_by_id)
+                if at < len(loose) and loose[at].id == ident:
+                    del loose[at]
+                pos = bisect_left(pool, ident, key=_by_id)
+                if pos < len(pool) and pool[pos].id == ident and klass.get(ident) not in multi:
+                    loose.insert(at, pool[pos])
         else:
             klass, classes = {}, {}
             for inst in pool:
@@ -370,9 +383,10 @@ class SearchSymmetry:
                     klass[inst.id] = k
                     classes.setdefault(k, []).append(inst.id)       # pools are ordered by id
             multi = {k for k, ids in classes.items() if len(ids) > 1}
+            loose = [i for i in pool if klass.get(i.id) not in multi]
         if len(self._classes) > 4096:
             self._classes.clear()
-        out = self._classes[key] = (pool, counts, klass, classes, frozenset(multi))
+        out = self._classes[key] = (pool, counts, klass, classes, frozenset(multi), loose)
         return out
 
     def _eligible(self, inst: Instance, counts: dict[str, int]) -> int | None:
@@ -410,22 +424,22 @@ class SearchSymmetry:
                 reach[k] = reach.get(k, 0) + 1
         shared = any(n > 1 for n in reach.values())
         out, seen = [], {}
-        for pool, (_, _, klass, classes, multi) in zip(pools, found):
+        for pool, (_, _, _, classes, multi, loose) in zip(pools, found):
             if multi:
-                # a member of rank r needs r earlier roles holding its class's first members
-                heads = set()
+                # a member of rank r needs r earlier roles holding its class's first members:
+                # the loose instances with those heads, in pool order (not a pass over the pool)
+                kept = list(loose)
                 for k in multi:
-                    heads.update(classes[k][:seen.get(k, 0) + 1])
-                get = klass.get
-                pool = [i for i in pool if get(i.id) not in multi or i.id in heads]
-                for k in multi:
+                    for ident in classes[k][:seen.get(k, 0) + 1]:
+                        insort(kept, pool[bisect_left(pool, ident, key=_by_id)], key=_by_id)
                     seen[k] = seen.get(k, 0) + 1
+                pool = kept
             out.append(pool)
         if not shared:
             return out, None
 
         def rank(ident: str) -> tuple[int, int] | None:
-            for _, _, klass, classes, multi in reversed(found):    # the last role's pool decides
+            for _, _, klass, classes, multi, _ in reversed(found):    # the last role's pool decides
                 k = klass.get(ident)
                 if k is not None and k in multi:
                     return k, bisect_left(classes[k], ident)
