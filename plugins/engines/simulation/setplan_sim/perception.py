@@ -14,7 +14,7 @@ from collections.abc import Mapping
 from dataclasses import replace
 
 import numpy as np
-from setplan_geometry.se3 import T_from_pose, make_T
+from setplan_geometry.se3 import T_from_pose, make_T, rot_z
 
 from .belief import Belief
 from .faults import CellFaults
@@ -26,6 +26,7 @@ SURPRISE_M = 0.02        # farther than this from the prior: confirmed by a seco
 AGREE_M = 0.015          # two pictures agree within this
 REST_TOL_M = 0.015       # a body on the table: its centre this close to its resting height
 TILT_TOL_DEG = 10.0
+TURNED_PRIORS_DEG = (30.0, 30.0, -30.0, -30.0)   # where no picture placed a body: its heading guessed
 PICTURES = 3             # at most this many depth pictures for one estimate
 
 
@@ -171,6 +172,8 @@ class Perception:
                     self.reject(phase, n, seen[n][-1], f"a second picture disagrees by "
                                 f"{1000 * np.linalg.norm(seen[n][-1].pose[:3, 3] - e.pose[:3, 3]):.0f} mm")
                 seen[n].append(e)
+        self.turned_priors(geo, [n for n in todo if n not in wrist], phase, radius, seen, out)
+        todo = [n for n in todo if n not in out]
         for n in list(todo):
             if n in wrist:
                 T, t_loc, t_render = wrist[n]
@@ -180,6 +183,32 @@ class Perception:
         for n in todo:
             self.log.events.append(f"{phase}: no estimate of {n} passed the checks; kept its prior")
         return out
+
+    def turned_priors(self, geo, names, phase: str, radius: float, seen: dict, out: dict) -> None:
+        """Bodies no picture placed: registered again from their believed pose turned about the
+        vertical (TURNED_PRIORS_DEG): a body turned on the table sends the registration from the
+        believed heading into a wrong minimum (lying down, tilted). An estimate counts only
+        where another picture agrees with it (the turn is a guess); accepted ones go to `out`."""
+        todo = list(names)
+        for turn in TURNED_PRIORS_DEG:
+            if not todo:
+                return
+            priors = {n: T_from_pose(geo.object_pose[n]) @ make_T(rot_z(np.radians(turn)), (0.0, 0.0, 0.0))
+                      for n in todo}
+            where = f"{phase} (prior turned {turn:+.0f} deg)"
+            est, t_render, t_loc = self.picture(geo, todo, where, priors=priors)
+            for n in list(todo):
+                e = est.get(n)
+                why = self.implausible(geo, n, e, radius)
+                if why:
+                    self.reject(where, n, e, why)
+                    continue
+                if confirmed(e.pose, priors[n], [p.pose for p in seen[n]], near_counts=False):
+                    out[n] = e.pose
+                    self.log_error(where, n, e.pose, "pointcloud", t_loc, t_render, e.fitness)
+                    todo.remove(n)
+                    continue
+                seen[n].append(e)
 
     # ------------------------------------------------------------------ bodies with others seated on them
     def assembly(self, geo, target: str):

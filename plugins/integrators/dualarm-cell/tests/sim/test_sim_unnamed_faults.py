@@ -42,3 +42,22 @@ def test_a_box_that_slid_in_the_hand_is_planned_with_where_it_sits(kernel, cell,
     (fix,) = ex.held.corrections
     assert fix["object"] == "box" and 12 <= fix["moved_mm"] <= 18, fix
     assert rep["max_step_retries"] <= 3
+
+
+def test_a_box_turned_on_the_table_is_localized_from_a_turned_prior(kernel, cell):
+    import numpy as np
+    from setplan_sim.belief import geo_of
+    from setplan_sim.se3 import rot_z
+    domain = kernel.compose("box-assembly", levels=["L0", "L1", "L2"], screws=1, noise=0.05, seed=1)
+    ex = SimExecutor(domain, seed=1, cell=cell)
+    geo = geo_of(ex.observe(domain.initial))                  # the belief: where the depth camera saw it
+    try:
+        T = cell.ground_truth_pose("box")
+        T[:3, :3] = rot_z(np.radians(32.0)) @ T[:3, :3]
+        T[:2, 3] += (0.03, 0.02)
+        cell.place_object("box", T)
+        est = ex.perception.localize_static(geo, ["box"], "check", radius=0.10)
+        assert "box" in est, ex.report()["events"][-6:]
+        assert np.linalg.norm(est["box"][:3, 3] - T[:3, 3]) < 0.01
+    finally:
+        cell.reset(seed=0)                  # the session's cell, as the next test expects it
