@@ -9,8 +9,11 @@ from __future__ import annotations
 
 from bisect import bisect_left, insort
 from collections.abc import Iterable, Iterator, Mapping, Sequence
+from operator import attrgetter
 
 from .concepts import Concept, Instance
+
+_inst_id = attrgetter("id")      # a bisect key in C: pools and tuples are ordered by id
 
 
 class State:
@@ -211,9 +214,6 @@ def _bucket_count(n: int) -> int:
     the few buckets of sqrt(n) entries its step touched."""
     return 1 << max(0, (n.bit_length() + 1) // 2 - 1)
 
-
-def _inst_id(inst: Instance) -> str:
-    return inst.id
 
 
 def match_goal(state: State, goal: Sequence[Concept]) -> dict[int, str] | None:

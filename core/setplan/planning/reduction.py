@@ -20,10 +20,13 @@ from __future__ import annotations
 
 from bisect import bisect_left, insort
 from collections.abc import Callable, Iterable, Sequence
+from operator import attrgetter
 
 from ..concepts import Concept
 from ..operators import Operator, Step
 from ..state import State
+
+_by_id = attrgetter("id")      # a bisect key in C: pools and tuples are ordered by id
 
 
 class _DisjointSets:
@@ -171,9 +174,6 @@ class Reduction:
             elif self.group_of[ident] != group:
                 raise ReductionBroken(f"{step.label()} touched {ident!r} of another group")
 
-
-def _by_id(inst) -> str:
-    return inst.id
 
 
 class Focus:

@@ -28,6 +28,7 @@ import time
 from bisect import bisect_left, insort
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
+from operator import attrgetter
 from typing import Any
 
 from ..concepts import Concept
@@ -35,6 +36,8 @@ from ..operators import BLACK_BOX, Operator, OperatorFailure, Outcome, Step
 from ..state import State
 from .reduction import Focus, Reduction, ReductionBroken
 from .symmetry import SearchSymmetry, Symmetry
+
+_by_id = attrgetter("id")      # a bisect key in C: pools and tuples are ordered by id
 
 ALGORITHMS = ("astar", "gbfs", "ucs")
 
@@ -649,9 +652,6 @@ def _bindings(names: list[str], pools: list[list]):
             if len({i.id for i in combo}) == len(combo):
                 yield dict(zip(names, combo))
 
-
-def _by_id(inst) -> str:
-    return inst.id
 
 
 def _changed(step: Step, outcome: Outcome) -> list[str]:

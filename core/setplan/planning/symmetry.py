@@ -35,12 +35,15 @@ from __future__ import annotations
 from bisect import bisect_left, insort
 from collections.abc import Iterable, Sequence
 from numbers import Number
+from operator import attrgetter
 
 from ..concepts import Concept, Instance
 from ..concepts.instances import Pose
 from ..operators import FORMULA, Operator
 from ..state import State
 from .literals import literals
+
+_by_id = attrgetter("id")      # a bisect key in C: pools and tuples are ordered by id
 
 _COUNTS_KEY = "setplan.symmetry-counts"
 
@@ -457,6 +460,3 @@ class SearchSymmetry:
             return True
         return out, check
 
-
-def _by_id(inst) -> str:
-    return inst.id
