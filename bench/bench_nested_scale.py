@@ -88,7 +88,19 @@ def main(argv=None) -> int:
                     help="CPU seconds one sample of a point spans at least: a small point's sample is "
                          "the mean of as many runs in a row (each checked to give the same plan)")
     ap.add_argument("--out", type=Path, default=None, help="write nested.csv and nested.md here")
+    ap.add_argument("--only", default=None, metavar="ITEMS:DOMAIN:RUNS",
+                    help="compose one point (DOMAIN original or harmonized) and plan it RUNS times, "
+                         "nothing measured or written: the instructions of one plan are those of "
+                         "RUNS=3 less those of RUNS=1, halved, under `valgrind --tool=cachegrind "
+                         "--cache-sim=no` (a count the machine's load does not change)")
     args = ap.parse_args(argv)
+    if args.only:
+        items, domain, count = args.only.split(":")
+        from setplan.planning import plan
+        composed = kernel().compose("shipment", optimize=domain == "harmonized", parcels=int(items))
+        for _ in range(int(count)):
+            plan(composed)
+        return 0
     command = " ".join([Path(sys.executable).name] + sys.argv)
     machine = (f"{platform.machine()} {os.cpu_count()} cpus, {platform.system()} {platform.release()}, "
                f"Python {platform.python_version()}")
