@@ -158,7 +158,7 @@ def _cmd_plan(args) -> int:
                                                heuristic=args.heuristic, reduction=args.reduction,
                                                reuse=args.reuse, cell=args.cell, fault=args.fault,
                                                fault_file=args.fault_file,
-                                               learn=args.learn)
+                                               learn=args.learn, workers=args.workers)
     except Exception as exc:  # noqa: BLE001 - a bad product file, a broken plugin: say where
         _report_plugin_errors(kernel)
         print(f"setplan plan: error: {_message(exc)}", file=sys.stderr)
@@ -355,6 +355,10 @@ def build_parser(declared: dict | None = None, commands: dict | None = None) -> 
     p.add_argument("--learn", metavar="FILE", default=None,
                    help="rules learned from failed refinements: read from FILE where it exists, used, "
                         "extended by this run and written back (YAML; `setplan rules FILE` lists them)")
+    p.add_argument("--workers", type=inputs.count, default=1,
+                   help="local processes that refine the coming steps of a plan ahead of the planner, "
+                        "each from its predicted start (default 1: none; the same plan either way; "
+                        "docs/parallel.md)")
     p.add_argument("--fault", metavar="KIND", default=None,
                    help="with --execute: inject one fault of this kind at a step drawn from --seed "
                         "(the executor names its kinds; docs/execution.md)")

@@ -103,7 +103,7 @@ def plan_once(kernel: Kernel, product: str, params: dict | None, optimize: bool,
               progress: Callable[[str], None] | None = None, heuristic: str = "goal-count",
               reduction: bool = True, cell: str | None = None, fault: str | None = None,
               fault_file: str | None = None,
-              reuse: bool = True, learn: str | None = None) -> RunResult:
+              reuse: bool = True, learn: str | None = None, workers: int = 1) -> RunResult:
     """Compose, plan (and execute) once.
 
     `fault` and `fault_file` go to the executor as options (the executor knows its fault kinds
@@ -111,7 +111,8 @@ def plan_once(kernel: Kernel, product: str, params: dict | None, optimize: bool,
     `params` are the product's and cell's parameters (checked by the kernel against what
     they declare); the run's seed and noise go along (a cell that samples its geometric world
     with them plans in the world its executor then runs in). `learn`: a rules file read (where
-    it exists), used, extended and written back (planning/learning.py)."""
+    it exists), used, extended and written back (planning/learning.py). `workers` > 1: local
+    processes refine coming steps ahead (planning/parallel.py; the same plan)."""
     learner = None
     if learn:
         from .planning.learning import Learner
@@ -133,7 +134,7 @@ def plan_once(kernel: Kernel, product: str, params: dict | None, optimize: bool,
         raise ValueError(f"{flag}: faults are injected into an executed run (give --execute)")
     def planned():
         return plan(domain, algorithm=algorithm, heuristic=heuristic, executor=executor, progress=progress,
-                    reduction=reduction, reuse=reuse, learner=learner)
+                    reduction=reduction, reuse=reuse, learner=learner, workers=workers)
     if learner is None:
         result = planned()
     elif executor is None:          # no plan with the rules: again without them (learning.py)

@@ -140,7 +140,10 @@ class HierarchicalPlanner:
     # ------------------------------------------------------------------ public
     def plan(self, start: State | None = None) -> PlanResult:
         with plans_collector(all(op.kind == FORMULA for op in self.domain.operators)):
-            return self._plan(start)
+            result = self._plan(start)
+        if self.workers > 1:            # what the workers did (parallel.py)
+            result.extras["parallel"] = {"workers": self.workers, **getattr(self, "lookahead_counts", {})}
+        return result
 
     def _plan(self, start: State | None) -> PlanResult:
         t0 = time.perf_counter()

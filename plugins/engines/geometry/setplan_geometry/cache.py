@@ -48,6 +48,10 @@ class GeoCache:
         table[key] = val
         return val
 
+    def peek(self, kind: str, key_parts: Any) -> Any:
+        """The stored value, or None; counts nothing (a prediction's look, not a query)."""
+        return self.store[kind].get(make_key(key_parts, self.decimals))
+
     def stats(self) -> dict[str, dict[str, int]]:
         return {k: {"hits": self.hits[k], "misses": self.misses[k], "size": len(self.store[k])} for k in self.store}
 

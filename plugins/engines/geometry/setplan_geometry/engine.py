@@ -107,6 +107,9 @@ class GeoEngine(HandSkills, ToolSkills, Placing, Primitives, StateUpdates):
         self.motion_log: list = []          # (tag, how solved, seconds) per computed motion
         self.refuted: dict | None = None    # the running skill's refuted configuration (refute)
         self.subproblem = None              # the planner's sub-problem the history belongs to
+        self.optimistic = False             # speculation.py: planned motions assumed, not planned
+        self.recorded: dict | None = None   # speculation.py: skill runs kept for another process
+        self.primed: dict | None = None     # speculation.py: skill runs another process made
 
     def gripper(self, arm: str) -> tuple[str, ...]:
         return self.arms.gripper(arm)

@@ -42,7 +42,8 @@ class NetworkMemory:
     """What one run's geometric search learned about its skills from running them: which
     candidate set a skill's choice selects (None: the skill has no choice), whether it
     localizes, and which (state, skill, binding, choice) fail before any motion (no via point
-    helps them). The world instance a cell makes for a run owns one (its GeoHandle passes it
+    helps them) in which sub-problem (GeoEngine.subproblem: what a run finds depends on the
+    sub-problem's history). The world instance a cell makes for a run owns one (its GeoHandle passes it
     on to every handle derived from it), so two domains or runs in one process never share it.
     A reach's rest of the skill travels with the reach's own output handle (`GeoHandle.rest`)."""
 
@@ -91,25 +92,33 @@ def _run(handle, skill: str, discrete, outcome, state, choice, direct: bool = Fa
             if problem:
                 raise OperatorFailure(f"{skill} ({LEVEL}): the planned trajectories do not hold: {problem}")
             return done
-    before = getattr(eng, "choice", None)
-    eng.choice, eng.direct_first = choice, direct
-    eng.refuted = None
-    try:
-        geo = handle.model.run(skill, discrete, outcome, state)
-        resolved = eng.choice
-        untouched = eng.direct_first       # the run ended before its first motion
-        if not geo.ok and geo.detail is None and eng.refuted is not None:
-            geo = replace(geo, detail=eng.refuted)
-    finally:
-        eng.choice, eng.direct_first, eng.refuted = before, False, None
+    primed = eng.primed.get(run_key) if eng.primed is not None else None
+    if primed is not None:              # another process's run (speculation.py)
+        geo, resolved, untouched, taught = primed
+        eng.restore(taught)
+    else:
+        before = getattr(eng, "choice", None)
+        eng.choice, eng.direct_first = choice, direct
+        eng.refuted = None
+        try:
+            geo = handle.model.run(skill, discrete, outcome, state)
+            resolved = eng.choice
+            untouched = eng.direct_first       # the run ended before its first motion
+            if not geo.ok and geo.detail is None and eng.refuted is not None:
+                geo = replace(geo, detail=eng.refuted)
+        finally:
+            eng.choice, eng.direct_first, eng.refuted = before, False, None
+        if eng.recorded is not None:
+            eng.recorded[run_key] = (geo, resolved, untouched, eng.history())
     memory = handle.memory
     if direct and untouched and not geo.ok and choice is not None:
-        memory.hopeless.add((state.key(), skill, _ids(discrete), choice[1]))
+        # within the sub-problem only: the run's answer depends on the sub-problem's history
+        memory.hopeless.add((eng.subproblem, state.key(), skill, _ids(discrete), choice[1]))
     if choice is not None:
         memory.kind.setdefault(skill, resolved[0] if resolved else None)
     memory.views[skill] = any(e.get("kind") == "localize" for t in geo.trajectories for e in t.events) \
         or memory.views.get(skill, False)
-    if geo.ok:
+    if geo.ok and not eng.optimistic:
         eng.skill_runs[run_key] = (geo, resolved)
     return geo, resolved
 
@@ -208,7 +217,7 @@ def reach_operator(l1: Operator, level: str = LEVEL) -> Operator:
         _enter(h, ctx)
         if k > 0 and h.memory.kind.get(_l1.name, "?") is None:
             raise OperatorFailure(f"{name} ({level}): the skill has no other candidate")
-        if via and (h.state.key(), _l1.name, _ids(discrete), k) in h.memory.hopeless:
+        if via and (h.model.engine.subproblem, h.state.key(), _l1.name, _ids(discrete), k) in h.memory.hopeless:
             raise OperatorFailure(f"{name} ({level}) choice {k}: fails before any motion (no via helps)")
         geo, resolved = _run(h, _l1.name, discrete, _discrete_outcome(_l1, discrete, ctx), h.state, (None, k),
                              direct=not via, replay=ctx.replay)

@@ -8,6 +8,8 @@ kinematics, IK solvers, collision world and cache (engine.py).
 """
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from .motion import MotionResult, plan, segment_valid, tcp_line
@@ -64,14 +66,14 @@ class Primitives:
             # the current joints first, then recent solutions (near-identical targets recur in
             # a loop over like parts), then ready and its wrist-turned variants, then random restarts
             seeds = self.spec[arm].ik_seeds(self.kin[arm], [s.arm_q[arm], *extra_seeds, *memory])
-            q = self.ik[arm].solve(T, seeds=seeds, accept=scene.valid)
-            if q is not None:
-                mem = self.ik_memory[arm]
-                mem.insert(0, q)
-                del mem[IK_MEMORY:]
-            return q
+            return self.ik[arm].solve(T, seeds=seeds, accept=scene.valid)
 
-        return self.cache.get_or_compute("ik", key, compute)
+        q = self.cache.get_or_compute("ik", key, compute)
+        if q is not None:           # remembered whether computed or cached: the same history either way
+            mem = self.ik_memory[arm]
+            mem.insert(0, q)
+            del mem[IK_MEMORY:]
+        return q
 
     def vias(self, tag, scene: Scene, q0, q1) -> list[list[np.ndarray]]:
         """Via-point candidates for a joint motion, tried before RRT: earlier solutions of the
@@ -100,16 +102,26 @@ class Primitives:
             return MotionResult(False, None, "no straight joint line (a via point may help)")
         vias = self.vias(tag, scene, q0, q1)         # in the key: the answer depends on them
         key = ("motion", scene.moving, s.key(), allowed, np.asarray(q0), np.asarray(q1), vias)
+        if self.optimistic:                 # a prediction: assumed, neither planned nor cached
+            r = self.cache.peek("motion", key)
+            if r is None:
+                return MotionResult(True, np.stack([np.asarray(q0, float), np.asarray(q1, float)]),
+                                    "assumed (a prediction)")
+            r = _exact_ends(r, q0, q1)
+            if r.ok and not r.straight:
+                self.remember(tag, r.path)
+            return r
 
         def compute() -> MotionResult:
             r = plan(scene, q0, q1, self.plan_time, self.seed + 1, vias=vias,
                      try_time=self.try_time, max_checks=self.plan_checks, try_checks=self.try_checks)
-            if r.ok and not r.straight:
-                self.remember(tag, r.path)
             self.motion_log.append((tag, r.reason if r.ok else "failed", r.t_plan))
             return r
 
-        return self.cache.get_or_compute("motion", key, compute)
+        r = _exact_ends(self.cache.get_or_compute("motion", key, compute), q0, q1)
+        if r.ok and not r.straight:         # as for IK: computed or cached, the same history
+            self.remember(tag, r.path)
+        return r
 
     def line(self, arm: str, scene: Scene, q0, T0, T1, n: int = 8) -> MotionResult:
         return tcp_line(self.ik[arm], scene, np.asarray(q0, float), T0, T1, n)
@@ -129,3 +141,16 @@ class Primitives:
         r = self.line(arm, sc, s.arm_q[arm], self.tcp(s, arm), T_goal)
         held = s.held.get(arm)
         return r, (self.traj(arm, phase, r.path, snap, [arm], al, held[0] if held else None) if r.ok else None)
+
+
+def _exact_ends(r: MotionResult, q0, q1) -> MotionResult:
+    """A cached motion for this query (its key rounds the joints to 1e-4 rad) from exactly q0 to
+    exactly q1: the trajectories of a plan join where the arms are, not a rounding away."""
+    if not r.ok or r.path is None:
+        return r
+    q0, q1 = np.asarray(q0, float), np.asarray(q1, float)
+    if np.array_equal(r.path[0], q0) and np.array_equal(r.path[-1], q1):
+        return r
+    path = np.array(r.path, float)
+    path[0], path[-1] = q0, q1
+    return replace(r, path=path)

@@ -37,6 +37,9 @@ class StateKey:
     def __repr__(self) -> str:
         return f"StateKey({self.h:#x})"
 
+    def __reduce__(self):            # the hash again in the receiving process (its own str hashes)
+        return (StateKey, (self.t,))
+
 
 @dataclass(frozen=True)
 class GeoState:

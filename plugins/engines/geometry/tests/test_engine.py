@@ -90,12 +90,15 @@ def test_motion_around_the_other_arm_is_verified(world):
 
 
 def test_cache_hits_on_repeated_query(world):
+    """The same skill in a new sub-problem (the same history: none) asks only cached questions."""
     eng, s0, _ = world
+    eng.begin_subproblem("first")
     r1 = eng.pick(s0, "b", "box", "top", [Grasp(0.0)])
     before = eng.cache.stats()
+    eng.begin_subproblem("second")
     r2 = eng.pick(s0, "b", "box", "top", [Grasp(0.0)])
     after = eng.cache.stats()
-    assert r1.ok == r2.ok and r1.reason == r2.reason
+    assert r1.ok == r2.ok and r1.reason == r2.reason and r1.state.key() == r2.state.key()
     assert after["ik"]["misses"] == before["ik"]["misses"] and after["ik"]["hits"] > before["ik"]["hits"]
 
 
