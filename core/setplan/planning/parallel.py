@@ -87,6 +87,9 @@ class Lookahead:
         if workers < 2 or k != len(planner.domain.levels) - 1 or planner._formula[planner.domain.levels[k]] \
                 or planner.executor is not None or planner.learner is not None or len(steps) < 2:
             return None
+        import multiprocessing as mp
+        if "fork" not in mp.get_all_start_methods():
+            return None                 # the workers are forked: elsewhere one process plans alone
         specs = speculations(p.state)
         return cls(planner, k, steps, specs, workers) if specs else None
 
