@@ -22,6 +22,25 @@ from .report import RunLog
 
 MOVED_M = 0.015          # a body checked before a step, farther than this from the belief: moved
 GRIP_TOL_M = 0.004       # gripper opening within this of the grasp width: still holding
+PART_POINTS = 3          # fewer labelled points of a part (or of its body) than this: not judged
+PART_AWAY_M = 0.03       # a part seen this far beyond the box of its body's points came out
+
+
+def beyond(part: np.ndarray, body: np.ndarray) -> float | None:
+    """How far the centre of a part's points lies beyond the box of its body's points plus
+    PART_AWAY_M (None: within it, or too few points of either to judge)."""
+    if len(part) < PART_POINTS or len(body) < PART_POINTS:
+        return None
+    c = part.mean(axis=0)
+    gap = float(np.linalg.norm(np.maximum(body.min(axis=0) - PART_AWAY_M - c, c - body.max(axis=0) - PART_AWAY_M)
+                               .clip(0)))
+    return gap if gap > 0 else None
+
+
+def _labelled(cloud, names: set[str]) -> np.ndarray:
+    """The points of a depth picture that its instance labels give to `names`."""
+    ids = [i for i, n in cloud.label_names.items() if n in names]
+    return np.asarray(cloud.points, float)[np.isin(cloud.entity_ids, ids)]
 
 
 class StepChecks:
@@ -107,15 +126,44 @@ class StepChecks:
             self.cell.refeed_part(part)
             self.recovery.fail(state, done, f"{name}: {part} is not on the tool after it was taken")
 
-    def part_on_tool(self, name: str, state: State, done: list, e: dict) -> None:
-        """Before an insertion: the tool's part sensor (the bit's) says whether the part is on
-        its tip. A lost part: the feeder presents a new one where it stood, and the planner
-        gets the state from before that part was taken (it takes it again)."""
-        c, part = self.cell, e["part"]
-        if c.part_on_tool(part):
+    def parts_in_place(self, name: str, state: State, done: list, inserted: list[tuple[str, str]]) -> None:
+        """After a step that inserted parts: each is looked for in a depth picture by its
+        instance label (a small part gives a handful of points). Seen only away from the body
+        it went into (and what is seated on it), it came out: as for a part lost from the
+        tool, the feeder presents a new one and the planner gets the state from before that
+        part was taken, so it is taken and inserted again. Not seen at all says nothing (an
+        arm over it hides it)."""
+        if not inserted:
             return
-        self.log.events.append(f"{name}: the tool's part sensor: {part} is not on the tip")
+        cloud = self._quiet_picture()
+        for part, into in inserted:
+            gap = beyond(_labelled(cloud, {part}), _labelled(cloud, {into} | {c for (c, p) in self.cell.seats
+                                                                               if p == into}))
+            if gap is None:
+                continue
+            self.log.events.append(f"{name}: {part} is seen out of the {into} (its points {1000 * gap:.0f} mm "
+                                   f"beyond it)")
+            self.lost_part(name, state, done, part, "came out of the " + into)
+
+    def _quiet_picture(self):
+        """A depth picture that leaves the run as it was: the camera's noise generator where it
+        stood (later pictures, so estimates and plans, are those of a run without this look),
+        and not one of the pictures a camera fault counts (its drawn picture stays where it was)."""
+        c = self.cell
+        render = (c.__dict__.get("_cameras_unspoiled") or (c.render_static,))[0]
+        rng = getattr(c, "rng", None)
+        saved = rng.bit_generator.state if rng is not None else None
+        try:
+            return render()
+        finally:
+            if saved is not None:
+                rng.bit_generator.state = saved
+
+    def lost_part(self, name: str, state: State, done: list, part: str, how: str) -> None:
+        """A part no longer where the plan has it: the feeder presents a new one where it
+        stood and the step fails with the state from before that part was taken."""
         self.faults.noticed()
+        c = self.cell
         before = self.holding.attached_by.get(part)
         body = c.refeed_part(part)
         geo = geo_of(state)
@@ -129,4 +177,14 @@ class StepChecks:
             prior, ids = before
             back = [prior.get(i) for i in ids if prior.get(i) is not None]
             state = state.replaced([i.id for i in back], back)
-        self.recovery.fail(state, done, f"{name}: {part} lost from the tool before insertion", geo=geo)
+        self.recovery.fail(state, done, f"{name}: {part} {how}", geo=geo)
+
+    def part_on_tool(self, name: str, state: State, done: list, e: dict) -> None:
+        """Before an insertion: the tool's part sensor (the bit's) says whether the part is on
+        its tip. A lost part: the feeder presents a new one where it stood, and the planner
+        gets the state from before that part was taken (it takes it again)."""
+        c, part = self.cell, e["part"]
+        if c.part_on_tool(part):
+            return
+        self.log.events.append(f"{name}: the tool's part sensor: {part} is not on the tip")
+        self.lost_part(name, state, done, part, "lost from the tool before insertion")

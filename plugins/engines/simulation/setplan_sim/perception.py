@@ -148,12 +148,15 @@ class Perception:
                 out[n] = T
                 self.log_error(phase, n, T, "wrist", t_loc, t_render)
         todo = [n for n in names if n not in out]
+        placed: set[str] = set()           # registered somewhere (not only refused as not found)
         for k in range(PICTURES):
             if not todo:
                 break
             est, t_render, t_loc = self.picture(geo, todo, phase if k == 0 else f"{phase} (picture {k + 1})")
             for n in list(todo):
                 e = est.get(n)
+                if e is not None:
+                    placed.add(n)
                 why = self.implausible(geo, n, e, radius)
                 if why:
                     self.reject(phase, n, e, why)
@@ -172,7 +175,7 @@ class Perception:
                     self.reject(phase, n, seen[n][-1], f"a second picture disagrees by "
                                 f"{1000 * np.linalg.norm(seen[n][-1].pose[:3, 3] - e.pose[:3, 3]):.0f} mm")
                 seen[n].append(e)
-        self.turned_priors(geo, [n for n in todo if n not in wrist], phase, radius, seen, out)
+        self.turned_priors(geo, [n for n in todo if n not in wrist and n in placed], phase, radius, seen, out)
         todo = [n for n in todo if n not in out]
         for n in list(todo):
             if n in wrist:
@@ -185,7 +188,8 @@ class Perception:
         return out
 
     def turned_priors(self, geo, names, phase: str, radius: float, seen: dict, out: dict) -> None:
-        """Bodies no picture placed: registered again from their believed pose turned about the
+        """Bodies the pictures registered only implausibly (lying down, tilted, off their resting
+        height; not a body found nowhere): registered again from their believed pose turned about the
         vertical (TURNED_PRIORS_DEG): a body turned on the table sends the registration from the
         believed heading into a wrong minimum (lying down, tilted). An estimate counts only
         where another picture agrees with it (the turn is a guess); accepted ones go to `out`."""

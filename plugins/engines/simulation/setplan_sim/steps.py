@@ -40,6 +40,7 @@ class StepRunner:
         self.holding.seated_now = []
         self.checks.before(label, name, b, state, geo0, trajs, self.reached)
         self.reached = name.endswith(".reach")
+        inserted: list[tuple[str, str]] = []
         for t in trajs:
             events = t.get("events", ())
             for e in events:
@@ -52,6 +53,7 @@ class StepRunner:
                 if not r.ok:
                     self.recovery.fail(state, done, f"{name} {inserts[0]['part']}: {r.reason} "
                                                     f"({1000 * r.error:.1f} mm)")
+                inserted.append((inserts[0]["part"], inserts[0]["into"]))
             else:
                 self.run(t, done)
             for e in events:
@@ -59,6 +61,7 @@ class StepRunner:
                     self.after(name, e, state, done)
         ids = [i.id for i in b.values()]
         self.faults.end(label, name, ids, trajs, geo0, self.holding.attached_now)
+        self.checks.parts_in_place(name, state, done, inserted)
         self.checks.holds(name, state, done, geo_after)
         self.checks.attached(name, state, done)
         target = next((e["object"] for t in trajs for e in t.get("events", ()) if e["kind"] == "localize"), None)
