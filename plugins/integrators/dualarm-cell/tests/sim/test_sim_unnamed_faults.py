@@ -1,7 +1,10 @@
 """Faults nobody named, recovered from what the cell shows (docs/results/faults): a seated body
 knocked off right after its seating is localized where it fell, upright, and the seating comes
 back into the plan; a held body that slid in the fingers is seen where it sits in the hand and
-planned with there. One executed 1-screw run each, on the session's cell."""
+planned with there (one executed 1-screw run each, on the session's cell); a box turned on the
+table is registered from its believed pose turned (the fallback where the registration from the
+believed heading fails; here it is asked directly: in this placement the first pictures may
+already find it)."""
 import pytest
 from setplan_sim.executor import SimExecutor
 
@@ -44,7 +47,7 @@ def test_a_box_that_slid_in_the_hand_is_planned_with_where_it_sits(kernel, cell,
     assert rep["max_step_retries"] <= 3
 
 
-def test_a_box_turned_on_the_table_is_localized_from_a_turned_prior(kernel, cell):
+def test_a_box_turned_on_the_table_is_found_from_its_turned_prior(kernel, cell):
     import numpy as np
     from setplan_sim.belief import geo_of
     from setplan_sim.se3 import rot_z
@@ -56,7 +59,8 @@ def test_a_box_turned_on_the_table_is_localized_from_a_turned_prior(kernel, cell
         T[:3, :3] = rot_z(np.radians(32.0)) @ T[:3, :3]
         T[:2, 3] += (0.03, 0.02)
         cell.place_object("box", T)
-        est = ex.perception.localize_static(geo, ["box"], "check", radius=0.10)
+        est: dict = {}               # what the fallback alone finds (from the believed heading + 30 deg)
+        ex.perception.turned_priors(geo, ["box"], "check", 0.10, {"box": []}, est)
         assert "box" in est, ex.report()["events"][-6:]
         assert np.linalg.norm(est["box"][:3, 3] - T[:3, 3]) < 0.01
     finally:
