@@ -358,7 +358,7 @@ def build_parser(declared: dict | None = None, commands: dict | None = None) -> 
     p.add_argument("--workers", type=inputs.count, default=1,
                    help="local processes that refine the coming steps of a plan ahead of the planner, "
                         "each from its predicted start (default 1: none; the same plan either way; "
-                        "docs/parallel.md)")
+                        "on the showcase's geometric level still slower than one process: docs/parallel.md)")
     p.add_argument("--fault", metavar="KIND", default=None,
                    help="with --execute: inject one fault of this kind at a step drawn from --seed "
                         "(the executor names its kinds; docs/execution.md)")
