@@ -5,6 +5,8 @@ Where the parts are, who holds them, what is localized: not the designer's conce
 """
 from __future__ import annotations
 
+from bisect import bisect_left
+
 from setplan import (
     Composite,
     Everything,
@@ -51,9 +53,17 @@ def _assemble(inputs, ctx):
     return {"box": inputs["box"].with_roles(lid=inputs["lid"].id)}
 
 
+def with_hole(filled: tuple, hole) -> tuple:
+    """The sorted `filled` with `hole` in its place: one copy per step (a set and a sort of
+    every filled hole made each insertion cost O(N log N) in Python, 1000 screws quadratic)."""
+    filled = tuple(filled)
+    i = bisect_left(filled, hole)
+    return filled if i < len(filled) and filled[i] == hole else filled[:i] + (hole,) + filled[i:]
+
+
 def _insert(inputs, ctx):
     box, screw = inputs["box"], inputs["screw"]
-    filled = tuple(sorted(set(box["filled"]) | {screw["hole"]}))
+    filled = with_hole(box["filled"], screw["hole"])
     return {"box": box.with_roles(filled=filled), "screw": screw.with_roles(location="hole")}
 
 

@@ -4,6 +4,8 @@ The screwdriver is a tool held by an arm; its bit carries at most one screw (`bi
 """
 from __future__ import annotations
 
+from bisect import bisect_left
+
 from setplan import ArrayOf, Composite, Everything, FiniteSet, InputRole, Instance, Operator, OutputRole
 
 MANIPULATOR, OBJECT, TOOL, FIXTURE = "Manipulator", "Object", "Tool", "Fixture"
@@ -37,10 +39,18 @@ def _pick_screw(b, ctx):
             "feeder": b["feeder"].with_roles(next_slot=b["feeder"]["next_slot"] + 1)}
 
 
+def with_hole(filled: tuple, hole) -> tuple:
+    """The sorted `filled` with `hole` in its place: one copy per step (a set and a sort of
+    every filled hole made each insertion cost O(N log N) in Python, 1000 screws quadratic)."""
+    filled = tuple(filled)
+    i = bisect_left(filled, hole)
+    return filled if i < len(filled) and filled[i] == hole else filled[:i] + (hole,) + filled[i:]
+
+
 def _screw(b, ctx):
     driver, holder, screw = b["driver"], b["holder"], b["screw"]
     piece = holder["holds"][0]
-    filled = tuple(sorted(set(piece["filled"]) | {screw["hole"]}))
+    filled = with_hole(piece["filled"], screw["hole"])
     return {"driver": driver.with_roles(tool=(_bit(driver).with_roles(bit=None),)),
             "holder": holder.with_roles(holds=(piece.with_roles(filled=filled),)),
             "screw": screw.with_roles(location="hole")}
