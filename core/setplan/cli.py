@@ -13,7 +13,7 @@ from . import __version__, inputs
 from .arguments import PARAM_DEST, parse_levels, product_params
 from .files import FileProblem
 from .hookspecs import ROLE_HOOKS
-from .run import default_product, plan_once, resolve_levels
+from .run import default_product, plan_once, resolve_levels, validation_text
 
 _KERNELS: dict[tuple, object] = {}
 
@@ -180,7 +180,8 @@ def _cmd_plan(args) -> int:
     print(f"  plan length {result.plan_length}, backtracks {result.backtracks}, "
           f"planning {result.planning_time_s:.3f} s" +
           (f", execution {result.execution_time_s:.1f} s" if args.execute else "") +
-          ("" if valid is None else f", valid: {valid}" + ("" if valid else f" ({report.problem})")))
+          ("" if valid is None else f", valid: {valid}" +
+           (f" ({validation_text(report)})" if validation_text(report) else "")))
     ex = result.extras.get("execution") or {}
     if args.execute and "goal_in_sim" in ex:          # what the executor judged in the world
         faults = "; ".join(f"{f['kind']} at {f.get('step') or '(not injected)'}: detected {f.get('detected')}, "

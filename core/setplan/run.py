@@ -5,7 +5,7 @@ tree, execute with a named executor. `Kernel.run` returns a `RunResult`; `setpla
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
 from .domain import Domain
@@ -41,10 +41,20 @@ class RunResult:
     def to_json(self) -> dict:
         """The plan file: what `setplan plan --json` writes."""
         return plan_document(                         # versioned: docs/schema/plan.schema.json
-            self.result.to_json(valid=self.valid, validation="" if self.report is None else self.report.problem))
+            self.result.to_json(valid=self.valid, validation=validation_text(self.report)))
 
     def __iter__(self):             # `domain, result, report = plan_once(...)` keeps working
         return iter((self.domain, self.result, self.report))
+
+
+def validation_text(report: ValidationReport | None) -> str:
+    """The plan file's `validation`: the problem of an invalid plan; for a valid executed run,
+    the steps whose refinement held a recovery and so were not checked against the relation."""
+    if report is None:
+        return ""
+    if report.valid and report.unchecked:
+        return "refinement relation not checked where the world deviated: " + "; ".join(report.unchecked)
+    return report.problem
 
 
 def default_product(kernel: Kernel, name: str | None) -> str:
@@ -184,13 +194,17 @@ def _validate(domain: Domain, result: PlanResult, executed: bool) -> ValidationR
         report = validate_plan(original, result.original_plan if translate else result.plan)
     else:
         # what ran was re-planned from observations: check its skeleton on the deepest
-        # formula level, from the initial state, against the original domain
+        # formula level against the original domain, from the initial state and, after each
+        # deviation of the world (a failed execution), from the observed state it resumed in
         level = formula_skeleton_level(domain)
-        refs = [n.step for n in result.steps_at(level)]
-        report = validate_plan(original, translate(refs) if translate else refs, level=level)
+        nodes = result.steps_at(level)
+        refs = [n.step for n in nodes]
+        read = domain.translation.state if domain.translation is not None else (lambda s: s)
+        resume = {k: read(n.resumed_from) for k, n in enumerate(nodes) if n.resumed_from is not None}
+        report = validate_plan(original, translate(refs) if translate else refs, level=level, resume=resume)
     if report.valid:
         tree = validate_tree(result)
-        report = report if tree.valid else tree
+        report = replace(report, unchecked=tree.unchecked) if tree.valid else tree
     return report
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 import pytest
 from domains import courier, courier_heuristic
 
-from setplan.planning import plan, validate_plan
+from setplan.planning import plan, validate_plan, validate_tree
 from setplan.testing import DiscreteTestExecutor
 
 
@@ -89,3 +89,34 @@ def test_without_an_explanation_a_run_without_a_plan_stays_no_plan():
     executor.why_unreachable = lambda state: ""          # the sensors show nothing wrong
     result = plan(domain, algorithm="astar", executor=executor, max_backtracks=20)
     assert result.status == "no-plan" and result.reason.startswith("L0: no plan")
+
+
+class _KnockedBack(DiscreteTestExecutor):
+    """The first drop of p1 lands it back in room A (an undone effect the world did, no step);
+    the parcel is marked, so that the world after it is not the one the drop failed in."""
+
+    def execute(self, step, state, predicted):
+        after = super().execute(step, state, predicted)
+        if step.operator.name == "drop" and step.binding["parcel"].id == "p1" and not getattr(self, "done", False):
+            self.done = True
+            from setplan import OperatorFailure
+            knocked = after.replaced(["p1"], [after.get("p1").with_roles(at="A", knocked=True)])
+            raise OperatorFailure("p1 fell back into room A", observed=knocked)
+        return after
+
+
+def test_an_executed_run_is_validated_from_where_the_world_left_it():
+    domain = courier(parcels=(("p1", "A", "B"),))
+    result = plan(domain, algorithm="astar", executor=_KnockedBack(domain, {}))
+    assert result.success, result.reason
+    nodes = result.steps_at("L1")
+    resumed = {k: n.resumed_from for k, n in enumerate(nodes) if n.resumed_from is not None}
+    assert len(resumed) == 1                                     # one deviation, one resumption
+    (k, observed), = resumed.items()
+    assert observed.get("p1")["at"] == "A" and nodes[k - 1].step.operator.name == "move"
+    refs = [n.step for n in nodes]
+    assert validate_plan(domain, refs, level="L1", resume=resumed).valid
+    from_start = validate_plan(domain, refs, level="L1")        # the model alone cannot replay it
+    assert not from_start.valid and "precondition does not hold" in from_start.problem
+    tree = validate_tree(result)          # the refinement that holds the recovery is named, not judged
+    assert tree.valid and tree.unchecked == ("L0 step deliver(parcel=p1)",)

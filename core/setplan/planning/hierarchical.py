@@ -118,6 +118,11 @@ class HierarchicalPlanner:
         self._grounder = Grounder(Symmetry(domain.notes.get("identity_roles", ())) if reduction else None)
         self._ops = {lvl: domain.operators_at(lvl) for lvl in domain.levels}
         self._formula = {lvl: all(op.kind == FORMULA for op in ops) for lvl, ops in self._ops.items()}
+        # an executed run is validated on its deepest formula level; a failed execution makes
+        # the world deviate from the plan, and that level's next step records where it resumed
+        formula = [lvl for lvl in domain.levels if self._formula[lvl]]
+        self._skeleton = formula[-1] if formula else domain.levels[-1]
+        self._deviated = False
         # a failed refinement is repaired where every level below is formulas (discrete and
         # exact); below a black box it re-plans from the sub-problem's start, as measured
         self._repairs = [all(self._formula[lvl] for lvl in domain.levels[k + 1:])
@@ -335,6 +340,8 @@ class HierarchicalPlanner:
             node.children = sub.nodes
         if self.learner is not None:
             self.learner.refined(step, pre, p.bottom)
+        if self._deviated and p.level == self._skeleton:
+            node.resumed_from, self._deviated = pre, False
         p.nodes.append(node)
         p.trail.append((pre, predicted))
         return None
@@ -433,6 +440,7 @@ class HierarchicalPlanner:
             self.execution_cpu_s += time.process_time() - c0
             self.execution_time_s += time.perf_counter() - t0
             self.retry.finished(key, time.perf_counter() - t0, exc.reason)
+            self._deviated = True
             return False, exc.observed if exc.observed is not None else state, f"execution failed: {exc.reason}"
         ran_s = time.perf_counter() - t0
         self.execution_cpu_s += time.process_time() - c0
@@ -441,6 +449,7 @@ class HierarchicalPlanner:
         if match_goal(observed, node.goal) is None:
             why = "execution: the observed outcome is outside the step's output concepts"
             self.retry.finished(key, ran_s, why)
+            self._deviated = True
             return False, observed, why
         self.retry.finished(key, ran_s)          # a success (ends the step's row of failures)
         return True, observed, ""

@@ -71,6 +71,9 @@ class PlanNode:
     failed: list[FailedRefinement] = field(default_factory=list)
     executed: bool = False
     info: dict[str, Any] = field(default_factory=dict)
+    # an executed run: the observed state this step was planned from where the world had
+    # deviated from the plan just before it (a failed execution); validation resumes there
+    resumed_from: Any = None
 
     def dismissed(self) -> PlanNode:
         """This node as part of a thrown-away plan (a failed refinement's partial plan): the

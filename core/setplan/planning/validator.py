@@ -45,18 +45,26 @@ class ValidationReport:
     step_index: int | None = None
     final_state: State | None = None
     undecidable: bool = False       # a concept kind could not decide an inclusion: not proven
+    # executed runs: steps whose refinement holds a recovery from a deviation of the world
+    # (a step planned from an observed state): the relation is not checked there
+    unchecked: tuple[str, ...] = ()
 
     def __bool__(self) -> bool:
         return self.valid
 
 
 def validate_plan(domain: Domain, steps: Iterable[StepRef | Step], level: str | None = None,
-                  check_goal: bool = True) -> ValidationReport:
-    """Replay `steps` from the domain's initial state on `level` (default: the bottom level)."""
+                  check_goal: bool = True, resume: Mapping[int, State] | None = None) -> ValidationReport:
+    """Replay `steps` from the domain's initial state on `level` (default: the bottom level).
+    `resume` (an executed run): step index -> the observed state the step was planned from,
+    where the world had deviated just before it; the replay goes on from there, since what an
+    executor's world did between two steps is no step of the plan."""
     level = level or domain.levels[-1]
     ops = {op.name: op for op in domain.operators_at(level)}
     state = domain.initial
+    resume = resume or {}
     for k, raw in enumerate(steps):
+        state = resume.get(k, state)
         ref = StepRef.of(raw) if isinstance(raw, Step) else raw
         op = ops.get(ref.operator)
         if op is None:
@@ -110,10 +118,17 @@ def output_problem(op, outcome) -> str:
 
 
 def validate_tree(result) -> ValidationReport:
-    """Check every abstract step of `result.tree` against its refinement (section 3.2)."""
+    """Check every abstract step of `result.tree` against its refinement (section 3.2). Where
+    the world deviated inside a refinement (an executed run re-planned from what it observed:
+    a child with `resumed_from`), the network also undoes what the world did to instances the
+    abstract step never named, so the relation is not asked of it (`unchecked` names it)."""
+    unchecked: list[str] = []
+
     def visit(nodes) -> ValidationReport | None:
         for node in nodes:
-            if node.step is not None and node.children:
+            if node.step is not None and any(c.resumed_from is not None for c in node.children):
+                unchecked.append(f"{node.level} step {node.label}")
+            elif node.step is not None and node.children:
                 verdict = check_refinement(_abstract_signature(node), _network_signature(node))
                 if not verdict:
                     return ValidationReport(False, f"{node.level} step {node.label}: {verdict.explain()}",
@@ -123,7 +138,7 @@ def validate_tree(result) -> ValidationReport:
                 return bad
         return None
     bad = visit(result.tree)         # a failing report is falsy: test for None, not truth
-    return bad if bad is not None else ValidationReport(True)
+    return bad if bad is not None else ValidationReport(True, unchecked=tuple(unchecked))
 
 
 def _singleton(inst) -> FiniteSet:
