@@ -21,8 +21,7 @@ def test_ci_runs_exactly_the_test_command_readme_gives():
     command = _block_after(readme, "The tests")
     ci = [line for line in (ROOT / ".ci/run").read_text().splitlines()
           if line.strip() and not line.startswith("#")]
-    assert ci[0] == 'cd "$(dirname "$0")/.." || exit 1'     # README's "from the repository root"
-    assert command and ci[1:] == command
+    assert command and ci == command                 # the very lines README gives, nothing else
 
 
 def test_readme_commands_name_scripts_that_exist():
