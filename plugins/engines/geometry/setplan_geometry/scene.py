@@ -56,8 +56,9 @@ class Scene:
     by pair. That covers every mover-static and cross-group mover-mover pair not allowed."""
 
     def __init__(self, world: CollisionWorld, snap: WorldSnapshot, moving: tuple[str, ...],
-                 allowed: set[frozenset[str]]) -> None:
+                 allowed: set[frozenset[str]], memo: dict[bytes, bool] | None = None) -> None:
         self.world, self.snap, self.moving = world, snap, moving
+        self._memo: dict[bytes, bool] = {} if memo is None else memo     # q -> verdict
         self.dual = world.dual
         self.allowed = allowed | world.dual.disabled
         extra = set(allowed)
@@ -172,7 +173,6 @@ class Scene:
         self._tcp_movers = [(p.obj, p.T_tcp, self.dual.tcp[p.arm], oMf[self.dual.tcp[p.arm]])
                             for p in self.movers if p.T_tcp is not None]
         self._link_movers = [(p.obj, oMg[p.geom_index]) for p in self.movers if p.T_tcp is None]
-        self._memo: dict[bytes, bool] = {}
 
     # ------------------------------------------------------------------ queries
     def set_q(self, q: np.ndarray) -> None:

@@ -9,7 +9,9 @@ and cached here; each planning query's checks are a `Scene` (scene.py).
 """
 from __future__ import annotations
 
+import hashlib
 import xml.etree.ElementTree as ET
+from collections import OrderedDict
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
@@ -148,6 +150,8 @@ class CollisionWorld:
 
     STATIC_CACHE = 20000     # static fcl objects kept (dropped all at once beyond this)
     MGR_CACHE = 512          # static managers kept
+    SCENE_CACHE = 64         # scenes kept for queries in the same surroundings
+    VERDICT_CACHE = 8192     # surroundings whose state checks are kept
 
     def __init__(self, arms: ArmsModel, objects: dict[str, ObjectSpec], margin: float = 0.01) -> None:
         self.margin = margin
@@ -171,6 +175,8 @@ class CollisionWorld:
         self._shapes: dict[str, fcl.CollisionGeometry] = {}
         self._static_objs: dict = {}
         self._static_mgrs: dict = {}
+        self._scenes: OrderedDict[bytes, Scene] = OrderedDict()
+        self._verdicts: OrderedDict[bytes, dict[bytes, bool]] = OrderedDict()
         self.gdata = pin.GeometryData(self.dual.geom)   # shared: every use recomputes all placements
         # key -> keys it may touch (SRDF-disabled pairs), the per-scene base of the allowed pairs
         self.partners: dict[str, set[str]] = {}
@@ -203,4 +209,46 @@ class CollisionWorld:
         return m
 
     def scene(self, snap: WorldSnapshot, moving: Iterable[str], allowed: Iterable[Iterable[str]] = ()) -> Scene:
-        return Scene(self, snap, tuple(moving), {frozenset(p) for p in allowed})
+        """The scene of a query: the one built before for the same surroundings (`surroundings`),
+        else a new one. Its state checks are kept per surroundings beyond the scene itself: a
+        check is a function of them and the moving arms' joints alone, so the validator's
+        re-check of a planned trajectory, and the next query in the same world, look up the
+        verdicts of the states checked before and compute only the others."""
+        moving, allowed = tuple(moving), {frozenset(p) for p in allowed}
+        sig = surroundings(snap, moving, allowed)
+        sc = self._scenes.get(sig)
+        if sc is not None:
+            self._scenes.move_to_end(sig)
+            return sc
+        memo = self._verdicts.get(sig)
+        if memo is None:
+            memo = self._verdicts[sig] = {}
+            if len(self._verdicts) > self.VERDICT_CACHE:
+                self._verdicts.popitem(last=False)
+        else:
+            self._verdicts.move_to_end(sig)
+        sc = self._scenes[sig] = Scene(self, snap, moving, allowed, memo)
+        if len(self._scenes) > self.SCENE_CACHE:
+            self._scenes.popitem(last=False)
+        return sc
+
+
+def surroundings(snap: WorldSnapshot, moving: tuple[str, ...], allowed: set[frozenset[str]]) -> bytes:
+    """A digest of all a scene's state checks depend on besides the moving arms' joints: which
+    arms move, the contacts allowed, the other arms' joints, every finger opening, what each
+    arm holds and how, and where every free object is (exact values: equal digests, equal
+    verdicts). The moving arms' own joints in the snapshot are not in it (a check sets them)."""
+    h = hashlib.blake2b(digest_size=20)
+    held = {o for lst in snap.held.values() for o, _ in lst}
+    h.update(repr((moving, sorted(tuple(sorted(p)) for p in allowed), sorted(snap.finger.items()),
+                   sorted((a, o) for a, lst in snap.held.items() for o, _ in lst))).encode())
+    for arm in sorted(snap.arm_q):
+        if arm not in moving:
+            h.update(arm.encode() + b"\0" + np.ascontiguousarray(snap.arm_q[arm], float).tobytes())
+    for arm in sorted(snap.held):
+        for obj, T in snap.held[arm]:
+            h.update(obj.encode() + b"\0" + np.ascontiguousarray(T, float).tobytes())
+    for name in sorted(snap.object_T):
+        if name not in held:
+            h.update(name.encode() + b"\0" + np.ascontiguousarray(snap.object_T[name], float).tobytes())
+    return h.digest()

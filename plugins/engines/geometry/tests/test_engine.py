@@ -163,3 +163,22 @@ def test_an_idle_arm_in_the_way_of_the_release_steps_aside(world, hand_at, block
     # the same placement with that arm at its ready posture needs no aside
     clear = eng.place(eng.with_arm(blocked_state, "b", eng.kin["b"].q_ready), "a", "box", [target])
     assert clear.ok and "aside" not in clear.reason
+
+
+def test_a_query_in_the_same_surroundings_reuses_the_scene_and_its_verdicts(world):
+    eng, s0, _ = world
+    arm = next(iter(eng.mounts))
+    sc, _, _ = eng.scene(s0, [arm])
+    q = np.asarray(s0.arm_q[arm], float)
+    assert sc.valid(q)
+    # the moving arm elsewhere: the same surroundings, the same scene and verdicts
+    moved = eng.with_arm(s0, arm, q + 0.05)
+    again, _, _ = eng.scene(moved, [arm])
+    assert again is sc and q.tobytes() in again._memo
+    # an object elsewhere, or another contact allowed: other surroundings, checked anew
+    T = T_from_pose(s0.object_pose["box"])
+    T[0, 3] += 0.01
+    shifted = eng.ready_state({"table": T_from_pose(s0.object_pose["table"]), "box": T})
+    other, _, _ = eng.scene(shifted, [arm])
+    assert other is not sc and q.tobytes() not in other._memo
+    assert eng.scene(s0, [arm], [("box", "table")])[0] is not sc
