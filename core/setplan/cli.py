@@ -158,7 +158,8 @@ def _cmd_plan(args) -> int:
                                                heuristic=args.heuristic, reduction=args.reduction,
                                                reuse=args.reuse, cell=args.cell, fault=args.fault,
                                                fault_file=args.fault_file,
-                                               learn=args.learn, workers=args.workers)
+                                               learn=args.learn, workers=args.workers,
+                                               scheduler=args.scheduler)
     except Exception as exc:  # noqa: BLE001 - a bad product file, a broken plugin: say where
         _report_plugin_errors(kernel)
         print(f"setplan plan: error: {_message(exc)}", file=sys.stderr)
@@ -357,9 +358,11 @@ def build_parser(declared: dict | None = None, commands: dict | None = None) -> 
                    help="rules learned from failed refinements: read from FILE where it exists, used, "
                         "extended by this run and written back (YAML; `setplan rules FILE` lists them)")
     p.add_argument("--workers", type=inputs.count, default=1,
-                   help="local processes that refine the coming steps of a plan ahead of the planner, "
-                        "each from its predicted start (default 1: none; the same plan either way; "
-                        "on the showcase's geometric level still slower than one process: docs/parallel.md)")
+                   help="K local processes in all: the planner and K-1 that plan its searched motions "
+                        "while it goes on (default 1: one process; the same plan either way: docs/parallel.md)")
+    p.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                   help="a Dask distributed scheduler (tcp://HOST:PORT) whose workers plan the searched "
+                        "motions instead of local processes (docs/parallel.md)")
     p.add_argument("--fault", metavar="KIND", default=None,
                    help="with --execute: inject one fault of this kind at a step drawn from --seed "
                         "(the executor names its kinds; docs/execution.md)")

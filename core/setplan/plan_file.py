@@ -90,10 +90,26 @@ def write_plan_json(path: str | Path, data: dict) -> Path:
     a failed write leaves no partial file and raises WriteError naming the file)."""
     doc = plan_document(data)
     try:
-        text = json.dumps(doc, indent=1, default=str, allow_nan=False)
+        text = _lines(doc)
     except ValueError:                              # a NaN somewhere in what a plugin added
-        text = json.dumps(_finite(json.loads(json.dumps(doc, default=str))), indent=1, allow_nan=False)
+        text = _lines(_finite(json.loads(json.dumps(doc, default=str))))
     return write_atomic(path, text + "\n")
+
+
+def _lines(doc: dict) -> str:
+    """One top-level field per line and one element per line of a list (a plan step, a
+    failure): readable and greppable, each line made by json's C encoder (an indented dump
+    goes through the pure-Python one: 60 parts, 10 MB of trajectories, about five times slower)."""
+    def one(v) -> str:
+        return json.dumps(v, default=str, allow_nan=False)
+    out = []
+    for k, v in doc.items():
+        if isinstance(v, list) and v:
+            body = ",\n  ".join(one(e) for e in v)
+            out.append(f" {one(k)}: [\n  {body}\n ]")
+        else:
+            out.append(f" {one(k)}: {one(v)}")
+    return "{\n" + ",\n".join(out) + "\n}"
 
 
 # --------------------------------------------------------------------------- reading

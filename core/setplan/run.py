@@ -113,7 +113,8 @@ def plan_once(kernel: Kernel, product: str, params: dict | None, optimize: bool,
               progress: Callable[[str], None] | None = None, heuristic: str = "goal-count",
               reduction: bool = True, cell: str | None = None, fault: str | None = None,
               fault_file: str | None = None,
-              reuse: bool = True, learn: str | None = None, workers: int = 1) -> RunResult:
+              reuse: bool = True, learn: str | None = None, workers: int = 1,
+              scheduler: str | None = None) -> RunResult:
     """Compose, plan (and execute) once.
 
     `fault` and `fault_file` go to the executor as options (the executor knows its fault kinds
@@ -121,8 +122,9 @@ def plan_once(kernel: Kernel, product: str, params: dict | None, optimize: bool,
     `params` are the product's and cell's parameters (checked by the kernel against what
     they declare); the run's seed and noise go along (a cell that samples its geometric world
     with them plans in the world its executor then runs in). `learn`: a rules file read (where
-    it exists), used, extended and written back (planning/learning.py). `workers` > 1: local
-    processes refine coming steps ahead (planning/parallel.py; the same plan)."""
+    it exists), used, extended and written back (planning/learning.py). `workers` > 1 (K local
+    processes) or `scheduler` (a Dask cluster's address): a black box's deferred answers are
+    computed by them while the planner goes on (planning/parallel.py; the same plan)."""
     learner = None
     if learn:
         from .planning.learning import Learner
@@ -144,7 +146,8 @@ def plan_once(kernel: Kernel, product: str, params: dict | None, optimize: bool,
         raise ValueError(f"{flag}: faults are injected into an executed run (give --execute)")
     def planned():
         return plan(domain, algorithm=algorithm, heuristic=heuristic, executor=executor, progress=progress,
-                    reduction=reduction, reuse=reuse, learner=learner, workers=workers)
+                    reduction=reduction, reuse=reuse, learner=learner, workers=workers,
+                    scheduler=scheduler)
     if learner is None:
         result = planned()
     elif executor is None:          # no plan with the rules: again without them (learning.py)

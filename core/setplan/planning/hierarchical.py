@@ -17,7 +17,7 @@ import gc
 import itertools
 import time
 from collections.abc import Callable
-from contextlib import contextmanager, nullcontext
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -29,7 +29,7 @@ from ..state import State, match_goal
 from .executor import Executor
 from .frame import frame
 from .heuristics import GoalCount, resolve
-from .parallel import SUBPROBLEM, Lookahead
+from .parallel import SUBPROBLEM, Refinement, deferrals, open_pool
 from .reduction import Focus, Reduction
 from .results import FailedRefinement, LevelStats, PlanNode, PlanResult
 from .retries import RetryBudget, RunBudgetSpent
@@ -91,7 +91,12 @@ class HierarchicalPlanner:
                  max_backtracks: int = 2000, max_replans_per_problem: int = 25,
                  progress: Callable[[str], None] | None = None, reduction: bool = True,
                  reuse: bool = True, frame: bool = True,
-                 retry_budget: RetryBudget | None = None, learner: Any = None, workers: int = 1) -> None:
+                 retry_budget: RetryBudget | None = None, learner: Any = None, workers: int = 1,
+                 scheduler: str | None = None) -> None:
+        # what plans again in one process where a parallel plan's assumption failed (parallel.py)
+        self._options = dict(domain=domain, algorithm=algorithm, heuristic=heuristic, limits=limits,
+                             max_backtracks=max_backtracks, max_replans_per_problem=max_replans_per_problem,
+                             progress=progress, reduction=reduction, reuse=reuse, frame=frame)
         if not domain.levels:
             raise ValueError(f"domain {domain.name!r} has no levels")
         if algorithm not in ALGORITHMS:
@@ -113,7 +118,8 @@ class HierarchicalPlanner:
         self.execution_time_s = 0.0
         self.retry = retry_budget or RetryBudget()     # executed steps: retries and time
         self.learner = learner              # learning.Learner: told of failed and refined steps
-        self.workers = workers              # > 1: coming sub-problems refined ahead (parallel.py)
+        self.workers = workers              # > 1, or a scheduler: black-box answers computed by a pool (parallel.py)
+        self.scheduler = scheduler
         # membership remembered across sub-problems; interchangeable instances bound once
         self._grounder = Grounder(Symmetry(domain.notes.get("identity_roles", ())) if reduction else None)
         self._ops = {lvl: domain.operators_at(lvl) for lvl in domain.levels}
@@ -144,10 +150,34 @@ class HierarchicalPlanner:
 
     # ------------------------------------------------------------------ public
     def plan(self, start: State | None = None) -> PlanResult:
+        parallel = (self.workers > 1 or self.scheduler) and self.executor is None and self.learner is None
         with plans_collector(all(op.kind == FORMULA for op in self.domain.operators)):
+            return self._plan_parallel(start) if parallel else self._plan(start)
+
+    def _plan_parallel(self, start: State | None) -> PlanResult:
+        """The plan with a pool of processes answering the black boxes' deferred queries
+        (parallel.py); made again in this process alone where an answer was not as assumed."""
+        pool = open_pool(self.workers, self.scheduler)
+        parts = deferrals(self.domain.initial if start is None else start, pool) if pool is not None else []
+        if not parts:                   # nothing defers here: one process
+            if pool is not None:
+                pool.close()
             result = self._plan(start)
-        if self.workers > 1:            # what the workers did (parallel.py)
-            result.extras["parallel"] = {"workers": self.workers, **getattr(self, "lookahead_counts", {})}
+            result.extras["parallel"] = {"workers": self.workers, "scheduler": self.scheduler, "deferred": 0}
+            return result
+        c0, w0 = time.process_time(), time.perf_counter()
+        with Refinement(pool, parts) as par:
+            result = self._plan(start)
+            settled = par.settle()
+            if not settled:
+                par.discard()
+        if settled:                     # the wait for the last answers is planning time too
+            result.planning_time_s = time.perf_counter() - w0
+            result.planning_cpu_s = time.process_time() - c0
+        else:
+            result = HierarchicalPlanner(**self._options)._plan(start)
+        result.extras["parallel"] = {"workers": self.workers, "scheduler": self.scheduler,
+                                     **par.report, "planned_again_alone": not settled}
         return result
 
     def _plan(self, start: State | None) -> PlanResult:
@@ -293,17 +323,11 @@ class HierarchicalPlanner:
         """Refine the level's plan step by step (paper, section 3.3): each step kept with its
         refinement, the state moved on; the first step that fails ends it."""
         predicted = p.state                     # the situation as this level's search saw it
-        ahead = Lookahead.open(self, p, res.steps) if self.workers > 1 else None   # parallel.py
-        try:
-            for i, sstep in enumerate(res.steps):
-                with ahead.step(i, p.state) if ahead is not None else nullcontext():
-                    failure = self._refine_step(p, sstep, predicted)
-                if failure is not None:
-                    return failure
-                predicted = sstep.state
-        finally:
-            if ahead is not None:
-                ahead.close()
+        for sstep in res.steps:
+            failure = self._refine_step(p, sstep, predicted)
+            if failure is not None:
+                return failure
+            predicted = sstep.state
         return None
 
     def _refine_step(self, p: _Problem, sstep: SearchStep, predicted: State) -> _Failure | None:

@@ -1,237 +1,288 @@
-"""Parallel refinement: the coming steps of a plan refined in worker processes (issue 25).
+"""Parallel refinement: a black box's expensive answers computed by other processes (issue 25).
 
-The bottom level's sub-problems form a chain: each L1 step's sub-problem starts in the state
-its predecessor's refinement ends in, so they cannot simply be refined side by side. So K
-worker processes, forked where the planner starts on a level's plan, each walk the whole
-chain from the actual start: worker c refines the steps c, c+K, c+2K, ... for real, recording
-every black-box answer, and only predicts the others (it solves them with the black box in a
-cheap predicting mode, which a black box offers where the end of a sub-problem hardly depends
-on its expensive part: the geometric engine assumes planned motions instead of planning
-them), to know where its next step starts. The planner takes the steps in order; for each it
-takes the responsible worker's answers only where the worker refined it from the planner's
-actual start (the same state, the black box's bookkeeping aside), and otherwise, or where
-the worker died, refines the step itself and forks the workers again from there. A
-refinement whose start turns out different is redone; nothing the planner computed is lost,
-and the plan is the plan of one process, answer for answer.
+The bottom level's sub-problems form a chain (each starts where its predecessor's refinement
+ends), so they are not refined side by side. What runs in parallel is what the planner need
+not wait for: a black box may answer a query at once with an assumption ("a motion exists")
+and hand the query itself to a pool of processes, whose answers arrive while the planner goes
+on (the geometric engine's searched motions: setplan_geometry/deferral.py). When the plan is
+made, every answer is awaited; where each came back as assumed, the plan is the plan of one
+process, answer for answer. Where one did not, the planning that built on it is discarded and
+the plan made again in this process alone: the same plan either way, only slower then.
 
-That needs every sub-problem's answer to be a function of its start, goal and the run's seed,
-not of what a process solved before: the planner names the sub-problem each black-box step
-serves (`services[SUBPROBLEM]`, a serial that changes where a bottom-level sub-problem
-starts) and a black box drops its history there.
+Pools: `ForkPool(k)` forks k processes of this one (Linux, macOS); `DaskPool(address)` sends
+the jobs to a Dask distributed cluster (`dask scheduler` / `dask worker`, docs/parallel.md).
+A job is a function of its arguments (and of the answers of the jobs it depends on, passed
+after them); jobs with the same `route` go to the same local process in order, so that one
+that depends on another finds its answer there.
 
 A black box takes part through a value in the state (an instance's role) that offers
-`speculation()` (an object with the context managers `predicting()`, `recording()` (yields
-the table), `primed(table)`, and `absorb(table)`: a table's reusable answers kept) and
-`speculation_key()` (its part of the state without bookkeeping that differs between
-processes). Nothing here knows what the black box is.
+`deferral(pool)`: an object with `begin()`, `settle() -> bool` (every answer as assumed),
+`discard()` (forget what the discarded planning taught beyond pure answers), `end()` and
+`counts`. Nothing here knows what the black box is.
 """
 from __future__ import annotations
 
-import gc
 import os
+import queue
 import signal
-from collections.abc import Callable
-from contextlib import ExitStack, contextmanager
+import threading
+import time
+from collections.abc import Callable, Hashable, Iterable
 from typing import Any
 
 SUBPROBLEM = "setplan.subproblem"     # services key: the serial of the sub-problem being solved
-after_table: Callable[[int], None] | None = None    # tests: called in a worker after each answer sent
-COUNTS = ("workers_started", "taken", "refined_here", "lost", "restarts")
-AHEAD = 2                             # steps per worker a worker may run ahead of the planner
+LOST = object()                       # a job whose process died before answering
 
 
-def settled(state) -> frozenset:
-    """The state without black-box bookkeeping: a worker's start and the actual one compare so."""
-    def value(v: Any) -> Any:
-        key = getattr(v, "speculation_key", None)
-        return key() if key is not None else v
-    return frozenset((i.base, i.id, tuple((k, value(v)) for k, v in i.role_items())) for i in state)
-
-
-def speculations(state) -> list:
-    """The speculation modes offered by the black boxes whose values are in `state`."""
-    out = []
+def deferrals(state, pool) -> list:
+    """The deferrals offered by the black boxes whose values are in `state`."""
+    out, seen = [], set()
     for inst in state:
         for _, v in inst.role_items():
-            make = getattr(v, "speculation", None)
-            if make is not None:
-                out.append(make())
+            make = getattr(v, "deferral", None)
+            if make is not None and id(getattr(v, "model", v)) not in seen:
+                seen.add(id(getattr(v, "model", v)))
+                out.append(make(pool))
     return out
 
 
-@contextmanager
-def _all(specs: list, mode: str, tables: list | None = None):
-    """Every black box in `mode`; `tables`: one argument each (primed)."""
-    with ExitStack() as stack:
-        args = [() if tables is None else (t,) for t in (tables or [None] * len(specs))]
-        yield [stack.enter_context(getattr(s, mode)(*a)) for s, a in zip(specs, args)]
-
-
-class Lookahead:
-    """The steps of one level's plan, refined ahead in forked workers (see the module)."""
-
-    def __init__(self, planner, k: int, steps: list, specs: list, workers: int) -> None:
-        self.planner, self.k, self.steps, self.specs, self.workers = planner, k, steps, specs, workers
-        self.children: list[tuple[Any, Any]] = []      # (process, connection), worker c at index c
-        self.base = -1                  # the step the workers started from
-        self.answers: dict[int, tuple] = {}             # step -> (start key, tables or None)
-        self.ended: dict[int, int] = {}                 # worker -> the step where it stopped
-        self.counts = planner.__dict__.setdefault("lookahead_counts", dict.fromkeys(COUNTS, 0))
-
-    @classmethod
-    def open(cls, planner, p, steps: list) -> Lookahead | None:
-        """A lookahead for problem `p`'s plan where its steps' sub-problems are the bottom
-        level's and a black box there offers speculation; None otherwise."""
-        workers = getattr(planner, "workers", 1)
-        k = p.k + 1
-        if workers < 2 or k != len(planner.domain.levels) - 1 or planner._formula[planner.domain.levels[k]] \
-                or planner.executor is not None or planner.learner is not None or len(steps) < 2:
-            return None
+def open_pool(workers: int, scheduler: str | None):
+    """The pool `setplan plan --workers K` / `--scheduler ADDRESS` asks for (None: plan in one
+    process). K processes in all: the planner and K - 1 forked helpers."""
+    if scheduler:
+        return DaskPool(scheduler)
+    if workers > 1:
         import multiprocessing as mp
-        if "fork" not in mp.get_all_start_methods():
-            return None                 # the workers are forked: elsewhere one process plans alone
-        specs = speculations(p.state)
-        return cls(planner, k, steps, specs, workers) if specs else None
+        if "fork" in mp.get_all_start_methods():
+            return ForkPool(workers - 1)
+    return None
 
-    # ------------------------------------------------------------------ the planner's side
-    @contextmanager
-    def step(self, i: int, actual):
-        """Around the planner's refinement of step `i` from `actual`: the responsible
-        worker's answers primed where it refined the step from `actual`."""
-        table = self._take(i, actual)
-        self.counts["taken" if table is not None else "refined_here"] += 1
-        with _all(self.specs, "primed", table or [None] * len(self.specs)):
-            yield
 
-    def close(self) -> None:
-        self._abandon()
+class ForkPool:
+    """k forked processes answering jobs in the order sent (per route), off the planner's thread:
+    a sender and a receiver thread per process keep the planner from ever blocking on a pipe."""
 
-    def _take(self, i: int, actual) -> list | None:
-        if not self.children:
-            if len(self.steps) - i < 2:
-                return None             # the last step: nothing to overlap it with
-            self._start(i, actual)
-        c = (i - self.base) % self.workers
-        self.progress.value = i
-        while i not in self.answers and self.ended.get(c, len(self.steps)) > i:
-            self._receive(c)
-        key, table = self.answers.pop(i, (None, None))
-        if key == hash(settled(actual)):
-            return table
-        # not refined from where the planner is: its own, and the workers start again after it
-        self.counts["restarts"] += 1
-        self._abandon()
+    def __init__(self, processes: int) -> None:
+        self.processes = processes
+        self.children: list[dict] = []
+        self._ids = 0
+        self._where: dict[int, int] = {}          # job -> process index
+        self._routes: dict[Hashable, int] = {}
+        self._inbox: queue.SimpleQueue = queue.SimpleQueue()
+        self.counts = {"processes": processes, "lost": 0}
+
+    def share(self, obj: Any) -> None:
+        """What every job needs (a forked process has it already)."""
         return None
 
-    # ------------------------------------------------------------------ workers
-    def _start(self, i: int, start) -> None:
-        import multiprocessing as mp
-        ctx = mp.get_context("fork")
-        self.base, self.answers, self.ended = i, {}, {}
-        self.progress = ctx.Value("i", i, lock=False)      # the step the planner takes next
-        gc.freeze()             # the workers' collections do not walk (and copy) the planner's objects
-        try:
-            for c in range(self.workers):
-                recv, send = ctx.Pipe(duplex=False)
-                proc = ctx.Process(target=_work, args=(self, i, start, c, send), daemon=True)
-                proc.start()
-                send.close()
-                self.children.append((proc, recv))
-                self.counts["workers_started"] += 1
-        finally:
-            gc.unfreeze()
+    def submit(self, fn: Callable, args: tuple, deps: Iterable[int] = (), route: Hashable = None) -> int:
+        if not self.children:
+            self._start()
+        deps = list(deps)
+        if deps and deps[0] in self._where:
+            c = self._where[deps[0]]                  # where the answer it depends on is
+        else:
+            c = self._routes.setdefault(route, len(self._routes) % self.processes)
+        self._ids += 1
+        self._where[self._ids] = c
+        self.children[c]["open"].add(self._ids)
+        self.children[c]["out"].put((self._ids, fn, args, deps))
+        return self._ids
 
-    def _receive(self, c: int) -> None:
-        """One message of worker c: a step's answers, or where it stopped; its end (EOF,
-        a dead worker) is where it stopped."""
-        proc, conn = self.children[c]
-        try:
-            msg = conn.recv()
-        except (EOFError, OSError):
-            self.ended.setdefault(c, -1)
-            proc.join(5)
-            self.counts["lost"] += proc.exitcode not in (0, None)
-            return
-        if msg[0] == "end":
-            self.ended[c] = msg[1]
-            for name, v in msg[2].items():
-                self.counts[name] = self.counts.get(name, 0.0) + v
-            return
-        j, key, tables = msg
-        if tables is not None:
-            for spec, t in zip(self.specs, tables):
-                spec.absorb(t)
-        self.answers[j] = (key, tables)
+    def poll(self) -> list[tuple[int, Any]]:
+        out = []
+        while True:
+            try:
+                item = self._inbox.get_nowait()
+            except queue.Empty:
+                return out
+            out += self._taken(item)
 
-    def _abandon(self) -> None:
-        for proc, conn in self.children:
-            if proc.is_alive():
-                os.kill(proc.pid, signal.SIGKILL)
-            proc.join(5)
-            conn.close()
+    def wait(self) -> list[tuple[int, Any]]:
+        """Every job's answer (jobs of a lost process are left out: the caller computes them)."""
+        out = self.poll()
+        while any(ch["open"] and ch["alive"] for ch in self.children):
+            out += self._taken(self._inbox.get())
+        return out
+
+    def wait_for(self, job: int) -> list[tuple[int, Any]]:
+        """Answers until `job`'s is among them (none more where its process is lost)."""
+        out: list[tuple[int, Any]] = []
+        ch = self.children[self._where[job]]
+        while job in ch["open"] and ch["alive"]:
+            out += self._taken(self._inbox.get())
+        return out
+
+    def close(self) -> None:
+        for ch in self.children:
+            ch["out"].put(None)
+            if ch["proc"].is_alive():
+                ch["proc"].join(2)
+            if ch["proc"].is_alive():
+                os.kill(ch["proc"].pid, signal.SIGKILL)
+                ch["proc"].join(2)
         self.children = []
 
-    # ------------------------------------------------------------------ a worker's chain
-    def _refined(self, start, step, goal):
-        """The planner's own refinement of this sub-problem, where it has one (reuse)."""
-        if not self.planner.reuse:
-            return None
-        hit = self.planner._refined.get((self.k, step.key(), hash(start)))
-        return hit[2] if hit is not None and hit[0] == start and hit[1] == goal else None
+    # ------------------------------------------------------------------ internals
+    def _taken(self, item) -> list[tuple[int, Any]]:
+        c, job, value = item
+        ch = self.children[c]
+        if job is None:                               # the process ended
+            ch["alive"] = False
+            self.counts["lost"] += bool(ch["open"])
+            return []
+        ch["open"].discard(job)
+        return [] if value is LOST else [(job, value)]
 
-    def _problem(self, j: int, start) -> tuple | None:
-        """(step, goal) of step j's sub-problem from `start`, as the planner makes it."""
-        from ..goals import step_goal
-        from ..operators import OperatorFailure
-        sstep = self.steps[j]
-        step = self.planner._rebind(sstep.step, start)
-        if step is None:
-            return None
+    def _start(self) -> None:
+        import multiprocessing as mp
+        ctx = mp.get_context("fork")
+        ends = []
+        for _ in range(self.processes):          # every process forked before any thread starts
+            recv_job, send_job = ctx.Pipe(duplex=False)
+            recv_ans, send_ans = ctx.Pipe(duplex=False)
+            proc = ctx.Process(target=_serve, args=(recv_job, send_ans), daemon=True)
+            proc.start()
+            recv_job.close()
+            send_ans.close()
+            ends.append((send_job, recv_ans))
+            self.children.append({"proc": proc, "out": queue.SimpleQueue(), "open": set(), "alive": True})
+        for c, (send_job, recv_ans) in enumerate(ends):
+            threading.Thread(target=_send, args=(c, self.children[c]["out"], send_job, self._inbox),
+                             daemon=True).start()
+            threading.Thread(target=_receive, args=(c, recv_ans, self._inbox), daemon=True).start()
+
+
+def _send(c: int, out: queue.SimpleQueue, conn, inbox: queue.SimpleQueue) -> None:
+    """Send the jobs to process c; one that cannot be sent (its process gone, or a job that
+    does not pickle) comes back unanswered, for the caller to compute."""
+    while True:
+        item = out.get()
+        if item is None:
+            conn.close()
+            return
         try:
-            outcome = sstep.outcome if step is sstep.step else step.operator.apply(step, start,
-                                                                                   self.planner.services)[1]
-        except OperatorFailure:
-            return None
-        return step, step_goal(step, outcome)
+            conn.send(item)
+        except Exception:  # noqa: BLE001 - whatever it was, the job is answered elsewhere
+            inbox.put((c, item[0], LOST))
 
 
-def _work(look: Lookahead, i: int, state, c: int, conn) -> None:
-    """Worker c: walk the plan's steps from step i's actual start; refine its own steps (i+c,
-    i+c+K, ...) recording the black boxes' answers, sent as each is complete, and predict
-    the others; stop where a step cannot be made or fails."""
-    gc.disable()                # short-lived: its garbage goes with it
-    planner = look.planner
-    planner.progress = None
-    import time
-    cpu = {"cpu_refining": 0.0, "cpu_predicting": 0.0}
-    j = i
-    while j < len(look.steps):
-        while j - look.progress.value > AHEAD * look.workers:
-            time.sleep(0.005)           # far enough ahead: a failure of the planner's step would waste it
-        problem = look._problem(j, state)
-        if problem is None:
-            break
-        step, goal = problem
-        mine = (j - i) % look.workers == c
-        sub = look._refined(state, step, goal)
-        if sub is not None:             # the planner has it already
-            if mine:
-                conn.send((j, hash(settled(state)), None))
-        elif mine:
-            c0 = time.process_time()
-            with _all(look.specs, "recording") as tables:
-                sub = planner._solve(look.k, state, goal, step)
-            cpu["cpu_refining"] += time.process_time() - c0
-            conn.send((j, hash(settled(state)), tables))
-            if after_table is not None:
-                after_table(j)
-        else:
-            c0 = time.process_time()
-            with _all(look.specs, "predicting"):
-                sub = planner._solve(look.k, state, goal, step)
-            cpu["cpu_predicting"] += time.process_time() - c0
-        if not sub.ok:
-            break
-        state, j = sub.state, j + 1
-    conn.send(("end", j + 1, cpu))
-    conn.close()
+def _receive(c: int, conn, inbox: queue.SimpleQueue) -> None:
+    while True:
+        try:
+            job, value = conn.recv()
+        except (EOFError, OSError):
+            inbox.put((c, None, None))
+            return
+        inbox.put((c, job, value))
+
+
+def _serve(jobs, answers) -> None:
+    """A forked process: answer each job in order; the answers of earlier ones stay here for
+    the jobs that depend on them."""
+    import gc
+    gc.freeze()                 # the planner's objects, inherited: never walked (or copied) here
+    known: dict[int, Any] = {}
+    while True:
+        try:
+            item = jobs.recv()
+        except (EOFError, OSError):
+            return
+        job, fn, args, deps = item
+        value = fn(*args, *[known.get(d, (None, {}))[0] for d in deps])
+        known[job] = value
+        answers.send((job, value))
+        if _after_answer is not None:
+            _after_answer(job)
+
+
+_after_answer: Callable[[int], None] | None = None     # tests: called in a process after each answer
+
+
+class DaskPool:
+    """Jobs as tasks of a Dask distributed cluster; one that depends on others gets their
+    answers from the cluster (a lost worker's tasks are computed again elsewhere by Dask)."""
+
+    def __init__(self, address: str) -> None:
+        try:
+            from distributed import Client
+        except ImportError as exc:          # the [dask] extra
+            raise RuntimeError("--scheduler needs Dask distributed: pip install 'setplan[dask]'") from exc
+        self.client = Client(address, timeout=30)
+        self.futures: dict[int, Any] = {}
+        self._open: set[int] = set()
+        self._ids = 0
+        self.counts = {"scheduler": address, "workers": len(self.client.scheduler_info().get("workers", {}))}
+
+    def share(self, obj: Any):
+        return self.client.scatter(obj, broadcast=True, hash=False)
+
+    def submit(self, fn: Callable, args: tuple, deps: Iterable[int] = (), route: Hashable = None) -> int:
+        self._ids += 1
+        deps_f = [self.futures[d] for d in deps]
+        self.futures[self._ids] = self.client.submit(_first_of, fn, args, *deps_f, pure=False)
+        self._open.add(self._ids)
+        return self._ids
+
+    def poll(self) -> list[tuple[int, Any]]:
+        done = [j for j in self._open if self.futures[j].done()]
+        return self._collect(done)
+
+    def wait(self) -> list[tuple[int, Any]]:
+        from distributed import wait
+        wait([self.futures[j] for j in self._open])
+        return self._collect(list(self._open))
+
+    def wait_for(self, job: int) -> list[tuple[int, Any]]:
+        self.futures[job].result()
+        return self._collect([job]) if job in self._open else []
+
+    def close(self) -> None:
+        self.client.close()
+
+    def _collect(self, jobs: list[int]) -> list[tuple[int, Any]]:
+        out = []
+        for j in sorted(jobs):
+            self._open.discard(j)
+            out.append((j, self.futures[j].result()))
+        return out
+
+
+def _first_of(fn: Callable, args: tuple, *deps):
+    """A Dask task: fn with the first part of each dependency's answer (as a forked process does)."""
+    return fn(*args, *[d[0] if d is not None else None for d in deps])
+
+
+class Refinement:
+    """One plan made with a pool: the black boxes deferring, every answer settled at the end."""
+
+    def __init__(self, pool, parts: list) -> None:
+        self.pool, self.parts = pool, parts
+        self.report: dict[str, Any] = {}
+
+    def __enter__(self) -> Refinement:
+        self._t = time.perf_counter()
+        for d in self.parts:
+            d.begin()
+        return self
+
+    def settle(self) -> bool:
+        """Every answer in; True where all came back as assumed."""
+        t0 = time.perf_counter()
+        settled = [d.settle() for d in self.parts]      # every part settled, also after one that failed
+        ok = all(settled)
+        self.report["waited_s"] = round(time.perf_counter() - t0, 3)
+        return ok
+
+    def discard(self) -> None:
+        for d in self.parts:
+            d.discard()
+
+    def __exit__(self, *exc) -> None:
+        for d in self.parts:
+            d.end()
+        for d in self.parts:
+            for k, v in d.counts.items():
+                self.report[k] = self.report.get(k, 0) + v
+        self.report.update(self.pool.counts)
+        self.pool.close()

@@ -48,6 +48,10 @@ class GeoCache:
         table[key] = val
         return val
 
+    def put(self, kind: str, key_parts: Any, value: Any) -> None:
+        """An answer computed elsewhere for this key (kept where one is known already)."""
+        self.store[kind].setdefault(make_key(key_parts, self.decimals), value)
+
     def peek(self, kind: str, key_parts: Any) -> Any:
         """The stored value, or None; counts nothing (a prediction's look, not a query)."""
         return self.store[kind].get(make_key(key_parts, self.decimals))

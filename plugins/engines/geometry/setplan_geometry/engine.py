@@ -104,12 +104,12 @@ class GeoEngine(HandSkills, ToolSkills, Placing, Primitives, StateUpdates):
         self._steps = itertools.count(1)    # the salts of the L2 steps' keys in `results` (never reused)
         self.choice: tuple | None = None    # (kind or None, index): the L2 search's choice (choose)
         self.direct_first = False           # the next motion only as a straight joint line (move)
+        self.path_first = False             # the next motion's path is taken at once: not deferred
         self.motion_log: list = []          # (tag, how solved, seconds) per computed motion
         self.refuted: dict | None = None    # the running skill's refuted configuration (refute)
         self.subproblem = None              # the planner's sub-problem the history belongs to
-        self.optimistic = False             # speculation.py: planned motions assumed, not planned
-        self.recorded: dict | None = None   # speculation.py: skill runs kept for another process
-        self.primed: dict | None = None     # speculation.py: skill runs another process made
+        self.deferral = None                # deferral.py: searched motions planned by other processes
+        self._pose_Ts: dict = {}            # pose -> its (read-only) matrix, shared by snapshots
 
     def gripper(self, arm: str) -> tuple[str, ...]:
         return self.arms.gripper(arm)

@@ -54,6 +54,7 @@ class MotionResult:
     straight: bool = False
     blocked_at: np.ndarray | None = None     # a tcp line's first joint state in collision
     blocked_by: tuple = ()                   # the pairs colliding there
+    pending: int | None = None               # deferral.py: assumed found, planned elsewhere (its job)
 
 
 @lru_cache(maxsize=4096)
@@ -77,11 +78,8 @@ def _coarse_to_fine(n: int) -> tuple[np.ndarray, ...]:
 
 def segment_valid(scene: Scene, a: np.ndarray, b: np.ndarray, step: float = CHECK_STEP) -> bool:
     """Every state at <= step rad along the joint line a -> b is valid (end points included)."""
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    d = b - a
-    n = max(1, int(np.ceil(np.abs(d).max() / step)))
     valid = scene.valid
-    return all(valid(a + d * t) for t in _coarse_to_fine(n))
+    return all(valid(q) for q in segment_states(a, b, step))
 
 
 def path_valid(scene: Scene, path: np.ndarray, step: float = CHECK_STEP) -> bool:
@@ -112,6 +110,27 @@ def _densify(path: np.ndarray, max_step: float) -> np.ndarray:
     return np.stack(out)
 
 
+def direct(scene: Scene, qs: np.ndarray, qg: np.ndarray) -> MotionResult | None:
+    """What `plan` answers before trying via points or RRT: a start or goal in collision (no
+    motion), or the straight joint line; None where it must search."""
+    t0 = time.perf_counter()
+    if not scene.valid(qs):
+        return MotionResult(False, None, f"start configuration in collision: {scene.colliding_pairs(qs)[:3]}")
+    if not scene.valid(qg):
+        return MotionResult(False, None, f"goal configuration in collision: {scene.colliding_pairs(qg)[:3]}")
+    if segment_valid(scene, qs, qg):
+        return MotionResult(True, np.stack([qs, qg]), "straight line", time.perf_counter() - t0, True)
+    return None
+
+
+def segment_states(a: np.ndarray, b: np.ndarray, step: float = CHECK_STEP):
+    """The states `segment_valid` checks on the joint line a -> b, in its order."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    d = b - a
+    n = max(1, int(np.ceil(np.abs(d).max() / step)))
+    return (a + d * t for t in _coarse_to_fine(n))
+
+
 def plan(scene: Scene, q_start, q_goal, time_limit: float = 5.0, seed: int = 1, range_: float = 0.5,
          simplify_time: float = 0.0, n_out: int = 0, vias=(), try_time: float = 0.75,
          max_checks: int | None = None, try_checks: int | None = None) -> MotionResult:
@@ -128,12 +147,9 @@ def plan(scene: Scene, q_start, q_goal, time_limit: float = 5.0, seed: int = 1, 
     and the query (`seed_ompl`), so that it does not depend on earlier queries either."""
     qs, qg = np.asarray(q_start, float), np.asarray(q_goal, float)
     t0 = time.perf_counter()
-    if not scene.valid(qs):
-        return MotionResult(False, None, f"start configuration in collision: {scene.colliding_pairs(qs)[:3]}")
-    if not scene.valid(qg):
-        return MotionResult(False, None, f"goal configuration in collision: {scene.colliding_pairs(qg)[:3]}")
-    if segment_valid(scene, qs, qg):
-        return MotionResult(True, np.stack([qs, qg]), "straight line", time.perf_counter() - t0, True)
+    first = direct(scene, qs, qg)
+    if first is not None:
+        return first
     n = len(qs)
     for via in vias:
         via = [np.asarray(v, float) for v in via]

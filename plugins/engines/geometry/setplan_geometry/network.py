@@ -76,10 +76,12 @@ def _enter(handle, ctx) -> None:
         eng.begin_subproblem(key)
 
 
-def _run(handle, skill: str, discrete, outcome, state, choice, direct: bool = False, replay: bool = False):
+def _run(handle, skill: str, discrete, outcome, state, choice, direct: bool = False, replay: bool = False,
+         path_first: bool = False):
     """The cell's geometric model runs `skill` with the engine restricted to `choice`
     ((kind or None, index) or None) and, where `direct`, its first motion to a straight joint
-    line; returns (SkillResult, the resolved choice). Every successful run is recorded
+    line (or, where `path_first`, a motion whose path the caller takes now: never deferred,
+    deferral.py); returns (SkillResult, the resolved choice). Every successful run is recorded
     (GeoEngine.skill_runs); a validator's `replay` of the same run checks that record's
     trajectories (recheck.py) instead of planning them again."""
     eng = handle.model.engine
@@ -92,24 +94,17 @@ def _run(handle, skill: str, discrete, outcome, state, choice, direct: bool = Fa
             if problem:
                 raise OperatorFailure(f"{skill} ({LEVEL}): the planned trajectories do not hold: {problem}")
             return done
-    primed = eng.primed.get(run_key) if eng.primed is not None else None
-    if primed is not None:              # another process's run (speculation.py)
-        geo, resolved, untouched, taught = primed
-        eng.restore(taught)
-    else:
-        before = getattr(eng, "choice", None)
-        eng.choice, eng.direct_first = choice, direct
-        eng.refuted = None
-        try:
-            geo = handle.model.run(skill, discrete, outcome, state)
-            resolved = eng.choice
-            untouched = eng.direct_first       # the run ended before its first motion
-            if not geo.ok and geo.detail is None and eng.refuted is not None:
-                geo = replace(geo, detail=eng.refuted)
-        finally:
-            eng.choice, eng.direct_first, eng.refuted = before, False, None
-        if eng.recorded is not None:
-            eng.recorded[run_key] = (geo, resolved, untouched, eng.history())
+    before = getattr(eng, "choice", None)
+    eng.choice, eng.direct_first, eng.path_first = choice, direct, path_first
+    eng.refuted = None
+    try:
+        geo = handle.model.run(skill, discrete, outcome, state)
+        resolved = eng.choice
+        untouched = eng.direct_first       # the run ended before its first motion
+        if not geo.ok and geo.detail is None and eng.refuted is not None:
+            geo = replace(geo, detail=eng.refuted)
+    finally:
+        eng.choice, eng.direct_first, eng.path_first, eng.refuted = before, False, False, None
     memory = handle.memory
     if direct and untouched and not geo.ok and choice is not None:
         # within the sub-problem only: the run's answer depends on the sub-problem's history
@@ -118,7 +113,7 @@ def _run(handle, skill: str, discrete, outcome, state, choice, direct: bool = Fa
         memory.kind.setdefault(skill, resolved[0] if resolved else None)
     memory.views[skill] = any(e.get("kind") == "localize" for t in geo.trajectories for e in t.events) \
         or memory.views.get(skill, False)
-    if geo.ok and not eng.optimistic:
+    if geo.ok:
         eng.skill_runs[run_key] = (geo, resolved)
     return geo, resolved
 
@@ -220,7 +215,7 @@ def reach_operator(l1: Operator, level: str = LEVEL) -> Operator:
         if via and (h.model.engine.subproblem, h.state.key(), _l1.name, _ids(discrete), k) in h.memory.hopeless:
             raise OperatorFailure(f"{name} ({level}) choice {k}: fails before any motion (no via helps)")
         geo, resolved = _run(h, _l1.name, discrete, _discrete_outcome(_l1, discrete, ctx), h.state, (None, k),
-                             direct=not via, replay=ctx.replay)
+                             direct=not via, replay=ctx.replay, path_first=via)
         if not geo.ok:
             raise OperatorFailure(f"{name} ({level}) choice {k}{' via' if via else ''}: {geo.reason}",
                                   detail=geo.detail)

@@ -12,7 +12,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from .motion import MotionResult, plan, segment_valid, tcp_line
+from .deferral import Ref
+from .motion import MotionResult, direct, plan, segment_valid, tcp_line
 from .scene import Scene
 from .se3 import T_from_pose
 from .state import GeoState, Trajectory
@@ -26,6 +27,25 @@ class Primitives:
 
     # ------------------------------------------------------------ world views
     def snapshot(self, s: GeoState) -> WorldSnapshot:
+        """The state as a collision snapshot: made once per (immutable) state, and read-only
+        (its pose matrices are shared with other snapshots where a pose did not change)."""
+        memo = s.__dict__.get("_snap_memo")
+        if memo is not None and memo[0] == id(self):
+            return memo[1]
+        snap = self._snapshot(s)
+        object.__setattr__(s, "_snap_memo", (id(self), snap))
+        return snap
+
+    def _pose_T(self, p) -> np.ndarray:
+        T = self._pose_Ts.get(p)
+        if T is None:
+            if len(self._pose_Ts) > 50_000:
+                self._pose_Ts.clear()
+            T = self._pose_Ts[p] = T_from_pose(p)
+            T.flags.writeable = False
+        return T
+
+    def _snapshot(self, s: GeoState) -> WorldSnapshot:
         held: dict[str, list[tuple[str, np.ndarray]]] = {}
         finger: dict[str, float] = {}
         for arm, h in s.held.items():
@@ -39,7 +59,7 @@ class Primitives:
             held[arm] = lst
             finger[arm] = self.finger_width.get(obj, self.world.objects[obj].size[1] / 2)
         return WorldSnapshot({a: np.asarray(q, float) for a, q in s.arm_q.items()},
-                             {n: T_from_pose(p) for n, p in s.object_pose.items()}, held, finger)
+                             {n: self._pose_T(p) for n, p in s.object_pose.items()}, held, finger)
 
     def _rel(self, s: GeoState, root: str, child: str) -> np.ndarray:
         """Pose of child in root's frame through the attachment chain."""
@@ -75,22 +95,31 @@ class Primitives:
             del mem[IK_MEMORY:]
         return q
 
-    def vias(self, tag, scene: Scene, q0, q1) -> list[list[np.ndarray]]:
+    def vias(self, tag, scene: Scene, q0, q1) -> list[list]:
         """Via-point candidates for a joint motion, tried before RRT: earlier solutions of the
-        same phase (a loop over like parts repeats near-identical motions), then retracted postures
-        (ready, and start/goal pulled half-way towards ready). Each is collision-checked."""
-        out = [list(v) for v in self.experience.get(tag, ())]
+        same phase (a loop over like parts repeats near-identical motions; a `Ref` to one
+        still being planned elsewhere: deferral.py), then retracted postures (ready, and
+        start/goal pulled half-way towards ready). Each is collision-checked."""
+        out = [[v] if isinstance(v, Ref) else list(v) for v in self.experience.get(tag, ())]
         if len(scene.moving) == 1:
             r = self.kin[scene.moving[0]].q_ready
             q0, q1 = np.asarray(q0, float), np.asarray(q1, float)
             out += [[r], [0.5 * (q0 + r), 0.5 * (q1 + r)], [0.5 * (0.5 * (q0 + q1) + r)]]
         return out
 
-    def remember(self, tag, path: np.ndarray) -> None:
-        if tag is None or len(path) < 3:
+    def remember(self, tag, r: MotionResult) -> None:
+        """A searched motion's interior waypoints as the phase's next via points (its job's
+        `Ref` while it is planned elsewhere)."""
+        if tag is None or not r.ok or r.straight:
+            return
+        if r.pending is not None:
+            entry = Ref(r.pending)
+        elif len(r.path) >= 3:
+            entry = np.array(r.path[1:-1])
+        else:
             return
         lst = self.experience.setdefault(tag, [])
-        lst.insert(0, np.array(path[1:-1]))
+        lst.insert(0, entry)
         del lst[self.n_experience:]
 
     def move(self, s: GeoState, scene: Scene, allowed: frozenset, q0, q1, tag=None) -> MotionResult:
@@ -101,16 +130,10 @@ class Primitives:
                 return MotionResult(True, np.stack([q0, q1]), "straight line", 0.0, True)
             return MotionResult(False, None, "no straight joint line (a via point may help)")
         vias = self.vias(tag, scene, q0, q1)         # in the key: the answer depends on them
+        now, self.path_first = self.path_first, False
+        if self.deferral is not None and now:        # its path is needed now: the via points it names too
+            vias = self.deferral.resolved(vias)
         key = ("motion", scene.moving, s.key(), allowed, np.asarray(q0), np.asarray(q1), vias)
-        if self.optimistic:                 # a prediction: assumed, neither planned nor cached
-            r = self.cache.peek("motion", key)
-            if r is None:
-                return MotionResult(True, np.stack([np.asarray(q0, float), np.asarray(q1, float)]),
-                                    "assumed (a prediction)")
-            r = _exact_ends(r, q0, q1)
-            if r.ok and not r.straight:
-                self.remember(tag, r.path)
-            return r
 
         def compute() -> MotionResult:
             r = plan(scene, q0, q1, self.plan_time, self.seed + 1, vias=vias,
@@ -118,9 +141,18 @@ class Primitives:
             self.motion_log.append((tag, r.reason if r.ok else "failed", r.t_plan))
             return r
 
-        r = _exact_ends(self.cache.get_or_compute("motion", key, compute), q0, q1)
-        if r.ok and not r.straight:         # as for IK: computed or cached, the same history
-            self.remember(tag, r.path)
+        if self.deferral is not None and not now:   # searched elsewhere (deferral.py), answered here where it need not be
+            r = self.cache.peek("motion", key)
+            if r is None:
+                r = direct(scene, np.asarray(q0, float), np.asarray(q1, float))
+                if r is not None:
+                    self.cache.put("motion", key, r)
+                else:
+                    r = self.deferral.move(scene, allowed, q0, q1, vias, key, tag)
+        else:
+            r = self.cache.get_or_compute("motion", key, compute)
+        r = _exact_ends(r, q0, q1)
+        self.remember(tag, r)               # as for IK: computed or cached, the same history
         return r
 
     def line(self, arm: str, scene: Scene, q0, T0, T1, n: int = 8) -> MotionResult:
@@ -134,7 +166,12 @@ class Primitives:
         sc, snap, al = self.scene(s, [arm], allowed)
         held = s.held.get(arm)
         r = self.move(s, sc, al, np.asarray(s.arm_q[arm]), q_goal, (arm, phase, held[0] if held else None))
-        return r, (self.traj(arm, phase, r.path, snap, [arm], al, held[0] if held else None) if r.ok else None)
+        if not r.ok:
+            return r, None
+        t = self.traj(arm, phase, r.path, snap, [arm], al, held[0] if held else None)
+        if r.pending is not None:           # its path comes from the motion's job
+            self.deferral.awaiting(r.pending, t)
+        return r, t
 
     def _line(self, s: GeoState, arm: str, T_goal: np.ndarray, phase: str, allowed=()):
         sc, snap, al = self.scene(s, [arm], allowed)

@@ -36,7 +36,7 @@ def recheck(engine, s: GeoState, geo: SkillResult) -> str:
         for a, qa in t.snapshot.arm_q.items():
             if a not in t.moving and a in q and float(np.abs(np.asarray(qa, float) - q[a]).max()) > TOLERANCE:
                 return f"{what}: runs in a world with arm {a} elsewhere than the state has it"
-        scene = engine.world.scene(t.snapshot, t.moving, t.allowed)
+        scene = engine.world.checks(t.snapshot, t.moving, t.allowed)     # kept verdicts first
         if not scene.valid(path[0]):
             return f"{what}: starts in collision or outside the joint limits: {scene.colliding_pairs(path[0])[:3]}"
         for k in range(len(path) - 1):

@@ -52,15 +52,11 @@ class GeoHandle:
         """The handle of a later state of the same run (its memory; `rest`: see the class)."""
         return GeoHandle(state, self.model, salt, self.memory, rest)
 
-    def speculation_key(self):
-        """The geometric state alone, without the step's salt: two handles with equal keys
-        stand for the same world (setplan.planning.parallel compares predicted starts so)."""
-        return self.state.key()
-
-    def speculation(self):
-        """The engine's speculation modes (speculation.py), for setplan.planning.parallel."""
-        from .speculation import Speculation
-        return Speculation(self.model.engine)
+    def deferral(self, pool):
+        """Searched motions planned by `pool`'s processes while the planner goes on
+        (deferral.py), for setplan.planning.parallel."""
+        from .deferral import Deferral
+        return Deferral(self.model.engine, pool, self.memory)
 
     def __hash__(self) -> int:
         return hash(self._key)

@@ -155,6 +155,7 @@ class CollisionWorld:
 
     def __init__(self, arms: ArmsModel, objects: dict[str, ObjectSpec], margin: float = 0.01) -> None:
         self.margin = margin
+        self.recipe = (list(arms.arms.values()), dict(objects), margin)    # what builds this world again
         self.dual = self.arms = arms       # `dual`: the name the scenes and motion planner use
         self.objects = dict(objects)
         pad = margin / 2
@@ -220,6 +221,29 @@ class CollisionWorld:
         if sc is not None:
             self._scenes.move_to_end(sig)
             return sc
+        sc = self._scenes[sig] = Scene(self, snap, moving, allowed, self._memo_of(sig))
+        if len(self._scenes) > self.SCENE_CACHE:
+            self._scenes.popitem(last=False)
+        return sc
+
+
+    def checks(self, snap: WorldSnapshot, moving: Iterable[str], allowed: Iterable[Iterable[str]] = ()) -> KeptChecks:
+        """The state checks of a scene without building it while every state asked was
+        checked before in these surroundings (the validator's re-check of planned paths)."""
+        moving, allowed = tuple(moving), {frozenset(p) for p in allowed}
+        sig = surroundings(snap, moving, allowed)
+        return KeptChecks(lambda: self.scene(snap, moving, allowed), self._scenes.get(sig) or None,
+                          self._memo_of(sig))
+
+    def learn(self, snap: WorldSnapshot, moving: Iterable[str], allowed: Iterable[Iterable[str]],
+              verdicts: dict[bytes, bool]) -> None:
+        """State checks made elsewhere (another process planning in the same world)."""
+        memo = self._memo_of(surroundings(snap, tuple(moving), {frozenset(p) for p in allowed}))
+        for k, v in verdicts.items():
+            memo.setdefault(k, v)
+
+    def _memo_of(self, sig: bytes) -> dict[bytes, bool]:
+        """The state checks kept for these surroundings (the oldest surroundings dropped)."""
         memo = self._verdicts.get(sig)
         if memo is None:
             memo = self._verdicts[sig] = {}
@@ -227,10 +251,28 @@ class CollisionWorld:
                 self._verdicts.popitem(last=False)
         else:
             self._verdicts.move_to_end(sig)
-        sc = self._scenes[sig] = Scene(self, snap, moving, allowed, memo)
-        if len(self._scenes) > self.SCENE_CACHE:
-            self._scenes.popitem(last=False)
-        return sc
+        return memo
+
+
+class KeptChecks:
+    """`valid` and `colliding_pairs` of a scene, from the kept verdicts where they have the
+    state; the scene itself is built at the first state they lack."""
+
+    def __init__(self, build, scene: Scene | None, memo: dict[bytes, bool]) -> None:
+        self._build, self._scene, self._memo = build, scene, memo
+
+    def scene(self) -> Scene:
+        if self._scene is None:
+            self._scene = self._build()
+        return self._scene
+
+    def valid(self, q: np.ndarray) -> bool:
+        q = np.asarray(q, float)
+        r = self._memo.get(q.tobytes())
+        return self.scene().valid(q) if r is None else r
+
+    def colliding_pairs(self, q: np.ndarray) -> list[tuple[str, str]]:
+        return self.scene().colliding_pairs(q)
 
 
 def surroundings(snap: WorldSnapshot, moving: tuple[str, ...], allowed: set[frozenset[str]]) -> bytes:
