@@ -26,9 +26,10 @@ import numpy as np
 
 from .cache import make_key
 from .motion import MotionResult, plan, segment_states
-from .world import ArmsModel, CollisionWorld, WorldSnapshot
+from .world import ArmsModel, CollisionWorld, WorldSnapshot, surroundings
 
 _WORLDS: dict[str, CollisionWorld] = {}     # world key -> the world jobs run in (this process's)
+LINE_SHARE = 4          # a straight line's states checked at once: one in this many (the coarsest)
 
 
 @dataclass(frozen=True)
@@ -59,10 +60,7 @@ def solve_job(world_key: str, recipe, job: MotionJob, *known: MotionResult | Non
     """The answer to a job (a MotionResult) with the verdicts of the states its path runs
     through (so that the validator's re-check in the planner's process finds them); `known`:
     the answers of the jobs its Refs name, in the order they appear."""
-    world = _WORLDS.get(world_key)
-    if world is None:               # a Dask worker: the world is built once, from its recipe
-        arms, objects, margin = recipe
-        world = _WORLDS[world_key] = CollisionWorld(ArmsModel(arms), objects, margin)
+    world = _world(world_key, recipe)
     answers = iter(known)
     vias = []
     for via in job.vias:
@@ -86,6 +84,44 @@ def solve_job(world_key: str, recipe, job: MotionJob, *known: MotionResult | Non
     return r, verdicts
 
 
+@dataclass
+class LineJob:
+    """The rest of a straight joint line's check: its states after the first `done` (in the
+    coarse-to-fine order `segment_valid` checks them), which the engine checked itself."""
+
+    snapshot: WorldSnapshot
+    moving: tuple[str, ...]
+    allowed: frozenset
+    q0: np.ndarray
+    q1: np.ndarray
+    done: int
+
+
+def check_line(world_key: str, recipe, job: LineJob):
+    """Whether the rest of a straight joint line is free (a MotionResult), with the verdicts."""
+    world = _world(world_key, recipe)
+    scene = world.scene(job.snapshot, job.moving, job.allowed)
+    verdicts: dict[bytes, bool] = {}
+    ok = True
+    for q in list(segment_states(job.q0, job.q1))[job.done:]:
+        v = verdicts[q.tobytes()] = scene.valid(q)
+        if not v:
+            ok = False
+            break
+    r = MotionResult(ok, np.stack([job.q0, job.q1]) if ok else None,
+                     "straight line" if ok else "the straight joint line collides between the states checked first",
+                     straight=ok)
+    return r, verdicts
+
+
+def _world(world_key: str, recipe) -> CollisionWorld:
+    world = _WORLDS.get(world_key)
+    if world is None:               # a Dask worker: the world is built once, from its recipe
+        arms, objects, margin = recipe
+        world = _WORLDS[world_key] = CollisionWorld(ArmsModel(arms), objects, margin)
+    return world
+
+
 def refs(vias: list) -> list[int]:
     """The jobs a via list names, in order."""
     return [v[0].job for v in vias if v and isinstance(v[0], Ref)]
@@ -101,7 +137,7 @@ class Deferral:
     def __init__(self, engine, pool, memory=None) -> None:
         self.engine, self.pool, self.memory = engine, pool, memory
         self.world_key = f"{id(engine.world)}-{next(self._keys)}"
-        self.specs: dict[int, tuple[MotionJob, list[int], Any]] = {}   # job -> (query, jobs it names, cache key)
+        self.specs: dict[int, tuple[Any, Any, list[int], Any]] = {}    # job -> (fn, query, jobs it names, cache key)
         self.by_pid: dict[Any, int] = {}
         self.by_key: dict[Any, int] = {}                # a query's key -> its job (asked twice, sent once)
         self.waiting: dict[int, list] = {}              # job -> trajectories whose path it is
@@ -132,9 +168,7 @@ class Deferral:
         for pid, value in self.pool.wait():
             self._arrived(pid, value)
         for job in sorted(set(self.specs) - set(self.answers)):      # lost with its process
-            spec, deps, _ = self.specs[job]
-            self.counts["answered_here"] += 1
-            self._store(job, solve_job(self.world_key, None, spec, *[self.answers.get(d) for d in deps]))
+            self._answer(job)
         for job, trajs in self.waiting.items():
             r = self.answers[job]
             if r.ok:
@@ -168,17 +202,36 @@ class Deferral:
             spec = MotionJob(scene.snap, tuple(scene.moving), frozenset(allowed), q0, q1, vias,
                              eng.seed + 1, eng.plan_time, eng.try_time, eng.plan_checks, eng.try_checks)
             deps = refs(vias)
-            job = len(self.specs) + 1
-            self.specs[job] = (spec, deps, None if deps else key)
+            job = self._submit(solve_job, spec, deps, None if deps else key, tag)
             self.by_key[rounded] = job
-            self.counts["deferred"] += 1
-            pid = self.pool.submit(solve_job, (self.world_key, self._recipe, spec),
-                                   deps=[self._pid[d] for d in deps], route=tag)
-            self.by_pid[pid] = job
-            self._pid[job] = pid
-            for p, value in self.pool.poll():
-                self._arrived(p, value)
         return MotionResult(True, np.stack([q0, q1]), "deferred", pending=job)
+
+    def straight(self, scene, allowed: frozenset, q0, q1) -> MotionResult:
+        """A straight joint line (a direct reach): its first states checked here, in the
+        order that finds a collision soonest (one in LINE_SHARE); the rest as a job, assumed free."""
+        q0, q1 = np.asarray(q0, float), np.asarray(q1, float)
+        states = list(segment_states(q0, q1))
+        first = max(2, -(-len(states) // LINE_SHARE))
+        if not all(scene.valid(q) for q in states[:first]):
+            return MotionResult(False, None, "no straight joint line (a via point may help)")
+        if first < len(states):
+            sig = surroundings(scene.snap, tuple(scene.moving), {frozenset(p) for p in allowed})
+            key = ("line", sig, q0.tobytes(), q1.tobytes())
+            if key not in self.by_key:
+                spec = LineJob(scene.snap, tuple(scene.moving), frozenset(allowed), q0, q1, first)
+                self.by_key[key] = self._submit(check_line, spec, [], None, ("line", tuple(scene.moving)))
+        return MotionResult(True, np.stack([q0, q1]), "straight line", 0.0, True)
+
+    def _submit(self, fn, spec, deps: list[int], key, route) -> int:
+        job = len(self.specs) + 1
+        self.specs[job] = (fn, spec, deps, key)
+        self.counts["deferred"] += 1
+        pid = self.pool.submit(fn, (self.world_key, self._recipe, spec), deps=[self._pid[d] for d in deps], route=route)
+        self.by_pid[pid] = job
+        self._pid[job] = pid
+        for p, value in self.pool.poll():
+            self._arrived(p, value)
+        return job
 
     def resolved(self, vias: list) -> list:
         """The via lists with every `Ref` replaced by its job's path (waiting for it), as the
@@ -194,16 +247,14 @@ class Deferral:
         return out
 
     def _answer(self, job: int) -> MotionResult:
-        while job not in self.answers:
-            got = self.pool.poll()
-            if not got:
-                got = self.pool.wait_for(self._pid[job])
-                if not got:                  # its process was lost: answered here
-                    spec, deps, _ = self.specs[job]
-                    self.counts["answered_here"] += 1
-                    self._store(job, solve_job(self.world_key, None, spec, *[self._answer(d) for d in deps]))
-            for p, value in got:
-                self._arrived(p, value)
+        """A job's answer now: arrived, else computed here (a helper may be busy with others
+        before it; the same answer either way, the helper's later one is not used)."""
+        for p, value in self.pool.poll():
+            self._arrived(p, value)
+        if job not in self.answers:
+            fn, spec, deps, _ = self.specs[job]
+            self.counts["answered_here"] += 1
+            self._store(job, fn(self.world_key, None, spec, *[self._answer(d) for d in deps]))
         return self.answers[job]
 
     def awaiting(self, job: int, traj) -> None:
@@ -218,7 +269,7 @@ class Deferral:
     def _store(self, job: int, value) -> None:
         r, verdicts = value
         self.answers[job] = r
-        spec, _deps, key = self.specs[job]
+        _fn, spec, _deps, key = self.specs[job]
         if key is not None:                 # a query with known via points: its answer is cached
             self.engine.cache.put("motion", key, r)
         if verdicts:

@@ -126,6 +126,8 @@ class Primitives:
         if self.direct_first:               # the L2 search asked for a direct reach: this motion
             self.direct_first = False       # is a straight joint line or nothing (network.py)
             q0, q1 = np.asarray(q0, float), np.asarray(q1, float)
+            if self.deferral is not None:   # the line's fine states checked elsewhere (deferral.py)
+                return self.deferral.straight(scene, allowed, q0, q1)
             if scene.valid(q0) and scene.valid(q1) and segment_valid(scene, q0, q1):
                 return MotionResult(True, np.stack([q0, q1]), "straight line", 0.0, True)
             return MotionResult(False, None, "no straight joint line (a via point may help)")
