@@ -182,3 +182,27 @@ def test_a_query_in_the_same_surroundings_reuses_the_scene_and_its_verdicts(worl
     other, _, _ = eng.scene(shifted, [arm])
     assert other is not sc and q.tobytes() not in other._memo
     assert eng.scene(s0, [arm], [("box", "table")])[0] is not sc
+
+
+def test_the_rest_of_a_straight_line_is_checked_as_the_engine_would(world):
+    """deferral.check_line: the states after those checked first, as segment_valid sees them."""
+    from setplan_geometry.deferral import _WORLDS, LineJob, check_line
+    from setplan_geometry.motion import segment_states, segment_valid
+    eng, s0, _ = world
+    arm = next(iter(eng.mounts))
+    sc, snap, al = eng.scene(s0, [arm])
+    q0 = np.asarray(s0.arm_q[arm], float)
+    _WORLDS["test"] = eng.world
+    outcomes = []
+    try:
+        for q1 in (q0 + 0.3, q0 - 1.5, q0 + np.linspace(-2.0, 2.0, len(q0)), q0 + np.linspace(2.0, -2.0, len(q0))):
+            states = list(segment_states(q0, q1))
+            done = len(states) // 4
+            r, verdicts = check_line("test", None, LineJob(snap, (arm,), al, q0, q1, done))
+            assert r.ok == all(sc.valid(q) for q in states[done:])
+            assert r.ok == segment_valid(sc, q0, q1) or not all(sc.valid(q) for q in states[:done])
+            assert verdicts and all(v == sc.valid(np.frombuffer(k)) for k, v in verdicts.items())
+            outcomes.append(r.ok)
+    finally:
+        del _WORLDS["test"]
+    assert True in outcomes and False in outcomes      # free lines and blocked ones among them
