@@ -105,14 +105,6 @@ class ForkPool:
             out += self._taken(self._inbox.get())
         return out
 
-    def wait_for(self, job: int) -> list[tuple[int, Any]]:
-        """Answers until `job`'s is among them (none more where its process is lost)."""
-        out: list[tuple[int, Any]] = []
-        ch = self.children[self._where[job]]
-        while job in ch["open"] and ch["alive"]:
-            out += self._taken(self._inbox.get())
-        return out
-
     def close(self) -> None:
         for ch in self.children:
             ch["out"].put(None)
@@ -232,10 +224,6 @@ class DaskPool:
         from distributed import wait
         wait([self.futures[j] for j in self._open])
         return self._collect(list(self._open))
-
-    def wait_for(self, job: int) -> list[tuple[int, Any]]:
-        self.futures[job].result()
-        return self._collect([job]) if job in self._open else []
 
     def close(self) -> None:
         self.client.close()
