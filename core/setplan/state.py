@@ -8,12 +8,14 @@ and so cannot meet an Object goal: this is where modeling style matters.
 from __future__ import annotations
 
 from bisect import bisect_left, insort
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from operator import attrgetter
+from typing import TypeVar
 
 from .concepts import Concept, Instance
 
 _inst_id = attrgetter("id")      # a bisect key in C: pools and tuples are ordered by id
+_T = TypeVar("_T")
 
 
 class State:
@@ -207,6 +209,31 @@ class State:
 
     def to_json(self) -> list[dict]:
         return [i.to_json() for i in self]
+
+
+def nearest_ancestor(state: State, find: Callable[[State], _T | None], max_changed: int,
+                     max_depth: int = 64) -> tuple[_T, set[str], list[State]] | None:
+    """(find(a), the ids changed between, the states between: `state` first) for the nearest
+    proper ancestor a of `state` where `find` gives a value; None where there is none within
+    `max_depth` states and `max_changed` changed ids. What is derived from a state can so be
+    derived from the last state that has it - a search's first state from the previous
+    search's, a few steps of that search's plan before - instead of from the whole state."""
+    touched: set[str] = set()
+    between: list[State] = []
+    t = state
+    for _ in range(max_depth):
+        parent = t._parent
+        if parent is None:
+            return None
+        touched.update(t._changed)
+        if len(touched) > max_changed:
+            return None
+        between.append(t)
+        value = find(parent)
+        if value is not None:
+            return value, touched, between
+        t = parent
+    return None
 
 
 def _bucket_count(n: int) -> int:

@@ -8,6 +8,7 @@ from domains import courier
 
 from setplan import Instance, State
 from setplan.planning.search import Grounder
+from setplan.state import nearest_ancestor
 
 
 def _whole(state: State) -> State:
@@ -54,3 +55,31 @@ def test_grounder_yields_what_operator_ground_yields():
         op = domain.operators_at("L1")[0]
         step = next(iter(op.ground(state)))
         state, _ = op.apply(step, state)
+
+
+def test_nearest_ancestor_finds_the_last_state_with_a_value_and_what_changed_since():
+    root = State([Instance("A", "a"), Instance("A", "b")])
+    s1 = root.replaced([], [Instance("A", "a", {"v": 1})])
+    s2 = s1.replaced(["b"], [])
+    s3 = s2.replaced([], [Instance("A", "c")])
+    marked = {id(root): "root", id(s1): "s1"}
+    value, changed, between = nearest_ancestor(s3, lambda t: marked.get(id(t)), 10)
+    assert (value, changed, between) == ("s1", {"b", "c"}, [s3, s2])
+    assert nearest_ancestor(s3, lambda t: marked.get(id(t)), 1) is None          # too much changed
+    assert nearest_ancestor(s3, lambda t: marked.get(id(t)), 10, max_depth=1) is None
+    assert nearest_ancestor(root, lambda t: "any", 10) is None                     # no ancestor
+
+
+def test_a_pool_is_derived_from_the_nearest_state_that_has_one():
+    domain = courier(parcels=tuple((f"p{k}", "A", "B") for k in range(6)), robots=(("r1", "A"), ("r2", "B")))
+    move, pick = (next(op for op in domain.operators_at("L1") if op.name == n) for n in ("move", "pick"))
+    grounder = Grounder()
+    state = domain.initial
+    rng = random.Random(4)
+    for k in range(30):
+        if k % 3 == 0:                        # pools only now and then: derived across states
+            for op in domain.operators_at("L1"):
+                assert [s.key() for s in grounder.ground(op, state)] == [s.key() for s in op.ground(state)]
+            assert grounder.pool_at(pick.inputs[1].concept, state) is not None
+        step = rng.choice(list(move.ground(state)) + list(pick.ground(state)))
+        state, _ = step.operator.apply(step, state)

@@ -18,26 +18,24 @@ what the search takes of them, not n - with 1000 parts the L0 search went from 1
 generated steps to 2000. Black-box operators (solvers,
 simulations) are queued with their parent's heuristic under every algorithm, so expensive
 calls happen for the successors the search actually pursues. Grounding remembers concept
-membership per instance (`Grounder`).
+membership per instance (`Grounder`, grounding.py).
 """
 from __future__ import annotations
 
 import heapq
 import itertools
 import time
-from bisect import bisect_left, insort
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
-from operator import attrgetter
 from typing import Any
 
 from ..concepts import Concept
 from ..operators import BLACK_BOX, Operator, OperatorFailure, Outcome, Step
 from ..state import State
+from .frame import Frame
+from .grounding import Grounder
 from .reduction import Focus, Reduction, ReductionBroken
-from .symmetry import SearchSymmetry, Symmetry
-
-_by_id = attrgetter("id")      # a bisect key in C: pools and tuples are ordered by id
+from .symmetry import SearchSymmetry
 
 ALGORITHMS = ("astar", "gbfs", "ucs")
 
@@ -181,6 +179,7 @@ class _Search:
         self.reduction, self.allows, self.focus = reduction, allows, focus
         self.twin = getattr(preferred, "operator_name", None)   # the one operator with preferred steps
         self.admit = getattr(allows, "admits", None)            # a frame, tested per bound instance
+        self.frame = allows if isinstance(allows, Frame) else None   # its start read from indexes
         # A* evaluates a successor only when it is taken from the queue, queued meanwhile under
         # a lower bound of its priority (exact where h is consistent): of a node's many children
         # only those the search reaches are applied (`_lower_bound`)
@@ -351,7 +350,8 @@ class _Search:
         for choice in ((True, False) if split else (None,)):
             bonus = -0.5 if choice else 0.0
             grounded = self.grounder.ground(op, node.state, defer, self.admit, self.kept, self.sym,
-                                            within=None if group < 0 else self.reduction.within(group))
+                                            within=None if group < 0 else self.reduction.within(group),
+                                            frame=self.frame)
             steps = _Successors(self._admitted(grounded, node.state, key, group,
                                                allows=None if self.admit else self.allows,
                                                precondition=op.precondition if defer else None,
@@ -462,196 +462,6 @@ def _lower_bound(g: float, h: float, cost: float, bonus: float) -> tuple:
     (h(child) >= h - cost and >= 0): f >= max(g + h, g + cost). Exact for the zero heuristic."""
     hc = max(h - cost, 0.0)
     return (max(g + h, g + cost), hc + bonus)
-
-
-class Grounder:
-    """`Operator.ground` with membership remembered: whether an instance is in a role's
-    concept is decided once per (concept, instance) - instances are immutable and hashed,
-    concepts fixed - instead of once per node for every instance of the base. One grounder
-    serves every search of a planner (its sub-problems share most instances). With a
-    `Symmetry`, searches given their goal ground only canonical bindings (`symmetry.py`)."""
-
-    def __init__(self, symmetry: Symmetry | None = None) -> None:
-        self._member: dict[int, tuple[object, dict, dict]] = {}
-        self.symmetry = symmetry
-
-    def pool(self, concept, state: State) -> list:
-        """The instances of `state` in `concept`, by id. A state shares its parent's tuple
-        of an untouched base, and so the pool computed for that tuple."""
-        entry = self._member.get(id(concept))
-        if entry is None or entry[0] is not concept:
-            entry = self._member[id(concept)] = (concept, {}, {})
-        _, memo, pools = entry
-        tup = state.of_base(concept.base)
-        hit = pools.get(id(tup))
-        if hit is not None and hit[0] is tup:
-            return hit[1]
-        out = self._derived(concept, memo, pools, state, tup)
-        if out is None:
-            out = []
-            for inst in tup:
-                inside = memo.get(inst)
-                if inside is None:
-                    inside = memo[inst] = concept.contains(inst)
-                if inside:
-                    out.append(inst)
-        if len(pools) > 4096:
-            pools.clear()
-        pools[id(tup)] = (tup, out)                 # the tuple is kept alive: its id stays its own
-        return out
-
-    def _parent_pool(self, concept, state: State) -> list | None:
-        """The pool of `concept` in the state `state` was made from, where it is at hand."""
-        parent = state.delta()[0]
-        entry = self._member.get(id(concept))
-        if parent is None or entry is None or entry[0] is not concept:
-            return None
-        before = parent._by_base.get(concept.base)
-        hit = entry[2].get(id(before)) if before is not None else None
-        return hit[1] if hit is not None and hit[0] is before else None
-
-    def _admitted_child(self, op: Operator, role, pool: list, state: State, admit,
-                        kept: dict | None) -> tuple[list, list] | None:
-        """The admitted pool from the parent state's, edited where the step changed it (as
-        `_derived` edits the pool itself), and the parent's; None where it is not at hand."""
-        changed = state.delta()[1]
-        before = self._parent_pool(role.concept, state)
-        if before is None or kept is None:
-            return None
-        was = kept.get((id(op), role.name, id(before)))
-        if was is None or was[0] is not before:
-            return None
-        out = list(was[1])
-        for ident, inst in changed.items():
-            pos = bisect_left(out, ident, key=_by_id)
-            if pos < len(out) and out[pos].id == ident:
-                del out[pos]
-            if inst is None or inst.base != role.concept.base:
-                continue
-            at = bisect_left(pool, ident, key=_by_id)
-            if at < len(pool) and pool[at] is inst and self._admitted_pool(op, role.name, [inst], admit, kept):
-                insort(out, inst, key=_by_id)
-        return out, was[1]
-
-    @staticmethod
-    def _admitted_pool(op: Operator, role: str, pool: list, admit, kept: dict | None) -> list:
-        """The pool's instances `admit` accepts for (op, role), its verdict remembered per
-        instance for the search (`kept`): a child's pool differs from its parent's by the
-        step's change, so most verdicts are known."""
-        if kept is None:
-            return [i for i in pool if admit(op, role, i)]
-        key = ("admit", id(op), role)
-        verdicts = kept.get(key)
-        if verdicts is None or verdicts[0] is not op:
-            verdicts = kept[key] = (op, {})
-        seen = verdicts[1]
-        out = []
-        for inst in pool:
-            ok = seen.get(inst)
-            if ok is None:
-                ok = seen[inst] = admit(op, role, inst)
-            if ok:
-                out.append(inst)
-        return out
-
-    @staticmethod
-    def _derived(concept, memo: dict, pools: dict, state: State, tup: tuple) -> list | None:
-        """The pool from the parent state's pool and the instances that changed, or None."""
-        parent, changed = state.delta()
-        if parent is None:
-            return None
-        before = parent._by_base.get(concept.base)
-        hit = pools.get(id(before)) if before is not None else None
-        if hit is None or hit[0] is not before:
-            return None
-        out = list(hit[1])                          # the parent's pool, edited where the step changed it
-        for ident, inst in changed.items():
-            pos = bisect_left(out, ident, key=_by_id)
-            if pos < len(out) and out[pos].id == ident:
-                del out[pos]
-            if inst is None or inst.base != concept.base:
-                continue
-            inside = memo.get(inst)
-            if inside is None:
-                inside = memo[inst] = concept.contains(inst)
-            if inside:
-                insort(out, inst, key=_by_id)
-        return out
-
-    def ground(self, op: Operator, state: State, defer: bool = False, admit=None, kept: dict | None = None,
-               sym: SearchSymmetry | None = None, within: Callable[[list], list] | None = None):
-        """The steps `op.ground(state)` yields, in the same order; with `defer`, also those
-        its precondition rejects (the caller checks it before taking one). `admit(op, role,
-        instance)`, where given, filters each role's pool first (a frame's per-instance
-        test); `kept` remembers the filtered pools per (operator, role, pool). `sym` keeps
-        only the canonical binding of those that differ by interchangeable instances.
-        `within` keeps a pool's instances of one reduction group (`Reduction.within`: the
-        group's few members looked up, not the pool walked); it is applied last, so the
-        analyses above stay keyed by the pools they derive from."""
-        pools, parents = [], []
-        for role in op.inputs:
-            pool = self.pool(role.concept, state)
-            parent = self._parent_pool(role.concept, state) if sym is not None else None
-            if admit is not None and pool:
-                key = (id(op), role.name, id(pool))
-                hit = kept.get(key) if kept is not None else None
-                if hit is None or hit[0] is not pool:
-                    derived = self._admitted_child(op, role, pool, state, admit, kept)
-                    out = self._admitted_pool(op, role.name, pool, admit, kept) if derived is None else derived[0]
-                    hit = (pool, out)
-                    if kept is not None:
-                        if len(kept) > 4096:
-                            kept.clear()
-                        kept[key] = hit           # the pool is kept alive: its id stays its own
-                    parent = None if derived is None else derived[1]
-                else:                             # the parent's pool too, where it is the same
-                    parent = hit[1] if parent is pool else None
-                pool = hit[1]
-            if not pool:
-                return
-            pools.append(pool)
-            parents.append(parent)
-        names = [r.name for r in op.inputs]
-        check = None
-        if sym is not None:
-            reduced = sym.canonical(names, pools, state, parents)
-            if reduced is not None:
-                pools, check = reduced
-        if within is not None:
-            pools = [within(pool) for pool in pools]
-            if not all(pools):
-                return
-        pre, choose = op.precondition, op.parameters
-        if defer and choose is None:
-            pre = None
-        for binding in _bindings(names, pools):
-            if check is not None and not check(binding):
-                continue
-            if pre is not None and not pre(binding, state):
-                continue
-            for params in (choose(binding, state) if choose else ({},)):
-                yield Step(op, binding, dict(params))
-
-
-def _bindings(names: list[str], pools: list[list]):
-    """Every binding of distinct instances to the roles, in `itertools.product` order (one
-    and two roles, the common cases, without building and checking tuples)."""
-    if len(names) == 1:
-        (name,), (pool,) = names, pools
-        for a in pool:
-            yield {name: a}
-    elif len(names) == 2:
-        (n1, n2), (p1, p2) = names, pools
-        for a in p1:
-            ida = a.id
-            for b in p2:
-                if b.id != ida:
-                    yield {n1: a, n2: b}
-    else:
-        for combo in itertools.product(*pools):
-            if len({i.id for i in combo}) == len(combo):
-                yield dict(zip(names, combo))
-
 
 
 def _changed(step: Step, outcome: Outcome) -> list[str]:

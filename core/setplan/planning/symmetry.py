@@ -26,126 +26,31 @@ their occurrences (`counts`), derived from its parent's by the instances the ste
 never by walking the state; an instance is interchangeable where each of its names occurs
 once (a crate emptied again at the shop is as good as any other empty one). A domain where no
 instance has a twin, or with a role value the reduction cannot see into (an opaque object
-may name anything), pays one walk of its first state and nothing after it. Black-box
-operators (solvers, simulations) are not assumed to treat names as labels: a search with one
-is not reduced.
+may name anything), pays one walk of its first state and nothing after it. A pool's classes
+(`pool_classes.py`) are derived from its parent state's pool's; a search's first pools, from
+the planner's analysis of the whole pool in the nearest earlier state that has one (the
+previous refinement's first state), less this search's own named instances: what a search's
+first state costs follows the steps since the previous one, not the number of instances.
+Black-box operators (solvers, simulations) are not assumed to treat names as labels: a
+search with one is not reduced.
 """
 from __future__ import annotations
 
 from bisect import bisect_left, insort
-from collections.abc import Iterable, Sequence
-from numbers import Number
+from collections.abc import Callable, Iterable, Sequence
 from operator import attrgetter
 
 from ..concepts import Concept, Instance
-from ..concepts.instances import Pose
 from ..operators import FORMULA, Operator
-from ..state import State
+from ..state import State, nearest_ancestor
+from . import pool_classes
+from .candidates import Candidates, signature
 from .literals import literals
 
 _by_id = attrgetter("id")      # a bisect key in C: pools and tuples are ordered by id
 
 _COUNTS_KEY = "setplan.symmetry-counts"
-
-
-def _atoms(value, out: list) -> bool:
-    """Collect the names (str atoms, nested instances' ids) a role value holds; False where
-    it holds something the reduction cannot see into."""
-    if type(value) is str:
-        out.append(value)
-        return True
-    if value is None or isinstance(value, (bool, Number)):
-        return True
-    if type(value) is tuple:
-        for v in value:
-            if not _atoms(v, out):
-                return False
-        return True
-    if isinstance(value, Instance):
-        out.append(value.id)
-        for _, v in value.role_items():
-            if not _atoms(v, out):
-                return False
-        return True
-    if isinstance(value, Pose):
-        out.append(value.frame)
-        return True
-    return False
-
-
-class _Candidates:
-    """The instances of a planner's first state that may be interchangeable: each has a twin
-    (equal up to its names) and its names occur nowhere else in that state."""
-
-    def __init__(self, owner: dict[str, str], ids: frozenset[str], identity_roles: frozenset[str]) -> None:
-        self.owner = owner                  # name -> id of the instance it names
-        self.atoms = frozenset(owner)
-        self.ids = ids
-        self.identity_roles = identity_roles
-
-    @classmethod
-    def build(cls, state: State, identity_roles: frozenset[str]) -> _Candidates | None:
-        count: dict[str, int] = {}
-        names_of: dict[str, list[str]] = {}
-        for inst in state:
-            names = [inst.id]
-            rest: list[str] = []
-            for role, value in inst.role_items():
-                if role in identity_roles and type(value) is str:
-                    names.append(value)
-                elif not _atoms(value, rest):
-                    return None             # an opaque value may name any instance
-            for a in names:
-                count[a] = count.get(a, 0) + 1
-            for a in rest:
-                count[a] = count.get(a, 0) + 1
-            names_of[inst.id] = names
-        classes: dict[tuple, list[str]] = {}
-        for inst in state:
-            names = names_of[inst.id]
-            if len(set(names)) == len(names) and all(count[a] == 1 for a in names):
-                classes.setdefault(signature(inst, identity_roles), []).append(inst.id)
-        owner: dict[str, str] = {}
-        for members in classes.values():
-            if len(members) > 1:
-                for ident in members:
-                    for a in names_of[ident]:
-                        owner[a] = ident
-        if not owner:
-            return None
-        return cls(owner, frozenset(owner[a] for a in owner), identity_roles)
-
-    def names(self, inst: Instance) -> list[str] | None:
-        """`inst`'s names (id, identity roles' values) where all are tracked names, else None
-        (an untracked name's occurrences are not counted)."""
-        atoms, ident = self.atoms, inst.id
-        if ident not in atoms:
-            return None
-        names = [ident]
-        for role, value in inst.role_items():
-            if role in self.identity_roles:
-                if type(value) is not str or value not in atoms:
-                    return None
-                names.append(value)
-        return names
-
-    def occurrences(self, inst: Instance) -> tuple[str, ...] | None:
-        """The tracked names `inst` holds anywhere (its id, its roles, nested instances),
-        once per occurrence; None where it holds a value the reduction cannot see into."""
-        found = [inst.id]
-        for _, value in inst.role_items():
-            if not _atoms(value, found):
-                return None
-        atoms = self.atoms
-        return tuple(a for a in found if a in atoms)
-
-
-def signature(inst: Instance, identity_roles: frozenset[str]) -> tuple:
-    """What two interchangeable instances share: base, emptiness, every role but the
-    identity roles, and which identity roles they have."""
-    return (inst.base, inst.empty,
-            tuple(kv for kv in inst.role_items() if kv[0] not in identity_roles),
-            tuple(k for k, _ in inst.role_items() if k in identity_roles))
+_SMALL = 16                    # a pool this small is analysed whole: cheaper than a derivation
 
 
 class Symmetry:
@@ -154,12 +59,13 @@ class Symmetry:
 
     def __init__(self, identity_roles: Iterable[str] = ()) -> None:
         self.identity_roles = frozenset(identity_roles)
-        self._candidates: _Candidates | bool | None = False     # False: not looked at yet
+        self._candidates: Candidates | bool | None = False     # False: not looked at yet
         self._literals: dict[int, tuple[object, frozenset[str] | None]] = {}
         self._members: dict[Instance, tuple | None] = {}
         self._occurrences: dict[Instance, tuple | None] = {}
         self._class_numbers: dict[tuple, int] = {}
         self.holders: dict[str, set[str]] = {}          # name -> identities holding it (`member`)
+        self._wholes: dict[int, tuple] = {}             # id(pool) -> its analysis, no names excluded
 
     def for_search(self, start: State, operators: Sequence[Operator], goal: Sequence[Concept],
                    restrictions: Iterable[object] = (), group_of: dict | None = None) -> SearchSymmetry | None:
@@ -169,7 +75,7 @@ class Symmetry:
             root = start
             while root.delta()[0] is not None:
                 root = root.delta()[0]
-            self._candidates = _Candidates.build(root, self.identity_roles)
+            self._candidates = Candidates.build(root, self.identity_roles)
         cand = self._candidates
         if cand is None or any(op.kind != FORMULA for op in operators):
             return None
@@ -201,7 +107,7 @@ class Symmetry:
             hit = self._literals[id(op)] = (op, literals(op))
         return hit[1]
 
-    def member(self, inst: Instance, cand: _Candidates) -> tuple | None:
+    def member(self, inst: Instance, cand: Candidates) -> tuple | None:
         """(its names, its class number) where `inst` is a candidate holding only its own
         candidate names, else None; remembered per instance for the planner (instances are
         immutable, the candidates fixed), so a search judges an instance by a look-up and
@@ -221,7 +127,57 @@ class Symmetry:
         self._members[inst] = out
         return out
 
-    def occurrences(self, inst: Instance, cand: _Candidates) -> tuple[str, ...] | None:
+    def whole_analysis(self, search: SearchSymmetry, pool: list, concept: object, counts: dict[str, int],
+                       state: State, pool_at: Callable[[object, State], list | None]) -> tuple | None:
+        """The analysis of a whole (unfiltered) pool of `state` that names nothing out - a
+        search excludes its own named instances from it (`SearchSymmetry._analysis`) - kept
+        for the planner, so that each search's first state derives it from the nearest
+        ancestor that has one (the previous search's first state, a few steps of its plan
+        before: `nearest_ancestor`) instead of judging every instance. `pool_at(concept, t)`
+        is the grounder's pool of `concept` in state t where it has one. None where `state`'s
+        counts are unknown."""
+        hit = self._wholes.get(id(pool))
+        if hit is not None and hit[0] is pool and hit[1] is counts:
+            return hit
+        cand = search.cand
+        members = self.member
+
+        def eligible(inst: Instance, counts: dict[str, int]) -> int | None:
+            m = members(inst, cand)
+            if m is None:
+                return None
+            for a in m[0]:
+                if counts.get(a) != 1:
+                    return None
+            return m[1]
+
+        def analysed(t: State) -> tuple | None:
+            p = pool_at(concept, t)
+            h = self._wholes.get(id(p)) if p is not None else None
+            if h is None or h[0] is not p:
+                return None
+            return h if h[1] is search.counts(t) else None
+
+        out = None
+        found = nearest_ancestor(state, analysed, max(64, len(pool) // 4))
+        if found is not None:
+            before, affected, between = found
+            for t in between:                   # the names whose count changed on the way
+                moved = search.moved(t)
+                if moved is None:
+                    break
+                for a in moved:
+                    affected.update(self.holders.get(a, ()))
+            else:
+                out = pool_classes.derived(before, pool, counts, affected, eligible)
+        if out is None:
+            out = pool_classes.whole(pool, counts, eligible)
+        if len(self._wholes) > 4096:
+            self._wholes.clear()
+        self._wholes[id(pool)] = out
+        return out
+
+    def occurrences(self, inst: Instance, cand: Candidates) -> tuple[str, ...] | None:
         """`cand.occurrences(inst)`, remembered per instance."""
         try:
             return self._occurrences[inst]
@@ -237,7 +193,7 @@ class SearchSymmetry:
     """One search's symmetry reduction: which members of a pool are interchangeable in a
     state, and the canonical bindings (`canonical`)."""
 
-    def __init__(self, owner: Symmetry, cand: _Candidates, named: frozenset[str], group_of: dict | None) -> None:
+    def __init__(self, owner: Symmetry, cand: Candidates, named: frozenset[str], group_of: dict | None) -> None:
         self.owner, self.cand, self.named, self.group_of = owner, cand, named, group_of
         self._classes: dict[tuple, tuple] = {}
 
@@ -317,15 +273,17 @@ class SearchSymmetry:
         return counts
 
     def _analysis(self, pool: list, counts: dict[str, int], parent: list | None = None,
-                  state: State | None = None) -> tuple:
-        """(pool, counts, klass, classes, multi, loose) of the pool's instances that may be
+                  state: State | None = None, whole: tuple | None = None) -> tuple:
+        """The analysis (`pool_classes.py`) of the pool's instances that may be
         interchangeable in a state of `counts` - names each occurring once there, as this
-        instance's identity, none named: klass id -> class, classes class -> ids in id order,
-        multi the classes with two members or more, loose the pool's instances in none of
-        those (in pool order: what every canonical binding may use). Remembered per pool and counts; where the
-        parent state's pool (`parent`) was analysed, derived from it: only the instances the
-        step changed, and those holding a name whose count it changed, are judged again (no
-        other verdict can change), so a node's analysis costs its step's change."""
+        instance's identity, none named. Remembered per pool and counts; where the parent
+        state's pool (`parent`) was analysed, derived from it: only the instances the step
+        changed, and those holding a name whose count it changed, are judged again (no other
+        verdict can change), so a node's analysis costs its step's change. A search's first
+        pool is derived from the planner's analysis of the whole pool it was filtered from
+        (`whole`: that pool, its concept and the grounder's look-up of it in other states;
+        `Symmetry.whole_analysis`) where the filter kept most of it: what differs is the
+        instances it left out and those holding a name this search names."""
         key = (id(pool), id(counts))
         hit = self._classes.get(key)
         if hit is not None and hit[0] is pool and hit[1] is counts:
@@ -338,58 +296,28 @@ class SearchSymmetry:
             if before is None or before[0] is not parent or before[1] is not up_counts:
                 before = None
         moved = () if before is None or before[1] is counts else self.moved(state)
+        out = None
         if before is not None and moved is not None:
             affected = set(state.delta()[1])
             holders = self.owner.holders
             for a in moved:
                 affected.update(holders.get(a, ()))
-            klass, classes, multi = dict(before[2]), dict(before[3]), set(before[4])
-            own: set = set()                          # the class lists copied for this pool
-            for ident in affected:
-                k = klass.pop(ident, None)
-                if k is not None:
-                    ids = classes[k] if k in own else list(classes[k])
-                    classes[k] = ids
-                    own.add(k)
-                    del ids[bisect_left(ids, ident)]
-                    if len(ids) < 2:
-                        multi.discard(k)
-                pos = bisect_left(pool, ident, key=_by_id)
-                if pos < len(pool) and pool[pos].id == ident:
-                    k = self._eligible(pool[pos], counts)
-                    if k is not None:
-                        klass[ident] = k
-                        ids = classes.get(k, [])
-                        ids = ids if k in own else list(ids)
-                        classes[k] = ids
-                        own.add(k)
-                        insort(ids, ident)
-                        if len(ids) > 1:
-                            multi.add(k)
-            # loose: the judged instances, and the members of a class that became or
-            # ceased to be one of several, where they stand now
-            loose = list(before[5])
-            for k in multi.symmetric_difference(before[4]):
-                affected.update(classes.get(k, ()))
-            for ident in affected:
-                at = bisect_left(loose, ident, key=_by_id)
-                if at < len(loose) and loose[at].id == ident:
-                    del loose[at]
-                pos = bisect_left(pool, ident, key=_by_id)
-                if pos < len(pool) and pool[pos].id == ident and klass.get(ident) not in multi:
-                    loose.insert(at, pool[pos])
-        else:
-            klass, classes = {}, {}
-            for inst in pool:
-                k = self._eligible(inst, counts)
-                if k is not None:
-                    klass[inst.id] = k
-                    classes.setdefault(k, []).append(inst.id)       # pools are ordered by id
-            multi = {k for k, ids in classes.items() if len(ids) > 1}
-            loose = [i for i in pool if klass.get(i.id) not in multi]
+            out = pool_classes.derived(before, pool, counts, affected, self._eligible)
+        elif whole is not None and state is not None and self.group_of is None and len(pool) > _SMALL \
+                and (pool is whole[0] or 2 * len(pool) > len(whole[0])):
+            base = self.owner.whole_analysis(self, whole[0], whole[1], counts, state, whole[2])
+            if base is not None:
+                affected = set() if pool is whole[0] else \
+                    set(map(_by_id, whole[0])).difference(map(_by_id, pool))
+                holders = self.owner.holders
+                for a in self.named:
+                    affected.update(holders.get(a, ()))
+                out = pool_classes.derived(base, pool, counts, affected, self._eligible)
+        if out is None:
+            out = pool_classes.whole(pool, counts, self._eligible)
         if len(self._classes) > 4096:
             self._classes.clear()
-        out = self._classes[key] = (pool, counts, klass, classes, frozenset(multi), loose)
+        self._classes[key] = out
         return out
 
     def _eligible(self, inst: Instance, counts: dict[str, int]) -> int | None:
@@ -409,16 +337,25 @@ class SearchSymmetry:
             k = self.owner.class_number((k, self.group_of.get(inst.id)))
         return k
 
-    def canonical(self, names: list[str], pools: list[list], state: State, parents: list | None = None):
+    def canonical(self, names: list[str], pools: list[list], state: State, parents: list | None = None,
+                  wholes: tuple | None = None):
         """(pools, check): the pools without members no canonical binding uses, and a test
         of whole bindings where one class reaches several roles (else None); None where
         nothing in these pools is interchangeable. `parents`: each pool's counterpart in the
-        parent state, where known (the analysis is then derived from its)."""
+        parent state, where known (the analysis is then derived from its); `wholes`: (each
+        pool unfiltered, the roles, the grounder's look-up of a role concept's pool in
+        another state), where the grounder has them (a search's first pools are then derived
+        from the planner's: `_analysis`)."""
         counts = self.counts(state)
         if counts is None:
             return None
         parents = parents or [None] * len(pools)
-        found = [self._analysis(pool, counts, parent, state) for pool, parent in zip(pools, parents)]
+        if wholes is None:
+            found = [self._analysis(pool, counts, parent, state) for pool, parent in zip(pools, parents)]
+        else:
+            whole, roles, pool_at = wholes
+            found = [self._analysis(pool, counts, parent, state, (w, role.concept, pool_at))
+                     for pool, parent, w, role in zip(pools, parents, whole, roles)]
         if not any(a[4] for a in found):
             return None
         reach: dict[int, int] = {}
