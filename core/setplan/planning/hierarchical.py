@@ -29,7 +29,7 @@ from ..state import State, match_goal
 from .executor import Executor
 from .frame import frame
 from .heuristics import GoalCount, resolve
-from .parallel import SUBPROBLEM, Refinement, deferrals, open_pool
+from .parallel import ATTEMPTS, SUBPROBLEM, NotAsAssumed, Refinement, deferrals, open_pool
 from .reduction import Focus, Reduction
 from .results import FailedRefinement, LevelStats, PlanNode, PlanResult
 from .retries import RetryBudget, RunBudgetSpent
@@ -156,7 +156,8 @@ class HierarchicalPlanner:
 
     def _plan_parallel(self, start: State | None) -> PlanResult:
         """The plan with a pool of processes answering the black boxes' deferred queries
-        (parallel.py); made again in this process alone where an answer was not as assumed."""
+        (parallel.py); planned again from the start, with the answers known, where one was
+        not as assumed (after ATTEMPTS such attempts, in this process alone)."""
         pool = open_pool(self.workers, self.scheduler)
         parts = deferrals(self.domain.initial if start is None else start, pool) if pool is not None else []
         if not parts:                   # nothing defers here: one process
@@ -166,16 +167,24 @@ class HierarchicalPlanner:
             result.extras["parallel"] = {"workers": self.workers, "scheduler": self.scheduler, "deferred": 0}
             return result
         c0, w0 = time.process_time(), time.perf_counter()
+        planner, settled = self, False
         with Refinement(pool, parts) as par:
-            result = self._plan(start)
-            settled = par.settle()
-            if not settled:
+            for _ in range(ATTEMPTS):
+                par.begin()
+                try:
+                    result = planner._plan(start)
+                    settled = par.settle()
+                except NotAsAssumed:     # an answer was not as assumed: again, with it known
+                    settled = False
+                if settled:
+                    break
                 par.discard()
-        if settled:                     # the wait for the last answers is planning time too
-            result.planning_time_s = time.perf_counter() - w0
-            result.planning_cpu_s = time.process_time() - c0
-        else:
-            result = HierarchicalPlanner(**self._options)._plan(start)
+                planner = HierarchicalPlanner(**self._options)
+            else:
+                result = planner._plan(start)       # alone
+        # every attempt and the wait for the last answers are planning time
+        result.planning_time_s = time.perf_counter() - w0
+        result.planning_cpu_s = time.process_time() - c0
         result.extras["parallel"] = {"workers": self.workers, "scheduler": self.scheduler,
                                      **par.report, "planned_again_alone": not settled}
         return result

@@ -32,6 +32,13 @@ from typing import Any
 
 SUBPROBLEM = "setplan.subproblem"     # services key: the serial of the sub-problem being solved
 LOST = object()                       # a job whose process died before answering
+ATTEMPTS = 6                          # plannings with a pool before one without
+
+
+class NotAsAssumed(BaseException):
+    """A black box's answer came back otherwise than it assumed: the planning that built on it
+    stops at once (not an Exception, so that no handler on the way takes it for a failure of
+    the step it interrupts) and starts again, the answers known so far kept."""
 
 
 def deferrals(state, pool) -> list:
@@ -104,6 +111,17 @@ class ForkPool:
         while any(ch["open"] and ch["alive"] for ch in self.children):
             out += self._taken(self._inbox.get())
         return out
+
+    def cancel(self) -> None:
+        """Jobs not sent yet are dropped (another attempt starts)."""
+        for ch in self.children:
+            while True:
+                try:
+                    item = ch["out"].get_nowait()
+                except queue.Empty:
+                    break
+                if item is not None:
+                    ch["open"].discard(item[0])
 
     def close(self) -> None:
         for ch in self.children:
@@ -225,6 +243,10 @@ class DaskPool:
         wait([self.futures[j] for j in self._open])
         return self._collect(list(self._open))
 
+    def cancel(self) -> None:
+        self.client.cancel([self.futures[j] for j in self._open])
+        self._open.clear()
+
     def close(self) -> None:
         self.client.close()
 
@@ -242,25 +264,27 @@ def _first_of(fn: Callable, args: tuple, *deps):
 
 
 class Refinement:
-    """One plan made with a pool: the black boxes deferring, every answer settled at the end."""
+    """Plannings with a pool: the black boxes deferring, every answer settled at the end; an
+    attempt whose assumption failed is discarded and the next starts with what is known."""
 
     def __init__(self, pool, parts: list) -> None:
         self.pool, self.parts = pool, parts
-        self.report: dict[str, Any] = {}
+        self.report: dict[str, Any] = {"attempts": 0}
 
     def __enter__(self) -> Refinement:
-        self._t = time.perf_counter()
+        return self
+
+    def begin(self) -> None:
+        self.report["attempts"] += 1
         for d in self.parts:
             d.begin()
-        return self
 
     def settle(self) -> bool:
         """Every answer in; True where all came back as assumed."""
         t0 = time.perf_counter()
         settled = [d.settle() for d in self.parts]      # every part settled, also after one that failed
-        ok = all(settled)
-        self.report["waited_s"] = round(time.perf_counter() - t0, 3)
-        return ok
+        self.report["waited_s"] = round(self.report.get("waited_s", 0.0) + time.perf_counter() - t0, 3)
+        return all(settled)
 
     def discard(self) -> None:
         for d in self.parts:
@@ -271,6 +295,6 @@ class Refinement:
             d.end()
         for d in self.parts:
             for k, v in d.counts.items():
-                self.report[k] = self.report.get(k, 0) + v
+                self.report[k] = self.report.get(k, 0) + v if isinstance(v, (int, float)) else v
         self.report.update(self.pool.counts)
         self.pool.close()

@@ -122,6 +122,13 @@ def _world(world_key: str, recipe) -> CollisionWorld:
     return world
 
 
+try:                                  # the kernel's: the planner catches it (setplan.planning.parallel)
+    from setplan.planning.parallel import NotAsAssumed
+except ImportError:                   # an older kernel
+    class NotAsAssumed(BaseException):  # type: ignore[no-redef]
+        """An answer came back otherwise than assumed."""
+
+
 def refs(vias: list) -> list[int]:
     """The jobs a via list names, in order."""
     return [v[0].job for v in vias if v and isinstance(v[0], Ref)]
@@ -137,25 +144,36 @@ class Deferral:
     def __init__(self, engine, pool, memory=None) -> None:
         self.engine, self.pool, self.memory = engine, pool, memory
         self.world_key = f"{id(engine.world)}-{next(self._keys)}"
-        self.specs: dict[int, tuple[Any, Any, list[int], Any]] = {}    # job -> (fn, query, jobs it names, cache key)
+        self.lines: dict[Any, MotionResult] = {}        # a straight line's answer, kept across attempts
+        self.split_lines = True         # until a line passes its first quarter and collides after it
+        self.counts = {"deferred": 0, "answered_here": 0, "not_as_assumed": 0}
+        self._recipe = None
+        self._salt_at_start: int | None = None
+        self._attempt()
+
+    def _attempt(self) -> None:
+        """What one planning attempt sends and gets (a later one starts anew, the answers kept
+        where they are pure: the engine's cache, `lines`, the world's verdicts)."""
+        self.specs: dict[int, tuple[Any, Any, list[int], Any]] = {}    # job -> (fn, query, jobs it names, key)
         self.by_pid: dict[Any, int] = {}
         self.by_key: dict[Any, int] = {}                # a query's key -> its job (asked twice, sent once)
         self.waiting: dict[int, list] = {}              # job -> trajectories whose path it is
         self.answers: dict[int, MotionResult] = {}
-        self.counts = {"deferred": 0, "answered_here": 0}
-        self._recipe = None
-        self._salt_at_start = 0
         self._pid: dict[int, Any] = {}
 
     # ------------------------------------------------------------------ the planner's side
     def begin(self) -> None:
         """Defer from now on; the world is where the pool's processes find it (forked after
-        this, or sent once to a cluster)."""
+        this, or sent once to a cluster). Again after `discard`: another attempt."""
         eng = self.engine
-        _WORLDS[self.world_key] = eng.world
-        self._recipe = self.pool.share(eng.world.recipe)
-        self._salt_at_start = next(eng._steps)
-        eng._steps = itertools.count(self._salt_at_start)
+        if self._salt_at_start is None:
+            _WORLDS[self.world_key] = eng.world
+            self._recipe = self.pool.share(eng.world.recipe)
+            self._salt_at_start = next(eng._steps)
+            eng._steps = itertools.count(self._salt_at_start)
+        else:
+            self.pool.cancel()
+            self._attempt()
         eng.deferral = self
 
     def end(self) -> None:
@@ -165,24 +183,27 @@ class Deferral:
     def settle(self) -> bool:
         """Every job answered (here, where its process was lost); the trajectories that
         waited get their paths. True where every job found its motion, as assumed."""
-        for pid, value in self.pool.wait():
-            self._arrived(pid, value)
-        for job in sorted(set(self.specs) - set(self.answers)):      # lost with its process
-            self._answer(job)
+        try:
+            for pid, value in self.pool.wait():
+                self._arrived(pid, value)
+            for job in sorted(set(self.specs) - set(self.answers)):      # lost with its process
+                self._answer(job)
+        except NotAsAssumed:
+            return False
         for job, trajs in self.waiting.items():
             r = self.answers[job]
-            if r.ok:
-                for t in trajs:             # from exactly where it starts to where it ends
-                    path = np.array(r.path, float)
-                    path[0], path[-1] = t.q[0], t.q[-1]
-                    object.__setattr__(t, "q", path)     # the trajectory that waited, in place
-        return all(r.ok for r in self.answers.values())
+            for t in trajs:                 # from exactly where it starts to where it ends
+                path = np.array(r.path, float)
+                path[0], path[-1] = t.q[0], t.q[-1]
+                object.__setattr__(t, "q", path)     # the trajectory that waited, in place
+        return True
 
     def discard(self) -> None:
         """Forget what planning on wrong assumptions taught beyond pure answers (the run's
         skill runs, its network memory, the step salts it took), so that the planning in one
         process that follows starts where this one started."""
         eng = self.engine
+        eng.deferral = None
         eng.skill_runs.clear()
         eng.begin_subproblem(None)
         eng._steps = itertools.count(self._salt_at_start)
@@ -201,25 +222,28 @@ class Deferral:
             eng = self.engine
             spec = MotionJob(scene.snap, tuple(scene.moving), frozenset(allowed), q0, q1, vias,
                              eng.seed + 1, eng.plan_time, eng.try_time, eng.plan_checks, eng.try_checks)
-            deps = refs(vias)
-            job = self._submit(solve_job, spec, deps, None if deps else key, tag)
+            job = self._submit(solve_job, spec, refs(vias), key, tag)
             self.by_key[rounded] = job
         return MotionResult(True, np.stack([q0, q1]), "deferred", pending=job)
 
     def straight(self, scene, allowed: frozenset, q0, q1) -> MotionResult:
         """A straight joint line (a direct reach): its first states checked here, in the
-        order that finds a collision soonest (one in LINE_SHARE); the rest as a job, assumed free."""
+        order that finds a collision soonest (one in LINE_SHARE); the rest as a job, assumed free
+        - until one such line collides after all: then every line is checked here whole."""
         q0, q1 = np.asarray(q0, float), np.asarray(q1, float)
         states = list(segment_states(q0, q1))
-        first = max(2, -(-len(states) // LINE_SHARE))
+        first = max(2, -(-len(states) // LINE_SHARE)) if self.split_lines else len(states)
         if not all(scene.valid(q) for q in states[:first]):
             return MotionResult(False, None, "no straight joint line (a via point may help)")
         if first < len(states):
             sig = surroundings(scene.snap, tuple(scene.moving), {frozenset(p) for p in allowed})
             key = ("line", sig, q0.tobytes(), q1.tobytes())
-            if key not in self.by_key:
+            known = self.lines.get(key)
+            if known is not None and not known.ok:      # learned in an earlier attempt
+                return MotionResult(False, None, "no straight joint line (a via point may help)")
+            if known is None and key not in self.by_key:
                 spec = LineJob(scene.snap, tuple(scene.moving), frozenset(allowed), q0, q1, first)
-                self.by_key[key] = self._submit(check_line, spec, [], None, ("line", tuple(scene.moving)))
+                self.by_key[key] = self._submit(check_line, spec, [], key, ("line", tuple(scene.moving)))
         return MotionResult(True, np.stack([q0, q1]), "straight line", 0.0, True)
 
     def _submit(self, fn, spec, deps: list[int], key, route) -> int:
@@ -267,10 +291,20 @@ class Deferral:
             self._store(job, value)
 
     def _store(self, job: int, value) -> None:
+        """An answer in: kept where it is pure (a motion under its concrete key, a line's),
+        with its verdicts; one not as assumed stops the attempt (NotAsAssumed)."""
         r, verdicts = value
         self.answers[job] = r
-        _fn, spec, _deps, key = self.specs[job]
-        if key is not None:                 # a query with known via points: its answer is cached
-            self.engine.cache.put("motion", key, r)
+        fn, spec, deps, key = self.specs[job]
         if verdicts:
             self.engine.world.learn(spec.snapshot, spec.moving, spec.allowed, verdicts)
+        if fn is check_line:
+            self.lines[key] = r
+            self.split_lines = self.split_lines and r.ok       # in this world lines collide between: check them whole
+        elif all(d in self.answers for d in deps):       # the via points it named are known
+            *head, vias = key
+            self.engine.cache.put("motion", (*head, self.resolved(vias)), r)
+        if not r.ok:
+            self.counts["not_as_assumed"] += 1
+            self.counts.setdefault("first_not_as_assumed", r.reason)
+            raise NotAsAssumed(r.reason)

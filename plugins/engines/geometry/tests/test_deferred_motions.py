@@ -1,7 +1,7 @@
 """`workers` > 1 (setplan plan --workers K): the engine's searched motions are planned by forked
 processes while the planner goes on (setplan_geometry/deferral.py, setplan.planning.parallel).
-The plan is the one process's plan: also where a helper dies in the middle, and where a motion
-assumed found was not (then it is planned again in one process)."""
+The plan is the one process's plan: also where a helper dies in the middle, and where an answer
+was not as assumed (then planning starts again with it known)."""
 from __future__ import annotations
 
 import os
@@ -9,7 +9,6 @@ import signal
 
 import pytest
 from setplan_geometry import deferral
-from setplan_geometry.motion import MotionResult, plan
 
 from setplan.kernel import Kernel
 from setplan.planning import parallel
@@ -53,16 +52,14 @@ def test_a_helper_killed_mid_plan_loses_nothing(alone, tmp_path, monkeypatch):
     assert steps == alone           # the answer sent before it died kept, the others computed here
 
 
-def test_a_motion_assumed_found_that_was_not_plans_again_alone(alone, monkeypatch):
-    calls = []
-
-    def first_not_found(*args, **kwargs) -> MotionResult:     # in the helper: its first search finds nothing
-        calls.append(1)
-        return MotionResult(False, None, "test: no motion") if len(calls) == 1 else plan(*args, **kwargs)
-
-    monkeypatch.setattr(deferral, "plan", first_not_found)
+def test_an_answer_not_as_assumed_starts_again_with_it_known(alone, monkeypatch):
+    """Straight lines checked here at one state in 64, the rest by the helper: some pass here and
+    collide between. Such an answer stops the attempt; the next starts with it known (and checks
+    lines whole)."""
+    monkeypatch.setattr(deferral, "LINE_SHARE", 64)
     steps, counts, _ = _plan(2)
-    assert counts["planned_again_alone"] and steps == alone
+    assert counts["not_as_assumed"] == 1 and counts["attempts"] == 2
+    assert not counts["planned_again_alone"] and steps == alone
 
 
 def test_a_dask_cluster_gives_the_plan_of_one_process(alone):
