@@ -126,8 +126,9 @@ class ForkPool:
     def close(self) -> None:
         for ch in self.children:
             ch["out"].put(None)
+        for ch in self.children:
             if ch["proc"].is_alive():
-                ch["proc"].join(2)
+                ch["proc"].join(1)
             if ch["proc"].is_alive():
                 os.kill(ch["proc"].pid, signal.SIGKILL)
                 ch["proc"].join(2)
@@ -197,14 +198,15 @@ def _serve(jobs, answers) -> None:
         try:
             item = jobs.recv()
         except (EOFError, OSError):
-            return
+            break
         job, fn, args, deps = item
         value = fn(*args, *[known.get(d, (None, {}))[0] for d in deps])
         known[job] = value
         answers.send((job, value))
         if _after_answer is not None:
             _after_answer(job)
-
+    answers.close()
+    os._exit(0)                 # at once: the planner waits for its helpers to end
 
 _after_answer: Callable[[int], None] | None = None     # tests: called in a process after each answer
 

@@ -72,7 +72,7 @@ def solve_job(world_key: str, recipe, job: MotionJob, *known: MotionResult | Non
             vias.append(via)
     scene = world.scene(job.snapshot, job.moving, job.allowed)
     r = plan(scene, job.q0, job.q1, job.plan_time, job.seed, vias=vias, try_time=job.try_time,
-             max_checks=job.max_checks, try_checks=job.try_checks)
+             max_checks=job.max_checks, try_checks=job.try_checks, searched=True)   # the engine tried `direct`
     verdicts: dict[bytes, bool] = {}
     if r.ok:
         memo = scene._memo

@@ -133,7 +133,7 @@ def segment_states(a: np.ndarray, b: np.ndarray, step: float = CHECK_STEP):
 
 def plan(scene: Scene, q_start, q_goal, time_limit: float = 5.0, seed: int = 1, range_: float = 0.5,
          simplify_time: float = 0.0, n_out: int = 0, vias=(), try_time: float = 0.75,
-         max_checks: int | None = None, try_checks: int | None = None) -> MotionResult:
+         max_checks: int | None = None, try_checks: int | None = None, searched: bool = False) -> MotionResult:
     """Joint path from q_start to q_goal in the scene's moving joints (the moving arms' joints, concatenated).
 
     In order, cheapest first: the straight joint line; paths through given via points (`vias`:
@@ -144,10 +144,11 @@ def plan(scene: Scene, q_start, q_goal, time_limit: float = 5.0, seed: int = 1, 
     With `max_checks` the RRT's budget is work, not time: at most that many state checks in
     all, in tries of `try_checks` (time_limit is then not used), so that whether a motion is
     found does not depend on how loaded the machine is; OMPL's streams are seeded from `seed`
-    and the query (`seed_ompl`), so that it does not depend on earlier queries either."""
+    and the query (`seed_ompl`), so that it does not depend on earlier queries either.
+    `searched`: `direct` answered None already (the start and goal are free, the line is not)."""
     qs, qg = np.asarray(q_start, float), np.asarray(q_goal, float)
     t0 = time.perf_counter()
-    first = direct(scene, qs, qg)
+    first = None if searched else direct(scene, qs, qg)     # searched: the caller found no direct answer
     if first is not None:
         return first
     n = len(qs)
