@@ -7,9 +7,8 @@ from __future__ import annotations
 import pytest
 from domains import courier
 
-from setplan.planning import plan
 from setplan.planning import frame as frame_module
-from setplan.planning import grounding, symmetry
+from setplan.planning import grounding, plan, symmetry
 
 
 def _crowd(n: int):
