@@ -29,7 +29,7 @@ from .motion import MotionResult, plan, segment_states
 from .world import ArmsModel, CollisionWorld, WorldSnapshot, surroundings
 
 _WORLDS: dict[str, CollisionWorld] = {}     # world key -> the world jobs run in (this process's)
-LINE_SHARE = 4          # a straight line's states checked at once: one in this many (the coarsest)
+LINE_SHARE = 3          # a straight line's states checked at once: one in this many (the coarsest)
 
 
 @dataclass(frozen=True)
