@@ -41,6 +41,22 @@ class StateKey:
         return (StateKey, (self.t,))
 
 
+_ROUNDED: dict = {}
+
+
+def _rounded(pose):
+    """make_key(pose), kept per pose: most objects keep their pose from state to state."""
+    try:
+        r = _ROUNDED.get(pose)
+    except TypeError:           # not a tuple (a list, an array): rounded each time
+        return make_key(pose)
+    if r is None:
+        if len(_ROUNDED) > 200_000:
+            _ROUNDED.clear()
+        r = _ROUNDED[pose] = make_key(pose)
+    return r
+
+
 @dataclass(frozen=True)
 class GeoState:
     """Geometric state: arm joints, object poses (world), what each arm holds.
@@ -57,11 +73,13 @@ class GeoState:
     attached: Mapping[str, tuple[str, Pose]] = field(default_factory=dict)
 
     def key(self):
-        """Rounded, hashable identity of the state; computed once per (immutable) state."""
+        """Rounded, hashable identity of the state; computed once per (immutable) state (what
+        make_key gives for its mappings, each pose rounded once per process: `_rounded`)."""
         k = self.__dict__.get("_key_memo")
         if k is None:
-            k = StateKey(make_key((dict(self.arm_q), dict(self.object_pose), dict(self.held), dict(self.grasp),
-                                   dict(self.attached))))
+            poses = tuple(sorted((str(n), _rounded(p)) for n, p in self.object_pose.items()))
+            k = StateKey((make_key(dict(self.arm_q)), poses, make_key(dict(self.held)), make_key(dict(self.grasp)),
+                          make_key(dict(self.attached))))
             object.__setattr__(self, "_key_memo", k)
         return k
 
