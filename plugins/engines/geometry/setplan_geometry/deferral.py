@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from .cache import make_key
-from .motion import MotionResult, plan, segment_states
+from .motion import NO_STRAIGHT, MotionResult, plan, segment_states
 from .world import ArmsModel, CollisionWorld, WorldSnapshot, surroundings
 
 _WORLDS: dict[str, CollisionWorld] = {}     # world key -> the world jobs run in (this process's)
@@ -61,15 +61,7 @@ def solve_job(world_key: str, recipe, job: MotionJob, *known: MotionResult | Non
     through (so that the validator's re-check in the planner's process finds them); `known`:
     the answers of the jobs its Refs name, in the order they appear."""
     world = _world(world_key, recipe)
-    answers = iter(known)
-    vias = []
-    for via in job.vias:
-        if via and isinstance(via[0], Ref):
-            r = next(answers, None)
-            if r is not None and r.ok and r.path is not None and len(r.path) >= 3:
-                vias.append(list(r.path[1:-1]))
-        else:
-            vias.append(via)
+    vias = resolve_vias(job.vias, dict(zip(refs(job.vias), known)).get)
     scene = world.scene(job.snapshot, job.moving, job.allowed)
     r = plan(scene, job.q0, job.q1, job.plan_time, job.seed, vias=vias, try_time=job.try_time,
              max_checks=job.max_checks, try_checks=job.try_checks, searched=True)   # the engine tried `direct`
@@ -127,6 +119,21 @@ try:                                  # the kernel's: the planner catches it (se
 except ImportError:                   # an older kernel
     class NotAsAssumed(BaseException):  # type: ignore[no-redef]
         """An answer came back otherwise than assumed."""
+
+
+def resolve_vias(vias: list, answer_of) -> list:
+    """The via lists with every `Ref` replaced by its job's interior waypoints (`answer_of(job)`,
+    a MotionResult or None), as the engine would have remembered them; a job that found no
+    searched path names nothing."""
+    out = []
+    for via in vias:
+        if via and isinstance(via[0], Ref):
+            r = answer_of(via[0].job)
+            if r is not None and r.ok and r.path is not None and len(r.path) >= 3:
+                out.append(list(np.array(r.path[1:-1])))
+        else:
+            out.append(via)
+    return out
 
 
 def refs(vias: list) -> list[int]:
@@ -234,13 +241,13 @@ class Deferral:
         states = list(segment_states(q0, q1))
         first = max(2, -(-len(states) // LINE_SHARE)) if self.split_lines else len(states)
         if not all(scene.valid(q) for q in states[:first]):
-            return MotionResult(False, None, "no straight joint line (a via point may help)")
+            return MotionResult(False, None, NO_STRAIGHT)
         if first < len(states):
             sig = surroundings(scene.snap, tuple(scene.moving), {frozenset(p) for p in allowed})
             key = ("line", sig, q0.tobytes(), q1.tobytes())
             known = self.lines.get(key)
             if known is not None and not known.ok:      # learned in an earlier attempt
-                return MotionResult(False, None, "no straight joint line (a via point may help)")
+                return MotionResult(False, None, NO_STRAIGHT)
             if known is None and key not in self.by_key:
                 spec = LineJob(scene.snap, tuple(scene.moving), frozenset(allowed), q0, q1, first)
                 self.by_key[key] = self._submit(check_line, spec, [], key, ("line", tuple(scene.moving)))
@@ -258,17 +265,9 @@ class Deferral:
         return job
 
     def resolved(self, vias: list) -> list:
-        """The via lists with every `Ref` replaced by its job's path (waiting for it), as the
-        engine would have them without deferring (a job that found none names nothing)."""
-        out = []
-        for via in vias:
-            if via and isinstance(via[0], Ref):
-                r = self._answer(via[0].job)
-                if r.ok and r.path is not None and len(r.path) >= 3:
-                    out.append(list(np.array(r.path[1:-1])))
-            else:
-                out.append(via)
-        return out
+        """The via lists as the engine would have them without deferring (jobs they name
+        answered now: arrived, else computed here)."""
+        return resolve_vias(vias, self._answer)
 
     def _answer(self, job: int) -> MotionResult:
         """A job's answer now: arrived, else computed here (a helper may be busy with others

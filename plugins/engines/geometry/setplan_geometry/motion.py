@@ -24,6 +24,7 @@ from .scene import Scene
 from .se3 import make_T
 
 CHECK_STEP = 0.01       # rad per joint between checked states while planning
+NO_STRAIGHT = "no straight joint line (a via point may help)"   # a direct reach that is blocked
 MAX_JUMP = 0.35         # rad: a larger joint change between tcp-line waypoints = IK branch flip
 
 ou.setLogLevel(ou.LOG_ERROR)

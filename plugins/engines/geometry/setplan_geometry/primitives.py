@@ -13,7 +13,7 @@ from dataclasses import replace
 import numpy as np
 
 from .deferral import Ref
-from .motion import MotionResult, direct, plan, segment_valid, tcp_line
+from .motion import NO_STRAIGHT, MotionResult, direct, plan, segment_valid, tcp_line
 from .scene import Scene
 from .se3 import T_from_pose
 from .state import GeoState, Trajectory
@@ -130,7 +130,7 @@ class Primitives:
                 return self.deferral.straight(scene, allowed, q0, q1)
             if scene.valid(q0) and scene.valid(q1) and segment_valid(scene, q0, q1):
                 return MotionResult(True, np.stack([q0, q1]), "straight line", 0.0, True)
-            return MotionResult(False, None, "no straight joint line (a via point may help)")
+            return MotionResult(False, None, NO_STRAIGHT)
         vias = self.vias(tag, scene, q0, q1)         # in the key: the answer depends on them
         now, self.path_first = self.path_first, False
         if self.deferral is not None and now:        # its path is needed now: the via points it names too
